@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.18)
+project(cg VERSION 0.1.0 LANGUAGES C CXX)
+
+# C11 for lib/ and commands/, C++17 only in bridge/.
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)
+endif()
+
+option(CG_SANITIZE "build with AddressSanitizer and UBSan" OFF)
+option(CG_FUZZ "build libFuzzer harnesses (needs clang)" OFF)
+option(CG_BRIDGES "build the C++ bridges (CGAL, OpenMesh, ...)" ON)
+option(CG_BENCH "build benchmarks against peer libraries" OFF)
+
+include(GNUInstallDirs)
+add_compile_options(-Wall -Wextra)
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+if(CG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options(-O2)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(PNG)
+
+# ---- the C core --------------------------------------------------------------
+file(GLOB CG_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.c)
+file(GLOB CG_LIB_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.h)
+list(FILTER CG_LIB_HEADERS EXCLUDE REGEX "_internal\\.h$")
+add_library(cg ${CG_LIB_SOURCES})
+target_include_directories(cg PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib>
+                                     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cg>)
+target_link_libraries(cg PUBLIC m Threads::Threads)
+set_target_properties(cg PROPERTIES PUBLIC_HEADER "${CG_LIB_HEADERS}" POSITION_INDEPENDENT_CODE ON)
+
+# ---- bridges: C++ wrapped behind extern "C" headers --------------------------
+if(CG_BRIDGES)
+  add_subdirectory(bridge)
+endif()
+
+# ---- commands ----------------------------------------------------------------
+add_library(cg_cli STATIC commands/cli.c)
+target_link_libraries(cg_cli PUBLIC cg)
+file(GLOB CG_COMMANDS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/commands/cg-*.c)
+set(CG_COMMAND_TARGETS)
+foreach(src ${CG_COMMANDS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE cg_cli)
+  if(TARGET cg_bridge)
+    target_link_libraries(${name} PRIVATE cg_bridge)
+  endif()
+  list(APPEND CG_COMMAND_TARGETS ${name})
+endforeach()
+
+install(TARGETS cg ${CG_COMMAND_TARGETS}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        PUBLIC_HEADER DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cg)
+file(GLOB CG_MAN1 ${PROJECT_SOURCE_DIR}/man/*.1)
+file(GLOB CG_MAN7 ${PROJECT_SOURCE_DIR}/man/*.7)
+install(FILES ${CG_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${CG_MAN7} DESTINATION ${CMAKE_INSTALL_MANDIR}/man7)
+
+# ---- tests -------------------------------------------------------------------
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,44 @@
+/* cg-convert - any supported mesh format to any other, file or pipe. */
+#include "cli.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static const char usage[] =
+    "Usage: cg-convert [options] [IN] [-o OUT]\n"
+    "Convert a mesh between formats.  The input format is found from its\n"
+    "bytes, the output format from OUT's extension or -f; to stdout the\n"
+    "default is binary little-endian PLY, the stream format of cg pipes.\n"
+    "  --formats      list the format drivers and exit\n"
+    "  --ascii        text variant of PLY/STL\n"
+    "  --big-endian   big-endian binary PLY\n"
+    "  --no-normals, --no-uvs, --no-colors   drop those attributes\n";
+
+static int options(cli *c, int argc, char **argv, int i, void *user) {
+    (void)c; (void)argc;
+    cg_write_options *o = user;
+    const char *a = argv[i];
+    if (!strcmp(a, "--ascii")) o->ascii = 1;
+    else if (!strcmp(a, "--big-endian")) o->big_endian = 1;
+    else if (!strcmp(a, "--no-normals")) o->no_normals = 1;
+    else if (!strcmp(a, "--no-uvs")) o->no_uvs = 1;
+    else if (!strcmp(a, "--no-colors") || !strcmp(a, "--no-colours")) o->no_colors = 1;
+    else if (!strcmp(a, "--formats")) {
+        for (const cg_format *f = cg_formats(); f->name; f++)
+            printf("%-5s  .%-14s %s\n", f->name, f->extensions, f->description);
+        exit(CG_EXIT_OK);
+    } else return 0;
+    return 1;
+}
+
+int main(int argc, char **argv) {
+    cli c = {.usage = usage};
+    cg_write_options wo = {0};
+    cli_parse(&c, argc, argv, options, &wo);
+    if (c.ninputs > 1) cli_usage_error(&c, "one input at a time (got %d)", c.ninputs);
+    cg_mesh m;
+    cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
+    cli_write(&c, &m, &wo);
+    cg_mesh_free(&m);
+    return CG_EXIT_OK;
+}

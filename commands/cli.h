@@ -1,0 +1,59 @@
+/* cli.h - conventions shared by every cg-* command (see man/cg.7):
+ * input is a file or "-"/absent for stdin; -o FILE (or -o -) for output;
+ * -f NAME forces a format; --json, --quiet, --help, --version; progress on
+ * stderr only when it is a terminal.  Exit codes below. */
+#ifndef CG_CLI_H
+#define CG_CLI_H
+#include "cg_mesh.h"
+#include "cg_io.h"
+
+enum {
+    CG_EXIT_OK = 0,       /* success */
+    CG_EXIT_DEFECTS = 1,  /* the check found defects / target not met */
+    CG_EXIT_USAGE = 2,    /* bad command line */
+    CG_EXIT_INPUT = 3,    /* unreadable or invalid input */
+    CG_EXIT_OUTPUT = 4    /* could not write output */
+};
+
+/* Options every command understands.  cli_parse fills it; unknown options
+ * are handed to the command's own handler. */
+typedef struct cli {
+    const char *prog;
+    const char *usage;        /* one-paragraph help text */
+    const char *inputs[4096]; /* positional arguments */
+    int ninputs;
+    const char *output;       /* -o, NULL if absent */
+    const char *format;       /* -f for output (and -i for input) */
+    const char *in_format;
+    int json, quiet, verbose;
+    int force;                /* --force: allow -o to replace an input file */
+    int progress;             /* stderr is a terminal and not --quiet */
+} cli;
+
+/* Handler for command-specific options.  Return the number of argv entries
+ * consumed (1 or 2), 0 if the option is unknown, -1 on a bad value (after
+ * printing why). */
+typedef int (*cli_option_fn)(cli *c, int argc, char **argv, int i, void *user);
+
+/* Parse argv.  Exits with 0 after --help/--version and with 2 on usage
+ * errors. */
+void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user);
+/* Error helpers: print "prog: msg" on stderr. */
+void cli_error(const cli *c, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+int cli_usage_error(const cli *c, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* Read input i ("-" when absent) or exit 3 with the reader's message. */
+int cli_read(const cli *c, const char *path, cg_mesh *m);
+/* Write the mesh to -o (stdout when absent) or exit 4. */
+int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt);
+/* Parse numbers strictly; return 0 on success. */
+int cli_parse_double(const char *s, double *out);
+int cli_parse_uint(const char *s, unsigned long *out);
+#endif

@@ -1,0 +1,290 @@
+/* cg_io.c - the driver table, whole-file loading, and safe writing.
+ *
+ * Reading: the input is brought into memory whole (mmap for regular files,
+ * a growing buffer for pipes), then the probe picks a driver from the bytes.
+ * Writing: into "<dir>/.<name>.XXXXXX" beside the target, fsync-free but
+ * flushed and checked, then rename(2) over the target, so readers of the
+ * target see either the old file or the complete new one.
+ */
+#include "cg_io.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static const cg_format formats[] = {
+    {"ply", "ply", "Stanford PLY (ascii, binary little/big endian); variants ply-ascii, ply-be",
+     cg_probe_ply, cg_read_ply, cg_write_ply},
+    {"obj", "obj", "Wavefront OBJ (v/vt/vn, polygons, groups, materials)", cg_probe_obj, cg_read_obj,
+     cg_write_obj},
+    {"stl", "stl", "STL (binary, ascii); variant stl-ascii; vertices welded on read", cg_probe_stl,
+     cg_read_stl, cg_write_stl},
+    {"off", "off coff noff", "Object File Format (OFF, COFF, NOFF)", cg_probe_off, cg_read_off,
+     cg_write_off},
+    {NULL, NULL, NULL, NULL, NULL, NULL},
+};
+
+const cg_format *cg_formats(void) { return formats; }
+
+/* "ply-ascii" -> driver "ply" with variant "ascii". */
+static const cg_format *split_name(const char *name, const char **variant) {
+    const char *dash = strchr(name, '-');
+    size_t len = dash ? (size_t)(dash - name) : strlen(name);
+    if (variant) *variant = dash ? dash + 1 : NULL;
+    for (const cg_format *f = formats; f->name; f++)
+        if (strlen(f->name) == len && strncasecmp(f->name, name, len) == 0) return f;
+    /* extensions are names too: "coff" -> off */
+    for (const cg_format *f = formats; f->name; f++) {
+        const char *e = f->extensions;
+        while (*e) {
+            size_t el = strcspn(e, " ");
+            if (el == len && strncasecmp(e, name, len) == 0) return f;
+            e += el;
+            while (*e == ' ') e++;
+        }
+    }
+    return NULL;
+}
+
+const cg_format *cg_format_by_name(const char *name) {
+    const char *variant;
+    const cg_format *f = split_name(name, &variant);
+    if (f && variant) {
+        /* only the variants we implement */
+        int ok = (!strcmp(f->name, "ply") && (!strcasecmp(variant, "ascii") || !strcasecmp(variant, "be") ||
+                                               !strcasecmp(variant, "le") || !strcasecmp(variant, "binary"))) ||
+                 (!strcmp(f->name, "stl") && (!strcasecmp(variant, "ascii") || !strcasecmp(variant, "binary")));
+        if (!ok) return NULL;
+    }
+    return f;
+}
+
+const cg_format *cg_format_by_path(const char *path) {
+    const char *slash = strrchr(path, '/');
+    const char *dot = strrchr(slash ? slash : path, '.');
+    if (!dot || !dot[1]) return NULL;
+    return split_name(dot + 1, NULL);
+}
+
+const cg_format *cg_format_probe(const uint8_t *buf, size_t n) {
+    const cg_format *best = NULL;
+    int best_score = 0;
+    for (const cg_format *f = formats; f->name; f++) {
+        int s = f->probe(buf, n, n);
+        if (s > best_score) best_score = s, best = f;
+    }
+    return best;
+}
+
+cg_result cg_file_load(const char *path, uint8_t **data, size_t *size, int *mapped, cg_error *err) {
+    int fd = 0;
+    int is_stdin = !strcmp(path, "-");
+    const char *name = is_stdin ? "<stdin>" : path;
+    *data = NULL; *size = 0; *mapped = 0;
+    if (!is_stdin && (fd = open(path, O_RDONLY)) < 0)
+        return cg_error_set(err, CG_ERR_IO, "%s: cannot open: %s", name, strerror(errno));
+    struct stat st;
+    if (fstat(fd, &st) == 0 && S_ISDIR(st.st_mode)) {
+        if (!is_stdin) close(fd);
+        return cg_error_set(err, CG_ERR_IO, "%s: is a directory", name);
+    }
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+        void *p = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
+        if (p != MAP_FAILED) {
+            madvise(p, (size_t)st.st_size, MADV_SEQUENTIAL | MADV_WILLNEED);
+            if (!is_stdin) close(fd);
+            *data = p; *size = (size_t)st.st_size; *mapped = 1;
+            return CG_OK;
+        }
+    }
+    /* A pipe, or mmap refused: read into a growing buffer. */
+    size_t cap = 1 << 20, n = 0;
+    uint8_t *buf = malloc(cap);
+    if (!buf) {
+        if (!is_stdin) close(fd);
+        return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory", name);
+    }
+    for (;;) {
+        if (n == cap) {
+            uint8_t *g = realloc(buf, cap * 2);
+            if (!g) {
+                free(buf);
+                if (!is_stdin) close(fd);
+                return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory after %zu bytes", name, n);
+            }
+            buf = g; cap *= 2;
+        }
+        ssize_t r = read(fd, buf + n, cap - n);
+        if (r == 0) break;
+        if (r < 0) {
+            if (errno == EINTR) continue;
+            int e = errno;
+            free(buf);
+            if (!is_stdin) close(fd);
+            return cg_error_set(err, CG_ERR_IO, "%s: read error at byte %zu: %s", name, n, strerror(e));
+        }
+        n += (size_t)r;
+    }
+    if (!is_stdin) close(fd);
+    *data = buf; *size = n;
+    return CG_OK;
+}
+
+void cg_file_release(uint8_t *data, size_t size, int mapped) {
+    if (!data) return;
+    if (mapped) munmap(data, size);
+    else free(data);
+}
+
+cg_result cg_read_memory(const uint8_t *buf, size_t n, const char *src, const char *format,
+                         cg_mesh *out, cg_error *err) {
+    const cg_format *f = NULL;
+    cg_mesh_init(out);
+    if (format) {
+        if (!(f = cg_format_by_name(format)))
+            return cg_error_set(err, CG_ERR_UNSUPPORTED, "%s: unknown format '%s' (cg-convert --formats lists them)",
+                                src, format);
+    } else {
+        if (n == 0) return cg_error_set(err, CG_ERR_PARSE, "%s: byte 0: empty input", src);
+        f = cg_format_probe(buf, n);
+        if (!f) {
+            /* the extension only breaks ties; content decides */
+            const cg_format *byext = cg_format_by_path(src);
+            if (byext && byext->probe(buf, n, n) > 0) f = byext;
+        }
+        if (!f)
+            return cg_error_set(err, CG_ERR_PARSE, "%s: byte 0: not a mesh format cg can read (OBJ, PLY, STL, OFF)",
+                                src);
+    }
+    cg_result r = f->read(buf, n, src, out, err);
+    if (r != CG_OK) {
+        cg_mesh_free(out);
+        return r;
+    }
+    r = cg_mesh_validate(out, err);
+    if (r != CG_OK) {
+        /* a reader bug, not an input problem: say so */
+        char msg[sizeof err->msg];
+        snprintf(msg, sizeof msg, "%s", err ? err->msg : "");
+        cg_mesh_free(out);
+        return cg_error_set(err, CG_ERR_PARSE, "%s: %s reader produced an invalid mesh: %s", src, f->name, msg);
+    }
+    return CG_OK;
+}
+
+cg_result cg_read_file(const char *path, const char *format, cg_mesh *out, cg_error *err) {
+    uint8_t *data;
+    size_t size;
+    int mapped;
+    const char *name = strcmp(path, "-") ? path : "<stdin>";
+    cg_mesh_init(out);
+    cg_result r = cg_file_load(path, &data, &size, &mapped, err);
+    if (r != CG_OK) return r;
+    r = cg_read_memory(data, size, name, format, out, err);
+    cg_file_release(data, size, mapped);
+    return r;
+}
+
+/* Resolve a driver and the write options its variant implies. */
+static cg_result pick_writer(const char *path, const char *format, const cg_write_options *opt,
+                             const cg_format **f, cg_write_options *o, cg_error *err) {
+    const char *variant = NULL;
+    if (opt) *o = *opt;
+    else memset(o, 0, sizeof *o);
+    if (format) {
+        if (!(*f = cg_format_by_name(format)))
+            return cg_error_set(err, CG_ERR_UNSUPPORTED, "unknown output format '%s' (cg-convert --formats lists them)",
+                                format);
+        split_name(format, &variant);
+    } else if (path && strcmp(path, "-")) {
+        if (!(*f = cg_format_by_path(path)))
+            return cg_error_set(err, CG_ERR_UNSUPPORTED,
+                                "%s: cannot tell the output format from the extension; use -f NAME", path);
+    } else {
+        *f = cg_format_by_name("ply"); /* the stream format between cg commands */
+    }
+    if (variant) {
+        if (!strcasecmp(variant, "ascii")) o->ascii = 1;
+        if (!strcasecmp(variant, "be")) o->big_endian = 1;
+    }
+    return CG_OK;
+}
+
+cg_result cg_write_stream(const cg_mesh *m, FILE *fp, const char *format, const cg_write_options *opt,
+                          cg_error *err) {
+    const cg_format *f;
+    cg_write_options o;
+    cg_result r = pick_writer(NULL, format, opt, &f, &o, err);
+    if (r != CG_OK) return r;
+    r = f->write(m, fp, &o, err);
+    if (r == CG_OK && (fflush(fp) != 0 || ferror(fp)))
+        r = cg_error_set(err, CG_ERR_IO, "write error: %s", strerror(errno));
+    return r;
+}
+
+cg_result cg_write_file(const cg_mesh *m, const char *path, const char *format, const cg_write_options *opt,
+                        cg_error *err) {
+    const cg_format *f;
+    cg_write_options o;
+    cg_result r = pick_writer(path, format, opt, &f, &o, err);
+    if (r != CG_OK) return r;
+    if (!strcmp(path, "-")) {
+        r = f->write(m, stdout, &o, err);
+        if (r == CG_OK && (fflush(stdout) != 0 || ferror(stdout)))
+            r = cg_error_set(err, CG_ERR_IO, "<stdout>: write error: %s", strerror(errno));
+        return r;
+    }
+
+    /* temporary file in the target's directory, so rename is atomic */
+    size_t len = strlen(path);
+    char *tmp = malloc(len + 16);
+    if (!tmp) return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory", path);
+    const char *slash = strrchr(path, '/');
+    size_t dirlen = slash ? (size_t)(slash - path + 1) : 0;
+    snprintf(tmp, len + 16, "%.*s.%s.XXXXXX", (int)dirlen, path, path + dirlen);
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        r = cg_error_set(err, CG_ERR_IO, "%s: cannot create a temporary file beside it: %s", path, strerror(errno));
+        free(tmp);
+        return r;
+    }
+    /* mkstemp makes 0600; give the file the usual permissions */
+    mode_t um = umask(0);
+    umask(um);
+    fchmod(fd, 0666 & ~um);
+    FILE *fp = fdopen(fd, "wb");
+    if (!fp) {
+        r = cg_error_set(err, CG_ERR_IO, "%s: %s", path, strerror(errno));
+        close(fd);
+        unlink(tmp);
+        free(tmp);
+        return r;
+    }
+    static const size_t bufsize = 1 << 20;
+    char *iobuf = malloc(bufsize);
+    if (iobuf) setvbuf(fp, iobuf, _IOFBF, bufsize);
+    r = f->write(m, fp, &o, err);
+    if (r == CG_OK && (fflush(fp) != 0 || ferror(fp)))
+        r = cg_error_set(err, CG_ERR_IO, "%s: write error: %s", path, strerror(errno));
+    if (fclose(fp) != 0 && r == CG_OK)
+        r = cg_error_set(err, CG_ERR_IO, "%s: write error: %s", path, strerror(errno));
+    free(iobuf);
+    if (r == CG_OK && rename(tmp, path) != 0)
+        r = cg_error_set(err, CG_ERR_IO, "%s: cannot rename the temporary file into place: %s", path,
+                         strerror(errno));
+    if (r != CG_OK) {
+        unlink(tmp);
+        if (err && !strstr(err->msg, path)) {
+            char msg[sizeof err->msg];
+            snprintf(msg, sizeof msg, "%s: %s", path, err->msg);
+            snprintf(err->msg, sizeof err->msg, "%s", msg);
+        }
+    }
+    free(tmp);
+    return r;
+}

@@ -1,0 +1,95 @@
+/* cg_io.h - format drivers: OBJ, PLY, STL, OFF, over files and streams.
+ *
+ * A driver table in the manner of GDAL: each driver has a name, extensions,
+ * a magic-byte probe and read/write functions.  Reading always parses from
+ * memory (a file is read or mapped whole; a stream is slurped), so probes
+ * see the real bytes even on a pipe and readers can check every offset
+ * against the buffer end.
+ *
+ * Readers validate every count, index and number before they trust it:
+ * error messages name the source, the line (text) or byte offset (binary)
+ * and what was wrong, e.g.  "bunny.ply: byte 1234: face 17 has index 99999
+ * out of range (35947 vertices)".  No allocation is sized by an unchecked
+ * header count: counts are first bounded by what the remaining bytes could
+ * hold.  On error the output mesh is left empty.
+ *
+ * Writers are lossless for what the format carries.  cg_write_file writes
+ * to a temporary file next to the target and renames it into place, so a
+ * failure never leaves a half-written file and never clobbers the old one.
+ */
+#ifndef CG_IO_H
+#define CG_IO_H
+
+#include "cg_mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Zeroed options mean defaults. */
+typedef struct cg_write_options {
+    int ascii;        /* PLY/STL: text variant instead of binary */
+    int big_endian;   /* PLY binary: big-endian instead of little-endian */
+    int no_normals;   /* drop attributes on write */
+    int no_uvs;
+    int no_colors;
+    const char *comment; /* header comment where the format has one */
+} cg_write_options;
+
+typedef struct cg_format {
+    const char *name;        /* "ply", "obj", "stl", "off", ... */
+    const char *extensions;  /* space separated, lower case, no dot */
+    const char *description;
+    /* Nonzero when buf (the first n bytes, n may be the whole input) looks
+     * like this format; higher values mean more certain. */
+    int (*probe)(const uint8_t *buf, size_t n, size_t total);
+    cg_result (*read)(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+    cg_result (*write)(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+} cg_format;
+
+/* The driver table, terminated by a NULL name. */
+const cg_format *cg_formats(void);
+const cg_format *cg_format_by_name(const char *name);
+/* By the file name's extension (case-insensitive); NULL when unknown. */
+const cg_format *cg_format_by_path(const char *path);
+/* By content; NULL when nothing matches. */
+const cg_format *cg_format_probe(const uint8_t *buf, size_t n);
+
+/* Read a whole file ("-" = stdin) into memory.  *data is malloc'ed or
+ * mmapped: release with cg_file_release. */
+cg_result cg_file_load(const char *path, uint8_t **data, size_t *size, int *mapped, cg_error *err);
+void cg_file_release(uint8_t *data, size_t size, int mapped);
+
+/* Read a mesh from path ("-" = stdin).  format NULL = probe the bytes (the
+ * extension is a tie-breaker only). */
+cg_result cg_read_file(const char *path, const char *format, cg_mesh *out, cg_error *err);
+cg_result cg_read_memory(const uint8_t *buf, size_t n, const char *src, const char *format,
+                         cg_mesh *out, cg_error *err);
+
+/* Write to path ("-" = stdout).  format NULL = from the extension; for
+ * stdout (or an unknown extension) the default is binary little-endian PLY,
+ * the stream format between cg commands.  Format names may carry a variant:
+ * "ply-ascii", "ply-be", "stl-ascii". */
+cg_result cg_write_file(const cg_mesh *m, const char *path, const char *format,
+                        const cg_write_options *opt, cg_error *err);
+cg_result cg_write_stream(const cg_mesh *m, FILE *f, const char *format,
+                          const cg_write_options *opt, cg_error *err);
+
+/* Individual drivers (also reachable through the table). */
+cg_result cg_read_obj(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+cg_result cg_read_ply(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+cg_result cg_read_stl(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+cg_result cg_write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+cg_result cg_write_stl(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+cg_result cg_write_off(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+int cg_probe_obj(const uint8_t *buf, size_t n, size_t total);
+int cg_probe_ply(const uint8_t *buf, size_t n, size_t total);
+int cg_probe_stl(const uint8_t *buf, size_t n, size_t total);
+int cg_probe_off(const uint8_t *buf, size_t n, size_t total);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

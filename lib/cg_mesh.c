@@ -1,0 +1,232 @@
+/* cg_mesh.c - lifetime, validation and exact welding of cg_mesh. */
+#include "cg_mesh.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+cg_result cg_error_set(cg_error *err, cg_result code, const char *fmt, ...) {
+    if (err) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+        va_end(ap);
+        err->code = code;
+    }
+    return code;
+}
+
+const char *cg_result_name(cg_result r) {
+    switch (r) {
+    case CG_OK: return "ok";
+    case CG_ERR_NOMEM: return "out of memory";
+    case CG_ERR_IO: return "i/o error";
+    case CG_ERR_PARSE: return "parse error";
+    case CG_ERR_INVALID: return "invalid argument";
+    case CG_ERR_UNSUPPORTED: return "unsupported";
+    case CG_ERR_TOPOLOGY: return "topology error";
+    }
+    return "unknown error";
+}
+
+void cg_mesh_init(cg_mesh *m) { memset(m, 0, sizeof *m); }
+
+static void free_names(char **names, uint32_t n) {
+    for (uint32_t i = 0; i < n; i++) free(names[i]);
+    free(names);
+}
+
+void cg_mesh_free(cg_mesh *m) {
+    if (!m) return;
+    free(m->pos); free(m->nrm); free(m->uv); free(m->col);
+    free(m->corners); free(m->offsets);
+    free(m->group); free(m->material);
+    free_names(m->group_names, m->ngroup_names);
+    free_names(m->material_names, m->nmaterial_names);
+    free(m->mtllib);
+    memset(m, 0, sizeof *m);
+}
+
+void cg_mesh_move(cg_mesh *dst, cg_mesh *src) {
+    if (dst == src) return;
+    cg_mesh_free(dst);
+    *dst = *src;
+    memset(src, 0, sizeof *src);
+}
+
+static void *dup_array(const void *p, size_t bytes, int *fail) {
+    if (!p) return NULL;
+    void *q = malloc(bytes ? bytes : 1);
+    if (!q) { *fail = 1; return NULL; }
+    memcpy(q, p, bytes);
+    return q;
+}
+
+static char **dup_names(char **names, uint32_t n, int *fail) {
+    if (!names) return NULL;
+    char **out = calloc(n ? n : 1, sizeof *out);
+    if (!out) { *fail = 1; return NULL; }
+    for (uint32_t i = 0; i < n; i++)
+        if (names[i] && !(out[i] = strdup(names[i]))) *fail = 1;
+    return out;
+}
+
+cg_result cg_mesh_copy(cg_mesh *dst, const cg_mesh *src, cg_error *err) {
+    cg_mesh m;
+    int fail = 0;
+    size_t nv = src->nv, nf = src->nf;
+    cg_mesh_init(&m);
+    m.nv = src->nv; m.nf = src->nf; m.ncorners = src->ncorners;
+    m.pos = dup_array(src->pos, nv * 3 * sizeof(float), &fail);
+    m.nrm = dup_array(src->nrm, nv * 3 * sizeof(float), &fail);
+    m.uv = dup_array(src->uv, nv * 2 * sizeof(float), &fail);
+    m.col = dup_array(src->col, nv * 4 * sizeof(float), &fail);
+    m.corners = dup_array(src->corners, (size_t)src->ncorners * sizeof(uint32_t), &fail);
+    m.offsets = dup_array(src->offsets, (nf + 1) * sizeof(uint32_t), &fail);
+    m.group = dup_array(src->group, nf * sizeof(uint32_t), &fail);
+    m.material = dup_array(src->material, nf * sizeof(uint32_t), &fail);
+    m.group_names = dup_names(src->group_names, src->ngroup_names, &fail);
+    m.ngroup_names = src->ngroup_names;
+    m.material_names = dup_names(src->material_names, src->nmaterial_names, &fail);
+    m.nmaterial_names = src->nmaterial_names;
+    if (src->mtllib && !(m.mtllib = strdup(src->mtllib))) fail = 1;
+    if (fail) {
+        cg_mesh_free(&m);
+        return cg_error_set(err, CG_ERR_NOMEM, "out of memory copying a mesh of %u vertices", src->nv);
+    }
+    cg_mesh_move(dst, &m);
+    return CG_OK;
+}
+
+cg_result cg_mesh_alloc(cg_mesh *m, uint32_t nv, unsigned attrs, uint32_t nf,
+                        uint32_t ncorners, int force_offsets, cg_error *err) {
+    cg_mesh_free(m);
+    m->nv = nv; m->nf = nf; m->ncorners = ncorners;
+    size_t v = nv ? nv : 1;
+    m->pos = malloc(v * 3 * sizeof(float));
+    if (attrs & CG_ATTR_NORMAL) m->nrm = malloc(v * 3 * sizeof(float));
+    if (attrs & CG_ATTR_UV) m->uv = malloc(v * 2 * sizeof(float));
+    if (attrs & CG_ATTR_COLOR) m->col = malloc(v * 4 * sizeof(float));
+    m->corners = malloc((ncorners ? (size_t)ncorners : 1) * sizeof(uint32_t));
+    if (force_offsets || (uint64_t)ncorners != 3ull * nf)
+        m->offsets = malloc(((size_t)nf + 1) * sizeof(uint32_t));
+    int fail = !m->pos || !m->corners || ((attrs & CG_ATTR_NORMAL) && !m->nrm) ||
+               ((attrs & CG_ATTR_UV) && !m->uv) || ((attrs & CG_ATTR_COLOR) && !m->col) ||
+               ((force_offsets || (uint64_t)ncorners != 3ull * nf) && !m->offsets);
+    if (fail) {
+        cg_mesh_free(m);
+        return cg_error_set(err, CG_ERR_NOMEM, "out of memory for %u vertices and %u faces", nv, nf);
+    }
+    if (m->offsets) m->offsets[0] = 0;
+    return CG_OK;
+}
+
+int cg_mesh_is_triangles(const cg_mesh *m) {
+    if (!m->offsets) return 1;
+    for (uint32_t f = 0; f < m->nf; f++)
+        if (m->offsets[f + 1] - m->offsets[f] != 3) return 0;
+    return 1;
+}
+
+void cg_mesh_compact_offsets(cg_mesh *m) {
+    if (m->offsets && cg_mesh_is_triangles(m)) {
+        free(m->offsets);
+        m->offsets = NULL;
+    }
+}
+
+cg_result cg_mesh_validate(const cg_mesh *m, cg_error *err) {
+    if (m->nv && !m->pos) return cg_error_set(err, CG_ERR_INVALID, "mesh has %u vertices but no positions", m->nv);
+    if (!m->offsets && (uint64_t)m->ncorners != 3ull * m->nf)
+        return cg_error_set(err, CG_ERR_INVALID, "mesh has %u corners for %u triangles", m->ncorners, m->nf);
+    if (m->offsets) {
+        if (m->offsets[0] != 0) return cg_error_set(err, CG_ERR_INVALID, "face offsets do not start at 0");
+        for (uint32_t f = 0; f < m->nf; f++)
+            if (m->offsets[f + 1] < m->offsets[f] + 1)
+                return cg_error_set(err, CG_ERR_INVALID, "face %u has no corners", f);
+        if (m->offsets[m->nf] != m->ncorners)
+            return cg_error_set(err, CG_ERR_INVALID, "face offsets end at %u, not at %u corners",
+                                m->offsets[m->nf], m->ncorners);
+    }
+    for (uint32_t c = 0; c < m->ncorners; c++)
+        if (m->corners[c] >= m->nv)
+            return cg_error_set(err, CG_ERR_INVALID, "corner %u has vertex index %u out of range (%u vertices)",
+                                c, m->corners[c], m->nv);
+    for (uint32_t f = 0; m->group && f < m->nf; f++)
+        if (m->group[f] >= m->ngroup_names)
+            return cg_error_set(err, CG_ERR_INVALID, "face %u has group %u of %u", f, m->group[f], m->ngroup_names);
+    for (uint32_t f = 0; m->material && f < m->nf; f++)
+        if (m->material[f] >= m->nmaterial_names)
+            return cg_error_set(err, CG_ERR_INVALID, "face %u has material %u of %u", f, m->material[f],
+                                m->nmaterial_names);
+    return CG_OK;
+}
+
+uint32_t cg_names_intern(char ***names, uint32_t *n, const char *name, size_t len) {
+    for (uint32_t i = 0; i < *n; i++)
+        if (strlen((*names)[i]) == len && memcmp((*names)[i], name, len) == 0) return i;
+    /* grow in powers of two; n is small in practice (groups, materials) */
+    if ((*n & (*n - 1)) == 0) {
+        char **g = realloc(*names, (size_t)(*n ? 2 * *n : 1) * sizeof **names);
+        if (!g) return UINT32_MAX;
+        *names = g;
+    }
+    char *s = malloc(len + 1);
+    if (!s) return UINT32_MAX;
+    memcpy(s, name, len);
+    s[len] = 0;
+    (*names)[*n] = s;
+    return (*n)++;
+}
+
+/* Hash of the three coordinate bit patterns, -0 folded onto +0 so that
+ * positions equal under == weld together. */
+static inline uint32_t bits_of(float x) {
+    uint32_t u;
+    if (x == 0.0f) x = 0.0f;
+    memcpy(&u, &x, 4);
+    return u;
+}
+
+static inline uint64_t hash3(const float *p) {
+    uint64_t h = bits_of(p[0]) * 0x9E3779B97F4A7C15ull;
+    h ^= (h >> 29) ^ (bits_of(p[1]) * 0xC2B2AE3D27D4EB4Full);
+    h ^= (h >> 31) ^ (bits_of(p[2]) * 0x165667B19E3779F9ull);
+    return h ^ (h >> 32);
+}
+
+uint32_t cg_weld_exact(const float *pos, uint32_t nv, uint32_t *remap) {
+    if (nv == 0) return 0;
+    size_t cap = 1;
+    while (cap < (size_t)nv * 2) cap <<= 1;
+    uint32_t *table = malloc(cap * sizeof *table);
+    if (!table) {
+        /* Quadratic fallback would be too slow; identity keeps callers sound. */
+        for (uint32_t v = 0; v < nv; v++) remap[v] = v;
+        return nv;
+    }
+    memset(table, 0xff, cap * sizeof *table);
+    uint32_t distinct = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const float *p = pos + 3 * (size_t)v;
+        size_t i = hash3(p) & (cap - 1);
+        for (;;) {
+            uint32_t u = table[i];
+            if (u == UINT32_MAX) {
+                table[i] = v;
+                remap[v] = v;
+                distinct++;
+                break;
+            }
+            const float *q = pos + 3 * (size_t)u;
+            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2] && !isnan(p[0])) {
+                remap[v] = u;
+                break;
+            }
+            i = (i + 1) & (cap - 1);
+        }
+    }
+    free(table);
+    return distinct;
+}

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Configure and build cg into build/ (Release, bridges on).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release ${CG_CMAKE_ARGS:-} >/dev/null
+cmake --build build -j"$(nproc)"

@@ -1,0 +1,41 @@
+# Unit tests (C, one file per module: tests/unit/test_*.c) and command tests
+# (tests/cmd/*.sh, run against the built binaries and ../shared/data).
+set(CG_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "the shared mesh corpus")
+set(CG_TEST_ENV "CG_DATA=${CG_SHARED_DATA}" "CG_LOCAL_DATA=${PROJECT_SOURCE_DIR}/data"
+                "CG_BIN=${PROJECT_BINARY_DIR}" "CG_SRC=${PROJECT_SOURCE_DIR}")
+
+file(GLOB CG_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.c)
+foreach(src ${CG_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
+  target_link_libraries(${name} PRIVATE cg)
+  add_test(NAME unit.${name} COMMAND ${name})
+  set_tests_properties(unit.${name} PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 600)
+endforeach()
+
+file(GLOB CG_BRIDGE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bridge/test_*.c)
+if(TARGET cg_bridge)
+  foreach(src ${CG_BRIDGE_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/unit)
+    target_link_libraries(${name} PRIVATE cg cg_bridge)
+    add_test(NAME bridge.${name} COMMAND ${name})
+    set_tests_properties(bridge.${name} PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 600)
+  endforeach()
+endif()
+
+file(GLOB CG_CMD_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd/*.sh)
+foreach(script ${CG_CMD_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cmd.${name} COMMAND bash ${script})
+  set_tests_properties(cmd.${name} PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 900)
+endforeach()
+
+if(CG_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+if(CG_BENCH)
+  add_subdirectory(bench)
+endif()

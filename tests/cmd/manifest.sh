@@ -1,0 +1,47 @@
+# cg-check --json against the independently measured corpus manifest
+# (../shared/checks/report-vs-manifest: boundary edges, non-manifold edges
+# and components on every OBJ/PLY/STL/OFF file), plus more fields here.
+. "$(dirname "$0")/common.bash"
+CHECKS=${CG_DATA:+$CG_DATA/../checks}
+if [ ! -d "$DATA" ]; then echo "corpus not found; skipped"; echo "0 passed, 0 failed"; exit 0; fi
+if python3 "$CHECKS/report-vs-manifest" "$BIN" > "$T/rvm.txt" 2>&1; then ok; else bad "report-vs-manifest: $(tail -20 "$T/rvm.txt")"; fi
+tail -1 "$T/rvm.txt"
+# the other fields of MANIFEST.metrics.json
+python3 - "$BIN" "$DATA" <<'PY' > "$T/more.txt" 2>&1 && ok || bad "manifest fields: $(cat "$T/more.txt" | tail -30)"
+import json, os, subprocess, sys
+bindir, data = sys.argv[1], sys.argv[2]
+pairs = [("vertices", "vertices"), ("faces", "faces"), ("edges", "edges"),
+         ("boundary_loops", "boundary_loops"), ("nonmanifold_vertices", "nonmanifold_vertices"),
+         ("orientation_conflicts", "orientation_conflict_edges"),
+         ("duplicate_faces", "duplicate_faces"), ("duplicate_vertices", "duplicate_position_vertices"),
+         ("unreferenced_vertices", "unreferenced_vertices"), ("euler", "euler_characteristic")]
+bad = total = 0
+for e in json.load(open(os.path.join(data, "MANIFEST.metrics.json"))):
+    f, m = e["file"], e.get("metrics") or {}
+    if not f.lower().endswith((".obj", ".ply", ".stl", ".off")) or "faces" not in m:
+        continue
+    if m.get("nan_or_inf_coords"):
+        continue  # we reject such files (tested in cli.sh)
+    total += 1
+    p = subprocess.run([os.path.join(bindir, "cg-info"), "--json", os.path.join(data, f)],
+                       capture_output=True, text=True)
+    try:
+        j = json.loads(p.stdout)
+    except ValueError:
+        print(f, "no json", p.stderr.strip()); bad += 1; continue
+    if f.lower().endswith(".stl"):
+        pairs_f = [p_ for p_ in pairs if p_[0] not in ("vertices", "duplicate_vertices")]
+    elif f.lower().endswith(".obj") and ("vt" in e.get("format", "") or "vn" in e.get("format", "")):
+        pairs_f = [p_ for p_ in pairs if p_[0] not in ("vertices", "duplicate_vertices", "unreferenced_vertices")]
+    else:
+        pairs_f = pairs
+    diffs = [f"{a}={j.get(a)} want {m.get(b)}" for a, b in pairs_f if b in m and j.get(a) != m.get(b)]
+    if m.get("signed_volume") is not None and abs(j["volume"] - m["signed_volume"]) > 1e-4 * max(1e-9, abs(m["signed_volume"])) + 1e-9:
+        diffs.append(f"volume={j['volume']} want {m['signed_volume']}")
+    if diffs:
+        bad += 1; print(f + ": " + ", ".join(diffs))
+print(f"{total - bad}/{total} agree on all fields")
+sys.exit(1 if bad else 0)
+PY
+tail -1 "$T/more.txt"
+finish
