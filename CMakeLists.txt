@@ -17,6 +17,7 @@ option(CG_BRIDGES "build the C++ bridges (CGAL, OpenMesh, ...)" ON)
 option(CG_BENCH "build benchmarks against peer libraries" OFF)
 
 include(GNUInstallDirs)
+include(CTest)
 add_compile_options(-Wall -Wextra)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 if(CG_SANITIZE)
@@ -71,7 +72,6 @@ install(FILES ${CG_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${CG_MAN7} DESTINATION ${CMAKE_INSTALL_MANDIR}/man7)
 
 # ---- tests -------------------------------------------------------------------
-include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -169,10 +169,11 @@ cg_result cg_read_memory(const uint8_t *buf, size_t n, const char *src, const ch
     r = cg_mesh_validate(out, err);
     if (r != CG_OK) {
         /* a reader bug, not an input problem: say so */
-        char msg[sizeof err->msg];
-        snprintf(msg, sizeof msg, "%s", err ? err->msg : "");
+        char msg[sizeof err->msg] = "";
+        if (err) memcpy(msg, err->msg, sizeof msg);
         cg_mesh_free(out);
-        return cg_error_set(err, CG_ERR_PARSE, "%s: %s reader produced an invalid mesh: %s", src, f->name, msg);
+        return cg_error_set(err, CG_ERR_PARSE, "%.200s: %s reader produced an invalid mesh: %.250s", src, f->name,
+                            msg);
     }
     return CG_OK;
 }
@@ -281,8 +282,8 @@ cg_result cg_write_file(const cg_mesh *m, const char *path, const char *format, 
         unlink(tmp);
         if (err && !strstr(err->msg, path)) {
             char msg[sizeof err->msg];
-            snprintf(msg, sizeof msg, "%s: %s", path, err->msg);
-            snprintf(err->msg, sizeof err->msg, "%s", msg);
+            memcpy(msg, err->msg, sizeof msg);
+            cg_error_set(err, r, "%.200s: %.300s", path, msg);
         }
     }
     free(tmp);

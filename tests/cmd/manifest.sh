@@ -4,7 +4,17 @@
 . "$(dirname "$0")/common.bash"
 CHECKS=${CG_DATA:+$CG_DATA/../checks}
 if [ ! -d "$DATA" ]; then echo "corpus not found; skipped"; echo "0 passed, 0 failed"; exit 0; fi
-if python3 "$CHECKS/report-vs-manifest" "$BIN" > "$T/rvm.txt" 2>&1; then ok; else bad "report-vs-manifest: $(tail -20 "$T/rvm.txt")"; fi
+# Files with NaN/Inf coordinates are rejected by our readers (exit 3, by
+# design), so the checker sees no JSON for them; every other file must agree.
+python3 "$CHECKS/report-vs-manifest" "$BIN" > "$T/rvm.txt" 2>&1
+nonfinite=$(python3 -c "
+import json,sys
+for e in json.load(open(sys.argv[1])):
+    if (e.get('metrics') or {}).get('nan_or_inf_coords'): print(e['file'])" "$DATA/MANIFEST.metrics.json")
+others=$(grep -v ' corpus meshes agree' "$T/rvm.txt" | grep -vF "$nonfinite" || true)
+check "report-vs-manifest: $others" test -z "$others"
+check "checker ran" grep -q ' corpus meshes agree' "$T/rvm.txt"
+for f in $nonfinite; do expect_exit 3 "$BIN/cg-check" "$DATA/$f"; done
 tail -1 "$T/rvm.txt"
 # the other fields of MANIFEST.metrics.json
 python3 - "$BIN" "$DATA" <<'PY' > "$T/more.txt" 2>&1 && ok || bad "manifest fields: $(cat "$T/more.txt" | tail -30)"
@@ -30,7 +40,8 @@ for e in json.load(open(os.path.join(data, "MANIFEST.metrics.json"))):
     except ValueError:
         print(f, "no json", p.stderr.strip()); bad += 1; continue
     if f.lower().endswith(".stl"):
-        pairs_f = [p_ for p_ in pairs if p_[0] not in ("vertices", "duplicate_vertices")]
+        # STL has no vertex list: raw vertex counts do not carry over
+        pairs_f = [p_ for p_ in pairs if p_[0] not in ("vertices", "duplicate_vertices", "unreferenced_vertices")]
     elif f.lower().endswith(".obj") and ("vt" in e.get("format", "") or "vn" in e.get("format", "")):
         pairs_f = [p_ for p_ in pairs if p_[0] not in ("vertices", "duplicate_vertices", "unreferenced_vertices")]
     else:

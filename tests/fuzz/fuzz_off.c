@@ -1,0 +1,5 @@
+/* fuzz_off.c - libFuzzer harness for the OFF reader (see fuzz_common.h). */
+#include "fuzz_common.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) { return fuzz_read("off", data, size); }

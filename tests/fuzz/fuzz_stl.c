@@ -1,0 +1,5 @@
+/* fuzz_stl.c - libFuzzer harness for the STL reader (see fuzz_common.h). */
+#include "fuzz_common.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) { return fuzz_read("stl", data, size); }

@@ -1,0 +1,298 @@
+/* test_off.c - the OFF driver (lib/io_off.c): corpus counts, variants,
+ * round trips, bad input, huge header counts, truncation. */
+#include "cg_io.h"
+#include "test.h"
+
+#include <stdint.h>
+#include <time.h>
+
+static uint8_t *load(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    uint8_t *b = malloc((size_t)len + 1);
+    if (b && fread(b, 1, (size_t)len, f) != (size_t)len) {
+        free(b);
+        b = NULL;
+    }
+    fclose(f);
+    *n = (size_t)len;
+    return b;
+}
+
+static cg_result read_str(const char *text, cg_mesh *m, cg_error *err) {
+    return cg_read_off((const uint8_t *)text, strlen(text), "t.off", m, err);
+}
+
+static int same_floats(const float *a, const float *b, size_t n) {
+    if (!a || !b) return a == b;
+    return memcmp(a, b, n * sizeof(float)) == 0;
+}
+static int same_u32(const uint32_t *a, const uint32_t *b, size_t n) {
+    if (!a || !b) return a == b;
+    return memcmp(a, b, n * sizeof(uint32_t)) == 0;
+}
+static int mesh_equal(const cg_mesh *a, const cg_mesh *b) {
+    return a->nv == b->nv && a->nf == b->nf && a->ncorners == b->ncorners &&
+           same_floats(a->pos, b->pos, 3 * (size_t)a->nv) && same_floats(a->nrm, b->nrm, 3 * (size_t)a->nv) &&
+           same_floats(a->uv, b->uv, 2 * (size_t)a->nv) && same_floats(a->col, b->col, 4 * (size_t)a->nv) &&
+           same_u32(a->corners, b->corners, a->ncorners) &&
+           same_u32(a->offsets, b->offsets, a->offsets ? a->nf + 1 : 0);
+}
+
+static uint32_t count_faces_of_size(const cg_mesh *m, uint32_t k) {
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < m->nf; f++) n += cg_mesh_face_size(m, f) == k;
+    return n;
+}
+
+static char *write_mem(const cg_mesh *m, size_t *len) {
+    char *buf = NULL;
+    FILE *f = open_memstream(&buf, len);
+    if (!f) return NULL;
+    cg_error err = {0};
+    cg_result r = cg_write_off(m, f, NULL, &err);
+    fclose(f);
+    if (r != CG_OK) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
+static void round_trip(const cg_mesh *m, const char *what) {
+    size_t len1, len2;
+    char *t1 = write_mem(m, &len1);
+    REQUIRE(t1);
+    cg_mesh r;
+    cg_mesh_init(&r);
+    cg_error err = {0};
+    cg_result rc = cg_read_off((const uint8_t *)t1, len1, what, &r, &err);
+    if (rc != CG_OK) fprintf(stderr, "%s: %s\n", what, err.msg);
+    CHECK(rc == CG_OK);
+    int eq = mesh_equal(m, &r);
+    if (!eq) fprintf(stderr, "OFF round trip of %s changed the mesh\n", what);
+    CHECK(eq);
+    char *t2 = write_mem(&r, &len2);
+    CHECK(t2 && len1 == len2 && !memcmp(t1, t2, len1));
+    free(t1);
+    free(t2);
+    cg_mesh_free(&r);
+}
+
+typedef struct corpus_case {
+    const char *path;
+    uint32_t nv, nf;
+} corpus_case;
+
+static const corpus_case cases[] = {
+    {"formats/off/cgal_mpi.off", 90, 52},
+    {"formats/off/cgal_P.off", 26, 25},
+    {"formats/off/trimesh_comments.off", 8, 6},
+    {"more/formats/off/trimesh_whitespace.off", 8, 6},
+    {"scans/cgal_bunny00_closed.off", 37706, 75408},
+    {"scans/cgal_fandisk.off", 6475, 12946},
+    {"scans/cgal_elephant.off", 2775, 5558},
+    {"scans/cgal_camel.off", 9770, 19536},
+    {"scans/cgal_bear.off", 13826, 27648},
+    {"broken/cgal_elephant-with-holes.off", 2798, 4463},
+    {"broken/cgal_blobby-shuffled.off", 2027, 4050},
+    {"broken/cgal_degtri_sliding.off", 8, 8},
+    {"more/broken/igl_cow.off", 2762, 5520},
+    {"more/scans/igl_fertility.off", 4494, 9000},
+    {"csg/ballA.off", 1900, 3796},
+};
+
+static void test_corpus(void) {
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *path = t_data(cases[i].path);
+        if (!path) continue;
+        size_t n;
+        uint8_t *b = load(path, &n);
+        REQUIRE(b);
+        cg_mesh m;
+        cg_mesh_init(&m);
+        cg_error err = {0};
+        cg_result r = cg_read_off(b, n, cases[i].path, &m, &err);
+        if (r != CG_OK) fprintf(stderr, "%s\n", err.msg);
+        CHECK(r == CG_OK);
+        CHECK_EQ(m.nv, cases[i].nv);
+        CHECK_EQ(m.nf, cases[i].nf);
+        CHECK(cg_probe_off(b, n, n) > 0);
+        if (!strcmp(cases[i].path, "formats/off/cgal_mpi.off")) {
+            static const uint32_t sizes[][2] = {{3, 13}, {4, 12}, {5, 2}, {6, 10}, {7, 3}, {8, 6}, {9, 2}, {10, 4}};
+            for (int k = 0; k < 8; k++) CHECK_EQ(count_faces_of_size(&m, sizes[k][0]), sizes[k][1]);
+        }
+        if (!strcmp(cases[i].path, "formats/off/cgal_P.off")) {
+            CHECK_EQ(count_faces_of_size(&m, 3), 2);
+            CHECK_EQ(count_faces_of_size(&m, 4), 21);
+            CHECK_EQ(count_faces_of_size(&m, 6), 2);
+        }
+        if (strstr(cases[i].path, "trimesh_")) {
+            CHECK_EQ(count_faces_of_size(&m, 4), 6);
+            CHECK(m.pos[3] == 0.0f && m.pos[4] == 1.632993f); /* the vertex with a comment after it */
+            CHECK(m.col == NULL);                             /* face colours are skipped */
+        }
+        if (m.offsets == NULL) CHECK(m.ncorners == 3 * m.nf);
+        round_trip(&m, cases[i].path);
+        cg_mesh_free(&m);
+        free(b);
+    }
+}
+
+static void test_variants(void) {
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+
+    /* counts on the keyword line, comments everywhere, face colour */
+    CHECK(read_str("# lead\nOFF 3 1 0 # c\n0 0 0\n1 0 # mid\n 0\n0 1 0\n3 0 1 2 255 0 0\n", &m, &err) == CG_OK);
+    CHECK_EQ(m.nv, 3);
+    CHECK_EQ(m.nf, 1);
+    CHECK(m.offsets == NULL && m.col == NULL);
+
+    /* no edge count, glued keyword, headerless */
+    CHECK(read_str("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", &m, &err) == CG_OK);
+    CHECK_EQ(m.nf, 1);
+    CHECK(read_str("OFF3 1 0\n0 0 0 1 0 0 0 1 0 3 0 1 2\n", &m, &err) == CG_OK);
+    CHECK_EQ(m.nf, 1);
+    CHECK(read_str("3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", &m, &err) == CG_OK);
+    CHECK_EQ(m.nv, 3);
+
+    /* COFF: integer colours (with and without alpha) and float colours */
+    CHECK(read_str("COFF\n3 1 0\n0 0 0 255 0 0\n1 0 0 0 255 0 128\n0 1 0 0.5 0.25 1 0.75\n3 0 1 2\n", &m, &err) ==
+          CG_OK);
+    REQUIRE(m.col);
+    CHECK(m.col[0] == 1.0f && m.col[1] == 0.0f && m.col[3] == 1.0f);
+    CHECK(m.col[5] == 1.0f && m.col[7] == 128 / 255.0f);
+    CHECK(m.col[8] == 0.5f && m.col[9] == 0.25f && m.col[10] == 1.0f && m.col[11] == 0.75f);
+    round_trip(&m, "coff");
+
+    /* NOFF, CNOFF, STOFF */
+    CHECK(read_str("NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 -1\n3 0 1 2\n", &m, &err) == CG_OK);
+    REQUIRE(m.nrm);
+    CHECK(m.nrm[2] == 1.0f && m.nrm[8] == -1.0f);
+    round_trip(&m, "noff");
+    CHECK(read_str("CNOFF\n3 1 0\n0 0 0 0 0 1 10 20 30\n1 0 0 0 0 1 1 2 3 4\n0 1 0 0 0 1 0 0 0\n3 0 1 2\n", &m,
+                   &err) == CG_OK);
+    CHECK(m.nrm && m.col && m.col[0] == 10 / 255.0f && m.col[7] == 4 / 255.0f);
+    round_trip(&m, "cnoff");
+    CHECK(read_str("STOFF\n3 1 0\n0 0 0 0.5 1\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n", &m, &err) == CG_OK);
+    CHECK(m.uv && m.uv[0] == 0.5f && m.uv[1] == 1.0f);
+    round_trip(&m, "stoff");
+    CHECK(read_str("STCOFF\n3 1 0\n0 0 0 1 2 3 0.5 1\n1 0 0 1 2 3 1 0\n0 1 0 1 2 3 0 1\n3 0 1 2\n", &m, &err) ==
+          CG_OK);
+    CHECK(m.uv && m.col && m.uv[0] == 0.5f && m.col[0] == 1 / 255.0f);
+    round_trip(&m, "stcoff");
+
+    /* float colours that print as integers still round-trip */
+    cg_mesh_free(&m);
+    REQUIRE(cg_mesh_alloc(&m, 3, CG_ATTR_COLOR, 1, 3, 0, &err) == CG_OK);
+    float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0}, c[12] = {1, 0, 0, 1, 0, 1, 0, 1, 0.3f, 0.3f, 0.3f, 1};
+    memcpy(m.pos, p, sizeof p);
+    memcpy(m.col, c, sizeof c);
+    for (uint32_t i = 0; i < 3; i++) m.corners[i] = i;
+    round_trip(&m, "float colours");
+
+    /* an empty mesh */
+    CHECK(read_str("OFF\n0 0 0\n", &m, &err) == CG_OK);
+    CHECK(m.nv == 0 && m.nf == 0);
+    cg_mesh_free(&m);
+}
+
+static void test_bad_input(void) {
+    static const char *bad[] = {
+        "",
+        "# nothing\n",
+        "PLY\n",
+        "OFF\n",
+        "OFF\n3\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n",                  /* truncated vertices */
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n",           /* missing face */
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",    /* truncated face */
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",  /* index out of range */
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -1\n", /* negative index */
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n",    /* 2 vertices */
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 x\n",
+        "OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 1e40\n0 1 0\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 0.0.0\n0 1 0\n3 0 1 2\n",
+        "OFF\n-3 1 0\n",
+        "OFF\n4000000000 1 0\n0 0 0\n",
+        "OFF\n4294967295 4294967295 0\n",
+        "OFF\n99999999999999999999999 1 0\n",
+        "OFF\n3 400000000 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n",
+        "COFF\n3 1 0\n0 0 0 1 2\n1 0 0 1 2 3\n0 1 0 1 2 3\n3 0 1 2\n",
+        "COFF\n3 1 0\n0 0 0 300 0 0\n1 0 0 1 2 3\n0 1 0 1 2 3\n3 0 1 2\n",
+        "OFF\n1.5 1 0\n",
+        "\x01\x02OFF\n",
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        cg_mesh m;
+        cg_mesh_init(&m);
+        cg_error err = {0};
+        cg_result r = cg_read_off((const uint8_t *)bad[i], strlen(bad[i]), "bad.off", &m, &err);
+        if (r != CG_ERR_PARSE || !strstr(err.msg, "bad.off: line "))
+            fprintf(stderr, "bad input %zu: rc %d msg '%s'\n", i, (int)r, err.msg);
+        CHECK(r == CG_ERR_PARSE);
+        CHECK(strstr(err.msg, "bad.off: line ") != NULL);
+        CHECK(m.nv == 0 && m.pos == NULL);
+        cg_mesh_free(&m);
+    }
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+    CHECK(read_str("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n\n3 0 1 7\n", &m, &err) == CG_ERR_PARSE);
+    CHECK(strstr(err.msg, "line 7:") != NULL && strstr(err.msg, "7 out of range") != NULL);
+    CHECK(read_str("4OFF\n1 0 0\n0 0 0 0\n", &m, &err) == CG_ERR_UNSUPPORTED);
+    CHECK(read_str("OFF BINARY\n", &m, &err) == CG_ERR_UNSUPPORTED);
+
+    /* a header claiming 4e9 vertices fails fast, before allocating */
+    clock_t t0 = clock();
+    CHECK(read_str("OFF\n4000000000 4000000000 0\n0 0 0\n", &m, &err) == CG_ERR_PARSE);
+    CHECK(strstr(err.msg, "4000000000") != NULL);
+    CHECK((double)(clock() - t0) / CLOCKS_PER_SEC < 0.5);
+}
+
+static void test_truncation(void) {
+    const char *s = "# cut\nCOFF\n4 2 0\n0 0 0 255 0 0\n1 0 0 0 255 0 128\n0.5 1e-3 0 0.5 0.5 0.5\n"
+                    "1 1 1 1 1 1 1 # x\n3 0 1 2 1 0 0\n4 0 1 3 2\n";
+    size_t n = strlen(s);
+    int passed = 0, failed = 0, unclear = 0;
+    for (size_t k = 0; k <= n; k++) {
+        uint8_t *b = malloc(k ? k : 1);
+        memcpy(b, s, k);
+        cg_mesh m;
+        cg_mesh_init(&m);
+        cg_error err = {0};
+        cg_result r = cg_read_off(b, k, "cut.off", &m, &err);
+        if (r == CG_OK) passed++, unclear += cg_mesh_validate(&m, &err) != CG_OK;
+        else failed++, unclear += r != CG_ERR_PARSE || !strstr(err.msg, "cut.off: line ");
+        cg_mesh_free(&m);
+        free(b);
+    }
+    CHECK(passed > 0 && failed > 0);
+    CHECK_EQ(unclear, 0);
+}
+
+static void test_probe(void) {
+    const char *yes[] = {"OFF\n", "  # c\n\nCOFF 1 2 3", "NOFF\n", "CNOFF\n", "STOFF\n", "OFF8 6 12\n"};
+    const char *no[] = {"OFFSET 1\n", "ply\n", "v 1 2 3\n", "solid x\n", "3 1 0\n"};
+    for (size_t i = 0; i < sizeof yes / sizeof yes[0]; i++)
+        CHECK(cg_probe_off((const uint8_t *)yes[i], strlen(yes[i]), strlen(yes[i])) > 0);
+    for (size_t i = 0; i < sizeof no / sizeof no[0]; i++)
+        CHECK_EQ(cg_probe_off((const uint8_t *)no[i], strlen(no[i]), strlen(no[i])), 0);
+}
+
+int main(void) {
+    RUN(test_corpus);
+    RUN(test_variants);
+    RUN(test_bad_input);
+    RUN(test_truncation);
+    RUN(test_probe);
+    return TEST_RESULT();
+}
