@@ -118,6 +118,30 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(cg_bridge PRIVATE -Wno-maybe-uninitialized)
 endif()
 target_link_libraries(cg_bridge PUBLIC cg PRIVATE OpenMeshCore)
+target_compile_definitions(cg_bridge PUBLIC CG_HAVE_OPENMESH=1)
+# Later bridges only add their file: each is compiled and linked when it
+# exists and its library was found.  A bridge whose library is missing is
+# left out (its header's functions then do not exist: callers check
+# CG_HAVE_<LIB>, which is defined PUBLIC for each bridge built).
+foreach(spec "cg_cgal.cpp;CG_HAVE_CGAL;CGAL::CGAL"
+             "cg_openvdb.cpp;CG_HAVE_OPENVDB;cg::openvdb"
+             "cg_tetgen.cpp;CG_HAVE_TETGEN;cg::tetgen"
+             "cg_draco.cpp;CG_HAVE_DRACO;draco::draco")
+  list(GET spec 0 src)
+  list(GET spec 1 flag)
+  list(GET spec 2 lib)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    if(${flag})
+      target_sources(cg_bridge PRIVATE ${src})
+      target_link_libraries(cg_bridge PRIVATE ${lib})
+      target_compile_definitions(cg_bridge PUBLIC ${flag}=1)
+      message(STATUS "cg bridge: building ${src}")
+    else()
+      message(STATUS "cg bridge: ${src} skipped (library not found)")
+    endif()
+  endif()
+endforeach()
+
 if(CG_BENCH AND CG_HAVE_TINYOBJ)
   target_link_libraries(cg_bridge PRIVATE tinyobjloader::tinyobjloader)
   target_compile_definitions(cg_bridge PUBLIC CG_HAVE_TINYOBJ=1)

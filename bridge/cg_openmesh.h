@@ -29,7 +29,21 @@ cg_result cg_openmesh_read(const char *path, cg_mesh *out, cg_error *err);
 
 /* What OpenMesh counts after building a polygon half-edge mesh from m.
  * Vertices are first welded by exact position (cg_weld_exact), as cg_report
- * does; faces that repeat a welded vertex are not offered to OpenMesh. */
+ * does; faces that repeat a welded vertex are not offered to OpenMesh.
+ *
+ * Where the definitions part from cg_report's (which judges the fan
+ * triangulation of each face):
+ *  - edges: OpenMesh counts polygon edges; add fan_diagonals for cg_report's.
+ *  - a polygon with a repeated vertex is skipped whole; cg_report keeps its
+ *    fan triangles that do not repeat one.
+ *  - boundary_loops are cycles of boundary halfedges.  At a pinched vertex
+ *    (two boundary gaps meeting) OpenMesh's cycles split where cg_report's
+ *    loops (boundary edges joined through shared vertices) stay one, so the
+ *    two agree when nonmanifold_vertices is 0, and OpenMesh's count is never
+ *    smaller.
+ *  - faces OpenMesh refuses (a third face on an edge, a flipped neighbour)
+ *    are left out of every count, so on non-manifold input the counts
+ *    describe the accepted part only. */
 typedef struct cg_openmesh_stats {
     uint32_t input_faces;        /* m->nf */
     uint32_t repeated_faces;     /* faces with a repeated welded vertex: skipped */

@@ -63,7 +63,9 @@ double cg_mesh_signed_volume(const cg_mesh *m);
 /* m->nrm = angle-weighted normals (allocated if absent). */
 cg_result cg_mesh_compute_normals(cg_mesh *m, unsigned flags, cg_error *err);
 /* Apply t to positions (with perspective divide when the bottom row is not
- * (0 0 0 1)) and its inverse transpose to normals, renormalised.  Face
+ * (0 0 0 1)) and the inverse transpose of its upper 3x3 to normals,
+ * renormalised (exact for affine t; for a projective t normals are only
+ * approximate).  Face
  * winding is not changed, so a mirroring t (negative determinant) turns
  * the mesh inside out; see cg_mesh_transform_flips. */
 void cg_mesh_transform(cg_mesh *m, const cg_mat4 *t);

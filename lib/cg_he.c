@@ -129,7 +129,7 @@ cg_result cg_he_build(cg_he *he, const cg_mesh *m, const cg_he_options *opt, cg_
     uint64_t *keys = NULL;
     u32vec deg = {0}, nme = {0}, conf = {0}, confk = {0}, nmv = {0};
     uint32_t first_nme[3] = {NONE, 0, 0}; /* lo, hi, faces */
-    uint32_t first_conf[4] = {NONE, 0, 0, 0}; /* lo, hi, face a, face b */
+    uint32_t first_conf[4] = {NONE, 0, 0, 0}; /* lo, hi, and the two kept corners */
     uint32_t vcap = 0, split_edges = 0;
 
     /* 1. Weld, and number the classes densely in order of their smallest vertex. */

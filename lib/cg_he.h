@@ -100,7 +100,10 @@ typedef struct cg_he_issues {
 
 /* Build he from m.  opt and issues may be NULL.  he is overwritten (any
  * previous content freed); on failure it is left empty.  A zeroed cg_he is
- * a valid empty structure.  O(corners) time and memory. */
+ * a valid empty structure.  *issues is overwritten, not freed (call
+ * cg_he_issues_free between builds); it is filled on success and on
+ * CG_ERR_TOPOLOGY alike.  O(corners) expected time and memory: welding is
+ * hashed, edges are bucketed by vertex (counting sort). */
 cg_result cg_he_build(cg_he *he, const cg_mesh *m, const cg_he_options *opt, cg_he_issues *issues,
                       cg_error *err);
 void cg_he_free(cg_he *he);

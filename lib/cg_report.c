@@ -285,14 +285,12 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
     r->degenerate_faces = r->repeated_index_faces + r->zero_area_faces;
 
     /* 3. Bucket the half-edges of the usable triangles by smaller vertex. */
-    uint32_t nh = 0;
     for (uint32_t t = 0; t < nt; t++) {
         if (tflag[t] & T_REPEAT) continue;
         for (int k = 0; k < 3; k++) {
             uint32_t a = tri[3 * (size_t)t + k], b = tri[3 * (size_t)t + (k + 1) % 3];
             bstart[(a < b ? a : b) + 1]++;
         }
-        nh += 3;
     }
     for (uint32_t v = 0; v < nv; v++) bstart[v + 1] += bstart[v];
     {

@@ -333,14 +333,13 @@ static int parse_index(obj_chunk *c, const uint8_t **pp, const uint8_t *e, unsig
     return 1;
 }
 
-/* The rest of the statement, trimmed, as a name ("default" when empty). */
+/* The rest of the statement, trimmed (may be empty). */
 static name_ref rest_name(const uint8_t *p, const uint8_t *e) {
     const uint8_t *q = p < e ? memchr(p, '\n', (size_t)(e - p)) : NULL;
     if (!q) q = e;
     while (p < q && is_ws(*p)) p++;
     while (q > p && (is_ws(q[-1]) || q[-1] == '\\')) q--;
     name_ref r = {p, (size_t)(q - p)};
-    if (r.len == 0) r.s = (const uint8_t *)"default", r.len = 7;
     return r;
 }
 
@@ -501,6 +500,7 @@ static void *parse_chunk(void *arg) {
                 return NULL;
             }
             name_ref r = rest_name(k, e);
+            if (r.len == 0) r.s = (const uint8_t *)"default", r.len = 7; /* bare "g" */
             if (grp ? !add_name(&c->gnames, &c->ngnames, &c->gcap, r)
                     : !add_name(&c->mnames, &c->nmnames, &c->mcap, r)) {
                 OOM(c, line);
@@ -513,7 +513,7 @@ static void *parse_chunk(void *arg) {
         } else if (klen == 6 && !memcmp(p, "mtllib", 6)) {
             if (!c->mtllib.s) {
                 name_ref r = rest_name(k, e);
-                if (r.s != (const uint8_t *)"default") c->mtllib = r;
+                if (r.len) c->mtllib = r;
             }
             p = skip_logical_line(beg, p, e, &line);
             continue;
@@ -649,6 +649,7 @@ cg_result cg_read_obj_threads(const uint8_t *buf, size_t n, const char *src, cg_
     cg_mesh m;
     cg_result rc;
     if (!src) src = "<obj>";
+    if (!buf) buf = (const uint8_t *)"", n = 0;
     cg_mesh_free(out);
     memset(&x, 0, sizeof x);
     memset(ch, 0, sizeof ch);

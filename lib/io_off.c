@@ -87,7 +87,7 @@ static void off_token(char *out, size_t cap, const uint8_t *p, const uint8_t *e)
     out[k] = 0;
 }
 
-/* Next number as a float (skipping whitespace first when skip_lines). */
+/* Next number as a float, after whitespace, newlines and comments. */
 static cg_result off_float(off_lex *L, float *out, const char *what, uint32_t i) {
     off_skip(L);
     if (L->p >= L->e) return off_fail(L, CG_ERR_PARSE, "unexpected end of file in %s %u", what, i);
@@ -163,6 +163,7 @@ int cg_probe_off(const uint8_t *buf, size_t n, size_t total) {
 }
 
 cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
+    if (!buf) buf = (const uint8_t *)"", n = 0;
     off_lex L = {buf, buf + n, 1, src ? src : "<off>", err};
     cg_mesh m;
     cg_result rc;

@@ -656,6 +656,10 @@ static cg_result read_binary_faces(ply_reader *r, const ply_elem *e, const uint8
         total += (uint64_t)cnt;
         all3 &= cnt == 3;
     }
+    if (nf == 0) {
+        *pp = p;
+        return CG_OK; /* nothing to copy, and corners may still be NULL */
+    }
     cg_result rc = reserve_corners(r, total > UINT32_MAX ? (size_t)UINT32_MAX + 1 : (size_t)total);
     if (rc != CG_OK) return rc;
     p = start;

@@ -195,6 +195,64 @@ static void check_mesh(const corpus_mesh *cm) {
     cg_mesh_free(&om);
 }
 
+/* Meshes with holes and pinched vertices but no edge with more than two
+ * faces, so OpenMesh accepts every face: topology only, from our reader.
+ * Boundary loops differ by definition at pinched vertices (cg_openmesh.h). */
+static void check_topology(const char *rel) {
+    const char *path = t_data(rel);
+    if (!path) { fprintf(stderr, "   skip %s (corpus absent)\n", rel); return; }
+    fprintf(stderr, "   %s\n", rel);
+    cg_mesh m;
+    cg_error err = {0};
+    cg_mesh_init(&m);
+    cg_result r = cg_read_file(path, NULL, &m, &err);
+    if (r != CG_OK) fprintf(stderr, "   cg_read_file: %s\n", err.msg);
+    REQUIRE(r == CG_OK);
+    cg_openmesh_stats st;
+    cg_report rep;
+    cg_report_options ropt = {0};
+    memset(&rep, 0, sizeof rep);
+    CHECK(cg_openmesh_stats_compute(&m, &st, &err) == CG_OK);
+    CHECK(cg_report_compute(&m, &ropt, &rep, &err) == CG_OK);
+    double me = -1, mbe = -1, mbl = -1, meu = -99999, mcc = -1, mnv = -1;
+    CHECK(manifest_num(rel, "edges", &me));
+    CHECK(manifest_num(rel, "boundary_edges", &mbe));
+    CHECK(manifest_num(rel, "boundary_loops", &mbl));
+    CHECK(manifest_num(rel, "euler_characteristic", &meu));
+    CHECK(manifest_num(rel, "components_edge_connected", &mcc));
+    CHECK(manifest_num(rel, "nonmanifold_vertices", &mnv));
+    CHECK_EQ(st.rejected_faces, 0);
+    CHECK_EQ(st.edges + st.fan_diagonals, (long long)me);
+    CHECK_EQ(st.boundary_edges, (long long)mbe);
+    CHECK_EQ(st.euler, (long long)meu);
+    CHECK_EQ(st.components, (long long)mcc);
+    CHECK_EQ(st.nonmanifold_vertices, (long long)mnv);
+    CHECK(st.boundary_loops >= (uint64_t)mbl);
+    if (st.nonmanifold_vertices == 0) CHECK_EQ(st.boundary_loops, (long long)mbl);
+    CHECK_EQ(rep.edges, st.edges + st.fan_diagonals);
+    CHECK_EQ(rep.boundary_edges, st.boundary_edges);
+    CHECK_EQ(rep.boundary_loops, (long long)mbl);
+    CHECK_EQ(rep.euler, st.euler);
+    CHECK_EQ(rep.components, st.components);
+    CHECK_EQ(rep.nonmanifold_vertices, st.nonmanifold_vertices);
+    cg_report_free(&rep);
+    cg_mesh_free(&m);
+}
+
+static const char *open_meshes[] = {
+    "broken/assimp_sphereWithHole.stl",
+    "broken/cgal_elephant-with-holes.off",
+    "broken/trimesh_angle_block.STL",
+    "broken/draco_test_nm.obj",
+    "broken/cgal_blobby_3cc.off",
+    "broken/cgal_mech-holes-shark.off",
+    "broken/trimesh_featuretype.STL",
+};
+
+static void test_open_meshes(void) {
+    for (size_t i = 0; i < sizeof open_meshes / sizeof open_meshes[0]; i++) check_topology(open_meshes[i]);
+}
+
 static const corpus_mesh meshes[] = {
     {"scans/cgal_elephant.off", 0},
     {"scans/bunny_npm_lowres.obj", 0},
@@ -302,8 +360,10 @@ int main(void) {
     const char *mp = t_data("MANIFEST.metrics.json");
     if (mp) g_manifest = slurp(mp);
     RUN(test_synthetic);
-    if (g_manifest) RUN(test_corpus);
-    else fprintf(stderr, "corpus absent: skipping corpus checks\n");
+    if (g_manifest) {
+        RUN(test_corpus);
+        RUN(test_open_meshes);
+    } else fprintf(stderr, "corpus absent: skipping corpus checks\n");
     free(g_manifest);
     return TEST_RESULT();
 }

@@ -52,6 +52,8 @@ for t in $targets; do
   dict=""
   [ -f "$root/tests/fuzz/$t.dict" ] && dict="-dict=$root/tests/fuzz/$t.dict"
   echo "fuzz: fuzz_$t for ${secs}s ($nseeds seeds)"
+  marker=$work/.start-$t
+  touch "$marker"
   before=$(find "$artifacts" -type f | wc -l)
   # shellcheck disable=SC2086
   "$bin" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 -timeout=25 \
@@ -64,7 +66,7 @@ for t in $targets; do
     status=1
     echo "fuzz: fuzz_$t FAILED (exit $rc); log: $work/fuzz_$t.log" >&2
     grep -E 'ERROR: |SUMMARY: |fuzz invariant broken|runtime error' "$work/fuzz_$t.log" | head -n 5 >&2
-    find "$artifacts" -type f -newer "$bin" -print | sed 's/^/fuzz: reproducer: /' >&2
+    find "$artifacts" -type f -newer "$marker" -print | sed 's/^/fuzz: reproducer: /' >&2
   fi
 done
 if [ $status -eq 0 ]; then echo "fuzz: no crash"; fi

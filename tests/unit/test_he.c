@@ -262,13 +262,27 @@ static void test_bowtie(void) {
     CHECK_EQ(cg_he_boundary_loops(&he), 2);
     CHECK_EQ(cg_he_vertex_valence(&he, 0), 2);
     CHECK_EQ(cg_he_vertex_valence(&he, 5), 2);
+    /* attributes and face labels follow the faces into the written mesh */
+    m.uv = malloc(5 * 2 * sizeof(float));
+    for (int i = 0; i < 10; i++) m.uv[i] = (float)i;
+    m.group = malloc(2 * sizeof(uint32_t));
+    m.group[0] = 1; m.group[1] = 0;
+    m.ngroup_names = 0;
+    cg_names_intern(&m.group_names, &m.ngroup_names, "a", 1);
+    cg_names_intern(&m.group_names, &m.ngroup_names, "b", 1);
     cg_mesh back;
     cg_mesh_init(&back);
     REQUIRE(cg_he_to_mesh(&he, &m, &back, &err) == CG_OK);
+    CHECK(cg_mesh_validate(&back, &err) == CG_OK);
     CHECK_EQ(back.nv, 6);
     CHECK_EQ(back.corners[0], 0);
     CHECK_EQ(back.corners[3], 5);
     CHECK(memcmp(back.pos + 15, back.pos, 12) == 0);
+    REQUIRE(back.uv != NULL && back.group != NULL);
+    CHECK(back.uv[10] == 0 && back.uv[11] == 1 && back.uv[8] == 8);
+    CHECK(back.group[0] == 1 && back.group[1] == 0);
+    CHECK(back.ngroup_names == 2 && strcmp(back.group_names[1], "b") == 0);
+    CHECK(back.nrm == NULL);
     cg_mesh_free(&back);
     cg_he_issues_free(&is);
     cg_he_free(&he);

@@ -1,0 +1,82 @@
+/* cg_cgal.h - CGAL (Polygon Mesh Processing) behind a plain C API.
+ *
+ * Everything here converts a cg_mesh to a CGAL::Surface_mesh, runs one PMP
+ * algorithm and converts back.  The conversion welds vertices by exact
+ * position (cg_weld_exact), so attribute seams are not cracks, and
+ * fan-triangulates polygons (c0, ci, ci+1) like cg_report.  Faces that do not
+ * fit a manifold Surface_mesh (non-manifold edges, repeated indices) are
+ * skipped by the conversion; functions that need them say what they do.
+ *
+ * Kernel: Exact_predicates_inexact_constructions_kernel (exact predicates,
+ * double constructions).  Face indices in results are indices of the
+ * caller's faces (source faces, as in cg_report's lists).
+ *
+ * Attributes: operations that only read the mesh keep it untouched.  The
+ * operations that rebuild it (resolve, fill, repair pipeline) return
+ * positions plus the attributes that can be carried honestly: a vertex that
+ * survives keeps the attributes of the original vertex it came from (the
+ * smallest index of its exact-position class); new vertices take those of
+ * the nearest surviving original vertex on their face.  Seams (split
+ * vertices) do not survive a CGAL round trip: CGAL has one vertex per point.
+ * Face labels (group, material) are dropped by those operations.
+ *
+ * Errors: every C++ exception is caught and returned as a cg_result with a
+ * one-line message naming the CGAL function.  Available when the build
+ * defines CG_HAVE_CGAL_BRIDGE (bridge/CMakeLists.txt, CGAL found).
+ */
+#ifndef CG_CGAL_H
+#define CG_CGAL_H
+
+#include "cg_mesh.h"
+#include "cg_report.h"
+#include "cg_holefill.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Face pairs (i, j), i < j, of a triangle mesh whose triangles intersect
+ * other than at a shared vertex/edge (CGAL PMP::self_intersections).
+ * pairs may be NULL (count only); max_pairs 0 = no limit.
+ * Polygons are fan-triangulated; a pair is reported once per pair of source
+ * faces, and fan triangles of one polygon crossing each other are not
+ * reported (a polygon cannot be paired with itself).  Triangles are
+ * tested as a soup (no manifold conversion), with exact predicates: unlike
+ * a floating-point checker, coplanar overlaps and triangles touching at a
+ * point that is not a shared vertex count.  Zero-area triangles are
+ * ignored (CGAL cannot define their intersection).  When pairs is given,
+ * pairs->idx holds 2*pairs->n face indices, sorted by (i, j); the caller
+ * frees pairs->idx.  *count is the number of pairs found (at most
+ * max_pairs when max_pairs > 0).  Uses both cores when TBB is available. */
+cg_result cg_cgal_self_intersections(const cg_mesh *m, uint64_t max_pairs, uint64_t *count,
+                                     cg_index_list *pairs, cg_error *err);
+
+/* Resolve self-intersections in place: CGAL's experimental
+ * remove_self_intersections (local removal and re-filling of the
+ * intersecting regions), keeping the mesh closed and manifold where it was.
+ * The mesh must convert to a manifold Surface_mesh (CG_ERR_TOPOLOGY
+ * otherwise; run cg-repair's manifold steps first).  *pairs_after (may be
+ * NULL) is the number of intersecting pairs left.  The result is a triangle
+ * mesh; attributes as described at the top of this file. */
+cg_result cg_cgal_resolve_self_intersections(cg_mesh *m, uint64_t *pairs_after, cg_error *err);
+
+/* CGAL's triangulate_refine_and_fair_hole on every hole up to max_hole_edges
+ * boundary edges (0 = all): the reference for our own hole filler
+ * (cg_fill_holes).  Same preconditions and attribute rules as above.
+ * st (may be NULL) receives the counts. */
+cg_result cg_cgal_fill_holes(cg_mesh *m, uint32_t max_hole_edges, cg_fill_stats *st,
+                             cg_error *err);
+
+/* The "CGAL repair pipeline" a competent CGAL 5.5 user would write, for the
+ * repair benchmark: polygon soup repair (merge duplicate points, remove
+ * degenerate/duplicate polygons), orient_polygon_soup (which duplicates
+ * non-manifold vertices), polygon_soup_to_polygon_mesh, stitch_borders,
+ * remove_degenerate faces, duplicate_non_manifold_vertices,
+ * triangulate_refine_and_fair_hole on every hole, orient_to_bound_a_volume
+ * when closed, experimental::remove_self_intersections.  Positions only. */
+cg_result cg_cgal_repair_pipeline(cg_mesh *m, cg_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,54 @@
+/* cg_holefill.h - fill the holes of a triangle mesh (Liepa 2003).
+ *
+ * The pipeline of P. Liepa, "Filling holes in meshes" (SGP 2003), the same
+ * as CGAL's triangulate_refine_and_fair_hole:
+ *   1. triangulate each boundary loop by dynamic programming over the loop's
+ *      vertices, minimising first the worst dihedral angle and then the area
+ *      (Barequet-Sharir weight); long loops fall back to a cheaper method;
+ *   2. refine: split patch triangles until their size matches the scale of
+ *      the surrounding mesh (Liepa's sigma, the mean edge length at the
+ *      boundary vertices), relaxing patch edges Delaunay-like by flips;
+ *   3. fair: move the inserted vertices to minimise a discrete bi-Laplacian
+ *      (thin plate) energy with the boundary and its neighbour ring fixed,
+ *      so the patch continues the surrounding curvature instead of staying
+ *      flat.
+ * Loops that touch themselves (a vertex visited twice) are split at the
+ * repeated vertex into simple loops.  The result stays a manifold.
+ */
+#ifndef CG_HOLEFILL_H
+#define CG_HOLEFILL_H
+
+#include "cg_mesh.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct cg_fill_options {   /* zeroed = defaults */
+    uint32_t max_hole_edges;       /* leave holes with more boundary edges alone; 0 = no limit */
+    int no_refine;                 /* minimal-area triangulation only */
+    int no_fair;                   /* no fairing of the inserted vertices */
+} cg_fill_options;
+
+typedef struct cg_fill_stats {
+    uint32_t holes, filled, skipped;  /* boundary loops found / filled / left alone */
+    uint32_t faces_added, vertices_added;
+} cg_fill_stats;
+
+/* Fill the holes of a triangle mesh that builds as a manifold half-edge mesh
+ * (cg_he_build without splitting) and is consistently oriented.  New faces
+ * follow the orientation of the surrounding faces; new vertices get
+ * attributes interpolated from the hole's boundary.  CG_ERR_TOPOLOGY if the
+ * input is not manifold.
+ *
+ * opt and st may be NULL (defaults / no stats).  m must be all triangles
+ * (CG_ERR_INVALID otherwise).  Existing vertices and faces keep their
+ * indices and order: new vertices are appended after m->nv and new faces
+ * after m->nf (with group/material copied from a face next to the hole), so
+ * callers can tell the patch apart.  On error m is unchanged. */
+cg_result cg_fill_holes(cg_mesh *m, const cg_fill_options *opt, cg_fill_stats *st, cg_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
