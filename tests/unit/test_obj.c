@@ -1,58 +1,17 @@
 /* test_obj.c - the OBJ driver (lib/io_obj.c): corpus counts, statements,
  * seams, groups/materials, round trips, bad input, truncation, threads. */
-#include "cg_io.h"
 #include "io_obj_internal.h"
-#include "test.h"
+#include "test_mesh.h"
 
 #include <stdint.h>
 
-static uint8_t *load(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *b = malloc((size_t)len + 1);
-    if (b && fread(b, 1, (size_t)len, f) != (size_t)len) {
-        free(b);
-        b = NULL;
-    }
-    fclose(f);
-    *n = (size_t)len;
-    return b;
-}
+/* The driver under test, for the shared helpers (test_mesh.h). */
+#define read_corpus(rel, m) t_read_corpus(cg_read_obj, rel, m)
+#define write_mem(m, n) t_write_mem(cg_write_obj, m, NULL, n)
+#define round_trip(m, what) t_round_trip(cg_read_obj, cg_write_obj, m, NULL, what)
 
 static cg_result read_str(const char *text, cg_mesh *m, cg_error *err) {
     return cg_read_obj((const uint8_t *)text, strlen(text), "t.obj", m, err);
-}
-
-static int same_floats(const float *a, const float *b, size_t n) {
-    if (!a || !b) return a == b;
-    return memcmp(a, b, n * sizeof(float)) == 0;
-}
-static int same_u32(const uint32_t *a, const uint32_t *b, size_t n) {
-    if (!a || !b) return a == b;
-    return memcmp(a, b, n * sizeof(uint32_t)) == 0;
-}
-static int same_names(char **a, uint32_t na, char **b, uint32_t nb) {
-    if (na != nb) return 0;
-    for (uint32_t i = 0; i < na; i++)
-        if (strcmp(a[i], b[i])) return 0;
-    return 1;
-}
-/* Bit-for-bit equality of everything a cg_mesh holds. */
-static int mesh_equal(const cg_mesh *a, const cg_mesh *b) {
-    if (a->nv != b->nv || a->nf != b->nf || a->ncorners != b->ncorners) return 0;
-    if (!same_floats(a->pos, b->pos, 3 * (size_t)a->nv) || !same_floats(a->nrm, b->nrm, 3 * (size_t)a->nv) ||
-        !same_floats(a->uv, b->uv, 2 * (size_t)a->nv) || !same_floats(a->col, b->col, 4 * (size_t)a->nv))
-        return 0;
-    if (!same_u32(a->corners, b->corners, a->ncorners)) return 0;
-    if (!same_u32(a->offsets, b->offsets, a->offsets ? a->nf + 1 : 0)) return 0;
-    if (!same_u32(a->group, b->group, a->nf) || !same_u32(a->material, b->material, a->nf)) return 0;
-    if (!same_names(a->group_names, a->ngroup_names, b->group_names, b->ngroup_names)) return 0;
-    if (!same_names(a->material_names, a->nmaterial_names, b->material_names, b->nmaterial_names)) return 0;
-    if ((a->mtllib == NULL) != (b->mtllib == NULL) || (a->mtllib && strcmp(a->mtllib, b->mtllib))) return 0;
-    return 1;
 }
 
 static uint32_t welded(const cg_mesh *m) {
@@ -60,28 +19,6 @@ static uint32_t welded(const cg_mesh *m) {
     uint32_t w = cg_weld_exact(m->pos, m->nv, remap);
     free(remap);
     return w;
-}
-
-static uint32_t count_faces_of_size(const cg_mesh *m, uint32_t k) {
-    uint32_t n = 0;
-    for (uint32_t f = 0; f < m->nf; f++) n += cg_mesh_face_size(m, f) == k;
-    return n;
-}
-
-/* Write m as OBJ into memory. */
-static char *write_mem(const cg_mesh *m, size_t *len) {
-    char *buf = NULL;
-    FILE *f = open_memstream(&buf, len);
-    if (!f) return NULL;
-    cg_error err = {0};
-    cg_result r = cg_write_obj(m, f, NULL, &err);
-    fclose(f);
-    if (r != CG_OK) {
-        fprintf(stderr, "write failed: %s\n", err.msg);
-        free(buf);
-        return NULL;
-    }
-    return buf;
 }
 
 /* ---- corpus ----------------------------------------------------------------- */
@@ -124,7 +61,7 @@ static void test_corpus(void) {
         const char *path = t_data(c->path);
         if (!path) continue;
         size_t n;
-        uint8_t *buf = load(path, &n);
+        uint8_t *buf = t_slurp(path, &n);
         REQUIRE(buf);
         cg_mesh m;
         cg_mesh_init(&m);
@@ -142,51 +79,33 @@ static void test_corpus(void) {
     }
 }
 
-static cg_mesh read_corpus(const char *rel, int *ok) {
+static void test_corpus_details(void) {
     cg_mesh m;
     cg_mesh_init(&m);
-    *ok = 0;
-    const char *path = t_data(rel);
-    if (!path) return m;
-    size_t n;
-    uint8_t *buf = load(path, &n);
-    cg_error err = {0};
-    if (buf && cg_read_obj(buf, n, rel, &m, &err) == CG_OK) *ok = 1;
-    else fprintf(stderr, "%s\n", err.msg);
-    free(buf);
-    return m;
-}
-
-static void test_corpus_details(void) {
-    int ok;
-    cg_mesh m = read_corpus("scans/spot_quadrangulated.obj", &ok);
-    if (ok) {
-        CHECK_EQ(count_faces_of_size(&m, 4), 2928);
+    if (read_corpus("scans/spot_quadrangulated.obj", &m)) {
+        CHECK_EQ(t_faces_of_size(&m, 4), 2928);
         CHECK(m.uv != NULL && m.nrm == NULL);
         CHECK_EQ(m.nv, 3225); /* distinct (v, vt) pairs: the uv seams */
     }
     cg_mesh_free(&m);
 
-    m = read_corpus("scans/homer.obj", &ok);
-    if (ok) {
+    if (read_corpus("scans/homer.obj", &m)) {
         CHECK(m.offsets == NULL); /* all triangles: canonical form */
         CHECK(m.uv == NULL && m.nrm == NULL && m.col == NULL && m.group == NULL);
     }
     cg_mesh_free(&m);
 
-    m = read_corpus("formats/obj/rabbit.obj", &ok);
-    if (ok) {
-        CHECK_EQ(count_faces_of_size(&m, 3), 176);
-        CHECK_EQ(count_faces_of_size(&m, 4), 496);
-        CHECK_EQ(count_faces_of_size(&m, 16), 6);
+    if (read_corpus("formats/obj/rabbit.obj", &m)) {
+        CHECK_EQ(t_faces_of_size(&m, 3), 176);
+        CHECK_EQ(t_faces_of_size(&m, 4), 496);
+        CHECK_EQ(t_faces_of_size(&m, 16), 6);
         CHECK(m.nrm != NULL);
         CHECK_EQ(m.ngroup_names, 9);
         CHECK(m.mtllib && !strcmp(m.mtllib, "rabbit.mtl"));
     }
     cg_mesh_free(&m);
 
-    m = read_corpus("formats/obj/fuze.obj", &ok);
-    if (ok) {
+    if (read_corpus("formats/obj/fuze.obj", &m)) {
         CHECK_EQ(m.nf, 1000);
         CHECK_EQ(welded(&m), 502);
         CHECK(m.uv && m.nrm);
@@ -195,32 +114,28 @@ static void test_corpus_details(void) {
     }
     cg_mesh_free(&m);
 
-    m = read_corpus("formats/obj/igl_cylinder.obj", &ok);
-    if (ok) {
-        CHECK_EQ(count_faces_of_size(&m, 4), 200);
-        CHECK_EQ(count_faces_of_size(&m, 20), 2);
+    if (read_corpus("formats/obj/igl_cylinder.obj", &m)) {
+        CHECK_EQ(t_faces_of_size(&m, 4), 200);
+        CHECK_EQ(t_faces_of_size(&m, 20), 2);
     }
     cg_mesh_free(&m);
 
-    m = read_corpus("more/formats/obj/beast.obj", &ok);
-    if (ok) {
-        CHECK_EQ(count_faces_of_size(&m, 3), 124);
-        CHECK_EQ(count_faces_of_size(&m, 4), 32228);
-        CHECK_EQ(count_faces_of_size(&m, 5), 10);
-        CHECK_EQ(count_faces_of_size(&m, 6), 2);
+    if (read_corpus("more/formats/obj/beast.obj", &m)) {
+        CHECK_EQ(t_faces_of_size(&m, 3), 124);
+        CHECK_EQ(t_faces_of_size(&m, 4), 32228);
+        CHECK_EQ(t_faces_of_size(&m, 5), 10);
+        CHECK_EQ(t_faces_of_size(&m, 6), 2);
     }
     cg_mesh_free(&m);
 
-    m = read_corpus("broken/assimp_regr01.obj", &ok);
-    if (ok) {
+    if (read_corpus("broken/assimp_regr01.obj", &m)) {
         CHECK(m.group && m.material);
         CHECK(m.ngroup_names > 1 && m.nmaterial_names > 1);
         CHECK(m.mtllib && !strcmp(m.mtllib, "./regr01.mtl"));
     }
     cg_mesh_free(&m);
 
-    m = read_corpus("more/formats/obj/trimesh_quadknot.obj", &ok); /* CRLF, v with colours */
-    if (ok) {
+    if (read_corpus("more/formats/obj/trimesh_quadknot.obj", &m)) { /* CRLF, v with colours */
         CHECK(m.col != NULL);
         CHECK_EQ(welded(&m), 1440);
     }
@@ -230,7 +145,7 @@ static void test_corpus_details(void) {
     const char *p = t_data("broken/draco_inf_nan.obj");
     if (p) {
         size_t n;
-        uint8_t *buf = load(p, &n);
+        uint8_t *buf = t_slurp(p, &n);
         cg_mesh_init(&m);
         cg_error err = {0};
         CHECK(cg_read_obj(buf, n, "draco_inf_nan.obj", &m, &err) == CG_ERR_PARSE);
@@ -371,26 +286,6 @@ static void test_float_parser(void) {
 
 /* ---- round trips --------------------------------------------------------------------- */
 
-static void round_trip(const cg_mesh *m, const char *what) {
-    size_t len1, len2;
-    char *t1 = write_mem(m, &len1);
-    REQUIRE(t1);
-    cg_mesh r;
-    cg_mesh_init(&r);
-    cg_error err = {0};
-    cg_result rc = cg_read_obj((const uint8_t *)t1, len1, what, &r, &err);
-    if (rc != CG_OK) fprintf(stderr, "%s: %s\n", what, err.msg);
-    CHECK(rc == CG_OK);
-    int eq = mesh_equal(m, &r);
-    if (!eq) fprintf(stderr, "round trip of %s changed the mesh (nv %u -> %u)\n", what, m->nv, r.nv);
-    CHECK(eq);
-    char *t2 = write_mem(&r, &len2);
-    CHECK(t2 && len1 == len2 && !memcmp(t1, t2, len1)); /* writing is deterministic */
-    free(t1);
-    free(t2);
-    cg_mesh_free(&r);
-}
-
 static void test_round_trips(void) {
     static const char *files[] = {"scans/homer.obj", "scans/spot_quadrangulated.obj", "formats/obj/fuze.obj",
                                   "formats/obj/rabbit.obj", "formats/obj/igl_cylinder.obj",
@@ -399,9 +294,9 @@ static void test_round_trips(void) {
                                   "more/broken/trimesh_not_convex.obj", "more/broken/draco_mat_test.obj",
                                   "more/broken/trimesh_chair_model.obj", "formats/draco/cube_att.obj"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
-        int ok;
-        cg_mesh m = read_corpus(files[i], &ok);
-        if (ok) round_trip(&m, files[i]);
+        cg_mesh m;
+        cg_mesh_init(&m);
+        if (read_corpus(files[i], &m)) round_trip(&m, files[i]);
         cg_mesh_free(&m);
     }
     /* seams with identical duplicate vertices and unreferenced ones */
@@ -430,11 +325,11 @@ static void test_round_trips(void) {
     uint32_t c[6] = {0, 1, 2, 3, 2, 1};
     memcpy(m.corners, c, sizeof c);
     size_t len;
-    char *t = write_mem(&m, &len);
+    uint8_t *t = write_mem(&m, &len);
     cg_mesh r;
     cg_mesh_init(&r);
-    CHECK(t && cg_read_obj((const uint8_t *)t, len, "mem", &r, &err) == CG_OK);
-    CHECK(mesh_equal(&m, &r)); /* already in first-use order, so even this is exact */
+    CHECK(t && cg_read_obj(t, len, "mem", &r, &err) == CG_OK);
+    CHECK(t_mesh_equal(&m, &r)); /* already in first-use order, so even this is exact */
     free(t);
     cg_mesh_free(&r);
     cg_mesh_free(&m);
@@ -476,18 +371,11 @@ static void test_bad_input(void) {
         "v 0 0 0\nv 1 \\ 0 0\n",
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        cg_mesh m;
-        cg_mesh_init(&m);
-        cg_error err = {0};
         size_t len = strlen(bad[i]);
         if (i == 27) len = 12; /* has NUL bytes */
-        cg_result r = cg_read_obj((const uint8_t *)bad[i], len, "bad.obj", &m, &err);
-        if (r != CG_ERR_PARSE || !strstr(err.msg, "bad.obj") || !strstr(err.msg, "line "))
-            fprintf(stderr, "bad input %zu: rc %d msg '%s'\n", i, (int)r, err.msg);
-        CHECK(r == CG_ERR_PARSE);
-        CHECK(strstr(err.msg, "bad.obj: line ") != NULL);
-        CHECK(m.nv == 0 && m.pos == NULL);
-        cg_mesh_free(&m);
+        int fails = t_fail;
+        t_expect_parse_error(cg_read_obj, "bad.obj", bad[i], len, "bad.obj: line ");
+        if (t_fail != fails) fprintf(stderr, "   (bad input %zu)\n", i);
     }
     /* the line is named */
     cg_mesh m;
@@ -506,22 +394,7 @@ static void test_truncation(void) {
                     "v 1 1 1 0.2 0.2 0.2\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n"
                     "usemtl a\ng left \\\nside\nf 1/1/1 2/2/1 3/3/1\nf -1/-1 -2/-2 -3/-3 -4/-1\n"
                     "s 1\n# end\nf 1//1 2//1 4//1\n";
-    size_t n = strlen(s);
-    int failed = 0, passed = 0, unclear = 0;
-    for (size_t k = 0; k <= n; k++) {
-        uint8_t *b = malloc(k ? k : 1); /* exact size, so ASan sees overreads */
-        memcpy(b, s, k);
-        cg_mesh m;
-        cg_mesh_init(&m);
-        cg_error err = {0};
-        cg_result r = cg_read_obj(b, k, "cut.obj", &m, &err);
-        if (r == CG_OK) passed++, unclear += cg_mesh_validate(&m, &err) != CG_OK;
-        else failed++, unclear += r != CG_ERR_PARSE || !strstr(err.msg, "cut.obj: line ");
-        cg_mesh_free(&m);
-        free(b);
-    }
-    CHECK(passed > 0 && failed > 0);
-    CHECK_EQ(unclear, 0);
+    t_every_prefix(cg_read_obj, "cut.obj", s);
 }
 
 /* ---- threads -------------------------------------------------------------------------- */
@@ -539,7 +412,7 @@ static void same_for_all_threads(const uint8_t *buf, size_t n, const char *what)
         cg_result r = cg_read_obj_threads(buf, n, what, &m, &err, t);
         CHECK(r == r0);
         if (r0 == CG_OK) {
-            int eq = mesh_equal(&ref, &m);
+            int eq = t_mesh_equal(&ref, &m);
             if (!eq) fprintf(stderr, "%s: %u threads give a different mesh\n", what, t);
             CHECK(eq);
         } else {
@@ -558,7 +431,7 @@ static void test_threads(void) {
         const char *p = t_data(files[i]);
         if (!p) continue;
         size_t n;
-        uint8_t *b = load(p, &n);
+        uint8_t *b = t_slurp(p, &n);
         REQUIRE(b);
         same_for_all_threads(b, n, files[i]);
         free(b);

@@ -1,85 +1,15 @@
 /* test_off.c - the OFF driver (lib/io_off.c): corpus counts, variants,
  * round trips, bad input, huge header counts, truncation. */
-#include "cg_io.h"
-#include "test.h"
+#include "test_mesh.h"
 
 #include <stdint.h>
 #include <time.h>
 
-static uint8_t *load(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *b = malloc((size_t)len + 1);
-    if (b && fread(b, 1, (size_t)len, f) != (size_t)len) {
-        free(b);
-        b = NULL;
-    }
-    fclose(f);
-    *n = (size_t)len;
-    return b;
-}
+/* The driver under test, for the shared helpers (test_mesh.h). */
+#define round_trip(m, what) t_round_trip(cg_read_off, cg_write_off, m, NULL, what)
 
 static cg_result read_str(const char *text, cg_mesh *m, cg_error *err) {
     return cg_read_off((const uint8_t *)text, strlen(text), "t.off", m, err);
-}
-
-static int same_floats(const float *a, const float *b, size_t n) {
-    if (!a || !b) return a == b;
-    return memcmp(a, b, n * sizeof(float)) == 0;
-}
-static int same_u32(const uint32_t *a, const uint32_t *b, size_t n) {
-    if (!a || !b) return a == b;
-    return memcmp(a, b, n * sizeof(uint32_t)) == 0;
-}
-static int mesh_equal(const cg_mesh *a, const cg_mesh *b) {
-    return a->nv == b->nv && a->nf == b->nf && a->ncorners == b->ncorners &&
-           same_floats(a->pos, b->pos, 3 * (size_t)a->nv) && same_floats(a->nrm, b->nrm, 3 * (size_t)a->nv) &&
-           same_floats(a->uv, b->uv, 2 * (size_t)a->nv) && same_floats(a->col, b->col, 4 * (size_t)a->nv) &&
-           same_u32(a->corners, b->corners, a->ncorners) &&
-           same_u32(a->offsets, b->offsets, a->offsets ? a->nf + 1 : 0);
-}
-
-static uint32_t count_faces_of_size(const cg_mesh *m, uint32_t k) {
-    uint32_t n = 0;
-    for (uint32_t f = 0; f < m->nf; f++) n += cg_mesh_face_size(m, f) == k;
-    return n;
-}
-
-static char *write_mem(const cg_mesh *m, size_t *len) {
-    char *buf = NULL;
-    FILE *f = open_memstream(&buf, len);
-    if (!f) return NULL;
-    cg_error err = {0};
-    cg_result r = cg_write_off(m, f, NULL, &err);
-    fclose(f);
-    if (r != CG_OK) {
-        free(buf);
-        return NULL;
-    }
-    return buf;
-}
-
-static void round_trip(const cg_mesh *m, const char *what) {
-    size_t len1, len2;
-    char *t1 = write_mem(m, &len1);
-    REQUIRE(t1);
-    cg_mesh r;
-    cg_mesh_init(&r);
-    cg_error err = {0};
-    cg_result rc = cg_read_off((const uint8_t *)t1, len1, what, &r, &err);
-    if (rc != CG_OK) fprintf(stderr, "%s: %s\n", what, err.msg);
-    CHECK(rc == CG_OK);
-    int eq = mesh_equal(m, &r);
-    if (!eq) fprintf(stderr, "OFF round trip of %s changed the mesh\n", what);
-    CHECK(eq);
-    char *t2 = write_mem(&r, &len2);
-    CHECK(t2 && len1 == len2 && !memcmp(t1, t2, len1));
-    free(t1);
-    free(t2);
-    cg_mesh_free(&r);
 }
 
 typedef struct corpus_case {
@@ -110,7 +40,7 @@ static void test_corpus(void) {
         const char *path = t_data(cases[i].path);
         if (!path) continue;
         size_t n;
-        uint8_t *b = load(path, &n);
+        uint8_t *b = t_slurp(path, &n);
         REQUIRE(b);
         cg_mesh m;
         cg_mesh_init(&m);
@@ -123,15 +53,15 @@ static void test_corpus(void) {
         CHECK(cg_probe_off(b, n, n) > 0);
         if (!strcmp(cases[i].path, "formats/off/cgal_mpi.off")) {
             static const uint32_t sizes[][2] = {{3, 13}, {4, 12}, {5, 2}, {6, 10}, {7, 3}, {8, 6}, {9, 2}, {10, 4}};
-            for (int k = 0; k < 8; k++) CHECK_EQ(count_faces_of_size(&m, sizes[k][0]), sizes[k][1]);
+            for (int k = 0; k < 8; k++) CHECK_EQ(t_faces_of_size(&m, sizes[k][0]), sizes[k][1]);
         }
         if (!strcmp(cases[i].path, "formats/off/cgal_P.off")) {
-            CHECK_EQ(count_faces_of_size(&m, 3), 2);
-            CHECK_EQ(count_faces_of_size(&m, 4), 21);
-            CHECK_EQ(count_faces_of_size(&m, 6), 2);
+            CHECK_EQ(t_faces_of_size(&m, 3), 2);
+            CHECK_EQ(t_faces_of_size(&m, 4), 21);
+            CHECK_EQ(t_faces_of_size(&m, 6), 2);
         }
         if (strstr(cases[i].path, "trimesh_")) {
-            CHECK_EQ(count_faces_of_size(&m, 4), 6);
+            CHECK_EQ(t_faces_of_size(&m, 4), 6);
             CHECK(m.pos[3] == 0.0f && m.pos[4] == 1.632993f); /* the vertex with a comment after it */
             CHECK(m.col == NULL);                             /* face colours are skipped */
         }
@@ -232,16 +162,9 @@ static void test_bad_input(void) {
         "\x01\x02OFF\n",
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        cg_mesh m;
-        cg_mesh_init(&m);
-        cg_error err = {0};
-        cg_result r = cg_read_off((const uint8_t *)bad[i], strlen(bad[i]), "bad.off", &m, &err);
-        if (r != CG_ERR_PARSE || !strstr(err.msg, "bad.off: line "))
-            fprintf(stderr, "bad input %zu: rc %d msg '%s'\n", i, (int)r, err.msg);
-        CHECK(r == CG_ERR_PARSE);
-        CHECK(strstr(err.msg, "bad.off: line ") != NULL);
-        CHECK(m.nv == 0 && m.pos == NULL);
-        cg_mesh_free(&m);
+        int fails = t_fail;
+        t_expect_parse_error(cg_read_off, "bad.off", bad[i], strlen(bad[i]), "bad.off: line ");
+        if (t_fail != fails) fprintf(stderr, "   (bad input %zu)\n", i);
     }
     cg_mesh m;
     cg_mesh_init(&m);
@@ -261,22 +184,7 @@ static void test_bad_input(void) {
 static void test_truncation(void) {
     const char *s = "# cut\nCOFF\n4 2 0\n0 0 0 255 0 0\n1 0 0 0 255 0 128\n0.5 1e-3 0 0.5 0.5 0.5\n"
                     "1 1 1 1 1 1 1 # x\n3 0 1 2 1 0 0\n4 0 1 3 2\n";
-    size_t n = strlen(s);
-    int passed = 0, failed = 0, unclear = 0;
-    for (size_t k = 0; k <= n; k++) {
-        uint8_t *b = malloc(k ? k : 1);
-        memcpy(b, s, k);
-        cg_mesh m;
-        cg_mesh_init(&m);
-        cg_error err = {0};
-        cg_result r = cg_read_off(b, k, "cut.off", &m, &err);
-        if (r == CG_OK) passed++, unclear += cg_mesh_validate(&m, &err) != CG_OK;
-        else failed++, unclear += r != CG_ERR_PARSE || !strstr(err.msg, "cut.off: line ");
-        cg_mesh_free(&m);
-        free(b);
-    }
-    CHECK(passed > 0 && failed > 0);
-    CHECK_EQ(unclear, 0);
+    t_every_prefix(cg_read_off, "cut.off", s);
 }
 
 static void test_probe(void) {

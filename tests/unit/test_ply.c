@@ -1,8 +1,7 @@
 /* test_ply.c - PLY driver: corpus counts (MANIFEST.metrics.json), round
  * trips in every variant, tristrips, and every kind of bad input. */
-#include "cg_io.h"
 #include "io_internal.h"
-#include "test.h"
+#include "test_mesh.h"
 
 #include <stdint.h>
 
@@ -14,78 +13,11 @@ static int cg_host_le_for_tests(void) {
     return b == 1;
 }
 
-static uint8_t *slurp(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    *n = 0;
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *b = malloc((size_t)len + 1);
-    if (b && fread(b, 1, (size_t)len, f) != (size_t)len) { free(b); b = NULL; }
-    fclose(f);
-    *n = (size_t)len;
-    return b;
-}
-
-/* Read a corpus file; 0 when absent (test skipped). */
-#define REQUIRE_OR_ZERO(c) do { CHECK(c); if (!(c)) return 0; } while (0)
-
-static int read_corpus(const char *rel, cg_mesh *m) {
-    const char *path = t_data(rel);
-    if (!path) { fprintf(stderr, "   (skipped: %s not found)\n", rel); return 0; }
-    size_t n = 0;
-    uint8_t *b = slurp(path, &n);
-    REQUIRE_OR_ZERO(b);
-    cg_error err = {0};
-    cg_result rc = cg_read_ply(b, n, rel, m, &err);
-    if (rc != CG_OK) fprintf(stderr, "   %s\n", err.msg);
-    free(b);
-    CHECK_EQ(rc, CG_OK);
-    return rc == CG_OK;
-}
-
-static uint8_t *write_mem(const cg_mesh *m, const cg_write_options *o, size_t *n) {
-    char *buf = NULL;
-    FILE *f = open_memstream(&buf, n);
-    cg_error err = {0};
-    cg_result rc = cg_write_ply(m, f, o, &err);
-    fclose(f);
-    if (rc != CG_OK) fprintf(stderr, "   write: %s\n", err.msg);
-    CHECK_EQ(rc, CG_OK);
-    return (uint8_t *)buf;
-}
-
-static int same_floats(const float *a, const float *b, size_t n) {
-    if (n == 0) return 1;
-    if (!a || !b) return a == b;
-    return memcmp(a, b, n * sizeof(float)) == 0;
-}
-
-static int same_mesh(const cg_mesh *a, const cg_mesh *b) {
-    if (a->nv != b->nv || a->nf != b->nf || a->ncorners != b->ncorners) return 0;
-    if (!same_floats(a->pos, b->pos, 3 * (size_t)a->nv) || !same_floats(a->nrm, b->nrm, 3 * (size_t)a->nv) ||
-        !same_floats(a->uv, b->uv, 2 * (size_t)a->nv) || !same_floats(a->col, b->col, 4 * (size_t)a->nv))
-        return 0;
-    if (a->ncorners && memcmp(a->corners, b->corners, a->ncorners * sizeof(uint32_t)) != 0) return 0;
-    for (uint32_t f = 0; f < a->nf; f++)
-        if (cg_mesh_face_size(a, f) != cg_mesh_face_size(b, f)) return 0;
-    return 1;
-}
-
-/* Expect a parse error whose message names the source and a line or byte. */
-static void expect_parse_error(const char *text, size_t n, const char *where) {
-    cg_mesh m;
-    cg_mesh_init(&m);
-    cg_error err = {0};
-    cg_result rc = cg_read_ply((const uint8_t *)text, n, "bad.ply", &m, &err);
-    CHECK_EQ(rc, CG_ERR_PARSE);
-    CHECK(strstr(err.msg, "bad.ply: ") == err.msg);
-    CHECK(strstr(err.msg, where) != NULL);
-    if (rc != CG_ERR_PARSE || !strstr(err.msg, where)) fprintf(stderr, "   got: \"%s\" (wanted \"%s\")\n", err.msg, where);
-    CHECK(m.nv == 0 && m.pos == NULL);
-    cg_mesh_free(&m);
-}
+/* The driver under test, for the shared helpers (test_mesh.h). */
+#define read_corpus(rel, m) t_read_corpus(cg_read_ply, rel, m)
+#define write_mem(m, o, n) t_write_mem(cg_write_ply, m, o, n)
+#define round_trip(m, o, label) t_round_trip(cg_read_ply, cg_write_ply, m, o, label)
+#define expect_parse_error(data, n, where) t_expect_parse_error(cg_read_ply, "bad.ply", data, n, where)
 #define BAD(text, where) expect_parse_error(text, sizeof(text) - 1, where)
 
 static void test_corpus_counts(void) {
@@ -137,7 +69,7 @@ static void test_binary_ascii_twins(void) {
          * topology and uchar colours are identical */
         CHECK(a.nv == b.nv && a.nf == b.nf && a.ncorners == b.ncorners);
         CHECK(memcmp(a.corners, b.corners, a.ncorners * sizeof(uint32_t)) == 0);
-        CHECK(same_floats(a.col, b.col, 4 * (size_t)a.nv));
+        CHECK(t_same_floats(a.col, b.col, 4 * (size_t)a.nv));
         double dmax = 0;
         for (uint32_t i = 0; i < 3 * a.nv; i++) dmax = fmax(dmax, fabs(a.pos[i] - b.pos[i]));
         CHECK(dmax < 1e-6);
@@ -183,22 +115,6 @@ static void make_test_mesh(cg_mesh *m, int byte_colors, int big_face) {
     }
 }
 
-static void round_trip(const cg_mesh *m, const cg_write_options *o, const char *label) {
-    size_t n;
-    uint8_t *buf = write_mem(m, o, &n);
-    cg_mesh back;
-    cg_mesh_init(&back);
-    cg_error err = {0};
-    cg_result rc = cg_read_ply(buf, n, label, &back, &err);
-    if (rc != CG_OK) fprintf(stderr, "   %s: %s\n", label, err.msg);
-    CHECK_EQ(rc, CG_OK);
-    int same = same_mesh(m, &back);
-    if (!same) fprintf(stderr, "   %s: round trip differs\n", label);
-    CHECK(same);
-    cg_mesh_free(&back);
-    free(buf);
-}
-
 static void test_round_trips(void) {
     for (int variant = 0; variant < 3; variant++) {
         cg_mesh m;
@@ -218,6 +134,7 @@ static void test_round_trips(void) {
         size_t n;
         memset(&o, 0, sizeof o);
         char *b = (char *)write_mem(&m, &o, &n);
+        REQUIRE(b);
         char *eh = strstr(b, "end_header\n");
         REQUIRE(eh);
         *eh = 0;
@@ -240,12 +157,13 @@ static void test_round_trips(void) {
         o.no_normals = 1;
         size_t n;
         uint8_t *b = write_mem(&m, &o, &n);
+        REQUIRE(b);
         cg_mesh back;
         cg_mesh_init(&back);
         cg_error err;
         CHECK_EQ(cg_read_ply(b, n, "x", &back, &err), CG_OK);
         CHECK(back.nrm == NULL);
-        CHECK(same_floats(back.pos, m.pos, 3 * (size_t)m.nv));
+        CHECK(t_same_floats(back.pos, m.pos, 3 * (size_t)m.nv));
         cg_mesh_free(&back);
         free(b);
     }
@@ -255,9 +173,10 @@ static void test_round_trips(void) {
     cg_mesh_init(&e);
     cg_write_options o;
     memset(&o, 0, sizeof o);
-    round_trip(&e, &o, "empty.ply");
+    /* the reader allocates the (empty) arrays the writer wrote from NULL */
+    t_round_trip_eq(cg_read_ply, cg_write_ply, t_mesh_equal_empty_ok, &e, &o, "empty.ply");
     o.ascii = 1;
-    round_trip(&e, &o, "empty-ascii.ply");
+    t_round_trip_eq(cg_read_ply, cg_write_ply, t_mesh_equal_empty_ok, &e, &o, "empty-ascii.ply");
 }
 
 static void test_tristrips(void) {
@@ -309,7 +228,7 @@ static void test_tristrips(void) {
     rc = cg_read_ply(bin, n, "strip-be.ply", &b2, &err);
     if (rc) fprintf(stderr, "   %s\n", err.msg);
     CHECK_EQ(rc, CG_OK);
-    CHECK(same_mesh(&m, &b2));
+    CHECK(t_mesh_equal(&m, &b2));
     cg_mesh_free(&b2);
     cg_mesh_free(&m);
 }
@@ -496,41 +415,9 @@ static void test_truncations(void) {
         o.ascii = variant == 2;
         size_t n;
         uint8_t *full = write_mem(&m, &o, &n);
-        int clean = 1;
-        for (size_t len = 0; len < n; len++) {
-            uint8_t *b = malloc(len ? len : 1); /* exact size: ASan sees any overread */
-            memcpy(b, full, len);
-            cg_mesh r;
-            cg_mesh_init(&r);
-            cg_error err = {0};
-            cg_result rc = cg_read_ply(b, len, "t.ply", &r, &err);
-            if (rc != CG_OK && (rc != CG_ERR_PARSE || strncmp(err.msg, "t.ply: ", 7) != 0 ||
-                                (!strstr(err.msg, "line ") && !strstr(err.msg, "byte "))))
-                clean = 0;
-            if (rc == CG_OK && variant != 2) clean = 0; /* binary: every byte matters */
-            cg_mesh_free(&r);
-            free(b);
-        }
-        CHECK(clean);
-        /* byte corruption: deterministic LCG */
-        uint32_t seed = 12345u + (uint32_t)variant;
-        for (int it = 0; it < 3000; it++) {
-            uint8_t *b = malloc(n);
-            memcpy(b, full, n);
-            for (int k = 0; k < 1 + it % 4; k++) {
-                seed = seed * 1664525u + 1013904223u;
-                size_t at = (seed >> 8) % n;
-                seed = seed * 1664525u + 1013904223u;
-                b[at] = (uint8_t)(seed >> 24);
-            }
-            cg_mesh r;
-            cg_mesh_init(&r);
-            cg_error err = {0};
-            cg_result rc = cg_read_ply(b, n, "c.ply", &r, &err);
-            if (rc == CG_OK) CHECK_EQ(cg_mesh_validate(&r, &err), CG_OK);
-            cg_mesh_free(&r);
-            free(b);
-        }
+        REQUIRE(full);
+        t_truncations(cg_read_ply, "t.ply", full, n, variant == 2); /* binary: every byte matters */
+        t_corruptions(cg_read_ply, "c.ply", full, n, 12345u + (uint32_t)variant, 3000, 4);
         free(full);
     }
     cg_mesh_free(&m);

@@ -1,46 +1,14 @@
 /* test_stl.c - STL driver: ascii/binary detection (the "solid" trap),
  * welding against MANIFEST counts, round trips, bad inputs, truncations. */
-#include "cg_io.h"
-#include "test.h"
+#include "test_mesh.h"
 
 #include <stdint.h>
 
-static uint8_t *slurp(const char *path, size_t *n) {
-    FILE *f = fopen(path, "rb");
-    *n = 0;
-    if (!f) return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *b = malloc((size_t)len + 1);
-    if (b && fread(b, 1, (size_t)len, f) != (size_t)len) { free(b); b = NULL; }
-    fclose(f);
-    *n = (size_t)len;
-    return b;
-}
-
-#define REQUIRE_OR_ZERO(c) do { CHECK(c); if (!(c)) return 0; } while (0)
-
-static int read_corpus(const char *rel, cg_mesh *m) {
-    const char *path = t_data(rel);
-    if (!path) { fprintf(stderr, "   (skipped: %s not found)\n", rel); return 0; }
-    size_t n = 0;
-    uint8_t *b = slurp(path, &n);
-    REQUIRE_OR_ZERO(b);
-    cg_error err = {0};
-    cg_result rc = cg_read_stl(b, n, rel, m, &err);
-    if (rc != CG_OK) fprintf(stderr, "   %s\n", err.msg);
-    free(b);
-    CHECK_EQ(rc, CG_OK);
-    return rc == CG_OK;
-}
-
-static int same_mesh(const cg_mesh *a, const cg_mesh *b) {
-    if (a->nv != b->nv || a->nf != b->nf || a->ncorners != b->ncorners) return 0;
-    if (a->nv && memcmp(a->pos, b->pos, 12 * (size_t)a->nv) != 0) return 0;
-    if (a->ncorners && memcmp(a->corners, b->corners, 4 * (size_t)a->ncorners) != 0) return 0;
-    return (a->offsets == NULL) == (b->offsets == NULL);
-}
+/* The driver under test, for the shared helpers (test_mesh.h). */
+#define read_corpus(rel, m) t_read_corpus(cg_read_stl, rel, m)
+#define write_mem(m, o, n) t_write_mem(cg_write_stl, m, o, n)
+#define expect_parse_error(data, n, where) t_expect_parse_error(cg_read_stl, "bad.stl", data, n, where)
+#define BAD(text, where) expect_parse_error(text, sizeof(text) - 1, where)
 
 /* MANIFEST: vertices (= 3 x facets) minus duplicate_position_vertices. */
 static void test_corpus_welds(void) {
@@ -78,8 +46,8 @@ static void test_same_mesh_three_ways(void) {
     if (read_corpus("formats/stl/openscad_import_ascii.stl", &a) &&
         read_corpus("formats/stl/openscad_import_bin.stl", &b) &&
         read_corpus("formats/stl/openscad_import_bin_solid.stl", &c)) {
-        CHECK(same_mesh(&a, &b));
-        CHECK(same_mesh(&b, &c));
+        CHECK(t_mesh_equal(&a, &b));
+        CHECK(t_mesh_equal(&b, &c));
     }
     cg_mesh_free(&a); cg_mesh_free(&b); cg_mesh_free(&c);
     cg_mesh_init(&a); cg_mesh_init(&b);
@@ -111,17 +79,6 @@ static void test_polygon_facet(void) {
     cg_mesh_free(&m);
 }
 
-static uint8_t *write_mem(const cg_mesh *m, const cg_write_options *o, size_t *n) {
-    char *buf = NULL;
-    FILE *f = open_memstream(&buf, n);
-    cg_error err = {0};
-    cg_result rc = cg_write_stl(m, f, o, &err);
-    fclose(f);
-    if (rc != CG_OK) fprintf(stderr, "   write: %s\n", err.msg);
-    CHECK_EQ(rc, CG_OK);
-    return (uint8_t *)buf;
-}
-
 static void test_round_trips(void) {
     /* a tetrahedron plus a quad and a pentagon (fan-triangulated on write);
      * vertices are used in index order so the welded read-back keeps them */
@@ -146,6 +103,7 @@ static void test_round_trips(void) {
         o.comment = "solid-looking comment";
         size_t n;
         uint8_t *b = write_mem(&m, &o, &n);
+        REQUIRE(b);
         CHECK(ascii || n == 84 + 50 * 9);
         CHECK(ascii || memcmp(b, "solid", 5) != 0); /* binary header never starts with "solid" */
         CHECK(cg_probe_stl(b, n, n) > 0);
@@ -188,19 +146,6 @@ static void test_negative_zero_weld(void) {
     cg_mesh_free(&m);
 }
 
-static void expect_parse_error(const void *data, size_t n, const char *where) {
-    cg_mesh m;
-    cg_mesh_init(&m);
-    cg_error err = {0};
-    cg_result rc = cg_read_stl((const uint8_t *)data, n, "bad.stl", &m, &err);
-    CHECK_EQ(rc, CG_ERR_PARSE);
-    CHECK(strstr(err.msg, "bad.stl: ") == err.msg);
-    CHECK(strstr(err.msg, where) != NULL);
-    if (rc != CG_ERR_PARSE || !strstr(err.msg, where)) fprintf(stderr, "   got: \"%s\" (wanted \"%s\")\n", err.msg, where);
-    CHECK(m.nv == 0 && m.pos == NULL);
-    cg_mesh_free(&m);
-}
-#define BAD(text, where) expect_parse_error(text, sizeof(text) - 1, where)
 #define F3(a, b, c) "facet normal 0 0 0\nouter loop\nvertex " a "\nvertex " b "\nvertex " c "\nendloop\nendfacet\n"
 
 static void test_bad_inputs(void) {
@@ -262,39 +207,9 @@ static void test_truncations(void) {
         o.ascii = ascii;
         size_t n;
         uint8_t *full = write_mem(&m, &o, &n);
-        int clean = 1;
-        for (size_t len = 0; len < n; len++) {
-            uint8_t *b = malloc(len ? len : 1);
-            memcpy(b, full, len);
-            cg_mesh r;
-            cg_mesh_init(&r);
-            cg_error e = {0};
-            cg_result rc = cg_read_stl(b, len, "t.stl", &r, &e);
-            if (rc != CG_OK && (rc != CG_ERR_PARSE || strncmp(e.msg, "t.stl: ", 7) != 0 ||
-                                (!strstr(e.msg, "line ") && !strstr(e.msg, "byte "))))
-                clean = 0, fprintf(stderr, "   %zu: %s\n", len, e.msg);
-            if (rc == CG_OK && !ascii) clean = 0;
-            cg_mesh_free(&r);
-            free(b);
-        }
-        CHECK(clean);
-        uint32_t seed = 777u + (uint32_t)ascii;
-        for (int it = 0; it < 2000; it++) {
-            uint8_t *b = malloc(n);
-            memcpy(b, full, n);
-            for (int k = 0; k < 1 + it % 3; k++) {
-                seed = seed * 1664525u + 1013904223u;
-                size_t at = (seed >> 8) % n;
-                seed = seed * 1664525u + 1013904223u;
-                b[at] = (uint8_t)(seed >> 24);
-            }
-            cg_mesh r;
-            cg_mesh_init(&r);
-            cg_error e = {0};
-            if (cg_read_stl(b, n, "c.stl", &r, &e) == CG_OK) CHECK_EQ(cg_mesh_validate(&r, &e), CG_OK);
-            cg_mesh_free(&r);
-            free(b);
-        }
+        REQUIRE(full);
+        t_truncations(cg_read_stl, "t.stl", full, n, ascii);
+        t_corruptions(cg_read_stl, "c.stl", full, n, 777u + (uint32_t)ascii, 2000, 3);
         free(full);
     }
     cg_mesh_free(&m);
@@ -304,14 +219,14 @@ static void test_probe(void) {
     size_t n;
     const char *p = t_data("formats/stl/openscad_import_bin_solid.stl");
     if (p) {
-        uint8_t *b = slurp(p, &n);
+        uint8_t *b = t_slurp(p, &n);
         CHECK_EQ(cg_probe_stl(b, n, n), 90);
         CHECK_EQ(cg_probe_ply(b, n, n), 0);
         free(b);
     }
     p = t_data("formats/stl/openscad_import_ascii.stl");
     if (p) {
-        uint8_t *b = slurp(p, &n);
+        uint8_t *b = t_slurp(p, &n);
         CHECK_EQ(cg_probe_stl(b, n < 4096 ? n : 4096, n), 80);
         free(b);
     }
