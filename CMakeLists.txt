@@ -39,6 +39,10 @@ add_library(cg ${CG_LIB_SOURCES})
 target_include_directories(cg PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib>
                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cg>)
 target_link_libraries(cg PUBLIC m Threads::Threads)
+if(PNG_FOUND)
+  target_link_libraries(cg PUBLIC PNG::PNG)
+  target_compile_definitions(cg PUBLIC CG_HAVE_PNG=1)
+endif()
 set_target_properties(cg PROPERTIES PUBLIC_HEADER "${CG_LIB_HEADERS}" POSITION_INDEPENDENT_CODE ON)
 
 # ---- bridges: C++ wrapped behind extern "C" headers --------------------------

@@ -51,13 +51,21 @@ extern "C" {
 cg_result cg_cgal_self_intersections(const cg_mesh *m, uint64_t max_pairs, uint64_t *count,
                                      cg_index_list *pairs, cg_error *err);
 
-/* Resolve self-intersections in place: CGAL's experimental
- * remove_self_intersections (local removal and re-filling of the
- * intersecting regions), keeping the mesh closed and manifold where it was.
- * The mesh must convert to a manifold Surface_mesh (CG_ERR_TOPOLOGY
- * otherwise; run cg-repair's manifold steps first).  *pairs_after (may be
- * NULL) is the number of intersecting pairs left.  The result is a triangle
- * mesh; attributes as described at the top of this file. */
+/* Resolve self-intersections in place with CGAL's experimental
+ * remove_self_intersections (it cuts out the intersecting region and refills
+ * it by smoothing or hole filling).  CGAL 5.5 has no autorefinement (that is
+ * 5.6+), so removal is the only tool.  Two tries, keeping the genus then
+ * not; holes a try leaves in a closed mesh are filled.  A try is kept only if
+ * it leaves fewer pairs, keeps 90% of the area and neither opens a closed
+ * mesh nor breaks a manifold one: otherwise the mesh is left untouched (so
+ * this never makes a mesh worse; *pairs_after then equals the count before).
+ * Works best on a manifold, consistently oriented triangle mesh (run
+ * cg-repair's cleanup first): non-manifold input goes through
+ * orient_polygon_soup, which CGAL's removal often handles badly.
+ * *pairs_after (may be NULL) is the number of intersecting pairs left.  The
+ * result is a triangle mesh (also when nothing intersected and the input had
+ * polygons: then the mesh is left as it was); attributes as described at the
+ * top of this file. */
 cg_result cg_cgal_resolve_self_intersections(cg_mesh *m, uint64_t *pairs_after, cg_error *err);
 
 /* CGAL's triangulate_refine_and_fair_hole on every hole up to max_hole_edges

@@ -111,7 +111,8 @@ typedef int (*cg_bvh_test_fn)(const float min[3], const float max[3], void *user
 typedef void (*cg_bvh_leaf_fn)(const uint32_t *tris, uint32_t n, void *user);
 void cg_bvh_traverse(const cg_bvh *b, cg_bvh_test_fn test, cg_bvh_leaf_fn leaf, void *user);
 /* Box test for a frustum given as planes (a, b, c, d) with inside where
- * a x + b y + c z + d >= 0; user points to a cg_bvh_frustum. */
+ * a x + b y + c z + d >= 0.  user points to a cg_bvh_frustum, or to a struct
+ * whose first member is one (so the leaf callback can find its own data). */
 typedef struct cg_bvh_frustum {
     float planes[6][4];
     int nplanes;

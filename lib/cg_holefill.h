@@ -9,11 +9,17 @@
  *      the surrounding mesh (Liepa's sigma, the mean edge length at the
  *      boundary vertices), relaxing patch edges Delaunay-like by flips;
  *   3. fair: move the inserted vertices to minimise a discrete bi-Laplacian
- *      (thin plate) energy with the boundary and its neighbour ring fixed,
- *      so the patch continues the surrounding curvature instead of staying
- *      flat.
+ *      (thin plate, cotangent weights, area-normalised) energy with the
+ *      boundary and its neighbour ring fixed, so the patch continues the
+ *      surrounding curvature instead of staying flat (conjugate gradients,
+ *      matrix-free; no external solver).
  * Loops that touch themselves (a vertex visited twice) are split at the
- * repeated vertex into simple loops.  The result stays a manifold.
+ * repeated vertex into simple loops, each filled on its own: this also
+ * resolves pinched vertices that sit on holes.  Diagonals that would repeat
+ * an existing edge are never created, so the result stays a manifold.
+ * Cost: O(n^3) for a loop of n <= 200 edges; longer loops are first cut
+ * along their narrowest waist (a 2000-edge hole takes about a second,
+ * mostly fairing).
  */
 #ifndef CG_HOLEFILL_H
 #define CG_HOLEFILL_H
@@ -31,7 +37,9 @@ typedef struct cg_fill_options {   /* zeroed = defaults */
 } cg_fill_options;
 
 typedef struct cg_fill_stats {
-    uint32_t holes, filled, skipped;  /* boundary loops found / filled / left alone */
+    uint32_t holes, filled, skipped;  /* boundary loops found / filled / left alone; a loop
+                                         that touches itself counts once per simple part,
+                                         except when skipped as a whole for max_hole_edges */
     uint32_t faces_added, vertices_added;
 } cg_fill_stats;
 
@@ -41,11 +49,20 @@ typedef struct cg_fill_stats {
  * attributes interpolated from the hole's boundary.  CG_ERR_TOPOLOGY if the
  * input is not manifold.
  *
- * opt and st may be NULL (defaults / no stats).  m must be all triangles
- * (CG_ERR_INVALID otherwise).  Existing vertices and faces keep their
- * indices and order: new vertices are appended after m->nv and new faces
- * after m->nf (with group/material copied from a face next to the hole), so
- * callers can tell the patch apart.  On error m is unchanged. */
+ * Pinched vertices (faces forming several fans) are accepted when the mesh
+ * has no other defect: the hole loops through them are split there, and
+ * filling closes the fan; non-manifold edges and orientation conflicts
+ * give CG_ERR_TOPOLOGY.  Polygons are allowed (new faces are triangles).
+ *
+ * opt and st may be NULL (defaults / no stats).  Existing vertices and
+ * faces keep their indices and order: new vertices are appended after
+ * m->nv and new faces after m->nf (with group/material copied from a face
+ * next to the hole), so callers can tell the patch apart.  Corners of new
+ * faces at the hole's rim use the mesh vertex of the adjacent face (seams
+ * kept); new vertices get uvs and colours averaged from the triangle they
+ * split (so interpolated from the rim) and normals from the patch's
+ * area-weighted face normals.  A boundary of 1 or 2 edges, or a lone
+ * triangle, is skipped.  On error m is unchanged. */
 cg_result cg_fill_holes(cg_mesh *m, const cg_fill_options *opt, cg_fill_stats *st, cg_error *err);
 
 #ifdef __cplusplus

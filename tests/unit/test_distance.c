@@ -55,6 +55,7 @@ static void test_self_and_translation(void) {
     cg_mesh a, b;
     make_sphere(&a, 1.0, c0, 30, 40);
     cg_error err = {0};
+    cg_mesh_init(&b);
     REQUIRE(cg_mesh_copy(&b, &a, &err) == CG_OK);
     cg_distance_result r;
     cg_distance_options o = {.samples = 20000};
@@ -127,6 +128,7 @@ static void test_one_sided_and_empty(void) {
     cg_mesh a, half;
     make_sphere(&a, 1.0, c0, 20, 30);
     cg_error err = {0};
+    cg_mesh_init(&half);
     REQUIRE(cg_mesh_copy(&half, &a, &err) == CG_OK);
     /* keep the faces whose vertices all have z >= 0: the upper half */
     uint32_t nf = 0;
@@ -177,6 +179,7 @@ static void test_dragon(void) {
     cg_mesh a, b;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &a, &err) == CG_OK);
+    cg_mesh_init(&b);
     REQUIRE(cg_mesh_copy(&b, &a, &err) == CG_OK);
     /* shift by 0.1% of the diagonal along a skew direction */
     float mn[3], mx[3];

@@ -123,6 +123,22 @@ static void test_cube(void) {
     CHECK_EQ(m.nf, 10);
     cg_mesh_free(&m);
 
+    /* Polygons: a quad cube without its bottom gets a triangle patch. */
+    static const uint32_t Q[] = {4, 5, 6, 7, 0, 1, 5, 4, 1, 2, 6, 5, 2, 3, 7, 6, 3, 0, 4, 7};
+    static const uint32_t QO[] = {0, 4, 8, 12, 16, 20};
+    cg_mesh_init(&m);
+    REQUIRE(cg_mesh_alloc(&m, 8, 0, 5, 20, 1, &err) == CG_OK);
+    memcpy(m.pos, P, sizeof P);
+    memcpy(m.corners, Q, sizeof Q);
+    memcpy(m.offsets, QO, sizeof QO);
+    REQUIRE(cg_fill_holes(&m, NULL, &st, &err) == CG_OK);
+    CHECK_EQ(st.filled, 1);
+    CHECK_EQ(m.nf, 5 + st.faces_added);
+    CHECK(m.offsets != NULL && m.offsets[m.nf] == m.ncorners);
+    check_closed(&m, 2, "quad cube");
+    CHECK_NEAR(cg_mesh_signed_volume(&m), 1.0, 0.05);
+    cg_mesh_free(&m);
+
     /* Non-manifold input is refused and left alone. */
     static const uint32_t NM[] = {0, 1, 2, 0, 1, 3, 0, 1, 4};
     cg_mesh_init(&m);
@@ -145,6 +161,7 @@ static void test_sphere_cap(void) {
     double vfull = cg_mesh_signed_volume(&full);
     double zmax[2] = {0, 0}, vol[2] = {0, 0};
     for (int mode = 0; mode < 2; mode++) {
+        cg_mesh_init(&m);
         REQUIRE(cg_mesh_copy(&m, &full, &err) == CG_OK);
         unsigned char *keep = malloc(m.nf);
         for (uint32_t f = 0; f < m.nf; f++) {

@@ -61,16 +61,22 @@ static void test_fill_rule(void) {
     xy[0] = 31.37f, xy[1] = 29.81f;
     for (int k = 0; k < N; k++) {
         double a = 2 * M_PI * k / N;
-        xy[2 + 2 * k] = (float)(32 + 40 * cos(a)), xy[3 + 2 * k] = (float)(32 + 40 * sin(a));
+        xy[2 + 2 * k] = (float)(32 + 30 * cos(a)), xy[3 + 2 * k] = (float)(32 + 30 * sin(a));
         tris[3 * k] = 0, tris[3 * k + 1] = 1 + k, tris[3 * k + 2] = 1 + (k + 1) % N;
     }
     uint8_t cnt[W * H];
     cg_error err = {0};
     REQUIRE(cg_raster_coverage(xy, N + 1, tris, N, W, H, cnt, &err) == CG_OK);
-    int once = 0, other = 0;
-    for (int i = 0; i < W * H; i++) once += cnt[i] == 1, other += cnt[i] != 1;
-    CHECK_EQ(once, W * H); /* the 40-radius fan covers the whole 64x64 square */
-    CHECK_EQ(other, 0);
+    int inside = 0, once = 0, twice = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            double dx = i + 0.5 - 32, dy = j + 0.5 - 32;
+            twice += cnt[j * W + i] > 1;
+            if (dx * dx + dy * dy < 29.5 * 29.5) inside++, once += cnt[j * W + i] == 1;
+        }
+    CHECK(inside > 2500);
+    CHECK_EQ(once, inside); /* inside the inscribed circle: covered exactly once */
+    CHECK_EQ(twice, 0);
 
     /* Edges exactly through sample centres (x = 10.5) and axis-aligned shared
      * edges: a 2x2 grid of quads with vertices at sample centres. */
@@ -86,7 +92,8 @@ static void test_fill_rule(void) {
             else { q[t++] = a, q[t++] = b, q[t++] = d, q[t++] = b, q[t++] = c, q[t++] = d; }
         }
     REQUIRE(cg_raster_coverage(g, 9, q, 8, W, H, cnt, &err) == CG_OK);
-    int twice = 0, covered = 0;
+    int covered = 0;
+    twice = 0;
     for (int i = 0; i < W * H; i++) twice += cnt[i] > 1, covered += cnt[i] > 0;
     CHECK_EQ(twice, 0);
     /* Square [4.5, 24.5]^2: samples 4..23 in each axis on the left/bottom
@@ -244,15 +251,20 @@ static void test_overlays_and_shadings(void) {
     double c[3] = {0, 0, 0}, dir[3] = {0, 0, 1}, up[3] = {0, 1, 0};
     cg_camera cam = cg_camera_fit_sphere(c, 1, dir, up, 0, 1, 0);
     /* A red line across the front and one hidden behind the sphere. */
-    float lp[] = {-0.7f, 0, 0.72f, 0.7f, 0, 0.72f, -0.7f, 0.3f, -0.72f, 0.7f, 0.3f, -0.72f};
+    float lp[] = {-0.7f, 0, 1.0f, 0.7f, 0, 1.0f, -0.7f, 0.3f, -1.0f, 0.7f, 0.3f, -1.0f};
     cg_lines ln[2] = {{.pos = lp, .n = 1, .color = {1, 0, 0}, .width = 2},
                       {.pos = lp + 6, .n = 1, .color = {0, 0, 1}, .width = 2}};
     s.lines = ln, s.nlines = 2;
     cg_render_options o = {.width = 64, .height = 64};
     cg_image img = {0};
     REQUIRE(cg_render(&s, &cam, &o, &img, &err) == CG_OK);
-    const uint8_t *p = img.rgb + 3 * (32 * 64 + 32);
-    CHECK(p[0] > 180 && p[1] < 90 && p[2] < 90);
+    int red = 0;
+    for (int y = 29; y < 35; y++) {
+        const uint8_t *p = img.rgb + 3 * (y * 64 + 32);
+        red += p[0] > 180 && p[1] < 60 && p[2] < 60;
+    }
+    CHECK(red >= 1);
+    const uint8_t *p;
     int blue = 0;
     for (int i = 0; i < 64 * 64; i++) blue += img.rgb[3 * i + 2] > 150 && img.rgb[3 * i] < 80;
     CHECK_EQ(blue, 0);

@@ -1,0 +1,496 @@
+/* cg-render - preview meshes as PNG with the shared rasterizer (lib/cg_raster.h).
+ * Frames each mesh by its bounding sphere; --grid lays several meshes or
+ * views out as a labelled contact sheet; --defects draws boundary and
+ * non-manifold edges and non-manifold vertices over the shaded surface. */
+#include "cli.h"
+#include "cg_geom.h"
+#include "cg_png.h"
+#include "cg_raster.h"
+#include "cg_report.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char usage[] =
+    "Usage: cg-render [options] [FILE...] -o OUT.png\n"
+    "Render a shaded preview of each mesh (stdin when no FILE) as a PNG, framed\n"
+    "automatically by its bounding sphere.  Several files (or views) with --grid\n"
+    "make a contact sheet labelled with file name and face count.\n"
+    "\n"
+    "  --size WxH          image size (default 1024x1024; per cell with --grid: 512x512)\n"
+    "  --view NAME         front back left right top bottom iso (repeatable: with\n"
+    "                      --grid one cell per view)\n"
+    "  --azimuth DEG       camera azimuth around the up axis (default 30)\n"
+    "  --elevation DEG     camera elevation (default 20)\n"
+    "  --up y|z            the mesh's up axis (default y)\n"
+    "  --ortho             orthographic projection\n"
+    "  --fov DEG           vertical field of view (default 30)\n"
+    "  --shading NAME      blinn (default), flat, lambert, phong, cook-torrance, normals\n"
+    "  --material SPEC     KEY=VALUE list, comma separated: color=#rrggbb or a name\n"
+    "                      (clay, gold, copper, silver, steel, plastic), roughness=R,\n"
+    "                      metalness=M, ior=N, specular=S\n"
+    "  --color C           base colour, #rrggbb (shortcut for --material color=C)\n"
+    "  --wireframe         draw the triangle edges over the surface\n"
+    "  --background C      #rrggbb, gradient (default), white, black, grey\n"
+    "  --transparent       RGBA output, transparent background\n"
+    "  --grid              contact sheet of all inputs and views\n"
+    "  --columns N         columns of the contact sheet (default: about square)\n"
+    "  --no-labels         no labels in --grid cells\n"
+    "  --defects           boundary edges red, non-manifold edges magenta,\n"
+    "                      non-manifold vertices yellow\n"
+    "  --cull              cull back faces (default: two-sided lighting)\n"
+    "  --no-vertex-colors  ignore vertex colours\n"
+    "  --samples N         supersampling N x N per pixel, 1..4 (default 2)\n"
+    "  --threads N         rendering threads (default 2)\n"
+    "  --depth FILE        also write the depth image (near white, far dark) as PNG\n"
+    "  --normals FILE      also write the view-space normal image as PNG\n"
+    "  --compression L     zlib level 0..9 (default 1: fast)\n"
+    "  --stats             print timings to stderr\n";
+
+#define MAX_VIEWS 16
+
+typedef struct opts {
+    int w, h, size_set;
+    const char *views[MAX_VIEWS];
+    int nviews;
+    double az, el, fov;
+    int az_set, el_set;
+    int zup, ortho, grid, columns, no_labels, defects, stats, level, transparent;
+    const char *depth_path, *normal_path;
+    cg_render_options ro;
+    int bg_set;
+} opts;
+
+static int parse_hex_color(const char *s, float out[3]) {
+    if (*s == '#') s++;
+    if (strlen(s) != 6) return -1;
+    for (int k = 0; k < 6; k++)
+        if (!isxdigit((unsigned char)s[k])) return -1;
+    unsigned long v = strtoul(s, NULL, 16);
+    out[0] = ((v >> 16) & 255) / 255.0f, out[1] = ((v >> 8) & 255) / 255.0f, out[2] = (v & 255) / 255.0f;
+    return 0;
+}
+
+static int parse_color(const char *s, float out[3]) {
+    static const struct { const char *name; float c[3]; } names[] = {
+        {"white", {1, 1, 1}}, {"black", {0, 0, 0}}, {"grey", {0.5f, 0.5f, 0.5f}},
+        {"gray", {0.5f, 0.5f, 0.5f}}, {"red", {0.85f, 0.1f, 0.1f}}, {"green", {0.2f, 0.7f, 0.25f}},
+        {"blue", {0.2f, 0.35f, 0.85f}}, {"clay", {0.80f, 0.62f, 0.50f}}, {"gold", {1.0f, 0.77f, 0.34f}},
+        {"copper", {0.96f, 0.64f, 0.54f}}, {"silver", {0.97f, 0.96f, 0.91f}},
+        {"steel", {0.77f, 0.78f, 0.78f}}, {"plastic", {0.72f, 0.77f, 0.85f}},
+    };
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (!strcmp(s, names[i].name)) {
+            memcpy(out, names[i].c, sizeof names[i].c);
+            return 0;
+        }
+    return parse_hex_color(s, out);
+}
+
+static int parse_material(cli *c, opts *o, const char *spec) {
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", spec);
+    cg_material *m = &o->ro.material;
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        char *eq = strchr(tok, '=');
+        double v = 0;
+        if (!eq) { /* a bare name: a preset */
+            if (parse_color(tok, m->color)) goto bad;
+            if (!strcmp(tok, "gold") || !strcmp(tok, "copper") || !strcmp(tok, "silver") || !strcmp(tok, "steel"))
+                m->metalness = 1, m->roughness = m->roughness > 0 ? m->roughness : 0.3f;
+            continue;
+        }
+        *eq = 0;
+        const char *k = tok, *val = eq + 1;
+        if (!strcmp(k, "color") || !strcmp(k, "colour")) {
+            if (parse_color(val, m->color)) goto bad;
+            continue;
+        }
+        if (cli_parse_double(val, &v) || v < 0) goto bad;
+        if (!strcmp(k, "roughness")) m->roughness = (float)(v > 1 ? 1 : v);
+        else if (!strcmp(k, "metalness") || !strcmp(k, "metallic")) m->metalness = (float)(v > 1 ? 1 : v);
+        else if (!strcmp(k, "ior")) m->ior = (float)v;
+        else if (!strcmp(k, "specular")) m->specular = (float)v;
+        else goto bad;
+    }
+    return 0;
+bad:
+    cli_usage_error(c, "bad --material '%s' (e.g. color=#c0a080,roughness=0.4,metalness=0)", spec);
+    return -1;
+}
+
+static int on_option(cli *c, int argc, char **argv, int i, void *user) {
+    opts *o = user;
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+    double d;
+    unsigned long u;
+#define NEED() do { if (!v) { cli_usage_error(c, "option %s needs a value", a); return -1; } } while (0)
+    if (!strcmp(a, "--size")) {
+        NEED();
+        int w, h;
+        char x;
+        if (sscanf(v, "%d%c%d", &w, &x, &h) != 3 || (x != 'x' && x != 'X') || w < 1 || h < 1 || w > 16384 ||
+            h > 16384)
+            return cli_usage_error(c, "bad --size '%s' (WxH, e.g. 800x600)", v), -1;
+        o->w = w, o->h = h, o->size_set = 1;
+        return 2;
+    }
+    if (!strcmp(a, "--view")) {
+        NEED();
+        static const char *ok[] = {"front", "back", "left", "right", "top", "bottom", "iso"};
+        int found = 0;
+        for (int k = 0; k < 7; k++) found |= !strcmp(v, ok[k]);
+        if (!found) return cli_usage_error(c, "unknown --view '%s'", v), -1;
+        if (o->nviews == MAX_VIEWS) return cli_usage_error(c, "too many --view options"), -1;
+        o->views[o->nviews++] = v;
+        return 2;
+    }
+    if (!strcmp(a, "--azimuth") || !strcmp(a, "--elevation") || !strcmp(a, "--fov")) {
+        NEED();
+        if (cli_parse_double(v, &d) || !isfinite(d)) return cli_usage_error(c, "bad %s '%s'", a, v), -1;
+        if (a[2] == 'a') o->az = d, o->az_set = 1;
+        else if (a[2] == 'e') o->el = d, o->el_set = 1;
+        else {
+            if (d <= 0 || d >= 179) return cli_usage_error(c, "--fov must be in (0, 179) degrees"), -1;
+            o->fov = d;
+        }
+        return 2;
+    }
+    if (!strcmp(a, "--up")) {
+        NEED();
+        if (strcmp(v, "y") && strcmp(v, "z")) return cli_usage_error(c, "--up must be y or z"), -1;
+        o->zup = v[0] == 'z';
+        return 2;
+    }
+    if (!strcmp(a, "--shading")) {
+        NEED();
+        static const struct { const char *n; cg_shading s; } sh[] = {
+            {"blinn", CG_SHADE_BLINN_PHONG}, {"blinn-phong", CG_SHADE_BLINN_PHONG}, {"flat", CG_SHADE_FLAT},
+            {"lambert", CG_SHADE_LAMBERT}, {"phong", CG_SHADE_PHONG}, {"cook-torrance", CG_SHADE_COOK_TORRANCE},
+            {"ggx", CG_SHADE_COOK_TORRANCE}, {"pbr", CG_SHADE_COOK_TORRANCE}, {"normals", CG_SHADE_NORMALS}};
+        for (size_t k = 0; k < sizeof sh / sizeof sh[0]; k++)
+            if (!strcmp(v, sh[k].n)) {
+                o->ro.shading = sh[k].s;
+                return 2;
+            }
+        return cli_usage_error(c, "unknown --shading '%s'", v), -1;
+    }
+    if (!strcmp(a, "--material")) {
+        NEED();
+        return parse_material(c, o, v) ? -1 : 2;
+    }
+    if (!strcmp(a, "--color") || !strcmp(a, "--colour")) {
+        NEED();
+        if (parse_color(v, o->ro.material.color)) return cli_usage_error(c, "bad colour '%s'", v), -1;
+        return 2;
+    }
+    if (!strcmp(a, "--background")) {
+        NEED();
+        if (!strcmp(v, "gradient")) return 2;
+        float col[3];
+        if (parse_color(v, col)) return cli_usage_error(c, "bad --background '%s'", v), -1;
+        memcpy(o->ro.bg_top, col, sizeof col);
+        memcpy(o->ro.bg_bottom, col, sizeof col);
+        if (!col[0] && !col[1] && !col[2]) o->ro.bg_top[0] = 1e-6f; /* zero means "default" */
+        o->bg_set = 1;
+        return 2;
+    }
+    if (!strcmp(a, "--samples") || !strcmp(a, "--threads") || !strcmp(a, "--columns") ||
+        !strcmp(a, "--compression")) {
+        NEED();
+        if (cli_parse_uint(v, &u)) return cli_usage_error(c, "bad %s '%s'", a, v), -1;
+        if (a[2] == 's') {
+            if (u < 1 || u > 4) return cli_usage_error(c, "--samples must be 1..4"), -1;
+            o->ro.samples = (int)u;
+        } else if (a[2] == 't') {
+            if (u < 1 || u > 8) return cli_usage_error(c, "--threads must be 1..8"), -1;
+            o->ro.threads = (int)u;
+        } else if (a[3] == 'o' && a[4] == 'l') {
+            if (u < 1 || u > 64) return cli_usage_error(c, "--columns must be 1..64"), -1;
+            o->columns = (int)u;
+        } else {
+            if (u > 9) return cli_usage_error(c, "--compression must be 0..9"), -1;
+            o->level = (int)u;
+        }
+        return 2;
+    }
+    if (!strcmp(a, "--depth") || !strcmp(a, "--normals")) {
+        NEED();
+        if (a[2] == 'd') o->depth_path = v;
+        else o->normal_path = v;
+        return 2;
+    }
+    if (!strcmp(a, "--ortho")) return o->ortho = 1, 1;
+    if (!strcmp(a, "--wireframe")) return o->ro.wireframe = 1, 1;
+    if (!strcmp(a, "--grid")) return o->grid = 1, 1;
+    if (!strcmp(a, "--no-labels")) return o->no_labels = 1, 1;
+    if (!strcmp(a, "--defects")) return o->defects = 1, 1;
+    if (!strcmp(a, "--cull")) return o->ro.cull_backfaces = 1, 1;
+    if (!strcmp(a, "--no-vertex-colors")) return o->ro.no_vertex_colors = 1, 1;
+    if (!strcmp(a, "--stats")) return o->stats = 1, 1;
+    if (!strcmp(a, "--transparent")) return o->transparent = 1, 1;
+    return 0;
+#undef NEED
+}
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+/* World direction from the centre to the eye for a view, in a y-up frame. */
+static void view_dir(const opts *o, const char *view, double dir[3], double up[3]) {
+    double az = 30, el = 20;
+    up[0] = 0, up[1] = 1, up[2] = 0;
+    if (view) {
+        if (!strcmp(view, "front")) az = 0, el = 0;
+        else if (!strcmp(view, "back")) az = 180, el = 0;
+        else if (!strcmp(view, "left")) az = -90, el = 0;
+        else if (!strcmp(view, "right")) az = 90, el = 0;
+        else if (!strcmp(view, "top")) az = 0, el = 90;
+        else if (!strcmp(view, "bottom")) az = 0, el = -90;
+        else az = 45, el = 35.264389682754654;
+    }
+    if (o->az_set) az = o->az;
+    if (o->el_set) el = o->el;
+    double a = az * M_PI / 180, e = el * M_PI / 180;
+    dir[0] = sin(a) * cos(e), dir[1] = sin(e), dir[2] = cos(a) * cos(e);
+    if (fabs(cos(e)) < 1e-9) { /* straight up or down: screen up is -z (top) or +z (bottom) */
+        dir[0] = 0, dir[2] = 0;
+        up[0] = -sin(a) * (e > 0 ? 1 : -1), up[1] = 0, up[2] = -cos(a) * (e > 0 ? 1 : -1);
+    }
+    if (o->zup) { /* rotate the y-up frame to z-up: (x, y, z) -> (x, -z, y) */
+        double d1 = dir[1], d2 = dir[2], u1 = up[1], u2 = up[2];
+        dir[1] = -d2, dir[2] = d1;
+        up[1] = -u2, up[2] = u1;
+    }
+}
+
+typedef struct cell {
+    cg_image img;
+    char label[256];
+} cell;
+
+static const char *base_name(const char *p) {
+    const char *s = strrchr(p, '/');
+    return s ? s + 1 : p;
+}
+
+/* Render one mesh for one view into img; returns a CG_EXIT code. */
+static int render_one(const cli *c, opts *o, cg_mesh *m, const char *view, int w, int h, cg_image *img,
+                      double *ms_render) {
+    cg_error err = {0};
+    cg_report rep;
+    memset(&rep, 0, sizeof rep);
+    if (!m->nrm && o->ro.shading != CG_SHADE_FLAT) {
+        if (cg_mesh_compute_normals(m, 0, &err) != CG_OK) {
+            cli_error(c, "%s", err.msg);
+            return CG_EXIT_INPUT;
+        }
+    }
+    cg_scene s;
+    cg_scene_from_mesh(&s, m);
+    cg_lines lines[2];
+    cg_points pts;
+    if (o->defects) {
+        cg_report_options ropt = {.keep_lists = 1};
+        if (cg_report_compute(m, &ropt, &rep, &err) != CG_OK) {
+            cli_error(c, "%s", err.msg);
+            return CG_EXIT_INPUT;
+        }
+        lines[0] = (cg_lines){.pairs = rep.boundary_edge_list.idx, .n = rep.boundary_edge_list.n,
+                              .color = {0.90f, 0.08f, 0.08f}, .width = 2.0f};
+        lines[1] = (cg_lines){.pairs = rep.nonmanifold_edge_list.idx, .n = rep.nonmanifold_edge_list.n,
+                              .color = {0.85f, 0.0f, 0.85f}, .width = 2.5f};
+        pts = (cg_points){.idx = rep.nonmanifold_vertex_list.idx, .n = rep.nonmanifold_vertex_list.n,
+                          .color = {1.0f, 0.85f, 0.0f}, .radius = 3.5f};
+        s.lines = lines, s.nlines = 2;
+        s.points = &pts, s.npoints = 1;
+    }
+    double center[3], radius, dir[3], up[3];
+    cg_bounding_sphere(m->pos, m->nv, center, &radius);
+    view_dir(o, view, dir, up);
+    double fov = (o->fov > 0 ? o->fov : 30) * M_PI / 180;
+    cg_camera cam = cg_camera_fit_sphere(center, radius, dir, up, fov, (double)w / h, o->ortho);
+    cg_render_options ro = o->ro;
+    ro.width = w, ro.height = h;
+    img->want_depth = o->depth_path != NULL;
+    img->want_normal = o->normal_path != NULL;
+    double t0 = now_ms();
+    cg_result r = cg_render(&s, &cam, &ro, img, &err);
+    *ms_render = now_ms() - t0;
+    cg_report_free(&rep);
+    if (r != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        return CG_EXIT_OUTPUT;
+    }
+    return CG_EXIT_OK;
+}
+
+static int write_png(const cli *c, const char *path, int w, int h, int ch, const uint8_t *px, int level) {
+    cg_error err = {0};
+    if (cg_png_write(path, w, h, ch, px, 0, level, &err) != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        return CG_EXIT_OUTPUT;
+    }
+    return CG_EXIT_OK;
+}
+
+/* Interleave rgb and alpha for --transparent. */
+static uint8_t *to_rgba(const uint8_t *rgb, const uint8_t *alpha, size_t n) {
+    uint8_t *p = malloc(n * 4 + 1);
+    if (!p) return NULL;
+    for (size_t i = 0; i < n; i++)
+        p[4 * i] = rgb[3 * i], p[4 * i + 1] = rgb[3 * i + 1], p[4 * i + 2] = rgb[3 * i + 2], p[4 * i + 3] = alpha[i];
+    return p;
+}
+
+static int write_aux(const cli *c, const opts *o, const cg_image *img) {
+    int st = CG_EXIT_OK;
+    size_t n = (size_t)img->width * img->height;
+    if (o->normal_path && img->normal)
+        st |= write_png(c, o->normal_path, img->width, img->height, 3, img->normal, o->level);
+    if (o->depth_path && img->depth) {
+        uint8_t *g = malloc(n + 1);
+        if (!g) {
+            cli_error(c, "out of memory");
+            return CG_EXIT_OUTPUT;
+        }
+        float lo = INFINITY, hi = -INFINITY;
+        for (size_t i = 0; i < n; i++)
+            if (isfinite(img->depth[i])) {
+                if (img->depth[i] < lo) lo = img->depth[i];
+                if (img->depth[i] > hi) hi = img->depth[i];
+            }
+        float span = hi > lo ? hi - lo : 1;
+        for (size_t i = 0; i < n; i++)
+            g[i] = isfinite(img->depth[i]) ? (uint8_t)lrintf(255.0f - 215.0f * (img->depth[i] - lo) / span) : 0;
+        st |= write_png(c, o->depth_path, img->width, img->height, 1, g, o->level);
+        free(g);
+    }
+    return st ? CG_EXIT_OUTPUT : CG_EXIT_OK;
+}
+
+int main(int argc, char **argv) {
+    cli c = {.usage = usage};
+    opts o;
+    memset(&o, 0, sizeof o);
+    o.level = 1;
+    cli_parse(&c, argc, argv, on_option, &o);
+    const char *out = c.output ? c.output : "-";
+    if (!strcmp(out, "-") && isatty(1))
+        return cli_usage_error(&c, "refusing to write a PNG to a terminal: use -o FILE.png");
+    int ninputs = c.ninputs ? c.ninputs : 1;
+    int nviews = o.nviews ? o.nviews : 1;
+    if (!o.grid && (ninputs > 1 || nviews > 1)) o.grid = 1; /* several pictures: a sheet */
+    if (o.grid && !o.size_set) o.w = o.h = 512;
+    if (!o.size_set && !o.grid) o.w = o.h = 1024;
+    if (o.transparent) o.ro.transparent = 1;
+    double t_start = now_ms(), ms_read = 0, ms_render = 0;
+
+    if (!o.grid) {
+        cg_mesh m;
+        cg_mesh_init(&m);
+        double t0 = now_ms();
+        cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
+        ms_read = now_ms() - t0;
+        cg_image img;
+        memset(&img, 0, sizeof img);
+        int st = render_one(&c, &o, &m, o.nviews ? o.views[0] : NULL, o.w, o.h, &img, &ms_render);
+        if (st == CG_EXIT_OK) {
+            double t1 = now_ms();
+            if (o.transparent) {
+                uint8_t *p = to_rgba(img.rgb, img.alpha, (size_t)img.width * img.height);
+                st = p ? write_png(&c, out, img.width, img.height, 4, p, o.level) : CG_EXIT_OUTPUT;
+                free(p);
+            } else {
+                st = write_png(&c, out, img.width, img.height, 3, img.rgb, o.level);
+            }
+            if (st == CG_EXIT_OK) st = write_aux(&c, &o, &img);
+            if (o.stats)
+                fprintf(stderr,
+                        "%s: %u triangles (%u drawn, %u clipped), read %.1f ms, render %.1f ms "
+                        "(transform %.1f, bin %.1f, raster %.1f, shade %.1f), png %.1f ms, total %.1f ms\n",
+                        c.prog, img.tris_in, img.tris_drawn, img.tris_clipped, ms_read, ms_render,
+                        img.ms_transform, img.ms_bin, img.ms_raster, img.ms_shade, now_ms() - t1,
+                        now_ms() - t_start);
+        }
+        cg_image_free(&img);
+        cg_mesh_free(&m);
+        return st;
+    }
+
+    /* Contact sheet: inputs x views cells, labelled. */
+    int ncells = ninputs * nviews;
+    cell *cells = calloc((size_t)ncells, sizeof *cells);
+    if (!cells) {
+        cli_error(&c, "out of memory");
+        return CG_EXIT_OUTPUT;
+    }
+    int st = CG_EXIT_OK;
+    for (int i = 0; i < ninputs && st == CG_EXIT_OK; i++) {
+        const char *path = c.ninputs ? c.inputs[i] : "-";
+        cg_mesh m;
+        cg_mesh_init(&m);
+        cli_read(&c, path, &m);
+        for (int v = 0; v < nviews && st == CG_EXIT_OK; v++) {
+            cell *ce = &cells[i * nviews + v];
+            double ms;
+            st = render_one(&c, &o, &m, o.nviews ? o.views[v] : NULL, o.w, o.h, &ce->img, &ms);
+            ms_render += ms;
+            const char *name = strcmp(path, "-") ? base_name(path) : "<stdin>";
+            if (o.nviews)
+                snprintf(ce->label, sizeof ce->label, "%s %s  %u faces", name, o.views[v], m.nf);
+            else
+                snprintf(ce->label, sizeof ce->label, "%s  %u faces", name, m.nf);
+        }
+        cg_mesh_free(&m);
+    }
+    if (st == CG_EXIT_OK) {
+        int cols = o.columns ? o.columns : (int)ceil(sqrt((double)ncells));
+        if (cols > ncells) cols = ncells;
+        int rows = (ncells + cols - 1) / cols;
+        int label_h = o.no_labels ? 0 : 22, gap = 4;
+        int W = cols * o.w + (cols + 1) * gap, H = rows * (o.h + label_h) + (rows + 1) * gap;
+        uint8_t *sheet = malloc((size_t)W * H * 3);
+        if (!sheet) {
+            cli_error(&c, "out of memory for a %dx%d sheet", W, H);
+            st = CG_EXIT_OUTPUT;
+        } else {
+            memset(sheet, 250, (size_t)W * H * 3);
+            for (int k = 0; k < ncells; k++) {
+                int cx = gap + (k % cols) * (o.w + gap), cy = gap + (k / cols) * (o.h + label_h + gap);
+                const cg_image *im = &cells[k].img;
+                for (int y = 0; y < im->height; y++)
+                    memcpy(sheet + 3 * ((size_t)(cy + y) * W + cx), im->rgb + 3 * (size_t)y * im->width,
+                           3 * (size_t)im->width);
+                if (!o.no_labels) {
+                    static const uint8_t ink[3] = {40, 44, 52};
+                    char lab[256];
+                    snprintf(lab, sizeof lab, "%s", cells[k].label);
+                    int scale = 2;
+                    while (scale > 1 && cg_text_width(lab, scale) > o.w - 8) scale--;
+                    size_t len = strlen(lab); /* still too wide: cut with an ellipsis */
+                    while (len > 4 && cg_text_width(lab, scale) > o.w - 8) {
+                        lab[--len] = 0;
+                        memcpy(lab + len - 3, "...", 3);
+                    }
+                    cg_draw_text(sheet, W, H, cx + 4, cy + o.h + (label_h - 8 * scale) / 2, lab, scale, ink);
+                }
+            }
+            st = write_png(&c, out, W, H, 3, sheet, o.level);
+            free(sheet);
+        }
+    }
+    if (o.stats)
+        fprintf(stderr, "%s: %d cells, render %.1f ms, total %.1f ms\n", c.prog, ncells, ms_render,
+                now_ms() - t_start);
+    for (int k = 0; k < ncells; k++) cg_image_free(&cells[k].img);
+    free(cells);
+    return st;
+}

@@ -1,0 +1,553 @@
+/* cg-repair - make meshes consistently oriented closed 2-manifolds, one file
+ * or many.  Batch mode forks one worker process per file (two at a time by
+ * default), so a crash or error in one file never stops the others. */
+#include "cli.h"
+#include "cg_repair.h"
+#include "cg_report.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#if defined(CG_HAVE_CGAL_BRIDGE) && defined(__has_include)
+#if __has_include("cg_cgal.h")
+#include "cg_cgal.h"
+#define HAVE_CGAL 1
+#endif
+#endif
+#ifndef HAVE_CGAL
+#define HAVE_CGAL 0
+#endif
+
+static const char usage[] =
+    "Usage: cg-repair [options] [FILE] [-o OUT]\n"
+    "       cg-repair [options] -o OUTDIR/ FILE|DIR...\n"
+    "Repair a mesh into a consistently oriented 2-manifold, closed wherever the\n"
+    "input describes a solid: weld, remove degenerate and duplicate faces and\n"
+    "unreferenced vertices, orient, split non-manifold elements, remove small\n"
+    "components, turn closed parts outward, fill holes, resolve\n"
+    "self-intersections (CGAL bridge).  Output is triangles; binary PLY on\n"
+    "stdout by default.  With several inputs, a directory input, or -o naming\n"
+    "a directory (ending in / or existing), repairs every file into OUTDIR,\n"
+    "never touching the originals, and prints a summary table.\n"
+    "Steps:\n"
+    "  --no-weld --no-weld-tol --no-degenerate --no-duplicates --no-unreferenced\n"
+    "  --no-orient --no-outward --no-split --no-small --no-fill --no-self-intersections\n"
+    "  --weld-tol X             tolerance weld, fraction of the bbox diagonal (default 1e-5)\n"
+    "  --max-hole N             leave holes of more than N boundary edges open\n"
+    "  --fill-engine ours|cgal  hole filler (default ours)\n"
+    "  --min-component-faces N  remove components of fewer faces\n"
+    "  --min-component-area F   remove components below F of the total area\n"
+    "  --min-component-volume F remove components below F of the total volume\n"
+    "  --keep-largest           keep only the largest component\n"
+    "Output:\n"
+    "  --closed                 exit 1 when a result is not closed, manifold and oriented\n"
+    "  --report                 table of defects before/after and of each step on stderr\n"
+    "  --json                   the same as JSON on stdout (one line per file in batch mode)\n"
+    "  -j N                     batch: N worker processes (default 2)\n";
+
+typedef struct opts {
+    cg_repair_options ro;
+    int closed, report, jobs, fill_cgal;
+} opts;
+
+static int opt_fn(cli *c, int argc, char **argv, int i, void *user) {
+    opts *o = user;
+    const char *a = argv[i];
+    static const struct { const char *name; size_t off; } flags[] = {
+        {"--no-weld", offsetof(cg_repair_options, no_weld)},
+        {"--no-weld-tol", offsetof(cg_repair_options, no_weld_tol)},
+        {"--no-degenerate", offsetof(cg_repair_options, no_degenerate)},
+        {"--no-duplicates", offsetof(cg_repair_options, no_duplicates)},
+        {"--no-unreferenced", offsetof(cg_repair_options, no_unreferenced)},
+        {"--no-orient", offsetof(cg_repair_options, no_orient)},
+        {"--no-outward", offsetof(cg_repair_options, no_outward)},
+        {"--no-split", offsetof(cg_repair_options, no_split)},
+        {"--no-fill", offsetof(cg_repair_options, no_fill)},
+        {"--no-small", offsetof(cg_repair_options, no_small)},
+        {"--no-self-intersections", offsetof(cg_repair_options, no_selfint)},
+        {"--keep-largest", offsetof(cg_repair_options, keep_largest)},
+    };
+    for (size_t k = 0; k < sizeof flags / sizeof flags[0]; k++)
+        if (!strcmp(a, flags[k].name)) {
+            *(int *)((char *)&o->ro + flags[k].off) = 1;
+            return 1;
+        }
+    if (!strcmp(a, "--closed")) { o->closed = 1; return 1; }
+    if (!strcmp(a, "--report")) { o->report = 1; return 1; }
+    const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+    int needs = !strcmp(a, "--weld-tol") || !strcmp(a, "--max-hole") || !strcmp(a, "--fill-engine") ||
+                !strcmp(a, "--min-component-faces") || !strcmp(a, "--min-component-area") ||
+                !strcmp(a, "--min-component-volume") || !strcmp(a, "-j");
+    if (!needs) return 0;
+    if (!v) { cli_usage_error(c, "option %s needs a value", a); return -1; }
+    double d;
+    unsigned long u;
+    if (!strcmp(a, "--weld-tol")) {
+        if (cli_parse_double(v, &d) || !(d >= 0) || d > 1) { cli_usage_error(c, "--weld-tol: bad value '%s'", v); return -1; }
+        if (d == 0) o->ro.no_weld_tol = 1;
+        o->ro.weld_tol = d;
+    } else if (!strcmp(a, "--max-hole")) {
+        if (cli_parse_uint(v, &u) || u > UINT32_MAX) { cli_usage_error(c, "--max-hole: bad value '%s'", v); return -1; }
+        o->ro.max_hole_edges = (uint32_t)u;
+    } else if (!strcmp(a, "--min-component-faces")) {
+        if (cli_parse_uint(v, &u) || u > UINT32_MAX) { cli_usage_error(c, "%s: bad value '%s'", a, v); return -1; }
+        o->ro.min_component_faces = (uint32_t)u;
+    } else if (!strcmp(a, "--min-component-area") || !strcmp(a, "--min-component-volume")) {
+        if (cli_parse_double(v, &d) || !(d >= 0) || d > 1) { cli_usage_error(c, "%s: bad value '%s' (a fraction)", a, v); return -1; }
+        if (a[16] == 'a') o->ro.min_component_area = d; else o->ro.min_component_volume = d;
+    } else if (!strcmp(a, "--fill-engine")) {
+        if (!strcmp(v, "ours")) o->fill_cgal = 0;
+        else if (!strcmp(v, "cgal")) {
+            if (!HAVE_CGAL) { cli_usage_error(c, "--fill-engine cgal: built without the CGAL bridge"); return -1; }
+            o->fill_cgal = 1;
+        } else { cli_usage_error(c, "--fill-engine: 'ours' or 'cgal', not '%s'", v); return -1; }
+    } else if (!strcmp(a, "-j")) {
+        if (cli_parse_uint(v, &u) || u < 1 || u > 256) { cli_usage_error(c, "-j: bad value '%s'", v); return -1; }
+        o->jobs = (int)u;
+    }
+    return 2;
+}
+
+#if HAVE_CGAL
+static cg_result si_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
+    return cg_cgal_self_intersections(m, 0, pairs, NULL, err);
+}
+static cg_result si_resolve(cg_mesh *m, uint64_t *pairs_after, cg_error *err) {
+    return cg_cgal_resolve_self_intersections(m, pairs_after, err);
+}
+static const cg_selfint_hooks si_hooks = {si_count, si_resolve};
+#endif
+
+/* ---- reporting ------------------------------------------------------------- */
+
+static void json_str(FILE *f, const char *s) {
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char ch = (unsigned char)*s;
+        if (ch == '"' || ch == '\\') fprintf(f, "\\%c", ch);
+        else if (ch < 0x20) fprintf(f, "\\u%04x", ch);
+        else fputc(ch, f);
+    }
+    fputc('"', f);
+}
+
+static void json_report(FILE *f, const cg_report *r) {
+    fprintf(f,
+            "{\"vertices\":%u,\"faces\":%u,\"triangles\":%u,\"boundary_edges\":%llu,\"boundary_loops\":%llu,"
+            "\"nonmanifold_edges\":%llu,\"nonmanifold_vertices\":%llu,\"orientation_conflicts\":%llu,"
+            "\"degenerate_faces\":%u,\"duplicate_faces\":%u,\"unreferenced_vertices\":%u,\"components\":%u,"
+            "\"closed_components\":%u,\"closed\":%s,\"oriented\":%s,\"manifold\":%s,\"area\":%.9g,\"volume\":%.9g}",
+            r->vertices, r->faces, r->triangles, (unsigned long long)r->boundary_edges,
+            (unsigned long long)r->boundary_loops, (unsigned long long)r->nonmanifold_edges,
+            (unsigned long long)r->nonmanifold_vertices, (unsigned long long)r->orientation_conflicts,
+            r->degenerate_faces, r->duplicate_faces, r->unreferenced_vertices, r->components, r->closed_components,
+            r->closed ? "true" : "false", r->oriented ? "true" : "false", r->manifold ? "true" : "false", r->area,
+            r->volume);
+}
+
+static int repaired_ok(const cg_report *r) {
+    return r->faces > 0 && r->closed && r->oriented && r->manifold && r->degenerate_faces == 0 && r->volume > 0;
+}
+
+static const char *result_word(const cg_repair_log *lg) {
+    return repaired_ok(&lg->after) ? "ok" : "open";
+}
+
+/* One JSON object, one line. */
+static void json_line(FILE *f, const char *file, const char *output, const char *result, const char *error,
+                      const cg_repair_log *lg, double secs) {
+    fputs("{\"file\":", f);
+    json_str(f, file);
+    fputs(",\"output\":", f);
+    if (output) json_str(f, output); else fputs("null", f);
+    fprintf(f, ",\"result\":\"%s\"", result);
+    if (error) { fputs(",\"error\":", f); json_str(f, error); }
+    fprintf(f, ",\"seconds\":%.4f", secs);
+    if (lg) {
+        fprintf(f, ",\"area_kept\":%.6g", lg->area_before > 0 ? lg->area_after / lg->area_before : 1.0);
+        fputs(",\"before\":", f);
+        json_report(f, &lg->before);
+        fputs(",\"after\":", f);
+        json_report(f, &lg->after);
+        fputs(",\"steps\":[", f);
+        int first = 1;
+        for (int s = 0; s < CG_REPAIR_NSTEPS; s++) {
+            const cg_repair_step *st = &lg->step[s];
+            fprintf(f, "%s{\"name\":\"%s\",\"ran\":%s,\"changed\":%llu,\"seconds\":%.4f,\"detail\":", first ? "" : ",",
+                    st->name, st->ran ? "true" : "false", (unsigned long long)st->changed, st->seconds);
+            json_str(f, st->detail);
+            fputc('}', f);
+            first = 0;
+        }
+        fputc(']', f);
+        fprintf(f, ",\"holes_filled\":%u,\"self_intersections_checked\":%s,\"self_intersections_before\":%llu,"
+                   "\"self_intersections_after\":%llu",
+                lg->fill.filled, lg->selfint_checked ? "true" : "false", (unsigned long long)lg->selfint_before,
+                (unsigned long long)lg->selfint_after);
+    }
+    fputs("}\n", f);
+}
+
+static void text_report(FILE *f, const char *name, const cg_repair_log *lg) {
+    const cg_report *a = &lg->before, *b = &lg->after;
+    fprintf(f, "%s: repaired in %.3f s (%s)\n", name, lg->seconds, result_word(lg));
+    fprintf(f, "  %-24s %12s %12s\n", "", "before", "after");
+#define ROW(label, x, y) fprintf(f, "  %-24s %12llu %12llu\n", label, (unsigned long long)(x), (unsigned long long)(y))
+    ROW("vertices", a->vertices, b->vertices);
+    ROW("faces", a->faces, b->faces);
+    ROW("triangles", a->triangles, b->triangles);
+    ROW("boundary edges", a->boundary_edges, b->boundary_edges);
+    ROW("boundary loops", a->boundary_loops, b->boundary_loops);
+    ROW("non-manifold edges", a->nonmanifold_edges, b->nonmanifold_edges);
+    ROW("non-manifold vertices", a->nonmanifold_vertices, b->nonmanifold_vertices);
+    ROW("orientation conflicts", a->orientation_conflicts, b->orientation_conflicts);
+    ROW("degenerate faces", a->degenerate_faces, b->degenerate_faces);
+    ROW("duplicate faces", a->duplicate_faces, b->duplicate_faces);
+    ROW("unreferenced vertices", a->unreferenced_vertices, b->unreferenced_vertices);
+    ROW("components", a->components, b->components);
+    ROW("closed components", a->closed_components, b->closed_components);
+#undef ROW
+    fprintf(f, "  %-24s %12.6g %12.6g\n", "area", a->area, b->area);
+    fprintf(f, "  %-24s %12.6g %12.6g\n", "volume", a->volume, b->volume);
+    fprintf(f, "  steps:\n");
+    for (int s = 0; s < CG_REPAIR_NSTEPS; s++) {
+        const cg_repair_step *st = &lg->step[s];
+        if (!st->ran) fprintf(f, "    %-20s off\n", st->name);
+        else fprintf(f, "    %-20s %8llu  %7.3f s  %s\n", st->name, (unsigned long long)st->changed, st->seconds, st->detail);
+    }
+}
+
+/* ---- one file -------------------------------------------------------------- */
+
+static void setup_options(opts *o) {
+    (void)o;
+#if HAVE_CGAL
+    if (!o->ro.no_selfint) o->ro.selfint = &si_hooks;
+    if (o->fill_cgal) o->ro.fill_hook = cg_cgal_fill_holes;
+#endif
+}
+
+static int single(cli *c, opts *o) {
+    const char *in = c->ninputs ? c->inputs[0] : "-";
+    const char *name = strcmp(in, "-") ? in : "<stdin>";
+    const char *out = c->output ? c->output : "-";
+    cg_mesh m;
+    cli_read(c, in, &m);
+    cg_repair_log lg;
+    cg_error err = {0};
+    if (cg_repair(&m, &o->ro, &lg, &err) != CG_OK) {
+        cli_error(c, "%s: %s", name, err.msg);
+        cg_mesh_free(&m);
+        return CG_EXIT_INPUT;
+    }
+    cg_write_options wo = {0};
+    cli_write(c, &m, &wo);
+    if (o->report) text_report(stderr, name, &lg);
+    if (c->json) json_line(strcmp(out, "-") ? stdout : stderr, name, strcmp(out, "-") ? out : NULL,
+                           result_word(&lg), NULL, &lg, lg.seconds);
+    int ok = repaired_ok(&lg.after);
+    if (!ok && !c->quiet && !o->report && !c->json)
+        fprintf(stderr, "%s: %s: result is %s%s%s\n", c->prog, name, lg.after.closed ? "closed" : "open",
+                lg.after.manifold ? "" : ", non-manifold", lg.after.oriented ? "" : ", not oriented");
+    cg_repair_log_free(&lg);
+    cg_mesh_free(&m);
+    return o->closed && !ok ? CG_EXIT_DEFECTS : CG_EXIT_OK;
+}
+
+/* ---- batch ----------------------------------------------------------------- */
+
+typedef struct job {
+    const char *in;
+    char *out;
+    pid_t pid;
+    int fd;
+    char *buf;
+    size_t len, cap;
+    double t0;
+} job;
+
+static int known_ext(const char *path) { return cg_format_by_path(path) != NULL; }
+
+static int add_input(char ***list, int *n, int *cap, const char *p) {
+    if (*n == *cap) {
+        int nc = *cap ? 2 * *cap : 64;
+        char **q = realloc(*list, (size_t)nc * sizeof *q);
+        if (!q) return -1;
+        *list = q;
+        *cap = nc;
+    }
+    (*list)[(*n)++] = strdup(p);
+    return (*list)[*n - 1] ? 0 : -1;
+}
+
+static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+
+/* Mesh files under dir (recursively), sorted for a stable order. */
+static int scan_dir(const char *dir, char ***list, int *n, int *cap, int depth) {
+    DIR *d = opendir(dir);
+    if (!d) return -1;
+    struct dirent *e;
+    int first = *n;
+    while ((e = readdir(d))) {
+        if (e->d_name[0] == '.') continue;
+        size_t L = strlen(dir) + strlen(e->d_name) + 2;
+        char *p = malloc(L);
+        if (!p) break;
+        snprintf(p, L, "%s%s%s", dir, dir[strlen(dir) - 1] == '/' ? "" : "/", e->d_name);
+        struct stat st;
+        if (stat(p, &st) == 0) {
+            if (S_ISDIR(st.st_mode) && depth < 16) scan_dir(p, list, n, cap, depth + 1);
+            else if (S_ISREG(st.st_mode) && known_ext(p)) add_input(list, n, cap, p);
+        }
+        free(p);
+    }
+    closedir(d);
+    qsort(*list + first, (size_t)(*n - first), sizeof **list, cmp_str);
+    return 0;
+}
+
+static const char *ext_for(const char *in, const char *format) {
+    if (format) {
+        const cg_format *f = cg_format_by_name(format);
+        if (f) {
+            static char e[16];
+            snprintf(e, sizeof e, "%.*s", (int)strcspn(f->extensions, " "), f->extensions);
+            return e;
+        }
+    }
+    const char *dot = strrchr(in, '.'), *sl = strrchr(in, '/');
+    if (dot && (!sl || dot > sl) && cg_format_by_path(in)) return dot + 1;
+    return "ply";
+}
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* Child: repair one file, write it, print one JSON line on fd. */
+static void child_run(cli *c, opts *o, const char *in, const char *out, int fd) {
+    FILE *f = fdopen(fd, "w");
+    if (!f) _exit(CG_EXIT_OUTPUT);
+    double t0 = now_s();
+    cg_mesh m;
+    cg_error err = {0};
+    struct stat si, so;
+    if (stat(in, &si) == 0 && stat(out, &so) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
+        json_line(f, in, out, "failed", "output would overwrite the input", NULL, 0);
+        fclose(f);
+        _exit(CG_EXIT_OUTPUT);
+    }
+    if (cg_read_file(in, c->in_format, &m, &err) != CG_OK) {
+        json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
+        fclose(f);
+        _exit(CG_EXIT_INPUT);
+    }
+    cg_repair_log lg;
+    if (cg_repair(&m, &o->ro, &lg, &err) != CG_OK) {
+        json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
+        fclose(f);
+        _exit(CG_EXIT_INPUT);
+    }
+    cg_write_options wo = {0};
+    if (cg_write_file(&m, out, c->format, &wo, &err) != CG_OK) {
+        json_line(f, in, NULL, "failed", err.msg, &lg, now_s() - t0);
+        fclose(f);
+        _exit(CG_EXIT_OUTPUT);
+    }
+    json_line(f, in, out, result_word(&lg), NULL, &lg, now_s() - t0);
+    fclose(f);
+    _exit(0);
+}
+
+/* Pull a field out of our own one-line JSON (flat, known keys). */
+static int jfield(const char *js, const char *key, char *val, size_t n) {
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\":", key);
+    const char *p = strstr(js, pat);
+    if (!p) return 0;
+    p += strlen(pat);
+    size_t k = 0;
+    if (*p == '"') {
+        p++;
+        while (*p && *p != '"' && k + 1 < n) {
+            if (*p == '\\' && p[1]) p++;
+            val[k++] = *p++;
+        }
+    } else {
+        while (*p && *p != ',' && *p != '}' && k + 1 < n) val[k++] = *p++;
+    }
+    val[k] = 0;
+    return 1;
+}
+
+static int batch(cli *c, opts *o) {
+    char **files = NULL;
+    int nfiles = 0, cap = 0, unreadable = 0, notok = 0;
+    for (int i = 0; i < c->ninputs; i++) {
+        struct stat st;
+        if (!strcmp(c->inputs[i], "-")) cli_usage_error(c, "batch mode reads files, not stdin");
+        if (stat(c->inputs[i], &st) == 0 && S_ISDIR(st.st_mode)) {
+            if (scan_dir(c->inputs[i], &files, &nfiles, &cap, 0) != 0) {
+                cli_error(c, "%s: cannot read directory: %s", c->inputs[i], strerror(errno));
+                unreadable = 1;
+            }
+        } else if (add_input(&files, &nfiles, &cap, c->inputs[i]) != 0) {
+            cli_error(c, "out of memory");
+            return CG_EXIT_INPUT;
+        }
+    }
+    const char *dir = c->output;
+    struct stat sd;
+    if ((mkdir(dir, 0777) != 0 && errno != EEXIST) || stat(dir, &sd) != 0 || !S_ISDIR(sd.st_mode)) {
+        cli_error(c, "%s: cannot create output directory: %s", dir, errno ? strerror(errno) : "not a directory");
+        return CG_EXIT_OUTPUT;
+    }
+    job *jobs = calloc((size_t)(nfiles ? nfiles : 1), sizeof *jobs);
+    if (!jobs) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
+    /* output names: dir/<basename without extension>.<ext>, made unique */
+    for (int i = 0; i < nfiles; i++) {
+        const char *b = strrchr(files[i], '/');
+        b = b ? b + 1 : files[i];
+        const char *dot = strrchr(b, '.');
+        int stem = dot && dot != b ? (int)(dot - b) : (int)strlen(b);
+        const char *ext = ext_for(files[i], c->format);
+        size_t L = strlen(dir) + strlen(b) + strlen(ext) + 32;
+        char *p = malloc(L);
+        if (!p) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
+        const char *sep = dir[strlen(dir) - 1] == '/' ? "" : "/";
+        snprintf(p, L, "%s%s%.*s.%s", dir, sep, stem, b, ext);
+        for (int k = 1;; k++) {
+            int clash = 0;
+            for (int j = 0; j < i && !clash; j++) clash = !strcmp(jobs[j].out, p);
+            if (!clash) break;
+            snprintf(p, L, "%s%s%.*s-%d.%s", dir, sep, stem, b, k, ext);
+        }
+        jobs[i].in = files[i];
+        jobs[i].out = p;
+        jobs[i].fd = -1;
+    }
+    int nj = o->jobs ? o->jobs : 2, running = 0, next = 0, done = 0;
+    fflush(stdout);
+    fflush(stderr);
+    if (!c->json)
+        printf("%-40s %-7s %10s %10s %6s %8s\n", "file", "result", "faces", "after", "holes", "seconds");
+    fflush(stdout);
+    struct pollfd *pf = calloc((size_t)nj, sizeof *pf);
+    int *slot = calloc((size_t)nj, sizeof *slot);
+    if (!pf || !slot) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
+    while (done < nfiles) {
+        while (running < nj && next < nfiles) {
+            job *j = &jobs[next];
+            int p[2];
+            if (pipe(p) != 0) { cli_error(c, "pipe: %s", strerror(errno)); return CG_EXIT_OUTPUT; }
+            j->t0 = now_s();
+            pid_t pid = fork();
+            if (pid < 0) { cli_error(c, "fork: %s", strerror(errno)); return CG_EXIT_OUTPUT; }
+            if (pid == 0) {
+                close(p[0]);
+                for (int k = 0; k < next; k++)
+                    if (jobs[k].fd >= 0) close(jobs[k].fd);
+                child_run(c, o, j->in, j->out, p[1]);
+            }
+            close(p[1]);
+            j->pid = pid;
+            j->fd = p[0];
+            next++;
+            running++;
+        }
+        int np = 0;
+        for (int k = 0; k < next; k++)
+            if (jobs[k].fd >= 0) { pf[np].fd = jobs[k].fd; pf[np].events = POLLIN; slot[np] = k; np++; }
+        if (poll(pf, (nfds_t)np, -1) < 0) {
+            if (errno == EINTR) continue;
+            cli_error(c, "poll: %s", strerror(errno));
+            return CG_EXIT_OUTPUT;
+        }
+        for (int q = 0; q < np; q++) {
+            if (!(pf[q].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+            job *j = &jobs[slot[q]];
+            if (j->len + 4097 > j->cap) {
+                size_t nc = j->cap ? 2 * j->cap : 8192;
+                char *b = realloc(j->buf, nc);
+                if (!b) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
+                j->buf = b;
+                j->cap = nc;
+            }
+            ssize_t r = read(j->fd, j->buf + j->len, 4096);
+            if (r > 0) { j->len += (size_t)r; continue; }
+            if (r < 0 && errno == EINTR) continue;
+            /* EOF: the child is done */
+            close(j->fd);
+            j->fd = -1;
+            j->buf[j->len] = 0;
+            int status = 0;
+            waitpid(j->pid, &status, 0);
+            running--;
+            done++;
+            double secs = now_s() - j->t0;
+            char res[16] = "failed", why[600] = "", fb[32] = "-", fa[32] = "-", holes[32] = "0";
+            if (j->len && jfield(j->buf, "result", res, sizeof res)) {
+                if (jfield(j->buf, "error", why, sizeof why)) {}
+                const char *bp = strstr(j->buf, "\"before\":"), *ap = strstr(j->buf, "\"after\":");
+                if (bp) jfield(bp, "faces", fb, sizeof fb);
+                if (ap) jfield(ap, "faces", fa, sizeof fa);
+                jfield(j->buf, "holes_filled", holes, sizeof holes);
+                if (c->json) fputs(j->buf, stdout);
+            } else {
+                if (WIFSIGNALED(status)) snprintf(why, sizeof why, "crashed (signal %d)", WTERMSIG(status));
+                else snprintf(why, sizeof why, "worker exited with status %d", WEXITSTATUS(status));
+                if (c->json) json_line(stdout, j->in, NULL, "failed", why, NULL, secs);
+            }
+            if (!strcmp(res, "failed")) {
+                unreadable = 1;
+                if (!c->quiet) {
+                    if (strstr(why, j->in)) fprintf(stderr, "%s: %s\n", c->prog, why);
+                    else fprintf(stderr, "%s: %s: %s\n", c->prog, j->in, why);
+                }
+            } else if (strcmp(res, "ok")) notok = 1;
+            if (!c->json)
+                printf("%-40s %-7s %10s %10s %6s %8.3f\n", j->in, res, fb, fa, holes, secs);
+            fflush(stdout);
+            if (c->progress) fprintf(stderr, "\r[%d/%d] %s\033[K", done, nfiles, j->in);
+        }
+    }
+    if (c->progress) fputs("\r\033[K", stderr);
+    for (int i = 0; i < nfiles; i++) { free(jobs[i].out); free(jobs[i].buf); free(files[i]); }
+    free(jobs); free(files); free(pf); free(slot);
+    if (unreadable) return CG_EXIT_INPUT;
+    return o->closed && notok ? CG_EXIT_DEFECTS : CG_EXIT_OK;
+}
+
+int main(int argc, char **argv) {
+    cli c = {.usage = usage};
+    opts o;
+    memset(&o, 0, sizeof o);
+    cli_parse(&c, argc, argv, opt_fn, &o);
+    setup_options(&o);
+    int is_batch = c.ninputs > 1;
+    struct stat st;
+    if (c.output && strcmp(c.output, "-")) {
+        size_t L = strlen(c.output);
+        if (c.output[L - 1] == '/' || (stat(c.output, &st) == 0 && S_ISDIR(st.st_mode))) is_batch = 1;
+    }
+    for (int i = 0; i < c.ninputs; i++)
+        if (stat(c.inputs[i], &st) == 0 && S_ISDIR(st.st_mode)) is_batch = 1;
+    if (is_batch) {
+        if (!c.output || !strcmp(c.output, "-"))
+            cli_usage_error(&c, "several inputs need -o OUTDIR/ (outputs are never written over the inputs)");
+        signal(SIGPIPE, SIG_IGN);
+        return batch(&c, &o);
+    }
+    return single(&c, &o);
+}

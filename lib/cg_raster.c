@@ -1,0 +1,1212 @@
+/* cg_raster.c - tiled, two-threaded, deferred-shading software rasterizer
+ * (see cg_raster.h for the pipeline and its conventions).
+ *
+ * Memory is the first cost on small machines: fresh pages are expensive to
+ * fault in, so per-vertex data is kept to 13 bytes (fixed-point x, y, depth,
+ * outcode: view positions and normals are recomputed at shading time from
+ * the interpolated object-space values), bins are one counted array, and
+ * without overlays the depth / triangle-id buffers are per-thread tiles
+ * that are shaded as soon as they are rasterized.  Big buffers ask for
+ * transparent huge pages. */
+#include "cg_raster.h"
+#include "cg_raster_internal.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#define SUBBITS 8
+#define SUB (1 << SUBBITS)
+#define MAX_THREADS 8
+#define OC_NAN 64u
+#define BACK_BIT 0x80000000u
+#define NO_ID 0xffffffffu
+#define PI_F 3.14159265358979f
+
+/* A triangle produced by the clipper: its own screen vertices, and the
+ * barycentrics of those vertices in the source triangle. */
+typedef struct xtri {
+    uint32_t src;
+    int32_t X[3], Y[3];
+    float d[3];
+    float b[3][3];
+} xtri;
+
+typedef struct tctx {
+    uint32_t *count;  /* per tile: entries this thread bins there */
+    uint32_t *fill;   /* per tile: next slot in the bin array */
+    xtri *x;
+    uint32_t nx, capx;
+    int nomem;
+    uint32_t drawn, clipped;
+} tctx;
+
+/* Where raster_tri writes: a window of the sample image. */
+typedef struct target {
+    float *z;
+    uint32_t *id;
+    int ox, oy, stride;
+} target;
+
+typedef struct ctx {
+    const cg_scene *s;
+    const cg_render_options *o;
+    const uint32_t *tris;
+    uint32_t ntris;
+    int nthreads;
+    int S, W, H, ow, oh;     /* samples per axis, sample image, output image */
+    int T, tx, ty, ntiles;   /* tile size in samples, tile grid */
+    int ortho;
+    double mvp[16], proj[16];
+    float mv[12], nm[9];     /* object -> view (3x4, column-major), normal matrix */
+    /* per vertex */
+    int32_t *X, *Y;
+    float *d;
+    uint8_t *oc;
+    /* bins: tile-major, thread-minor, one array */
+    tctx t[MAX_THREADS];
+    uint32_t *binv;
+    uint64_t *binstart;      /* ntiles * nthreads + 1 */
+    uint32_t xbase[MAX_THREADS + 1];
+    /* whole-image sample buffers (only with overlays) */
+    float *gz;
+    uint32_t *gid;
+    uint8_t *ov;             /* overlay palette index per sample, 0 = none */
+    float ovcol[256][3];     /* linear */
+    int global;
+    /* shading constants */
+    float albedo[3], f0[3], rough, metal, ks, shin;
+    cg_light L[3];
+    int nl;
+    float amb[3], bgt[3], bgb[3];
+    int use_col, use_nrm;
+    cg_image *img;
+    uint8_t *count;          /* coverage-count mode (tests), else NULL */
+    uint8_t lut[4096];       /* linear -> sRGB */
+    atomic_int next;
+    int tile_nomem;
+} ctx;
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static float srgb_to_linear(float c) {
+    if (c <= 0.04045f) return c / 12.92f;
+    return powf((c + 0.055f) / 1.055f, 2.4f);
+}
+
+/* Big buffers: anonymous mappings with transparent huge pages where the
+ * kernel has them (faulting 4 KiB pages in costs more than rendering on
+ * some virtual machines).  Sizes are remembered by the caller. */
+#define BIG (2u << 20)
+static void *big_alloc(size_t n) {
+#if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
+    if (n >= BIG) {
+        size_t len = (n + BIG - 1) & ~(size_t)(BIG - 1);
+        void *p = mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (p == MAP_FAILED) return NULL;
+        madvise(p, len, MADV_HUGEPAGE);
+        return p;
+    }
+#endif
+    return malloc(n ? n : 1);
+}
+static void big_free(void *p, size_t n) {
+    if (!p) return;
+#if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
+    if (n >= BIG) {
+        munmap(p, (n + BIG - 1) & ~(size_t)(BIG - 1));
+        return;
+    }
+#endif
+    (void)n;
+    free(p);
+}
+
+/* ---- threads ----------------------------------------------------------- */
+
+typedef void (*job_fn)(ctx *c, int t);
+typedef struct job {
+    ctx *c;
+    job_fn fn;
+    int t;
+} job;
+
+static void *job_main(void *p) {
+    job *j = p;
+    j->fn(j->c, j->t);
+    return NULL;
+}
+
+/* Run fn on every thread index; the caller runs index 0 itself. */
+static void run_parallel(ctx *c, job_fn fn) {
+    pthread_t th[MAX_THREADS];
+    job jobs[MAX_THREADS];
+    int started[MAX_THREADS] = {0};
+    for (int t = 1; t < c->nthreads; t++) {
+        jobs[t] = (job){c, fn, t};
+        started[t] = pthread_create(&th[t], NULL, job_main, &jobs[t]) == 0;
+    }
+    fn(c, 0);
+    for (int t = 1; t < c->nthreads; t++) {
+        if (started[t]) pthread_join(th[t], NULL);
+        else fn(c, t); /* could not start a thread: do its share here */
+    }
+}
+
+/* ---- vertex pass --------------------------------------------------------- */
+
+static inline void clip_of(const ctx *c, const float *p, float out[4]) {
+    const double *M = c->mvp;
+    double x = p[0], y = p[1], z = p[2];
+    for (int r = 0; r < 4; r++) out[r] = (float)(M[r] * x + M[4 + r] * y + M[8 + r] * z + M[12 + r]);
+}
+
+static void vertex_pass(ctx *c, int t) {
+    const cg_scene *s = c->s;
+    uint32_t lo = (uint32_t)((uint64_t)s->nv * t / c->nthreads);
+    uint32_t hi = (uint32_t)((uint64_t)s->nv * (t + 1) / c->nthreads);
+    const float W = (float)c->W, H = (float)c->H;
+    const int32_t XM = c->W * SUB, YM = c->H * SUB;
+    for (uint32_t v = lo; v < hi; v++) {
+        float cl[4];
+        clip_of(c, s->pos + 3 * (size_t)v, cl);
+        float cx = cl[0], cy = cl[1], cz = cl[2], cw = cl[3];
+        unsigned oc;
+        if (!(isfinite(cx) && isfinite(cy) && isfinite(cz) && isfinite(cw))) oc = OC_NAN;
+        else
+            oc = (unsigned)(cx < -cw) << 0 | (unsigned)(cx > cw) << 1 | (unsigned)(cy < -cw) << 2 |
+                 (unsigned)(cy > cw) << 3 | (unsigned)(cz < -cw) << 4 | (unsigned)(cz > cw) << 5 |
+                 (unsigned)(cw <= 0) << 4;
+        c->oc[v] = (uint8_t)oc;
+        if (!oc) {
+            float iw = 1.0f / cw;
+            float sx = (cx * iw * 0.5f + 0.5f) * W, sy = (cy * iw * 0.5f + 0.5f) * H;
+            int32_t X = (int32_t)lrintf(sx * SUB), Y = (int32_t)lrintf(sy * SUB);
+            c->X[v] = X < 0 ? 0 : X > XM ? XM : X;
+            c->Y[v] = Y < 0 ? 0 : Y > YM ? YM : Y;
+            c->d[v] = c->ortho ? (1.0f - cz * iw) * 0.5f : iw;
+        }
+    }
+}
+
+/* ---- setup and binning --------------------------------------------------- */
+
+/* Sample range of a fixed-point box: centres (i + 1/2) * SUB inside. */
+static inline int sample_lo(int32_t v) { return (v - SUB / 2 + SUB - 1) >> SUBBITS; }
+static inline int sample_hi(int32_t v) { return (v - SUB / 2) >> SUBBITS; }
+
+/* Tile range of a screen triangle, or 0 when it is dropped: back-facing
+ * and culled, zero area, or no sample centre in its box. */
+static int tri_tiles(const ctx *c, const int32_t X[3], const int32_t Y[3], int r[4]) {
+    int64_t area = (int64_t)(X[1] - X[0]) * (Y[2] - Y[0]) - (int64_t)(Y[1] - Y[0]) * (X[2] - X[0]);
+    if (area == 0 || (area < 0 && c->o->cull_backfaces)) return 0;
+    int32_t xmin = X[0], xmax = X[0], ymin = Y[0], ymax = Y[0];
+    for (int k = 1; k < 3; k++) {
+        if (X[k] < xmin) xmin = X[k];
+        if (X[k] > xmax) xmax = X[k];
+        if (Y[k] < ymin) ymin = Y[k];
+        if (Y[k] > ymax) ymax = Y[k];
+    }
+    int i0 = sample_lo(xmin), i1 = sample_hi(xmax), j0 = sample_lo(ymin), j1 = sample_hi(ymax);
+    if (i1 >= c->W) i1 = c->W - 1;
+    if (j1 >= c->H) j1 = c->H - 1;
+    if (i0 > i1 || j0 > j1) return 0;
+    r[0] = i0 / c->T, r[1] = i1 / c->T, r[2] = j0 / c->T, r[3] = j1 / c->T;
+    return 1;
+}
+
+typedef struct cvert {
+    float c[4];
+    float b[3];
+} cvert;
+
+static float plane_dist(const float *c, int p) {
+    switch (p) {
+    case 0: return c[3] + c[0];
+    case 1: return c[3] - c[0];
+    case 2: return c[3] + c[1];
+    case 3: return c[3] - c[1];
+    case 4: return c[3] + c[2];
+    default: return c[3] - c[2];
+    }
+}
+
+/* Clip triangle tri against the planes in mask (homogeneous clip space,
+ * Sutherland-Hodgman), then fan the polygon into the thread's xtri list. */
+static void clip_tri(ctx *c, tctx *tc, uint32_t tri, const uint32_t v[3], unsigned mask) {
+    cvert buf[2][12];
+    int n = 3;
+    for (int k = 0; k < 3; k++) {
+        clip_of(c, c->s->pos + 3 * (size_t)v[k], buf[0][k].c);
+        buf[0][k].b[0] = k == 0, buf[0][k].b[1] = k == 1, buf[0][k].b[2] = k == 2;
+    }
+    int cur = 0;
+    for (int p = 0; p < 6 && n >= 3; p++) {
+        if (!(mask & (1u << p))) continue;
+        cvert *in = buf[cur], *out = buf[cur ^ 1];
+        int m = 0;
+        for (int k = 0; k < n; k++) {
+            const cvert *a = &in[k], *b = &in[(k + 1) % n];
+            float da = plane_dist(a->c, p), db = plane_dist(b->c, p);
+            if (da >= 0) out[m++] = *a;
+            if ((da >= 0) != (db >= 0)) {
+                float t = da / (da - db);
+                cvert *r = &out[m++];
+                for (int j = 0; j < 4; j++) r->c[j] = a->c[j] + t * (b->c[j] - a->c[j]);
+                for (int j = 0; j < 3; j++) r->b[j] = a->b[j] + t * (b->b[j] - a->b[j]);
+            }
+        }
+        n = m;
+        cur ^= 1;
+    }
+    if (n < 3) return;
+    cvert *poly = buf[cur];
+    int32_t X[12], Y[12];
+    float d[12];
+    const int32_t XM = c->W * SUB, YM = c->H * SUB;
+    for (int k = 0; k < n; k++) {
+        const float *cl = poly[k].c;
+        if (!(cl[3] > 0)) return;
+        float iw = 1.0f / cl[3];
+        float sx = (cl[0] * iw * 0.5f + 0.5f) * c->W, sy = (cl[1] * iw * 0.5f + 0.5f) * c->H;
+        int32_t x = (int32_t)lrintf(sx * SUB), y = (int32_t)lrintf(sy * SUB);
+        X[k] = x < 0 ? 0 : x > XM ? XM : x;
+        Y[k] = y < 0 ? 0 : y > YM ? YM : y;
+        d[k] = c->ortho ? (1.0f - cl[2] * iw) * 0.5f : iw;
+    }
+    tc->clipped++;
+    for (int k = 1; k + 1 < n; k++) {
+        if (tc->nx == tc->capx) {
+            uint32_t cap = tc->capx ? tc->capx * 2 : 256;
+            xtri *nx = realloc(tc->x, cap * sizeof *nx);
+            if (!nx) {
+                tc->nomem = 1;
+                return;
+            }
+            tc->x = nx, tc->capx = cap;
+        }
+        xtri *x = &tc->x[tc->nx++];
+        int idx[3] = {0, k, k + 1};
+        x->src = tri;
+        for (int j = 0; j < 3; j++) {
+            x->X[j] = X[idx[j]], x->Y[j] = Y[idx[j]], x->d[j] = d[idx[j]];
+            memcpy(x->b[j], poly[idx[j]].b, sizeof x->b[j]);
+        }
+    }
+}
+
+static inline void bin_add(ctx *c, tctx *tc, int fill, uint32_t entry, const int r[4]) {
+    for (int ty = r[2]; ty <= r[3]; ty++)
+        for (int tx = r[0]; tx <= r[1]; tx++) {
+            int tile = ty * c->tx + tx;
+            if (fill) c->binv[tc->fill[tile]++] = entry;
+            else tc->count[tile]++;
+        }
+}
+
+/* Two passes over the same triangles: count per tile, then fill the one
+ * bin array (no per-tile allocation). */
+static void bin_triangles(ctx *c, int t, int fill) {
+    tctx *tc = &c->t[t];
+    uint32_t lo = (uint32_t)((uint64_t)c->ntris * t / c->nthreads);
+    uint32_t hi = (uint32_t)((uint64_t)c->ntris * (t + 1) / c->nthreads);
+    const uint32_t nv = c->s->nv;
+    int r[4];
+    for (uint32_t i = lo; i < hi; i++) {
+        const uint32_t *v = c->tris + 3 * (size_t)i;
+        if (v[0] >= nv || v[1] >= nv || v[2] >= nv) continue;
+        unsigned a = c->oc[v[0]], b = c->oc[v[1]], d = c->oc[v[2]];
+        if ((a | b | d) & OC_NAN) continue;
+        if (a & b & d) continue; /* all outside one plane */
+        if (!(a | b | d)) {
+            int32_t X[3] = {c->X[v[0]], c->X[v[1]], c->X[v[2]]};
+            int32_t Y[3] = {c->Y[v[0]], c->Y[v[1]], c->Y[v[2]]};
+            if (tri_tiles(c, X, Y, r)) {
+                bin_add(c, tc, fill, i, r);
+                tc->drawn += !fill;
+            }
+        } else if (!fill) {
+            clip_tri(c, tc, i, v, a | b | d);
+        }
+    }
+    for (uint32_t k = 0; k < tc->nx; k++)
+        if (tri_tiles(c, tc->x[k].X, tc->x[k].Y, r)) {
+            bin_add(c, tc, fill, c->ntris + k, r);
+            tc->drawn += !fill;
+        }
+}
+
+static void bin_count_pass(ctx *c, int t) { bin_triangles(c, t, 0); }
+static void bin_fill_pass(ctx *c, int t) { bin_triangles(c, t, 1); }
+
+/* ---- rasterization -------------------------------------------------------- */
+
+static const xtri *get_xtri(const ctx *c, uint32_t k) {
+    for (int t = 0; t < c->nthreads; t++)
+        if (k < c->xbase[t + 1]) return &c->t[t].x[k - c->xbase[t]];
+    return NULL;
+}
+
+/* Rasterize into tg the part of a triangle inside the tile at (tx0, ty0). */
+static void raster_tri(const ctx *c, const target *tg, int tx0, int ty0, const int32_t Xi[3],
+                       const int32_t Yi[3], const float di[3], uint32_t id) {
+    int32_t X[3] = {Xi[0], Xi[1], Xi[2]}, Y[3] = {Yi[0], Yi[1], Yi[2]};
+    float d[3] = {di[0], di[1], di[2]};
+    int64_t area = (int64_t)(X[1] - X[0]) * (Y[2] - Y[0]) - (int64_t)(Y[1] - Y[0]) * (X[2] - X[0]);
+    if (area == 0) return;
+    if (area < 0) { /* back face: make it counter-clockwise, remember */
+        int32_t tx = X[1]; X[1] = X[2]; X[2] = tx;
+        int32_t ty = Y[1]; Y[1] = Y[2]; Y[2] = ty;
+        float td = d[1]; d[1] = d[2]; d[2] = td;
+        area = -area;
+        id |= BACK_BIT;
+    }
+    int32_t xmin = X[0], xmax = X[0], ymin = Y[0], ymax = Y[0];
+    for (int k = 1; k < 3; k++) {
+        if (X[k] < xmin) xmin = X[k];
+        if (X[k] > xmax) xmax = X[k];
+        if (Y[k] < ymin) ymin = Y[k];
+        if (Y[k] > ymax) ymax = Y[k];
+    }
+    int i0 = sample_lo(xmin), i1 = sample_hi(xmax), j0 = sample_lo(ymin), j1 = sample_hi(ymax);
+    if (i0 < tx0) i0 = tx0;
+    if (j0 < ty0) j0 = ty0;
+    if (i1 > tx0 + c->T - 1) i1 = tx0 + c->T - 1;
+    if (j1 > ty0 + c->T - 1) j1 = ty0 + c->T - 1;
+    if (i1 >= c->W) i1 = c->W - 1;
+    if (j1 >= c->H) j1 = c->H - 1;
+    if (i0 > i1 || j0 > j1) return;
+    /* Edge k is opposite vertex k: from v[k+1] to v[k+2].  Top-left rule:
+     * samples exactly on an edge belong to it only if it is a left edge
+     * (going down, y up) or a top edge (horizontal, going left). */
+    int64_t e[3], sx[3], sy[3];
+    const int64_t px = (int64_t)i0 * SUB + SUB / 2, py = (int64_t)j0 * SUB + SUB / 2;
+    for (int k = 0; k < 3; k++) {
+        int a = (k + 1) % 3, b = (k + 2) % 3;
+        int64_t dx = X[b] - X[a], dy = Y[b] - Y[a];
+        int topleft = dy < 0 || (dy == 0 && dx < 0);
+        e[k] = dx * (py - Y[a]) - dy * (px - X[a]) + (topleft ? 0 : -1);
+        sx[k] = -dy * SUB;
+        sy[k] = dx * SUB;
+    }
+    if (c->count) {
+        for (int j = j0; j <= j1; j++) {
+            int64_t e0 = e[0], e1 = e[1], e2 = e[2];
+            for (int i = i0; i <= i1; i++) {
+                uint8_t *n = &c->count[(size_t)j * c->W + i];
+                if ((e0 | e1 | e2) >= 0 && *n < 255) (*n)++;
+                e0 += sx[0], e1 += sx[1], e2 += sx[2];
+            }
+            e[0] += sy[0], e[1] += sy[1], e[2] += sy[2];
+        }
+        return;
+    }
+    /* Depth plane in sample units. */
+    float fa = (float)area / (SUB * (float)SUB);
+    float x0 = X[0] * (1.0f / SUB), y0 = Y[0] * (1.0f / SUB);
+    float x1 = X[1] * (1.0f / SUB) - x0, y1 = Y[1] * (1.0f / SUB) - y0;
+    float x2 = X[2] * (1.0f / SUB) - x0, y2 = Y[2] * (1.0f / SUB) - y0;
+    float d1 = d[1] - d[0], d2 = d[2] - d[0];
+    float dzdx = (d1 * y2 - d2 * y1) / fa, dzdy = (d2 * x1 - d1 * x2) / fa;
+    float zrow = d[0] + dzdx * (i0 + 0.5f - x0) + dzdy * (j0 + 0.5f - y0);
+    const size_t stride = (size_t)tg->stride;
+    if (i0 == i1 && j0 == j1) { /* one sample: the common case for dense meshes */
+        if ((e[0] | e[1] | e[2]) >= 0) {
+            size_t idx = (size_t)(j0 - tg->oy) * stride + (size_t)(i0 - tg->ox);
+            if (zrow > tg->z[idx]) tg->z[idx] = zrow, tg->id[idx] = id;
+        }
+        return;
+    }
+    for (int j = j0; j <= j1; j++) {
+        int64_t e0 = e[0], e1 = e[1], e2 = e[2];
+        float z = zrow;
+        float *zb = tg->z + (size_t)(j - tg->oy) * stride - tg->ox;
+        uint32_t *ib = tg->id + (size_t)(j - tg->oy) * stride - tg->ox;
+        for (int i = i0; i <= i1; i++) {
+            if ((e0 | e1 | e2) >= 0 && z > zb[i]) zb[i] = z, ib[i] = id;
+            e0 += sx[0], e1 += sx[1], e2 += sx[2];
+            z += dzdx;
+        }
+        e[0] += sy[0], e[1] += sy[1], e[2] += sy[2];
+        zrow += dzdy;
+    }
+}
+
+static void raster_tile(const ctx *c, const target *tg, int tile) {
+    int tx0 = (tile % c->tx) * c->T, ty0 = (tile / c->tx) * c->T;
+    uint64_t a = c->binstart[(size_t)tile * c->nthreads], b = c->binstart[(size_t)(tile + 1) * c->nthreads];
+    for (uint64_t k = a; k < b; k++) {
+        uint32_t e = c->binv[k];
+        if (e < c->ntris) {
+            const uint32_t *v = c->tris + 3 * (size_t)e;
+            int32_t X[3] = {c->X[v[0]], c->X[v[1]], c->X[v[2]]};
+            int32_t Y[3] = {c->Y[v[0]], c->Y[v[1]], c->Y[v[2]]};
+            float d[3] = {c->d[v[0]], c->d[v[1]], c->d[v[2]]};
+            raster_tri(c, tg, tx0, ty0, X, Y, d, e);
+        } else {
+            /* Which thread binned it: the slot range tells. */
+            int th = 0;
+            while (th + 1 < c->nthreads && k >= c->binstart[(size_t)tile * c->nthreads + th + 1]) th++;
+            const xtri *x = &c->t[th].x[e - c->ntris];
+            raster_tri(c, tg, tx0, ty0, x->X, x->Y, x->d, c->ntris + c->xbase[th] + (e - c->ntris));
+        }
+    }
+}
+static void xform_clip(const double *M, const float *p, double out[4]) {
+    double x = p[0], y = p[1], z = p[2];
+    for (int r = 0; r < 4; r++) out[r] = M[r] * x + M[4 + r] * y + M[8 + r] * z + M[12 + r];
+}
+
+/* Clip-space point to sample coordinates and reverse depth. */
+static void to_screen(const ctx *c, const double cl[4], double *sx, double *sy, double *d) {
+    double iw = 1.0 / cl[3];
+    *sx = (cl[0] * iw * 0.5 + 0.5) * c->W;
+    *sy = (cl[1] * iw * 0.5 + 0.5) * c->H;
+    *d = c->ortho ? (1.0 - cl[2] * iw) * 0.5 : iw;
+}
+
+static void plot(ctx *c, int i, int j, double d, float bias, uint8_t pal) {
+    if (i < 0 || j < 0 || i >= c->W || j >= c->H) return;
+    size_t idx = (size_t)j * c->W + i;
+    double scale = c->ortho ? 1.0 : d;
+    if (d + bias * scale >= c->gz[idx]) c->ov[idx] = pal;
+}
+
+static void draw_segment(ctx *c, const float *p0, const float *p1, float half, float bias, uint8_t pal) {
+    double a[4], b[4];
+    xform_clip(c->mvp, p0, a);
+    xform_clip(c->mvp, p1, b);
+    double t0 = 0, t1 = 1;
+    for (int p = 0; p < 6; p++) { /* Liang-Barsky in homogeneous clip space */
+        float fa[4] = {(float)a[0], (float)a[1], (float)a[2], (float)a[3]};
+        float fb[4] = {(float)b[0], (float)b[1], (float)b[2], (float)b[3]};
+        double da = plane_dist(fa, p), db = plane_dist(fb, p);
+        if (da < 0 && db < 0) return;
+        if (da < 0) { double t = da / (da - db); if (t > t0) t0 = t; }
+        else if (db < 0) { double t = da / (da - db); if (t < t1) t1 = t; }
+        if (!(t0 <= t1)) return;
+    }
+    double ca[4], cb[4];
+    for (int k = 0; k < 4; k++) ca[k] = a[k] + t0 * (b[k] - a[k]), cb[k] = a[k] + t1 * (b[k] - a[k]);
+    double x0, y0, d0, x1, y1, d1;
+    to_screen(c, ca, &x0, &y0, &d0);
+    to_screen(c, cb, &x1, &y1, &d1);
+    double dx = x1 - x0, dy = y1 - y0, len = fmax(fabs(dx), fabs(dy));
+    int steps = (int)ceil(len) + 1;
+    if (steps > 4 * (c->W + c->H)) steps = 4 * (c->W + c->H);
+    int major_x = fabs(dx) >= fabs(dy);
+    /* Samples whose centre lies within half of the line's centre, across
+     * the minor axis. */
+    for (int s = 0; s <= steps; s++) {
+        double t = (double)s / steps;
+        double x = x0 + t * dx, y = y0 + t * dy, d = d0 + t * (d1 - d0);
+        double m = major_x ? y : x;
+        int lo = (int)ceil(m - half - 0.5), hi = (int)floor(m + half - 0.5);
+        int a = (int)floor(major_x ? x : y);
+        for (int k = lo; k <= hi; k++) {
+            if (major_x) plot(c, a, k, d, bias, pal);
+            else plot(c, k, a, d, bias, pal);
+        }
+    }
+}
+
+static void draw_point(ctx *c, const float *p, float rad, float bias, uint8_t pal) {
+    double a[4];
+    xform_clip(c->mvp, p, a);
+    float fa[4] = {(float)a[0], (float)a[1], (float)a[2], (float)a[3]};
+    for (int k = 0; k < 6; k++)
+        if (plane_dist(fa, k) < 0) return;
+    double x, y, d;
+    to_screen(c, a, &x, &y, &d);
+    int r = (int)ceilf(rad);
+    for (int j = -r; j <= r; j++)
+        for (int i = -r; i <= r; i++) {
+            double px = floor(x) + i + 0.5 - x, py = floor(y) + j + 0.5 - y;
+            if (px * px + py * py <= (double)rad * rad)
+                plot(c, (int)floor(x) + i, (int)floor(y) + j, d, bias, pal);
+        }
+}
+
+static void overlay_pass(ctx *c) {
+    const cg_scene *s = c->s;
+    const cg_render_options *o = c->o;
+    float bias = o->depth_bias > 0 ? o->depth_bias : 0.004f;
+    int pal = 1;
+    if (o->wireframe) {
+        float half = 0.5f * c->S; /* one output pixel wide */
+        for (uint32_t i = 0; i < c->ntris; i++) {
+            const uint32_t *v = c->tris + 3 * (size_t)i;
+            if (v[0] >= s->nv || v[1] >= s->nv || v[2] >= s->nv) continue;
+            for (int k = 0; k < 3; k++) {
+                uint32_t a = v[k], b = v[(k + 1) % 3];
+                draw_segment(c, s->pos + 3 * (size_t)a, s->pos + 3 * (size_t)b, half, bias, (uint8_t)pal);
+            }
+        }
+        const float *wc = o->wire_color;
+        float def[3] = {0.15f, 0.17f, 0.2f};
+        if (!wc[0] && !wc[1] && !wc[2]) wc = def;
+        for (int k = 0; k < 3; k++) c->ovcol[pal][k] = srgb_to_linear(wc[k]);
+        pal++;
+    }
+    for (uint32_t l = 0; l < s->nlines && pal < 256; l++, pal++) {
+        const cg_lines *L = &s->lines[l];
+        const float *P = L->pos ? L->pos : s->pos;
+        float half = 0.5f * (L->width > 0 ? L->width : 1.5f) * c->S;
+        for (int k = 0; k < 3; k++) c->ovcol[pal][k] = srgb_to_linear(L->color[k]);
+        for (uint32_t i = 0; i < L->n; i++) {
+            uint32_t a = L->pairs ? L->pairs[2 * i] : 2 * i, b = L->pairs ? L->pairs[2 * i + 1] : 2 * i + 1;
+            if (!L->pos && (a >= s->nv || b >= s->nv)) continue;
+            draw_segment(c, P + 3 * (size_t)a, P + 3 * (size_t)b, half, bias * 2, (uint8_t)pal);
+        }
+    }
+    for (uint32_t l = 0; l < s->npoints && pal < 256; l++, pal++) {
+        const cg_points *Q = &s->points[l];
+        const float *P = Q->pos ? Q->pos : s->pos;
+        float r = (Q->radius > 0 ? Q->radius : 3.0f) * c->S;
+        for (int k = 0; k < 3; k++) c->ovcol[pal][k] = srgb_to_linear(Q->color[k]);
+        for (uint32_t i = 0; i < Q->n; i++) {
+            uint32_t a = Q->idx ? Q->idx[i] : i;
+            if (!Q->pos && a >= s->nv) continue;
+            draw_point(c, P + 3 * (size_t)a, r, bias * 4, (uint8_t)pal);
+        }
+    }
+}
+
+static inline float dot3(const float *a, const float *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline void norm3(float *a) {
+    float l = sqrtf(dot3(a, a));
+    if (l > 0) a[0] /= l, a[1] /= l, a[2] /= l;
+}
+
+/* Shade triangle id at sample position (px, py); writes linear rgb and the
+ * view-space normal. */
+static void shade(const ctx *c, uint32_t id, float px, float py, float rgb[3], float nout[3]) {
+    int back = (id & BACK_BIT) != 0;
+    uint32_t t = id & ~BACK_BIT;
+    const uint32_t *v;
+    float sx[3], sy[3], q[3], b[3];
+    const xtri *x = NULL;
+    if (t < c->ntris) {
+        v = c->tris + 3 * (size_t)t;
+        for (int k = 0; k < 3; k++) {
+            sx[k] = c->X[v[k]] * (1.0f / SUB), sy[k] = c->Y[v[k]] * (1.0f / SUB);
+            q[k] = c->ortho ? 1.0f : c->d[v[k]];
+        }
+    } else {
+        x = get_xtri(c, t - c->ntris);
+        v = c->tris + 3 * (size_t)x->src;
+        for (int k = 0; k < 3; k++) {
+            sx[k] = x->X[k] * (1.0f / SUB), sy[k] = x->Y[k] * (1.0f / SUB);
+            q[k] = c->ortho ? 1.0f : x->d[k];
+        }
+    }
+    /* Screen-space barycentrics, then perspective correction by 1/w. */
+    float l[3], sum = 0;
+    for (int k = 0; k < 3; k++) {
+        int a = (k + 1) % 3, bb = (k + 2) % 3;
+        l[k] = ((sx[bb] - sx[a]) * (py - sy[a]) - (sy[bb] - sy[a]) * (px - sx[a])) * q[k];
+        sum += l[k];
+    }
+    if (sum == 0) sum = 1;
+    for (int k = 0; k < 3; k++) l[k] /= sum;
+    if (x) {
+        for (int k = 0; k < 3; k++) b[k] = l[0] * x->b[0][k] + l[1] * x->b[1][k] + l[2] * x->b[2][k];
+    } else {
+        b[0] = l[0], b[1] = l[1], b[2] = l[2];
+    }
+    /* Interpolate in object space, transform once (both maps are linear). */
+    const float *pos = c->s->pos;
+    const float *p0 = pos + 3 * (size_t)v[0], *p1 = pos + 3 * (size_t)v[1], *p2 = pos + 3 * (size_t)v[2];
+    float po[3], no[3], P[3], N[3];
+    for (int k = 0; k < 3; k++) po[k] = b[0] * p0[k] + b[1] * p1[k] + b[2] * p2[k];
+    const float *M = c->mv, *NM = c->nm;
+    for (int r = 0; r < 3; r++) P[r] = M[r] * po[0] + M[3 + r] * po[1] + M[6 + r] * po[2] + M[9 + r];
+    if (c->use_nrm && c->o->shading != CG_SHADE_FLAT) {
+        const float *nr = c->s->nrm;
+        const float *n0 = nr + 3 * (size_t)v[0], *n1 = nr + 3 * (size_t)v[1], *n2 = nr + 3 * (size_t)v[2];
+        for (int k = 0; k < 3; k++) no[k] = b[0] * n0[k] + b[1] * n1[k] + b[2] * n2[k];
+    } else {
+        float e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+        float e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+        no[0] = e1[1] * e2[2] - e1[2] * e2[1];
+        no[1] = e1[2] * e2[0] - e1[0] * e2[2];
+        no[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    }
+    for (int r = 0; r < 3; r++) N[r] = NM[r] * no[0] + NM[3 + r] * no[1] + NM[6 + r] * no[2];
+    norm3(N);
+    if (back) N[0] = -N[0], N[1] = -N[1], N[2] = -N[2];
+    nout[0] = N[0], nout[1] = N[1], nout[2] = N[2];
+    if (c->o->shading == CG_SHADE_NORMALS) {
+        for (int k = 0; k < 3; k++) rgb[k] = srgb_to_linear(N[k] * 0.5f + 0.5f);
+        return;
+    }
+    float alb[3] = {c->albedo[0], c->albedo[1], c->albedo[2]};
+    if (c->use_col) {
+        const float *c0 = c->s->col + 4 * (size_t)v[0], *c1 = c->s->col + 4 * (size_t)v[1],
+                    *c2 = c->s->col + 4 * (size_t)v[2];
+        for (int k = 0; k < 3; k++) alb[k] = srgb_to_linear(b[0] * c0[k] + b[1] * c1[k] + b[2] * c2[k]);
+    }
+    float V[3] = {0, 0, 1};
+    if (!c->ortho) V[0] = -P[0], V[1] = -P[1], V[2] = -P[2], norm3(V);
+    float NV = dot3(N, V);
+    /* Interpolated normals can face away at silhouettes: bend them back. */
+    if (NV < 1e-3f) {
+        float k = 1e-3f - NV;
+        for (int j = 0; j < 3; j++) N[j] += k * V[j];
+        norm3(N);
+        NV = dot3(N, V);
+        if (NV < 1e-4f) NV = 1e-4f;
+    }
+    float diffuse_w = c->metal > 0 ? 1.0f - c->metal : 1.0f;
+    float f0[3] = {c->f0[0], c->f0[1], c->f0[2]};
+    if (c->use_col && c->metal > 0)
+        for (int k = 0; k < 3; k++) f0[k] = c->f0[k] * (1 - c->metal) + alb[k] * c->metal;
+    for (int k = 0; k < 3; k++) rgb[k] = c->amb[k] * (alb[k] * diffuse_w + f0[k] * 0.5f);
+    for (int i = 0; i < c->nl; i++) {
+        const float *Ld = c->L[i].dir, *Lc = c->L[i].color;
+        float NL = dot3(N, Ld);
+        if (NL <= 0) continue;
+        float spec[3] = {0, 0, 0}, kd = 1.0f;
+        switch (c->o->shading) {
+        case CG_SHADE_FLAT:
+        case CG_SHADE_LAMBERT: break;
+        case CG_SHADE_PHONG: {
+            float R[3];
+            for (int k = 0; k < 3; k++) R[k] = 2 * NL * N[k] - Ld[k];
+            float RV = dot3(R, V);
+            if (RV > 0) {
+                float s = c->ks * powf(RV, c->shin) / NL;
+                spec[0] = spec[1] = spec[2] = s;
+            }
+            break;
+        }
+        case CG_SHADE_COOK_TORRANCE: {
+            float H[3] = {Ld[0] + V[0], Ld[1] + V[1], Ld[2] + V[2]};
+            norm3(H);
+            float NH = dot3(N, H), VH = dot3(V, H);
+            if (NH < 0) NH = 0;
+            if (VH < 0) VH = 0;
+            float a = c->rough * c->rough, a2 = a * a;
+            float dn = NH * NH * (a2 - 1) + 1;
+            float D = a2 / (PI_F * dn * dn);
+            /* Height-correlated Smith visibility G / (4 NL NV). */
+            float gv = NL * sqrtf(NV * NV * (1 - a2) + a2), gl = NV * sqrtf(NL * NL * (1 - a2) + a2);
+            float Vis = 0.5f / (gv + gl);
+            float fw = 1 - VH, fw5 = fw * fw * fw * fw * fw;
+            float Fm = 0;
+            for (int k = 0; k < 3; k++) {
+                float F = f0[k] + (1 - f0[k]) * fw5;
+                spec[k] = PI_F * D * Vis * F;
+                Fm += F;
+            }
+            kd = 1 - Fm / 3;
+            break;
+        }
+        default: { /* normalised Blinn-Phong */
+            float H[3] = {Ld[0] + V[0], Ld[1] + V[1], Ld[2] + V[2]};
+            norm3(H);
+            float NH = dot3(N, H);
+            if (NH > 0) {
+                float s = c->ks * (c->shin + 8) * (1.0f / 8) * powf(NH, c->shin);
+                spec[0] = spec[1] = spec[2] = s;
+            }
+            break;
+        }
+        }
+        for (int k = 0; k < 3; k++)
+            rgb[k] += Lc[k] * NL * (alb[k] * diffuse_w * kd + spec[k]);
+    }
+}
+
+static uint8_t lin_to_srgb8(const uint8_t *lut, float v) {
+    if (!(v > 0)) return 0;
+    if (v >= 1) return 255;
+    return lut[(int)(v * 4095.0f + 0.5f)];
+}
+
+/* Resolve the output pixels of one tile: shade each distinct triangle
+ * among a pixel's samples once, at its first sample, weighted by count. */
+static void shade_tile(const ctx *c, const target *tg, int tile) {
+    const int S = c->S, ow = c->ow, oh = c->oh, T = c->T;
+    const float inv = 1.0f / (S * S);
+    cg_image *img = c->img;
+    int tx0 = (tile % c->tx) * T, ty0 = (tile / c->tx) * T;
+    int tx1 = tx0 + T < c->W ? tx0 + T : c->W, ty1 = ty0 + T < c->H ? ty0 + T : c->H;
+    for (int yu = ty0 / S; yu < ty1 / S; yu++) {
+        int row = oh - 1 - yu, sy0 = yu * S; /* output row 0 is the top */
+        float tgrad = oh > 1 ? (float)row / (oh - 1) : 0.5f;
+        float bg[3];
+        for (int k = 0; k < 3; k++) bg[k] = c->bgt[k] + (c->bgb[k] - c->bgt[k]) * tgrad;
+        for (int x = tx0 / S; x < tx1 / S; x++) {
+            uint32_t ids[16];
+            int cnt[16], first[16], nu = 0, nbg = 0, best = -1;
+            float zf[16];
+            float acc[3] = {0, 0, 0}, nsum[3] = {0, 0, 0}, zmax = 0;
+            for (int j = 0; j < S; j++)
+                for (int i = 0; i < S; i++) {
+                    int sx = x * S + i, syy = sy0 + j;
+                    size_t idx = (size_t)(syy - tg->oy) * tg->stride + (size_t)(sx - tg->ox);
+                    uint32_t id = tg->id[idx];
+                    int over = 0;
+                    if (c->ov && c->ov[idx]) {
+                        const float *oc = c->ovcol[c->ov[idx]];
+                        acc[0] += oc[0], acc[1] += oc[1], acc[2] += oc[2];
+                        over = 1;
+                        if (id == NO_ID) continue;
+                    }
+                    if (id == NO_ID) { nbg++; continue; }
+                    if (tg->z[idx] > zmax) zmax = tg->z[idx];
+                    int u = 0;
+                    while (u < nu && ids[u] != id) u++;
+                    if (u == nu) ids[nu] = id, cnt[nu] = 0, first[nu] = j * S + i, zf[nu] = tg->z[idx], nu++;
+                    cnt[u] += over ? 0x10000 : 1; /* covered, colour from the overlay */
+                }
+            for (int u = 0; u < nu; u++)
+                if (best < 0 || (cnt[u] & 0xffff) + (cnt[u] >> 16) > (cnt[best] & 0xffff) + (cnt[best] >> 16))
+                    best = u;
+            /* Shade the dominant triangle; the others only where they are
+             * another surface (a depth step), not the next triangle of the
+             * same smooth surface: shading cost stays near one per pixel
+             * while occlusion edges inside the silhouette keep their AA. */
+            float brgb[3] = {0, 0, 0};
+            if (nu) {
+                float n[3];
+                int fi = first[best] % S, fj = first[best] / S;
+                shade(c, ids[best], (float)(x * S + fi) + 0.5f, (float)(sy0 + fj) + 0.5f, brgb, n);
+                nsum[0] = n[0], nsum[1] = n[1], nsum[2] = n[2];
+            }
+            for (int u = 0; u < nu; u++) {
+                int fill = cnt[u] & 0xffff;
+                if (!fill) continue;
+                float rgb[3] = {brgb[0], brgb[1], brgb[2]};
+                if (u != best) {
+                    float zb = zf[best], zu = zf[u], tol = c->ortho ? 0.004f : 0.01f * zb;
+                    if (fabsf(zu - zb) > tol) {
+                        float n[3];
+                        int fi = first[u] % S, fj = first[u] / S;
+                        shade(c, ids[u], (float)(x * S + fi) + 0.5f, (float)(sy0 + fj) + 0.5f, rgb, n);
+                    }
+                }
+                acc[0] += rgb[0] * fill, acc[1] += rgb[1] * fill, acc[2] += rgb[2] * fill;
+            }
+            acc[0] += bg[0] * nbg, acc[1] += bg[1] * nbg, acc[2] += bg[2] * nbg;
+            size_t o = (size_t)row * ow + x;
+            uint8_t *px = img->rgb + 3 * o;
+            px[0] = lin_to_srgb8(c->lut, acc[0] * inv);
+            px[1] = lin_to_srgb8(c->lut, acc[1] * inv);
+            px[2] = lin_to_srgb8(c->lut, acc[2] * inv);
+            img->alpha[o] = (uint8_t)lrintf(255.0f * (S * S - nbg) * inv);
+            if (img->depth) {
+                float dist = INFINITY;
+                if (nu) {
+                    if (!c->ortho) dist = 1.0f / zmax;
+                    else { /* ndc z -> eye z through the ortho matrix */
+                        double zn = 1.0 - 2.0 * zmax;
+                        dist = (float)(-(zn - c->proj[14]) / c->proj[10]);
+                    }
+                }
+                img->depth[o] = dist;
+            }
+            if (img->normal) {
+                uint8_t *np = img->normal + 3 * o;
+                for (int k = 0; k < 3; k++) np[k] = nu ? (uint8_t)lrintf((nsum[k] * 0.5f + 0.5f) * 255.0f) : 0;
+            }
+        }
+    }
+}
+
+/* Without overlays: rasterize each tile into a thread-local buffer and
+ * shade it at once; the whole-image sample buffers never exist. */
+static void tile_pass(ctx *c, int t) {
+    (void)t;
+    size_t n = (size_t)c->T * c->T;
+    target tg = {malloc(n * sizeof(float)), malloc(n * sizeof(uint32_t)), 0, 0, c->T};
+    if (!tg.z || !tg.id) {
+        free(tg.z), free(tg.id);
+        c->tile_nomem = 1;
+        return;
+    }
+    for (;;) {
+        int tile = atomic_fetch_add(&c->next, 1);
+        if (tile >= c->ntiles) break;
+        tg.ox = (tile % c->tx) * c->T, tg.oy = (tile / c->tx) * c->T;
+        for (size_t i = 0; i < n; i++) tg.z[i] = 0.0f;
+        memset(tg.id, 0xff, n * sizeof(uint32_t));
+        raster_tile(c, &tg, tile);
+        shade_tile(c, &tg, tile);
+    }
+    free(tg.z), free(tg.id);
+}
+
+static void global_raster_pass(ctx *c, int t) {
+    (void)t;
+    target tg = {c->gz, c->gid, 0, 0, c->W};
+    for (;;) {
+        int tile = atomic_fetch_add(&c->next, 1);
+        if (tile >= c->ntiles) break;
+        raster_tile(c, &tg, tile);
+    }
+}
+
+static void global_shade_pass(ctx *c, int t) {
+    (void)t;
+    target tg = {c->gz, c->gid, 0, 0, c->W};
+    for (;;) {
+        int tile = atomic_fetch_add(&c->next, 1);
+        if (tile >= c->ntiles) break;
+        shade_tile(c, &tg, tile);
+    }
+}
+
+/* ---- driver ------------------------------------------------------------------ */
+
+void cg_image_free(cg_image *img) {
+    if (!img) return;
+    size_t n = (size_t)img->width * img->height;
+    big_free(img->rgb, 3 * n);
+    big_free(img->alpha, n);
+    big_free(img->depth, n * sizeof *img->depth);
+    big_free(img->normal, 3 * n);
+    img->rgb = img->alpha = img->normal = NULL;
+    img->depth = NULL;
+}
+
+void cg_scene_from_mesh(cg_scene *s, const cg_mesh *m) {
+    memset(s, 0, sizeof *s);
+    s->pos = m->pos;
+    s->nv = m->nv;
+    s->nrm = m->nrm;
+    s->col = m->col;
+    s->corners = m->corners;
+    s->offsets = m->offsets;
+    s->nf = m->nf;
+    s->model = cg_mat4_identity();
+}
+
+static void free_ctx(ctx *c, uint32_t *owned_tris) {
+    size_t nv = c->s && c->s->nv ? c->s->nv : 1, ns = (size_t)c->W * c->H;
+    free(owned_tris);
+    big_free(c->X, nv * 4), big_free(c->Y, nv * 4), big_free(c->d, nv * 4), big_free(c->oc, nv);
+    for (int t = 0; t < MAX_THREADS; t++) {
+        free(c->t[t].count);
+        free(c->t[t].fill);
+        free(c->t[t].x);
+    }
+    if (c->binstart) big_free(c->binv, c->binstart[(size_t)c->ntiles * c->nthreads] * 4);
+    free(c->binstart);
+    big_free(c->gz, ns * 4), big_free(c->gid, ns * 4), big_free(c->ov, ns);
+}
+
+static int is_zero3(const float *v) { return !v[0] && !v[1] && !v[2]; }
+
+static cg_result fail(ctx *c, uint32_t *owned, cg_image *out, cg_error *err, cg_result code, const char *msg) {
+    free_ctx(c, owned);
+    free(c);
+    if (out) cg_image_free(out);
+    return cg_error_set(err, code, "render: %s", msg);
+}
+
+cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_options *opt,
+                    cg_image *out, cg_error *err) {
+    static const cg_render_options zero_opt;
+    if (!opt) opt = &zero_opt;
+    int ow = opt->width > 0 ? opt->width : 512, oh = opt->height > 0 ? opt->height : 512;
+    if (ow > 16384 || oh > 16384)
+        return cg_error_set(err, CG_ERR_INVALID, "render: image %dx%d too large (max 16384)", ow, oh);
+    ctx *c = calloc(1, sizeof *c);
+    if (!c) return cg_error_set(err, CG_ERR_NOMEM, "render: out of memory");
+    c->s = s;
+    c->o = opt;
+    c->ow = ow, c->oh = oh;
+    c->S = opt->samples > 0 ? (opt->samples > 4 ? 4 : opt->samples) : 2;
+    c->nthreads = opt->threads > 0 ? (opt->threads > MAX_THREADS ? MAX_THREADS : opt->threads) : 2;
+    c->W = c->ow * c->S;
+    c->H = c->oh * c->S;
+    c->T = c->S * (c->S == 1 ? 64 : 32);
+    c->ortho = cam->ortho;
+    c->img = out;
+    out->rgb = out->alpha = out->normal = NULL;
+    out->depth = NULL;
+    double t0 = now_ms();
+
+    /* Triangles: the corners themselves, or a fan triangulation of polygons. */
+    uint32_t *owned = NULL;
+    if (!s->offsets) {
+        c->tris = s->corners;
+        c->ntris = s->nf;
+    } else {
+        uint64_t nt = 0;
+        for (uint32_t f = 0; f < s->nf; f++) {
+            uint32_t k = s->offsets[f + 1] - s->offsets[f];
+            if (k >= 3) nt += k - 2;
+        }
+        if (nt >= 0x7fffffffu) return fail(c, NULL, NULL, err, CG_ERR_INVALID, "too many triangles");
+        owned = malloc((nt ? nt : 1) * 3 * sizeof *owned);
+        if (!owned) return fail(c, NULL, NULL, err, CG_ERR_NOMEM, "out of memory for triangles");
+        uint32_t *w = owned;
+        for (uint32_t f = 0; f < s->nf; f++) {
+            const uint32_t *fc = s->corners + s->offsets[f];
+            uint32_t k = s->offsets[f + 1] - s->offsets[f];
+            for (uint32_t i = 1; i + 1 < k; i++) *w++ = fc[0], *w++ = fc[i], *w++ = fc[i + 1];
+        }
+        c->tris = owned;
+        c->ntris = (uint32_t)nt;
+    }
+    if (c->ntris >= 0x7fffffffu) return fail(c, owned, NULL, err, CG_ERR_INVALID, "too many triangles");
+
+    /* Matrices. */
+    cg_mat4 model = s->model;
+    int zero = 1;
+    for (int k = 0; k < 16; k++) zero &= model.m[k] == 0;
+    if (zero) model = cg_mat4_identity();
+    cg_mat4 mv = cg_mat4_mul(&cam->view, &model);
+    cg_mat4 mvp = cg_mat4_mul(&cam->proj, &mv);
+    memcpy(c->mvp, mvp.m, sizeof c->mvp);
+    memcpy(c->proj, cam->proj.m, sizeof c->proj);
+    for (int col = 0; col < 4; col++)
+        for (int r = 0; r < 3; r++) c->mv[col * 3 + r] = (float)mv.m[col * 4 + r];
+    double nm[9];
+    cg_mat4_normal_matrix(&mv, nm);
+    for (int k = 0; k < 9; k++) c->nm[k] = (float)nm[k];
+    c->use_nrm = s->nrm != NULL;
+    c->use_col = s->col && !opt->no_vertex_colors;
+
+    /* Material and lights. */
+    cg_material mat = opt->material;
+    if (is_zero3(mat.color)) mat.color[0] = 0.72f, mat.color[1] = 0.77f, mat.color[2] = 0.85f;
+    if (mat.roughness <= 0) mat.roughness = 0.45f;
+    if (mat.roughness > 1) mat.roughness = 1;
+    if (mat.roughness < 0.03f) mat.roughness = 0.03f;
+    c->rough = mat.roughness;
+    c->metal = mat.metalness < 0 ? 0 : mat.metalness > 1 ? 1 : mat.metalness;
+    for (int k = 0; k < 3; k++) c->albedo[k] = srgb_to_linear(mat.color[k]);
+    float ior = mat.ior > 0 ? mat.ior : 1.5f;
+    float f0d = (ior - 1) / (ior + 1);
+    f0d *= f0d;
+    for (int k = 0; k < 3; k++) c->f0[k] = f0d * (1 - c->metal) + c->albedo[k] * c->metal;
+    c->ks = mat.specular > 0 ? mat.specular : 0.14f;
+    float a = c->rough * c->rough;
+    c->shin = 2.0f / (a * a) - 2.0f;
+    if (c->shin < 1) c->shin = 1;
+    if (c->shin > 4096) c->shin = 4096;
+    if (opt->nlights > 0) {
+        c->nl = opt->nlights > 3 ? 3 : opt->nlights;
+        memcpy(c->L, opt->lights, sizeof c->L[0] * c->nl);
+    } else { /* key light above left of the camera, weaker fill from the right */
+        c->nl = 2;
+        c->L[0] = (cg_light){{-0.45f, 0.55f, 0.70f}, {0.95f, 0.93f, 0.90f}};
+        c->L[1] = (cg_light){{0.65f, 0.05f, 0.75f}, {0.30f, 0.32f, 0.36f}};
+    }
+    for (int i = 0; i < c->nl; i++) norm3(c->L[i].dir);
+    if (!opt->no_ambient && is_zero3(opt->ambient)) c->amb[0] = 0.10f, c->amb[1] = 0.10f, c->amb[2] = 0.11f;
+    else memcpy(c->amb, opt->ambient, sizeof c->amb);
+    if (is_zero3(opt->bg_top) && is_zero3(opt->bg_bottom)) {
+        float t[3] = {0.96f, 0.96f, 0.97f}, b[3] = {0.80f, 0.81f, 0.84f};
+        for (int k = 0; k < 3; k++) c->bgt[k] = srgb_to_linear(t[k]), c->bgb[k] = srgb_to_linear(b[k]);
+    } else {
+        for (int k = 0; k < 3; k++)
+            c->bgt[k] = srgb_to_linear(opt->bg_top[k]), c->bgb[k] = srgb_to_linear(opt->bg_bottom[k]);
+    }
+    for (int i = 0; i < 4096; i++) {
+        float v = i / 4095.0f;
+        float sv = v <= 0.0031308f ? 12.92f * v : 1.055f * powf(v, 1 / 2.4f) - 0.055f;
+        c->lut[i] = (uint8_t)lrintf(sv * 255.0f);
+    }
+
+    /* Buffers. */
+    size_t nv = s->nv ? s->nv : 1, ns = (size_t)c->W * c->H, npx = (size_t)c->ow * c->oh;
+    c->X = big_alloc(nv * 4);
+    c->Y = big_alloc(nv * 4);
+    c->d = big_alloc(nv * 4);
+    c->oc = big_alloc(nv);
+    c->tx = (c->W + c->T - 1) / c->T;
+    c->ty = (c->H + c->T - 1) / c->T;
+    c->ntiles = c->tx * c->ty;
+    int bad = !c->X || !c->Y || !c->d || !c->oc;
+    for (int t = 0; t < c->nthreads; t++) {
+        c->t[t].count = calloc((size_t)c->ntiles, sizeof(uint32_t));
+        c->t[t].fill = calloc((size_t)c->ntiles, sizeof(uint32_t));
+        bad |= !c->t[t].count || !c->t[t].fill;
+    }
+    c->global = opt->wireframe || s->nlines || s->npoints;
+    if (c->global) {
+        c->gz = big_alloc(ns * 4);
+        c->gid = big_alloc(ns * 4);
+        c->ov = big_alloc(ns);
+        bad |= !c->gz || !c->gid || !c->ov;
+    }
+    out->width = c->ow, out->height = c->oh;
+    out->rgb = big_alloc(npx * 3);
+    out->alpha = big_alloc(npx);
+    out->depth = out->want_depth ? big_alloc(npx * sizeof *out->depth) : NULL;
+    out->normal = out->want_normal ? big_alloc(npx * 3) : NULL;
+    bad |= !out->rgb || !out->alpha || (out->want_depth && !out->depth) || (out->want_normal && !out->normal);
+    if (bad) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for the image buffers");
+
+    run_parallel(c, vertex_pass);
+    double t1 = now_ms();
+    run_parallel(c, bin_count_pass);
+    int nomem = 0;
+    uint32_t drawn = 0, clipped = 0;
+    c->xbase[0] = 0;
+    for (int t = 0; t < c->nthreads; t++) {
+        c->xbase[t + 1] = c->xbase[t] + c->t[t].nx;
+        nomem |= c->t[t].nomem;
+        drawn += c->t[t].drawn;
+        clipped += c->t[t].clipped;
+    }
+    if (nomem) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory while clipping");
+    size_t nb = (size_t)c->ntiles * c->nthreads;
+    c->binstart = malloc((nb + 1) * sizeof *c->binstart);
+    if (!c->binstart) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
+    uint64_t acc = 0;
+    for (int tile = 0; tile < c->ntiles; tile++)
+        for (int t = 0; t < c->nthreads; t++) {
+            c->binstart[(size_t)tile * c->nthreads + t] = acc;
+            c->t[t].fill[tile] = (uint32_t)acc;
+            acc += c->t[t].count[tile];
+        }
+    c->binstart[nb] = acc;
+    if (acc >= 0xffffffffu) return fail(c, owned, out, err, CG_ERR_NOMEM, "too many bin entries");
+    c->binv = big_alloc(acc * 4);
+    if (!c->binv) {
+        c->binstart[nb] = 0;
+        return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
+    }
+    run_parallel(c, bin_fill_pass);
+    double t2 = now_ms(), t3;
+    atomic_store(&c->next, 0);
+    if (!c->global) {
+        run_parallel(c, tile_pass);
+        t3 = now_ms();
+        if (c->tile_nomem) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for tiles");
+    } else {
+        for (size_t i = 0; i < ns; i++) c->gz[i] = 0.0f;
+        memset(c->gid, 0xff, ns * 4);
+        memset(c->ov, 0, ns);
+        run_parallel(c, global_raster_pass);
+        overlay_pass(c);
+        t3 = now_ms();
+        atomic_store(&c->next, 0);
+        run_parallel(c, global_shade_pass);
+    }
+    double t4 = now_ms();
+    out->tris_in = c->ntris;
+    out->tris_drawn = drawn;
+    out->tris_clipped = clipped;
+    out->ms_transform = t1 - t0;
+    out->ms_bin = t2 - t1;
+    out->ms_raster = t3 - t2; /* without overlays: raster and shade together */
+    out->ms_shade = t4 - t3;
+    free_ctx(c, owned);
+    free(c);
+    return CG_OK;
+}
+
+cg_result cg_raster_coverage(const float *xy, uint32_t nv, const uint32_t *tris, uint32_t ntris, int W,
+                             int H, uint8_t *count, cg_error *err) {
+    if (W <= 0 || H <= 0 || W > 16384 || H > 16384)
+        return cg_error_set(err, CG_ERR_INVALID, "coverage: bad size %dx%d", W, H);
+    ctx *c = calloc(1, sizeof *c);
+    if (!c) return cg_error_set(err, CG_ERR_NOMEM, "coverage: out of memory");
+    static const cg_render_options zero_opt;
+    c->o = &zero_opt;
+    c->W = W, c->H = H, c->count = count, c->T = 64;
+    memset(count, 0, (size_t)W * H);
+    const int32_t XM = W * SUB, YM = H * SUB;
+    target tg = {0};
+    for (uint32_t t = 0; t < ntris; t++) {
+        int32_t X[3], Y[3];
+        float d[3] = {1, 1, 1};
+        int ok = 1, r[4];
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = tris[3 * (size_t)t + k];
+            if (v >= nv) { ok = 0; break; }
+            int32_t x = (int32_t)lrintf(xy[2 * v] * SUB), y = (int32_t)lrintf(xy[2 * v + 1] * SUB);
+            X[k] = x < 0 ? 0 : x > XM ? XM : x;
+            Y[k] = y < 0 ? 0 : y > YM ? YM : y;
+        }
+        if (!ok || !tri_tiles(c, X, Y, r)) continue;
+        for (int ty = r[2]; ty <= r[3]; ty++) /* one pass per tile, as the renderer does */
+            for (int tx = r[0]; tx <= r[1]; tx++) raster_tri(c, &tg, tx * c->T, ty * c->T, X, Y, d, t);
+    }
+    free(c);
+    return CG_OK;
+}
+
+/* ---- camera helpers ---------------------------------------------------------- */
+
+int cg_bounding_sphere(const float *pos, uint32_t nv, double center[3], double *radius) {
+    /* Centre of the bounding box, radius to the farthest vertex: simple,
+     * within 15% of optimal on real meshes, and deterministic. */
+    double mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY};
+    uint32_t n = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const float *p = pos + 3 * (size_t)v;
+        if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) continue;
+        for (int k = 0; k < 3; k++) {
+            if (p[k] < mn[k]) mn[k] = p[k];
+            if (p[k] > mx[k]) mx[k] = p[k];
+        }
+        n++;
+    }
+    if (!n) {
+        center[0] = center[1] = center[2] = 0;
+        *radius = 1;
+        return 0;
+    }
+    for (int k = 0; k < 3; k++) center[k] = 0.5 * (mn[k] + mx[k]);
+    double r2 = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        const float *p = pos + 3 * (size_t)v;
+        if (!(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]))) continue;
+        double dx = p[0] - center[0], dy = p[1] - center[1], dz = p[2] - center[2];
+        double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 > r2) r2 = d2;
+    }
+    *radius = sqrt(r2);
+    if (!(*radius > 0)) *radius = 1;
+    return 1;
+}
+
+cg_camera cg_camera_fit_sphere(const double center[3], double radius, const double dir[3],
+                               const double up[3], double fovy, double aspect, int ortho) {
+    cg_camera cam;
+    if (!(fovy > 0 && fovy < 3.1)) fovy = 30.0 * 3.14159265358979 / 180.0;
+    if (!(aspect > 0)) aspect = 1;
+    if (!(radius > 0)) radius = 1;
+    double l = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    double d[3] = {0, 0, 1};
+    if (l > 0) d[0] = dir[0] / l, d[1] = dir[1] / l, d[2] = dir[2] / l;
+    /* The narrower of the two fields of view must hold the sphere. */
+    double half = fovy / 2;
+    double halfx = atan(tan(half) * aspect);
+    double fit = half < halfx ? half : halfx;
+    double dist = radius * 1.04 / sin(fit);
+    double eye[3] = {center[0] + d[0] * dist, center[1] + d[1] * dist, center[2] + d[2] * dist};
+    double upv[3] = {up[0], up[1], up[2]};
+    /* up parallel to the view direction: pick another. */
+    double cx = d[1] * upv[2] - d[2] * upv[1], cy = d[2] * upv[0] - d[0] * upv[2], cz = d[0] * upv[1] - d[1] * upv[0];
+    if (cx * cx + cy * cy + cz * cz < 1e-12) upv[0] = 0, upv[1] = 0, upv[2] = d[1] > 0 ? -1 : 1;
+    cam.view = cg_mat4_lookat(eye, center, upv);
+    double zn = dist - radius * 1.1, zf = dist + radius * 1.1;
+    if (zn < dist * 1e-3) zn = dist * 1e-3;
+    if (ortho) {
+        double h = radius * 1.04, w = h;
+        if (aspect >= 1) w = h * aspect;
+        else h = w / aspect;
+        cam.proj = cg_mat4_ortho(-w, w, -h, h, zn, zf);
+    } else {
+        cam.proj = cg_mat4_perspective(fovy, aspect, zn, zf);
+    }
+    cam.ortho = ortho;
+    return cam;
+}

@@ -1,0 +1,1325 @@
+/* cg_repair.c - the repair pipeline (see cg_repair.h for the steps).
+ *
+ * Everything but the split works on the triangle set with "wid", the
+ * position-weld id of every vertex (cg_weld_exact), and an edge table built
+ * by bucketing half-edges by their smaller wid: no per-element allocation,
+ * a few linear passes per step. */
+#include "cg_repair.h"
+
+#include "cg_geom.h"
+#include "cg_he.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define NONE UINT32_MAX
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void *xmalloc(size_t n) { return malloc(n ? n : 1); }
+static void *xcalloc(size_t n, size_t s) { return calloc(n ? n : 1, s ? s : 1); }
+
+/* ---- working state --------------------------------------------------------- */
+
+typedef struct work {
+    cg_mesh *m;          /* all triangles */
+    uint32_t *wid;       /* nv: position class (smallest vertex index) */
+    uint8_t *dead;       /* nf: face removed, compacted by compact_faces */
+    double diag;
+} work;
+
+static cg_result nomem(cg_error *err, const char *what) {
+    return cg_error_set(err, CG_ERR_NOMEM, "repair: out of memory (%s)", what);
+}
+
+static cg_result refresh_wid(work *w, cg_error *err) {
+    free(w->wid);
+    w->wid = xmalloc((size_t)w->m->nv * sizeof *w->wid);
+    if (!w->wid) return nomem(err, "weld ids");
+    cg_weld_exact(w->m->pos, w->m->nv, w->wid);
+    return CG_OK;
+}
+
+static cg_result reset_dead(work *w, cg_error *err) {
+    free(w->dead);
+    w->dead = xcalloc(w->m->nf, 1);
+    return w->dead ? CG_OK : nomem(err, "face flags");
+}
+
+/* Remove dead faces (keeping group/material in step). */
+static void compact_faces(work *w) {
+    cg_mesh *m = w->m;
+    uint32_t k = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        if (w->dead[f]) continue;
+        if (k != f) {
+            memmove(m->corners + 3 * (size_t)k, m->corners + 3 * (size_t)f, 3 * sizeof(uint32_t));
+            if (m->group) m->group[k] = m->group[f];
+            if (m->material) m->material[k] = m->material[f];
+        }
+        k++;
+    }
+    m->nf = k;
+    m->ncorners = 3 * k;
+    memset(w->dead, 0, m->nf ? m->nf : 1);
+}
+
+static double tri_area2(const float *pos, const uint32_t *c, double n[3]) {
+    const float *a = pos + 3 * (size_t)c[0], *b = pos + 3 * (size_t)c[1], *d = pos + 3 * (size_t)c[2];
+    double u[3] = {(double)b[0] - a[0], (double)b[1] - a[1], (double)b[2] - a[2]};
+    double v[3] = {(double)d[0] - a[0], (double)d[1] - a[1], (double)d[2] - a[2]};
+    double x[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    if (n) { n[0] = x[0]; n[1] = x[1]; n[2] = x[2]; }
+    return sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+}
+
+static double dist2(const float *a, const float *b) {
+    double x = (double)a[0] - b[0], y = (double)a[1] - b[1], z = (double)a[2] - b[2];
+    return x * x + y * y + z * z;
+}
+
+/* ---- edge table ------------------------------------------------------------ */
+
+/* Half-edge h = 3f+k runs from corner k to corner k+1 of face f.  Half-edges
+ * of the same undirected wid edge are contiguous in ord[start[e]..start[e+1]). */
+typedef struct emap {
+    uint32_t ne;
+    uint32_t *ord;   /* half-edges grouped by edge */
+    uint32_t *start; /* ne+1 */
+    uint32_t *edge;  /* 3*nf: edge of each half-edge, NONE if unused */
+    uint32_t *vend;  /* nv: end in ord of the half-edges whose smaller wid is v */
+} emap;
+
+static void emap_free(emap *e) {
+    free(e->ord); free(e->start); free(e->edge); free(e->vend);
+    memset(e, 0, sizeof *e);
+}
+
+static inline uint32_t h_from(const work *w, uint32_t h) { return w->wid[w->m->corners[h]]; }
+static inline uint32_t h_to(const work *w, uint32_t h) {
+    uint32_t f = h / 3, k = h % 3;
+    return w->wid[w->m->corners[3 * f + (k + 1) % 3]];
+}
+
+static int cmp_u64(const void *a, const void *b) {
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static cg_result emap_build(emap *e, const work *w, cg_error *err) {
+    const cg_mesh *m = w->m;
+    size_t nh = 3 * (size_t)m->nf;
+    memset(e, 0, sizeof *e);
+    uint32_t *cnt = xcalloc((size_t)m->nv + 1, sizeof *cnt);
+    uint64_t *key = xmalloc(nh * sizeof *key);
+    e->edge = xmalloc(nh * sizeof *e->edge);
+    e->ord = xmalloc(nh * sizeof *e->ord);
+    e->start = xmalloc((nh + 1) * sizeof *e->start);
+    if (!cnt || !key || !e->edge || !e->ord || !e->start) {
+        free(cnt); free(key); emap_free(e);
+        return nomem(err, "edge table");
+    }
+    for (size_t h = 0; h < nh; h++) {
+        e->edge[h] = NONE;
+        if (w->dead[h / 3]) continue;
+        uint32_t a = h_from(w, (uint32_t)h), b = h_to(w, (uint32_t)h);
+        if (a == b) continue;
+        cnt[(a < b ? a : b) + 1]++;
+    }
+    for (uint32_t v = 0; v < m->nv; v++) cnt[v + 1] += cnt[v];
+    size_t used = cnt[m->nv];
+    for (size_t h = 0; h < nh; h++) {
+        if (w->dead[h / 3]) continue;
+        uint32_t a = h_from(w, (uint32_t)h), b = h_to(w, (uint32_t)h);
+        if (a == b) continue;
+        uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
+        key[cnt[lo]++] = (uint64_t)hi << 32 | h;
+    }
+    /* cnt[v] is now the end of bucket v; sort each bucket by hi. */
+    size_t s = 0;
+    for (uint32_t v = 0; v < m->nv; v++) {
+        size_t end = cnt[v], len = end - s;
+        if (len > 1) {
+            if (len <= 24) {
+                for (size_t i = s + 1; i < end; i++) {
+                    uint64_t x = key[i];
+                    size_t j = i;
+                    while (j > s && key[j - 1] > x) { key[j] = key[j - 1]; j--; }
+                    key[j] = x;
+                }
+            } else {
+                qsort(key + s, len, sizeof *key, cmp_u64);
+            }
+        }
+        for (size_t i = s; i < end; i++) {
+            uint32_t h = (uint32_t)key[i];
+            if (i == s || (key[i] >> 32) != (key[i - 1] >> 32)) e->start[e->ne++] = (uint32_t)i;
+            e->ord[i] = h;
+            e->edge[h] = e->ne - 1;
+        }
+        s = end;
+    }
+    e->start[e->ne] = (uint32_t)used;
+    e->vend = cnt;
+    free(key);
+    return CG_OK;
+}
+
+static inline uint32_t emap_count(const emap *e, uint32_t ed) { return e->start[ed + 1] - e->start[ed]; }
+
+/* ---- union-find ------------------------------------------------------------ */
+
+static uint32_t uf_find(uint32_t *p, uint32_t x) {
+    while (p[x] != x) { p[x] = p[p[x]]; x = p[x]; }
+    return x;
+}
+static void uf_union(uint32_t *p, uint32_t a, uint32_t b) {
+    a = uf_find(p, a); b = uf_find(p, b);
+    if (a == b) return;
+    if (a < b) p[b] = a; else p[a] = b;
+}
+
+/* comp[f] = component root of each live face (edge-connected through any
+ * edge); NONE for dead faces. */
+static cg_result components(const work *w, const emap *e, uint32_t *comp, cg_error *err) {
+    (void)err;
+    uint32_t nf = w->m->nf;
+    for (uint32_t f = 0; f < nf; f++) comp[f] = f;
+    for (uint32_t ed = 0; ed < e->ne; ed++)
+        for (uint32_t i = e->start[ed] + 1; i < e->start[ed + 1]; i++)
+            uf_union(comp, e->ord[e->start[ed]] / 3, e->ord[i] / 3);
+    for (uint32_t f = 0; f < nf; f++) comp[f] = w->dead[f] ? NONE : uf_find(comp, f);
+    return CG_OK;
+}
+
+/* ---- triangulate ----------------------------------------------------------- */
+
+/* Ear clipping of polygon c[0..n-1] projected on the plane orthogonal to the
+ * dominant axis of its Newell normal; writes n-2 triangles to out (corner
+ * values).  Returns 0 when no ear is found (caller falls back to a fan). */
+static int ear_clip(const float *pos, const uint32_t *c, uint32_t n, uint32_t *out, uint32_t *idx) {
+    double nn[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < n; i++) {
+        const float *p = pos + 3 * (size_t)c[i], *q = pos + 3 * (size_t)c[(i + 1) % n];
+        nn[0] += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
+        nn[1] += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
+        nn[2] += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
+    }
+    int ax = fabs(nn[0]) > fabs(nn[1]) ? (fabs(nn[0]) > fabs(nn[2]) ? 0 : 2) : (fabs(nn[1]) > fabs(nn[2]) ? 1 : 2);
+    int ux = (ax + 1) % 3, uy = (ax + 2) % 3;
+    double sgn = nn[ax] >= 0 ? 1 : -1;
+    if (nn[ax] == 0) return 0;
+    for (uint32_t i = 0; i < n; i++) idx[i] = i;
+    uint32_t left = n, no = 0, guard = 0;
+#define PX(i) ((double)pos[3 * (size_t)c[idx[i]] + ux])
+#define PY(i) ((double)pos[3 * (size_t)c[idx[i]] + uy])
+    while (left > 3 && guard < 2 * n * n) {
+        int found = 0;
+        for (uint32_t i = 0; i < left && !found; i++) {
+            guard++;
+            uint32_t a = (i + left - 1) % left, b = i, d = (i + 1) % left;
+            double cr = sgn * ((PX(b) - PX(a)) * (PY(d) - PY(a)) - (PY(b) - PY(a)) * (PX(d) - PX(a)));
+            if (cr <= 0) continue;
+            int inside = 0;
+            for (uint32_t j = 0; j < left && !inside; j++) {
+                if (j == a || j == b || j == d) continue;
+                double px = PX(j), py = PY(j);
+                double c1 = sgn * ((PX(b) - PX(a)) * (py - PY(a)) - (PY(b) - PY(a)) * (px - PX(a)));
+                double c2 = sgn * ((PX(d) - PX(b)) * (py - PY(b)) - (PY(d) - PY(b)) * (px - PX(b)));
+                double c3 = sgn * ((PX(a) - PX(d)) * (py - PY(d)) - (PY(a) - PY(d)) * (px - PX(d)));
+                if (c1 >= 0 && c2 >= 0 && c3 >= 0) inside = 1;
+            }
+            if (inside) continue;
+            out[3 * no] = c[idx[a]]; out[3 * no + 1] = c[idx[b]]; out[3 * no + 2] = c[idx[d]];
+            no++;
+            memmove(idx + b, idx + b + 1, (left - b - 1) * sizeof *idx);
+            left--;
+            found = 1;
+        }
+        if (!found) return 0;
+    }
+#undef PX
+#undef PY
+    if (left != 3) return 0;
+    out[3 * no] = c[idx[0]]; out[3 * no + 1] = c[idx[1]]; out[3 * no + 2] = c[idx[2]];
+    return 1;
+}
+
+cg_result cg_repair_triangulate(cg_mesh *m, uint32_t *polygons, cg_error *err) {
+    if (polygons) *polygons = 0;
+    if (!m->offsets) return CG_OK;
+    uint64_t ntri = 0;
+    uint32_t maxn = 3, npoly = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t n = cg_mesh_face_size(m, f);
+        if (n >= 3) ntri += n - 2;
+        if (n > 3) npoly++;
+        if (n > maxn) maxn = n;
+    }
+    if (ntri * 3 > UINT32_MAX - 1) return cg_error_set(err, CG_ERR_INVALID, "repair: too many triangles");
+    uint32_t *corn = xmalloc(ntri * 3 * sizeof *corn);
+    uint32_t *grp = m->group ? xmalloc(ntri * sizeof *grp) : NULL;
+    uint32_t *mat = m->material ? xmalloc(ntri * sizeof *mat) : NULL;
+    uint32_t *idx = xmalloc((size_t)maxn * sizeof *idx);
+    if (!corn || !idx || (m->group && !grp) || (m->material && !mat)) {
+        free(corn); free(grp); free(mat); free(idx);
+        return nomem(err, "triangulation");
+    }
+    uint64_t t = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t n = cg_mesh_face_size(m, f);
+        const uint32_t *c = cg_mesh_face(m, f);
+        if (n < 3) continue;
+        if (n == 3 || !ear_clip(m->pos, c, n, corn + 3 * t, idx)) {
+            for (uint32_t i = 1; i + 1 < n; i++) {
+                corn[3 * (t + i - 1)] = c[0]; corn[3 * (t + i - 1) + 1] = c[i]; corn[3 * (t + i - 1) + 2] = c[i + 1];
+            }
+        }
+        for (uint32_t i = 0; i + 2 < n; i++) {
+            if (grp) grp[t + i] = m->group[f];
+            if (mat) mat[t + i] = m->material[f];
+        }
+        t += n - 2;
+    }
+    free(idx);
+    free(m->corners); free(m->offsets); free(m->group); free(m->material);
+    m->corners = corn; m->offsets = NULL; m->group = grp; m->material = mat;
+    m->nf = (uint32_t)ntri; m->ncorners = (uint32_t)(3 * ntri);
+    if (polygons) *polygons = npoly;
+    return CG_OK;
+}
+
+/* ---- vertex compaction ----------------------------------------------------- */
+
+/* Keep vertices where keep[v] (or referenced ones when keep is NULL) and
+ * those merged: map[v] = the vertex v becomes (may be another vertex).
+ * Returns the number of vertices removed. */
+static cg_result remap_vertices(cg_mesh *m, const uint32_t *map, uint32_t *removed, cg_error *err) {
+    uint32_t nv = m->nv;
+    uint32_t *used = xcalloc(nv, sizeof *used);
+    if (!used) return nomem(err, "vertex map");
+    for (uint32_t i = 0; i < m->ncorners; i++) {
+        uint32_t v = map ? map[m->corners[i]] : m->corners[i];
+        m->corners[i] = v;
+        used[v] = 1;
+    }
+    uint32_t k = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        if (!used[v]) { used[v] = NONE; continue; }
+        if (k != v) {
+            memcpy(m->pos + 3 * (size_t)k, m->pos + 3 * (size_t)v, 3 * sizeof(float));
+            if (m->nrm) memcpy(m->nrm + 3 * (size_t)k, m->nrm + 3 * (size_t)v, 3 * sizeof(float));
+            if (m->uv) memcpy(m->uv + 2 * (size_t)k, m->uv + 2 * (size_t)v, 2 * sizeof(float));
+            if (m->col) memcpy(m->col + 4 * (size_t)k, m->col + 4 * (size_t)v, 4 * sizeof(float));
+        }
+        used[v] = k++;
+    }
+    for (uint32_t i = 0; i < m->ncorners; i++) m->corners[i] = used[m->corners[i]];
+    m->nv = k;
+    if (removed) *removed = nv - k;
+    free(used);
+    return CG_OK;
+}
+
+/* ---- weld ------------------------------------------------------------------ */
+
+static int same_attrs(const cg_mesh *m, uint32_t a, uint32_t b) {
+    if (m->nrm && memcmp(m->nrm + 3 * (size_t)a, m->nrm + 3 * (size_t)b, 3 * sizeof(float))) return 0;
+    if (m->uv && memcmp(m->uv + 2 * (size_t)a, m->uv + 2 * (size_t)b, 2 * sizeof(float))) return 0;
+    if (m->col && memcmp(m->col + 4 * (size_t)a, m->col + 4 * (size_t)b, 4 * sizeof(float))) return 0;
+    return 1;
+}
+
+/* Merge vertices with equal position and equal attributes.  Vertices of a
+ * class are chained (next) so each is compared with the class' distinct
+ * members only. */
+static cg_result weld_exact_attrs(work *w, uint32_t *welded, cg_error *err) {
+    cg_mesh *m = w->m;
+    uint32_t nv = m->nv;
+    uint32_t *map = xmalloc((size_t)nv * sizeof *map), *head = xmalloc((size_t)nv * sizeof *head);
+    uint32_t *nxt = xmalloc((size_t)nv * sizeof *nxt);
+    if (!map || !head || !nxt) { free(map); free(head); free(nxt); return nomem(err, "weld"); }
+    for (uint32_t v = 0; v < nv; v++) head[v] = NONE;
+    uint32_t merged = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t r = w->wid[v], hit = NONE, steps = 0;
+        for (uint32_t u = head[r]; u != NONE && steps < 64; u = nxt[u], steps++)
+            if (same_attrs(m, u, v)) { hit = u; break; }
+        if (hit != NONE) { map[v] = hit; merged++; continue; }
+        map[v] = v;
+        nxt[v] = head[r];
+        head[r] = v;
+    }
+    free(head); free(nxt);
+    cg_result rc = CG_OK;
+    if (merged) {
+        /* -0 and +0 weld together: make the kept vertex's position the rep's. */
+        rc = remap_vertices(m, map, NULL, err);
+    }
+    free(map);
+    *welded = merged;
+    if (rc == CG_OK) rc = refresh_wid(w, err);
+    return rc;
+}
+
+/* Snap boundary vertices within tol of each other onto one position.  Only
+ * boundary vertices move: closed regions are never touched, so fine detail
+ * survives; a crack's two sides are both boundary.  Grid hash with cell =
+ * tol, union-find, the representative is the class' smallest wid. */
+static cg_result weld_tolerance(work *w, double tol, uint32_t *moved, cg_error *err) {
+    cg_mesh *m = w->m;
+    *moved = 0;
+    if (!(tol > 0)) return CG_OK;
+    emap e;
+    cg_result rc = emap_build(&e, w, err);
+    if (rc != CG_OK) return rc;
+    uint32_t nv = m->nv;
+    uint8_t *bnd = xcalloc(nv, 1);
+    uint32_t *cand = xmalloc((size_t)nv * sizeof *cand);
+    uint32_t *par = xmalloc((size_t)nv * sizeof *par);
+    if (!bnd || !cand || !par) { free(bnd); free(cand); free(par); emap_free(&e); return nomem(err, "weld"); }
+    for (uint32_t ed = 0; ed < e.ne; ed++)
+        if (emap_count(&e, ed) == 1) {
+            uint32_t h = e.ord[e.start[ed]];
+            bnd[h_from(w, h)] = bnd[h_to(w, h)] = 1;
+        }
+    emap_free(&e);
+    uint32_t nc = 0;
+    for (uint32_t v = 0; v < nv; v++) {
+        par[v] = v;
+        if (bnd[v] && w->wid[v] == v) cand[nc++] = v;
+    }
+    /* hash cells */
+    uint32_t cap = 1;
+    while (cap < 2 * nc + 2) cap <<= 1;
+    uint64_t *ckey = xmalloc((size_t)cap * sizeof *ckey);
+    uint32_t *chead = xmalloc((size_t)cap * sizeof *chead);
+    uint32_t *cnext = xmalloc((size_t)(nc ? nc : 1) * sizeof *cnext);
+    if (!ckey || !chead || !cnext) {
+        free(bnd); free(cand); free(par); free(ckey); free(chead); free(cnext);
+        return nomem(err, "weld grid");
+    }
+    for (uint32_t i = 0; i < cap; i++) chead[i] = NONE;
+#define CELL(x) ((int64_t)floor((x) / tol))
+#define CKEY(i, j, k) (((uint64_t)((i) & 0x1fffff) << 42) | ((uint64_t)((j) & 0x1fffff) << 21) | (uint64_t)((k) & 0x1fffff))
+    for (uint32_t i = 0; i < nc; i++) {
+        const float *p = m->pos + 3 * (size_t)cand[i];
+        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) { cnext[i] = NONE; continue; }
+        uint64_t k = CKEY(CELL(p[0]), CELL(p[1]), CELL(p[2]));
+        uint32_t s = (uint32_t)((k * 0x9E3779B97F4A7C15ull) >> 40) & (cap - 1);
+        while (chead[s] != NONE && ckey[s] != k) s = (s + 1) & (cap - 1);
+        ckey[s] = k;
+        cnext[i] = chead[s];
+        chead[s] = i;
+    }
+    double t2 = tol * tol;
+    for (uint32_t i = 0; i < nc; i++) {
+        const float *p = m->pos + 3 * (size_t)cand[i];
+        if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) continue;
+        int64_t cx = CELL(p[0]), cy = CELL(p[1]), cz = CELL(p[2]);
+        for (int dx = -1; dx <= 1; dx++)
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dz = -1; dz <= 1; dz++) {
+                    uint64_t k = CKEY(cx + dx, cy + dy, cz + dz);
+                    uint32_t s = (uint32_t)((k * 0x9E3779B97F4A7C15ull) >> 40) & (cap - 1);
+                    while (chead[s] != NONE && ckey[s] != k) s = (s + 1) & (cap - 1);
+                    if (chead[s] == NONE) continue;
+                    for (uint32_t j = chead[s]; j != NONE; j = cnext[j])
+                        if (j > i && dist2(p, m->pos + 3 * (size_t)cand[j]) <= t2) uf_union(par, cand[i], cand[j]);
+                }
+    }
+#undef CELL
+#undef CKEY
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < nc; i++)
+        if (uf_find(par, cand[i]) != cand[i]) n++;
+    if (n)
+        for (uint32_t v = 0; v < nv; v++) {
+            uint32_t r = uf_find(par, w->wid[v]);
+            if (r != w->wid[v]) memcpy(m->pos + 3 * (size_t)v, m->pos + 3 * (size_t)r, 3 * sizeof(float));
+        }
+    *moved = n;
+    free(bnd); free(cand); free(par); free(ckey); free(chead); free(cnext);
+    return n ? refresh_wid(w, err) : CG_OK;
+}
+
+/* ---- degenerate faces ------------------------------------------------------ */
+
+/* Vertices of each position class, for moving a class at once. */
+typedef struct classes { uint32_t *start, *list; } classes;
+static void classes_free(classes *c) { free(c->start); free(c->list); }
+static cg_result classes_build(classes *c, const work *w, cg_error *err) {
+    uint32_t nv = w->m->nv;
+    c->start = xcalloc((size_t)nv + 1, sizeof *c->start);
+    c->list = xmalloc((size_t)nv * sizeof *c->list);
+    if (!c->start || !c->list) { classes_free(c); return nomem(err, "classes"); }
+    for (uint32_t v = 0; v < nv; v++) c->start[w->wid[v] + 1]++;
+    for (uint32_t v = 0; v < nv; v++) c->start[v + 1] += c->start[v];
+    uint32_t *fill = xmalloc((size_t)nv * sizeof *fill);
+    if (!fill) { classes_free(c); return nomem(err, "classes"); }
+    memcpy(fill, c->start, (size_t)nv * sizeof *fill);
+    for (uint32_t v = 0; v < nv; v++) c->list[fill[w->wid[v]]++] = v;
+    free(fill);
+    return CG_OK;
+}
+
+static void move_class(work *w, const classes *c, uint32_t cls, const float *to) {
+    float p[3] = {to[0], to[1], to[2]};
+    for (uint32_t i = c->start[cls]; i < c->start[cls + 1]; i++)
+        memcpy(w->m->pos + 3 * (size_t)c->list[i], p, sizeof p);
+}
+
+/* A face is degenerate when it repeats a position, or when its area is
+ * negligible against the bbox (report's zero-area test, with margin) or its
+ * height against its longest edge (a sliver float precision cannot hold). */
+static int is_degenerate(const work *w, uint32_t f, double thr_abs) {
+    const uint32_t *c = w->m->corners + 3 * (size_t)f;
+    uint32_t a = w->wid[c[0]], b = w->wid[c[1]], d = w->wid[c[2]];
+    if (a == b || b == d || a == d) return 2;
+    double a2 = tri_area2(w->m->pos, c, NULL);
+    if (!(a2 == a2)) return 0; /* NaN: handled by the finite filter */
+    if (a2 <= thr_abs) return 1;
+    const float *p = w->m->pos;
+    double l = dist2(p + 3 * (size_t)c[0], p + 3 * (size_t)c[1]);
+    double l1 = dist2(p + 3 * (size_t)c[1], p + 3 * (size_t)c[2]), l2 = dist2(p + 3 * (size_t)c[2], p + 3 * (size_t)c[0]);
+    if (l1 > l) l = l1;
+    if (l2 > l) l = l2;
+    return a2 * a2 <= 1e-14 * l * l ? 1 : 0;
+}
+
+/* Link condition for collapsing u-v: the vertices adjacent to both are
+ * exactly the apexes of the faces on u-v, else the collapse pinches the
+ * surface (a non-manifold edge or duplicate face appears). */
+static int link_ok(const work *w, const uint32_t *vfs, const uint32_t *vfl, uint32_t u, uint32_t v) {
+    const cg_mesh *m = w->m;
+    uint32_t apex[8], na = 0;
+    if (vfs[u + 1] - vfs[u] > 256 || vfs[v + 1] - vfs[v] > 256) return 0;
+    for (uint32_t i = vfs[u]; i < vfs[u + 1]; i++) {
+        const uint32_t *c = m->corners + 3 * (size_t)vfl[i];
+        int hasv = 0;
+        for (int k = 0; k < 3; k++) hasv |= w->wid[c[k]] == v;
+        if (!hasv) continue;
+        for (int k = 0; k < 3; k++) {
+            uint32_t x = w->wid[c[k]];
+            if (x != u && x != v && na < 8) apex[na++] = x;
+        }
+    }
+    for (uint32_t i = vfs[u]; i < vfs[u + 1]; i++) {
+        const uint32_t *c = m->corners + 3 * (size_t)vfl[i];
+        for (int k = 0; k < 3; k++) {
+            uint32_t x = w->wid[c[k]];
+            if (x == u || x == v) continue;
+            int isapex = 0;
+            for (uint32_t a = 0; a < na; a++) isapex |= apex[a] == x;
+            if (isapex) continue;
+            for (uint32_t j = vfs[v]; j < vfs[v + 1]; j++) {
+                const uint32_t *d = m->corners + 3 * (size_t)vfl[j];
+                for (int q = 0; q < 3; q++)
+                    if (w->wid[d[q]] == x) return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+static cg_result fix_degenerate(work *w, cg_repair_log *log, cg_error *err) {
+    cg_mesh *m = w->m;
+    double thr = 1e-10 * w->diag * w->diag;
+    cg_result rc = CG_OK;
+    for (int pass = 0; pass < 12; pass++) {
+        uint32_t nrep = 0, nzero = 0;
+        for (uint32_t f = 0; f < m->nf; f++) {
+            int d = is_degenerate(w, f, thr);
+            if (d == 2) { w->dead[f] = 1; nrep++; }
+            else if (d == 1) nzero++;
+        }
+        log->degenerate_removed += nrep;
+        if (!nzero) break;
+        emap e;
+        classes cl;
+        if ((rc = emap_build(&e, w, err)) != CG_OK) return rc;
+        if ((rc = classes_build(&cl, w, err)) != CG_OK) { emap_free(&e); return rc; }
+        /* faces around each position class, for the collapse link test */
+        uint32_t *vfs = xcalloc((size_t)m->nv + 1, sizeof *vfs), *vfl = xmalloc(3 * (size_t)m->nf * sizeof *vfl);
+        if (!vfs || !vfl) { free(vfs); free(vfl); emap_free(&e); classes_free(&cl); return nomem(err, "degenerate"); }
+        for (uint32_t f = 0; f < m->nf; f++)
+            if (!w->dead[f])
+                for (int k = 0; k < 3; k++) vfs[w->wid[m->corners[3 * (size_t)f + k]] + 1]++;
+        for (uint32_t v = 0; v < m->nv; v++) vfs[v + 1] += vfs[v];
+        for (uint32_t f = 0; f < m->nf; f++)
+            if (!w->dead[f])
+                for (int k = 0; k < 3; k++) vfl[vfs[w->wid[m->corners[3 * (size_t)f + k]]]++] = f;
+        for (uint32_t v = m->nv; v > 0; v--) vfs[v] = vfs[v - 1];
+        vfs[0] = 0;
+        uint8_t *lockf = xcalloc(m->nf, 1), *lockv = xcalloc(m->nv, 1);
+        if (!lockf || !lockv) { free(lockf); free(lockv); emap_free(&e); classes_free(&cl); return nomem(err, "degenerate"); }
+        uint32_t ops = 0;
+        uint32_t nf0 = m->nf;
+        for (uint32_t f = 0; f < nf0; f++) {
+            if (w->dead[f] || lockf[f] || is_degenerate(w, f, thr) != 1) continue;
+            uint32_t *c = m->corners + 3 * (size_t)f;
+            const float *p = m->pos;
+            double l[3];
+            for (int k = 0; k < 3; k++) l[k] = sqrt(dist2(p + 3 * (size_t)c[k], p + 3 * (size_t)c[(k + 1) % 3]));
+            int kmax = l[0] >= l[1] ? (l[0] >= l[2] ? 0 : 2) : (l[1] >= l[2] ? 1 : 2);
+            int kmin = l[0] <= l[1] ? (l[0] <= l[2] ? 0 : 2) : (l[1] <= l[2] ? 1 : 2);
+            double h = l[kmax] > 0 ? tri_area2(p, c, NULL) / l[kmax] : 0;
+            int needle = l[kmin] <= 10 * h || l[kmin] <= 1e-7 * w->diag;
+            if (!needle) {
+                /* cap: flip the long edge a->b toward the apex c */
+                uint32_t hab = 3 * f + (uint32_t)kmax, ed = e.edge[hab];
+                uint32_t g = NONE, hg = NONE;
+                if (ed != NONE && emap_count(&e, ed) == 2) {
+                    uint32_t o = e.ord[e.start[ed]] == hab ? e.ord[e.start[ed] + 1] : e.ord[e.start[ed]];
+                    if (h_from(w, o) == h_to(w, hab)) { g = o / 3; hg = o; }
+                }
+                if (ed != NONE && emap_count(&e, ed) == 1) {
+                    /* on the boundary: the cap is only a sliver of the border */
+                    w->dead[f] = 1; lockf[f] = 1; ops++; log->caps_flipped++;
+                    continue;
+                }
+                if (g != NONE && !w->dead[g] && !lockf[g] && g != f) {
+                    uint32_t ka = (uint32_t)kmax, ma = c[ka], mb = c[(ka + 1) % 3], mc = c[(ka + 2) % 3];
+                    uint32_t *cg_ = m->corners + 3 * (size_t)g;
+                    uint32_t kg = hg % 3; /* g: b' -> a' -> d */
+                    uint32_t gb = cg_[kg], ga = cg_[(kg + 1) % 3], gd = cg_[(kg + 2) % 3];
+                    (void)ma; (void)mb;
+                    uint32_t t1[3] = {ga, gd, mc}, t2[3] = {gd, gb, mc};
+                    double n0[3], n1[3], n2[3];
+                    tri_area2(p, cg_, n0);
+                    double a1 = tri_area2(p, t1, n1), a2 = tri_area2(p, t2, n2);
+                    int ok = w->wid[gd] != w->wid[mc] && a1 > thr && a2 > thr &&
+                             n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2] > 0 &&
+                             n0[0] * n2[0] + n0[1] * n2[1] + n0[2] * n2[2] > 0;
+                    if (ok) {
+                        /* the new edge c-d must not exist already */
+                        uint32_t x = w->wid[gd], y = w->wid[mc];
+                        uint32_t lo = x < y ? x : y, hi = x < y ? y : x;
+                        for (uint32_t i = lo ? e.vend[lo - 1] : 0; i < e.vend[lo] && ok; i++) {
+                            uint32_t hh = e.ord[i], a = h_from(w, hh), b = h_to(w, hh);
+                            if ((a == hi || b == hi) && !w->dead[hh / 3]) ok = 0;
+                        }
+                    }
+                    if (ok) {
+                        memcpy(c, t1, sizeof t1);
+                        memcpy(cg_, t2, sizeof t2);
+                        lockf[f] = lockf[g] = 1;
+                        ops++;
+                        log->caps_flipped++;
+                        continue;
+                    }
+                }
+            }
+            /* needle (or a cap that cannot flip): collapse the shortest edge */
+            uint32_t u = w->wid[c[kmin]], v = w->wid[c[(kmin + 1) % 3]];
+            if (lockv[u] || lockv[v]) continue;
+            if (!link_ok(w, vfs, vfl, u, v)) continue;
+            move_class(w, &cl, v, m->pos + 3 * (size_t)u);
+            lockv[u] = lockv[v] = 1;
+            lockf[f] = 1;
+            ops++;
+            log->needles_collapsed++;
+        }
+        free(lockf); free(lockv); free(vfs); free(vfl);
+        emap_free(&e);
+        classes_free(&cl);
+        if (!ops) break;
+        if ((rc = refresh_wid(w, err)) != CG_OK) return rc;
+    }
+    /* whatever is left degenerate after the passes goes */
+    for (uint32_t f = 0; f < m->nf; f++)
+        if (!w->dead[f] && is_degenerate(w, f, thr)) { w->dead[f] = 1; log->degenerate_removed++; }
+    compact_faces(w);
+    return CG_OK;
+}
+
+/* ---- duplicate faces ------------------------------------------------------- */
+
+static void sort3(uint32_t *a) {
+    uint32_t t;
+    if (a[0] > a[1]) { t = a[0]; a[0] = a[1]; a[1] = t; }
+    if (a[1] > a[2]) { t = a[1]; a[1] = a[2]; a[2] = t; }
+    if (a[0] > a[1]) { t = a[0]; a[0] = a[1]; a[1] = t; }
+}
+
+/* Parity of the face's winding against its sorted vertex triple. */
+static int winding_parity(const uint32_t *w3) {
+    /* even permutation of the sorted order -> 0 */
+    uint32_t a = w3[0], b = w3[1], c = w3[2];
+    return !((a < b && b < c) || (b < c && c < a) || (c < a && a < b));
+}
+
+static cg_result remove_duplicates(work *w, cg_repair_log *log, cg_error *err) {
+    cg_mesh *m = w->m;
+    uint32_t nf = m->nf;
+    uint32_t cap = 1;
+    while (cap < 2 * nf + 2) cap <<= 1;
+    uint32_t *tab = xmalloc((size_t)cap * sizeof *tab), *grp = xmalloc((size_t)nf * sizeof *grp);
+    if (!tab || !grp) { free(tab); free(grp); return nomem(err, "duplicates"); }
+    for (uint32_t i = 0; i < cap; i++) tab[i] = NONE;
+    uint32_t ndup = 0;
+    for (uint32_t f = 0; f < nf; f++) {
+        grp[f] = f;
+        if (w->dead[f]) continue;
+        const uint32_t *c = m->corners + 3 * (size_t)f;
+        uint32_t k[3] = {w->wid[c[0]], w->wid[c[1]], w->wid[c[2]]};
+        sort3(k);
+        uint64_t hsh = ((uint64_t)k[0] * 0x9E3779B97F4A7C15ull) ^ ((uint64_t)k[1] * 0xC2B2AE3D27D4EB4Full) ^
+                       ((uint64_t)k[2] * 0x165667B19E3779F9ull);
+        uint32_t s = (uint32_t)(hsh >> 32) & (cap - 1);
+        for (;;) {
+            uint32_t g = tab[s];
+            if (g == NONE) { tab[s] = f; break; }
+            const uint32_t *d = m->corners + 3 * (size_t)g;
+            uint32_t q[3] = {w->wid[d[0]], w->wid[d[1]], w->wid[d[2]]};
+            sort3(q);
+            if (q[0] == k[0] && q[1] == k[1] && q[2] == k[2]) { grp[f] = g; ndup++; break; }
+            s = (s + 1) & (cap - 1);
+        }
+    }
+    free(tab);
+    if (!ndup) { free(grp); return CG_OK; }
+    /* per group: count windings */
+    int32_t *bal = xcalloc(nf, sizeof *bal);
+    uint32_t *cnt = xcalloc(nf, sizeof *cnt);
+    if (!bal || !cnt) { free(grp); free(bal); free(cnt); return nomem(err, "duplicates"); }
+    for (uint32_t f = 0; f < nf; f++) {
+        if (w->dead[f]) continue;
+        const uint32_t *c = m->corners + 3 * (size_t)f;
+        uint32_t k[3] = {w->wid[c[0]], w->wid[c[1]], w->wid[c[2]]};
+        bal[grp[f]] += winding_parity(k) ? -1 : 1;
+        cnt[grp[f]]++;
+    }
+    /* A group with both windings is a membrane candidate; it is one when its
+     * region (candidates joined through edges) touches a face that is not
+     * duplicated: two solids glued on a face.  A region that touches only
+     * itself is a double-sided sheet: keep one side. */
+    emap e;
+    cg_result rc = emap_build(&e, w, err);
+    if (rc != CG_OK) { free(grp); free(bal); free(cnt); return rc; }
+    uint32_t *reg = xmalloc((size_t)nf * sizeof *reg);
+    uint8_t *touch = xcalloc(nf, 1);
+    if (!reg || !touch) { free(grp); free(bal); free(cnt); free(reg); free(touch); emap_free(&e); return nomem(err, "duplicates"); }
+    for (uint32_t f = 0; f < nf; f++) reg[f] = f;
+#define MIXED(f) (cnt[grp[f]] > 1 && (uint32_t)abs(bal[grp[f]]) < cnt[grp[f]])
+    for (uint32_t ed = 0; ed < e.ne; ed++) {
+        uint32_t first = NONE, plain = 0;
+        for (uint32_t i = e.start[ed]; i < e.start[ed + 1]; i++) {
+            uint32_t f = e.ord[i] / 3;
+            if (!MIXED(f)) { if (cnt[grp[f]] == 1) plain = 1; continue; }
+            if (first == NONE) first = grp[f];
+            else uf_union(reg, first, grp[f]);
+        }
+        if (first != NONE && plain) touch[first] = 1;
+    }
+    for (uint32_t f = 0; f < nf; f++)
+        if (touch[f]) touch[uf_find(reg, f)] = 1;
+    uint32_t removed = 0, membrane = 0;
+    uint8_t *kept = xcalloc(nf, 1);
+    if (!kept) { rc = nomem(err, "duplicates"); goto done; }
+    for (uint32_t f = 0; f < nf; f++) {
+        if (w->dead[f]) continue;
+        uint32_t g = grp[f];
+        if (cnt[g] < 2) continue;
+        if (MIXED(f) && touch[uf_find(reg, g)]) {
+            w->dead[f] = 1; membrane++;
+            continue;
+        }
+        /* keep one face, of the majority winding */
+        const uint32_t *c = m->corners + 3 * (size_t)f;
+        uint32_t k[3] = {w->wid[c[0]], w->wid[c[1]], w->wid[c[2]]};
+        int sgn = winding_parity(k) ? -1 : 1;
+        if (!kept[g] && (bal[g] == 0 || (bal[g] > 0) == (sgn > 0))) kept[g] = 1;
+        else { w->dead[f] = 1; removed++; }
+    }
+#undef MIXED
+    log->duplicate_faces_removed += removed;
+    log->membrane_faces_removed += membrane;
+    compact_faces(w);
+done:
+    free(kept); free(grp); free(bal); free(cnt); free(reg); free(touch);
+    emap_free(&e);
+    return rc;
+}
+
+/* ---- orientation ----------------------------------------------------------- */
+
+static void flip_face(cg_mesh *m, uint32_t f) {
+    uint32_t *c = m->corners + 3 * (size_t)f, t = c[1];
+    c[1] = c[2];
+    c[2] = t;
+}
+
+/* BFS over 2-face edges; a component keeps the winding of its majority. */
+static cg_result orient_consistent(work *w, uint32_t *flipped, cg_error *err) {
+    cg_mesh *m = w->m;
+    uint32_t nf = m->nf;
+    emap e;
+    cg_result rc = emap_build(&e, w, err);
+    if (rc != CG_OK) return rc;
+    uint8_t *st = xcalloc(nf, 1); /* 0 unseen, 1 keep, 2 flip */
+    uint32_t *queue = xmalloc((size_t)nf * sizeof *queue), *members = xmalloc((size_t)nf * sizeof *members);
+    if (!st || !queue || !members) { free(st); free(queue); free(members); emap_free(&e); return nomem(err, "orient"); }
+    uint32_t nflip = 0;
+    for (uint32_t s = 0; s < nf; s++) {
+        if (st[s] || w->dead[s]) continue;
+        uint32_t qh = 0, qt = 0, nm = 0, nfl = 0;
+        st[s] = 1;
+        queue[qt++] = s;
+        while (qh < qt) {
+            uint32_t f = queue[qh++];
+            members[nm++] = f;
+            for (uint32_t k = 0; k < 3; k++) {
+                uint32_t h = 3 * f + k, ed = e.edge[h];
+                if (ed == NONE || emap_count(&e, ed) != 2) continue;
+                uint32_t o = e.ord[e.start[ed]] == h ? e.ord[e.start[ed] + 1] : e.ord[e.start[ed]];
+                uint32_t g = o / 3;
+                if (g == f || st[g]) continue;
+                int same = h_from(w, o) == h_from(w, h);
+                st[g] = (uint8_t)(same ? 3 - st[f] : st[f]);
+                if (st[g] == 2) nfl++;
+                queue[qt++] = g;
+            }
+        }
+        int invert = 2 * nfl > nm;
+        for (uint32_t i = 0; i < nm; i++) {
+            uint32_t f = members[i];
+            if ((st[f] == 2) != invert) { flip_face(m, f); nflip++; }
+        }
+    }
+    *flipped = nflip;
+    free(st); free(queue); free(members);
+    emap_free(&e);
+    return CG_OK;
+}
+
+/* ---- split non-manifold ---------------------------------------------------- */
+
+static cg_result split_nonmanifold(work *w, cg_repair_log *log, cg_error *err) {
+    cg_mesh *m = w->m;
+    cg_he he = {0};
+    cg_he_issues is;
+    memset(&is, 0, sizeof is);
+    cg_he_options ho = {.split_nonmanifold = 1};
+    cg_result rc = cg_he_build(&he, m, &ho, &is, err);
+    if (rc != CG_OK) { cg_he_issues_free(&is); return rc; }
+    log->split_vertices += is.split_vertices;
+    log->split_edges += is.split_edges;
+    int any = is.split_vertices || is.split_edges;
+    cg_he_issues_free(&is);
+    if (!any) { cg_he_free(&he); return CG_OK; }
+    cg_mesh out;
+    cg_mesh_init(&out);
+    rc = cg_he_to_mesh(&he, m, &out, err);
+    if (rc != CG_OK) { cg_he_free(&he); return rc; }
+    /* he vertex of each output vertex, and the ring centroid of each copy */
+    uint32_t *hv = xmalloc((size_t)out.nv * sizeof *hv);
+    double *acc = xcalloc((size_t)he.nv * 4, sizeof *acc);
+    if (!hv || !acc) { free(hv); free(acc); cg_he_free(&he); cg_mesh_free(&out); return nomem(err, "split"); }
+    for (uint32_t f = 0; f < he.nf; f++) {
+        uint32_t h = he.fhe[f];
+        const uint32_t *c = out.corners + 3 * (size_t)f;
+        double cen[3] = {0, 0, 0};
+        for (int k = 0; k < 3; k++)
+            for (int a = 0; a < 3; a++) cen[a] += out.pos[3 * (size_t)c[k] + a] / 3.0;
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = he.to[h ^ 1];
+            hv[c[k]] = v;
+            if (v >= he.nv_welded) {
+                for (int a = 0; a < 3; a++) acc[4 * (size_t)v + a] += cen[a];
+                acc[4 * (size_t)v + 3] += 1;
+            }
+            h = he.next[h];
+        }
+    }
+    /* Move each copy 1e-3 of the way to its fan's centroid: a hair, but its
+     * own position, so the report and the next build see separate sheets. */
+    float *newp = xmalloc((size_t)he.nv * 3 * sizeof *newp);
+    uint8_t *done = xcalloc(he.nv, 1);
+    if (!newp || !done) { free(hv); free(acc); free(newp); free(done); cg_he_free(&he); cg_mesh_free(&out); return nomem(err, "split"); }
+    for (uint32_t v = 0; v < out.nv; v++) {
+        uint32_t x = hv[v];
+        if (x == NONE || x >= he.nv || x < he.nv_welded) continue;
+        float *p = out.pos + 3 * (size_t)v;
+        if (!done[x]) {
+            double n = acc[4 * (size_t)x + 3];
+            for (int a = 0; a < 3; a++) {
+                double c = n > 0 ? acc[4 * (size_t)x + a] / n : p[a];
+                float q = (float)(p[a] + 1e-3 * (c - p[a]));
+                newp[3 * (size_t)x + a] = q;
+            }
+            if (!memcmp(newp + 3 * (size_t)x, p, 3 * sizeof(float))) {
+                double c = n > 0 ? acc[4 * (size_t)x] / n : p[0];
+                newp[3 * (size_t)x] = nextafterf(p[0], c > p[0] ? INFINITY : -INFINITY);
+            }
+            done[x] = 1;
+        }
+        memcpy(p, newp + 3 * (size_t)x, 3 * sizeof(float));
+    }
+    free(hv); free(acc); free(newp); free(done);
+    cg_he_free(&he);
+    cg_mesh_move(m, &out);
+    rc = refresh_wid(w, err);
+    if (rc == CG_OK) rc = reset_dead(w, err);
+    return rc;
+}
+
+/* Edges that still carry more than two faces after the split (a fan that
+ * wraps onto itself: the cut cannot separate the sheets at the endpoints)
+ * keep one opposite-oriented pair; the other faces go, and the filler
+ * closes what that opens. */
+static cg_result drop_leftover_nonmanifold(work *w, uint32_t *removed, cg_error *err) {
+    emap e;
+    cg_result rc = emap_build(&e, w, err);
+    if (rc != CG_OK) return rc;
+    uint32_t n = 0;
+    for (uint32_t ed = 0; ed < e.ne; ed++) {
+        uint32_t c = emap_count(&e, ed);
+        if (c <= 2) continue;
+        uint32_t s0 = e.start[ed], keep0 = e.ord[s0], keep1 = NONE;
+        for (uint32_t i = s0 + 1; i < e.start[ed + 1] && keep1 == NONE; i++)
+            if (h_from(w, e.ord[i]) != h_from(w, keep0)) keep1 = e.ord[i];
+        for (uint32_t i = s0; i < e.start[ed + 1]; i++) {
+            uint32_t h = e.ord[i];
+            if (h != keep0 && h != keep1 && !w->dead[h / 3]) { w->dead[h / 3] = 1; n++; }
+        }
+    }
+    emap_free(&e);
+    *removed = n;
+    if (n) compact_faces(w);
+    return CG_OK;
+}
+
+/* ---- components: small ones, outward --------------------------------------- */
+
+typedef struct comp_info {
+    uint32_t faces, boundary;
+    double area, vol, cen[3];
+} comp_info;
+
+/* Stats per component root.  info is indexed by root face. */
+static cg_result comp_stats(const work *w, const emap *e, uint32_t *comp, comp_info *info, cg_error *err) {
+    cg_result rc = components(w, e, comp, err);
+    if (rc != CG_OK) return rc;
+    const cg_mesh *m = w->m;
+    memset(info, 0, (size_t)m->nf * sizeof *info);
+    for (uint32_t f = 0; f < m->nf; f++) {
+        if (comp[f] == NONE) continue;
+        comp_info *ci = info + comp[f];
+        const uint32_t *c = m->corners + 3 * (size_t)f;
+        ci->faces++;
+        ci->area += 0.5 * tri_area2(m->pos, c, NULL);
+        for (int k = 0; k < 3; k++)
+            for (int a = 0; a < 3; a++) ci->cen[a] += m->pos[3 * (size_t)c[k] + a];
+    }
+    for (uint32_t f = 0; f < m->nf; f++)
+        if (comp[f] == f && info[f].faces)
+            for (int a = 0; a < 3; a++) info[f].cen[a] /= 3.0 * info[f].faces;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        if (comp[f] == NONE) continue;
+        comp_info *ci = info + comp[f];
+        const uint32_t *c = m->corners + 3 * (size_t)f;
+        double p[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int a = 0; a < 3; a++) p[k][a] = m->pos[3 * (size_t)c[k] + a] - ci->cen[a];
+        ci->vol += (p[0][0] * (p[1][1] * p[2][2] - p[1][2] * p[2][1]) - p[0][1] * (p[1][0] * p[2][2] - p[1][2] * p[2][0]) +
+                    p[0][2] * (p[1][0] * p[2][1] - p[1][1] * p[2][0])) / 6.0;
+    }
+    for (uint32_t ed = 0; ed < e->ne; ed++)
+        if (emap_count(e, ed) == 1) info[comp[e->ord[e->start[ed]] / 3]].boundary++;
+    return CG_OK;
+}
+
+static cg_result remove_small(work *w, const cg_repair_options *o, cg_repair_log *log, cg_error *err) {
+    cg_mesh *m = w->m;
+    emap e;
+    cg_result rc = emap_build(&e, w, err);
+    if (rc != CG_OK) return rc;
+    uint32_t *comp = xmalloc((size_t)m->nf * sizeof *comp);
+    comp_info *info = xmalloc((size_t)m->nf * sizeof *info);
+    if (!comp || !info) { free(comp); free(info); emap_free(&e); return nomem(err, "components"); }
+    if ((rc = comp_stats(w, &e, comp, info, err)) != CG_OK) goto out;
+    double tot_area = 0, tot_vol = 0, best = -1;
+    uint32_t largest = NONE;
+    for (uint32_t f = 0; f < m->nf; f++)
+        if (comp[f] == f) {
+            tot_area += info[f].area;
+            tot_vol += fabs(info[f].vol);
+            if (info[f].area > best) { best = info[f].area; largest = f; }
+        }
+    uint32_t ncomp_removed = 0, nfaces = 0;
+    uint8_t *kill = xcalloc(m->nf, 1);
+    if (!kill) { rc = nomem(err, "components"); goto out; }
+    for (uint32_t f = 0; f < m->nf; f++) {
+        if (comp[f] != f) continue;
+        const comp_info *ci = info + f;
+        int k = 0;
+        if (o->keep_largest && f != largest) k = 1;
+        if (o->min_component_faces ? ci->faces < o->min_component_faces : (ci->faces < 4 && ci->boundary > 0)) k = 1;
+        if (o->min_component_area > 0 && ci->area < o->min_component_area * tot_area) k = 1;
+        if (o->min_component_volume > 0 && fabs(ci->vol) < o->min_component_volume * tot_vol) k = 1;
+        if (f == largest && !o->min_component_faces && !o->min_component_area && !o->min_component_volume) k = 0;
+        if (k) { kill[f] = 1; ncomp_removed++; }
+    }
+    for (uint32_t f = 0; f < m->nf; f++)
+        if (comp[f] != NONE && kill[comp[f]]) { w->dead[f] = 1; nfaces++; }
+    free(kill);
+    log->components_removed += ncomp_removed;
+    log->component_faces_removed += nfaces;
+    compact_faces(w);
+out:
+    free(comp); free(info);
+    emap_free(&e);
+    return rc;
+}
+
+/* Closed or open, a component whose signed volume about its centroid is
+ * negative is inside out (for open ones this is the volume of the surface
+ * capped through the centroid, right for the nearly closed). */
+static cg_result orient_outward(work *w, uint32_t *flipped_comps, cg_error *err) {
+    cg_mesh *m = w->m;
+    emap e;
+    cg_result rc = emap_build(&e, w, err);
+    if (rc != CG_OK) return rc;
+    uint32_t *comp = xmalloc((size_t)m->nf * sizeof *comp);
+    comp_info *info = xmalloc((size_t)m->nf * sizeof *info);
+    if (!comp || !info) { free(comp); free(info); emap_free(&e); return nomem(err, "outward"); }
+    uint32_t n = 0;
+    if ((rc = comp_stats(w, &e, comp, info, err)) == CG_OK) {
+        /* an open component must enclose something to have an inside:
+         * |volume| against area^1.5 (a hemisphere gives 0.1) */
+        for (uint32_t f = 0; f < m->nf; f++)
+            if (comp[f] == f) {
+                comp_info *ci = info + f;
+                int flip = ci->vol < 0 && (ci->boundary == 0 || -ci->vol > 1e-3 * pow(ci->area, 1.5));
+                ci->faces = (uint32_t)flip; /* reused as the flag */
+                n += (uint32_t)flip;
+            }
+        for (uint32_t f = 0; f < m->nf; f++)
+            if (comp[f] != NONE && info[comp[f]].faces) flip_face(m, f);
+    }
+    *flipped_comps = n;
+    free(comp); free(info);
+    emap_free(&e);
+    return rc;
+}
+
+/* ---- pipeline -------------------------------------------------------------- */
+
+static void step_begin(cg_repair_log *log, int s, const char *name, double *t0) {
+    log->step[s].name = name;
+    log->step[s].ran = 1;
+    *t0 = now_s();
+}
+static void step_end(cg_repair_log *log, int s, double t0) { log->step[s].seconds = now_s() - t0; }
+
+static const char *step_names[CG_REPAIR_NSTEPS] = {"triangulate", "weld", "weld-tolerance", "degenerate",
+                                                   "duplicates", "unreferenced", "orient", "split",
+                                                   "small-components", "outward", "fill", "self-intersections"};
+
+void cg_repair_log_free(cg_repair_log *log) {
+    if (!log) return;
+    if (log->have_reports) {
+        cg_report_free(&log->before);
+        cg_report_free(&log->after);
+    }
+    log->have_reports = 0;
+}
+
+static void drop_nonfinite(work *w, cg_repair_log *log) {
+    cg_mesh *m = w->m;
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        const uint32_t *c = m->corners + 3 * (size_t)f;
+        for (int k = 0; k < 3; k++) {
+            const float *p = m->pos + 3 * (size_t)c[k];
+            if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) { w->dead[f] = 1; n++; break; }
+        }
+    }
+    log->nonfinite_faces_removed = n;
+    if (n) compact_faces(w);
+}
+
+static double mesh_diag(const cg_mesh *m) {
+    float lo[3], hi[3];
+    cg_mesh_bbox(m, lo, hi);
+    double d = sqrt(((double)hi[0] - lo[0]) * (hi[0] - lo[0]) + ((double)hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                    ((double)hi[2] - lo[2]) * (hi[2] - lo[2]));
+    return d > 0 && isfinite(d) ? d : 1.0;
+}
+
+cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *logp, cg_error *err) {
+    cg_repair_options o0;
+    memset(&o0, 0, sizeof o0);
+    const cg_repair_options *o = opt ? opt : &o0;
+    cg_repair_log lg;
+    cg_repair_log *log = logp ? logp : &lg;
+    memset(log, 0, sizeof *log);
+    for (int s = 0; s < CG_REPAIR_NSTEPS; s++) log->step[s].name = step_names[s];
+    double tstart = now_s(), t0;
+    cg_result rc = cg_mesh_validate(m, err);
+    if (rc != CG_OK) return rc;
+    if (!o->no_report) {
+        cg_report_options ro = {0};
+        if ((rc = cg_report_compute(m, &ro, &log->before, err)) != CG_OK) return rc;
+        log->area_before = log->before.area;
+    } else {
+        log->area_before = cg_mesh_area(m);
+    }
+    work w = {.m = m};
+
+    step_begin(log, CG_STEP_TRIANGULATE, "triangulate", &t0);
+    if ((rc = cg_repair_triangulate(m, &log->polygons_triangulated, err)) != CG_OK) goto fail;
+    if ((rc = refresh_wid(&w, err)) != CG_OK || (rc = reset_dead(&w, err)) != CG_OK) goto fail;
+    drop_nonfinite(&w, log);
+    w.diag = mesh_diag(m);
+    log->step[CG_STEP_TRIANGULATE].changed = log->polygons_triangulated;
+    snprintf(log->step[CG_STEP_TRIANGULATE].detail, sizeof log->step[0].detail,
+             "%u polygons triangulated, %u faces with NaN/Inf corners removed", log->polygons_triangulated,
+             log->nonfinite_faces_removed);
+    step_end(log, CG_STEP_TRIANGULATE, t0);
+
+    if (!o->no_weld) {
+        step_begin(log, CG_STEP_WELD, "weld", &t0);
+        if ((rc = weld_exact_attrs(&w, &log->vertices_welded, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_WELD].changed = log->vertices_welded;
+        snprintf(log->step[CG_STEP_WELD].detail, sizeof log->step[0].detail,
+                 "%u vertices merged (same position and attributes)", log->vertices_welded);
+        step_end(log, CG_STEP_WELD, t0);
+    }
+    if (!o->no_weld_tol) {
+        step_begin(log, CG_STEP_WELD_TOL, "weld-tolerance", &t0);
+        double tol = (o->weld_tol > 0 ? o->weld_tol : CG_REPAIR_DEFAULT_WELD_TOL) * w.diag;
+        log->weld_tol_abs = tol;
+        if ((rc = weld_tolerance(&w, tol, &log->vertices_welded_tol, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_WELD_TOL].changed = log->vertices_welded_tol;
+        snprintf(log->step[CG_STEP_WELD_TOL].detail, sizeof log->step[0].detail,
+                 "%u boundary positions snapped within %.3g", log->vertices_welded_tol, tol);
+        step_end(log, CG_STEP_WELD_TOL, t0);
+    }
+    if (!o->no_degenerate) {
+        step_begin(log, CG_STEP_DEGENERATE, "degenerate", &t0);
+        if ((rc = fix_degenerate(&w, log, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_DEGENERATE].changed = log->degenerate_removed + log->needles_collapsed + log->caps_flipped;
+        snprintf(log->step[CG_STEP_DEGENERATE].detail, sizeof log->step[0].detail,
+                 "%u faces removed, %u needles collapsed, %u caps flipped", log->degenerate_removed,
+                 log->needles_collapsed, log->caps_flipped);
+        step_end(log, CG_STEP_DEGENERATE, t0);
+    }
+    if (!o->no_duplicates) {
+        step_begin(log, CG_STEP_DUPLICATES, "duplicates", &t0);
+        if ((rc = remove_duplicates(&w, log, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_DUPLICATES].changed = log->duplicate_faces_removed + log->membrane_faces_removed;
+        snprintf(log->step[CG_STEP_DUPLICATES].detail, sizeof log->step[0].detail,
+                 "%u duplicate faces removed, %u membrane faces removed", log->duplicate_faces_removed,
+                 log->membrane_faces_removed);
+        step_end(log, CG_STEP_DUPLICATES, t0);
+    }
+    if (!o->no_unreferenced) {
+        step_begin(log, CG_STEP_UNREFERENCED, "unreferenced", &t0);
+        if ((rc = remap_vertices(m, NULL, &log->unreferenced_removed, err)) != CG_OK) goto fail;
+        if ((rc = refresh_wid(&w, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_UNREFERENCED].changed = log->unreferenced_removed;
+        snprintf(log->step[CG_STEP_UNREFERENCED].detail, sizeof log->step[0].detail, "%u vertices removed",
+                 log->unreferenced_removed);
+        step_end(log, CG_STEP_UNREFERENCED, t0);
+    }
+    if (!o->no_orient) {
+        step_begin(log, CG_STEP_ORIENT, "orient", &t0);
+        if ((rc = orient_consistent(&w, &log->faces_flipped, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_ORIENT].changed = log->faces_flipped;
+        snprintf(log->step[CG_STEP_ORIENT].detail, sizeof log->step[0].detail, "%u faces flipped",
+                 log->faces_flipped);
+        step_end(log, CG_STEP_ORIENT, t0);
+    }
+    if (!o->no_split) {
+        step_begin(log, CG_STEP_SPLIT, "split", &t0);
+        if ((rc = split_nonmanifold(&w, log, err)) != CG_OK) goto fail;
+        for (int pass = 0; pass < 4; pass++) {
+            uint32_t nrm = 0;
+            if ((rc = drop_leftover_nonmanifold(&w, &nrm, err)) != CG_OK) goto fail;
+            if (!nrm) break;
+            log->split_faces_removed += nrm;
+            if ((rc = split_nonmanifold(&w, log, err)) != CG_OK) goto fail;
+        }
+        log->step[CG_STEP_SPLIT].changed = log->split_vertices + log->split_edges;
+        snprintf(log->step[CG_STEP_SPLIT].detail, sizeof log->step[0].detail, "%u vertex copies, %u edge copies, %u faces removed",
+                 log->split_vertices, log->split_edges, log->split_faces_removed);
+        step_end(log, CG_STEP_SPLIT, t0);
+    }
+    if (!o->no_small) {
+        step_begin(log, CG_STEP_SMALL, "small-components", &t0);
+        if ((rc = remove_small(&w, o, log, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_SMALL].changed = log->components_removed;
+        snprintf(log->step[CG_STEP_SMALL].detail, sizeof log->step[0].detail, "%u components (%u faces) removed",
+                 log->components_removed, log->component_faces_removed);
+        step_end(log, CG_STEP_SMALL, t0);
+    }
+    if (!o->no_orient && !o->no_outward) {
+        step_begin(log, CG_STEP_OUTWARD, "outward", &t0);
+        if ((rc = orient_outward(&w, &log->components_flipped_outward, err)) != CG_OK) goto fail;
+        step_end(log, CG_STEP_OUTWARD, t0);
+    }
+    if (!o->no_fill) {
+        step_begin(log, CG_STEP_FILL, "fill", &t0);
+        cg_error ferr = {0};
+        cg_result fr;
+        if (o->fill_hook) {
+            fr = o->fill_hook(m, o->max_hole_edges, &log->fill, &ferr);
+        } else {
+            cg_fill_options fo = {.max_hole_edges = o->max_hole_edges};
+            fr = cg_fill_holes(m, &fo, &log->fill, &ferr);
+        }
+        if (fr == CG_ERR_NOMEM) { rc = cg_error_set(err, fr, "%s", ferr.msg); goto fail; }
+        cg_mesh_compact_offsets(m);
+        if (fr == CG_OK && m->offsets) {
+            uint32_t np;
+            if ((rc = cg_repair_triangulate(m, &np, err)) != CG_OK) goto fail;
+        }
+        log->step[CG_STEP_FILL].changed = log->fill.filled;
+        if (fr != CG_OK)
+            snprintf(log->step[CG_STEP_FILL].detail, sizeof log->step[0].detail, "not filled: %.140s", ferr.msg);
+        else
+            snprintf(log->step[CG_STEP_FILL].detail, sizeof log->step[0].detail,
+                     "%u of %u holes filled (%u left), %u faces and %u vertices added", log->fill.filled,
+                     log->fill.holes, log->fill.skipped, log->fill.faces_added, log->fill.vertices_added);
+        if ((rc = refresh_wid(&w, err)) != CG_OK || (rc = reset_dead(&w, err)) != CG_OK) goto fail;
+        step_end(log, CG_STEP_FILL, t0);
+        if (!o->no_orient && !o->no_outward && fr == CG_OK && log->fill.filled) {
+            uint32_t n2 = 0;
+            double t1 = now_s();
+            if ((rc = orient_outward(&w, &n2, err)) != CG_OK) goto fail;
+            log->components_flipped_outward += n2;
+            log->step[CG_STEP_OUTWARD].seconds += now_s() - t1;
+        }
+    }
+    if (!o->no_fill && log->fill.faces_added && (!o->no_duplicates || !o->no_split)) {
+        /* A patch can land on faces that already exist elsewhere (a hole
+         * whose rim touches another sheet): clean up once more and refill
+         * what that opened. */
+        uint32_t d0 = log->duplicate_faces_removed + log->membrane_faces_removed, s0 = log->split_faces_removed;
+        uint32_t sv0 = log->split_vertices + log->split_edges;
+        double t1 = now_s();
+        if (!o->no_duplicates && (rc = remove_duplicates(&w, log, err)) != CG_OK) goto fail;
+        if (!o->no_split) {
+            if ((rc = split_nonmanifold(&w, log, err)) != CG_OK) goto fail;
+            for (int pass = 0; pass < 4; pass++) {
+                uint32_t nrm = 0;
+                if ((rc = drop_leftover_nonmanifold(&w, &nrm, err)) != CG_OK) goto fail;
+                if (!nrm) break;
+                log->split_faces_removed += nrm;
+                if ((rc = split_nonmanifold(&w, log, err)) != CG_OK) goto fail;
+            }
+        }
+        log->step[CG_STEP_SPLIT].seconds += now_s() - t1;
+        if (d0 != log->duplicate_faces_removed + log->membrane_faces_removed || s0 != log->split_faces_removed ||
+            sv0 != log->split_vertices + log->split_edges) {
+            cg_fill_stats st2;
+            memset(&st2, 0, sizeof st2);
+            cg_error ferr = {0};
+            cg_result fr;
+            if (o->fill_hook) {
+                fr = o->fill_hook(m, o->max_hole_edges, &st2, &ferr);
+            } else {
+                cg_fill_options fo = {.max_hole_edges = o->max_hole_edges};
+                fr = cg_fill_holes(m, &fo, &st2, &ferr);
+            }
+            if (fr == CG_ERR_NOMEM) { rc = cg_error_set(err, fr, "%s", ferr.msg); goto fail; }
+            if (fr == CG_OK) {
+                log->fill.filled += st2.filled;
+                log->fill.faces_added += st2.faces_added;
+                log->fill.vertices_added += st2.vertices_added;
+                log->fill.skipped = st2.skipped;
+            }
+            if ((rc = refresh_wid(&w, err)) != CG_OK || (rc = reset_dead(&w, err)) != CG_OK) goto fail;
+        }
+    }
+    if (!o->no_degenerate && !o->no_fill) {
+        /* the filler's patches may hold slivers: the same collapse/flip */
+        uint32_t before = log->degenerate_removed + log->needles_collapsed + log->caps_flipped;
+        double t1 = now_s();
+        if ((rc = fix_degenerate(&w, log, err)) != CG_OK) goto fail;
+        log->step[CG_STEP_DEGENERATE].seconds += now_s() - t1;
+        log->step[CG_STEP_DEGENERATE].changed = log->degenerate_removed + log->needles_collapsed + log->caps_flipped;
+        if (log->step[CG_STEP_DEGENERATE].changed != before) {
+            /* a sliver that could not be collapsed was removed: close that */
+            cg_fill_stats st2;
+            memset(&st2, 0, sizeof st2);
+            cg_error ferr = {0};
+            cg_fill_options fo = {.max_hole_edges = o->max_hole_edges};
+            cg_result fr = o->fill_hook ? o->fill_hook(m, o->max_hole_edges, &st2, &ferr)
+                                        : cg_fill_holes(m, &fo, &st2, &ferr);
+            if (fr == CG_ERR_NOMEM) { rc = cg_error_set(err, fr, "%s", ferr.msg); goto fail; }
+            if (fr == CG_OK && st2.filled) {
+                log->fill.filled += st2.filled;
+                log->fill.faces_added += st2.faces_added;
+                log->fill.vertices_added += st2.vertices_added;
+                if ((rc = refresh_wid(&w, err)) != CG_OK || (rc = reset_dead(&w, err)) != CG_OK) goto fail;
+            }
+        }
+        if (log->step[CG_STEP_DEGENERATE].changed != before)
+            snprintf(log->step[CG_STEP_DEGENERATE].detail, sizeof log->step[0].detail,
+                     "%u faces removed, %u needles collapsed, %u caps flipped", log->degenerate_removed,
+                     log->needles_collapsed, log->caps_flipped);
+    }
+    if (!o->no_unreferenced) {
+        uint32_t more = 0;
+        if ((rc = remap_vertices(m, NULL, &more, err)) != CG_OK) goto fail;
+        log->unreferenced_removed += more;
+        log->step[CG_STEP_UNREFERENCED].changed = log->unreferenced_removed;
+        snprintf(log->step[CG_STEP_UNREFERENCED].detail, sizeof log->step[0].detail, "%u vertices removed",
+                 log->unreferenced_removed);
+        if ((rc = refresh_wid(&w, err)) != CG_OK) goto fail;
+    }
+    if (log->step[CG_STEP_OUTWARD].ran) {
+        log->step[CG_STEP_OUTWARD].changed = log->components_flipped_outward;
+        snprintf(log->step[CG_STEP_OUTWARD].detail, sizeof log->step[0].detail, "%u components turned outward",
+                 log->components_flipped_outward);
+    }
+    if (!o->no_selfint && o->selfint && o->selfint->count) {
+        step_begin(log, CG_STEP_SELFINT, "self-intersections", &t0);
+        cg_error serr = {0};
+        cg_result sr = o->selfint->count(m, &log->selfint_before, &serr);
+        log->selfint_after = log->selfint_before;
+        if (sr == CG_OK) log->selfint_checked = 1;
+        if (sr == CG_OK && log->selfint_before && o->selfint->resolve) {
+            sr = o->selfint->resolve(m, &log->selfint_after, &serr);
+            if (sr == CG_ERR_NOMEM) { rc = cg_error_set(err, sr, "%s", serr.msg); goto fail; }
+        }
+        log->step[CG_STEP_SELFINT].changed = log->selfint_before - log->selfint_after;
+        if (sr != CG_OK)
+            snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail, "failed: %.140s", serr.msg);
+        else
+            snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail,
+                     "%llu intersecting face pairs, %llu left", (unsigned long long)log->selfint_before,
+                     (unsigned long long)log->selfint_after);
+        step_end(log, CG_STEP_SELFINT, t0);
+    }
+    free(w.wid);
+    free(w.dead);
+    if (!o->no_report) {
+        cg_report_options ro = {0};
+        if ((rc = cg_report_compute(m, &ro, &log->after, err)) != CG_OK) {
+            cg_report_free(&log->before);
+            return rc;
+        }
+        log->have_reports = 1;
+        log->area_after = log->after.area;
+    } else {
+        log->area_after = cg_mesh_area(m);
+    }
+    log->seconds = now_s() - tstart;
+    if (log == &lg) cg_repair_log_free(&lg);
+    return CG_OK;
+fail:
+    free(w.wid);
+    free(w.dead);
+    if (!o->no_report) cg_report_free(&log->before);
+    return rc;
+}

@@ -1,0 +1,887 @@
+/* cg_simplify.c - quadric edge collapse in passes over cg_he, and grid
+ * vertex clustering.  See cg_simplify.h for the contract; the references
+ * are Garland & Heckbert, "Surface Simplification Using Quadric Error
+ * Metrics", SIGGRAPH 1997, and meshoptimizer's simplifier (pass structure,
+ * sloppy clustering). */
+#include "cg_simplify.h"
+#include "cg_he.h"
+#include "cg_he_edit.h"
+#include "cg_geom.h"
+
+#include <float.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NONE CG_HE_NONE
+
+#ifdef CG_SIMPLIFY_TIMING /* developer aid: phase times on stderr */
+#include <stdio.h>
+#include <time.h>
+static double tnow(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+#define TMARK(name) do { double t_ = tnow(); fprintf(stderr, "  %-10s %.3f\n", name, t_ - tlast); tlast = t_; } while (0)
+#define TSTART double tlast = tnow()
+#else
+#define TMARK(name) ((void)0)
+#define TSTART ((void)0)
+#endif
+
+/* ---- quadrics --------------------------------------------------------------
+ * Q(p) = p'Ap + 2b'p + c, A symmetric; w counts the planes, so Q(p)/w is
+ * the mean squared distance to the merged planes.  Planes are not weighted
+ * by area: area weights let thin spikes (tiny triangles) go cheaply, which
+ * doubled the Hausdorff distance on the dragon. */
+typedef struct quad {
+    double a00, a01, a02, a11, a12, a22, b0, b1, b2, c, w;
+} quad;
+
+static void quad_plane(quad *q, double nx, double ny, double nz, double d, double w) {
+    q->a00 += w * nx * nx; q->a01 += w * nx * ny; q->a02 += w * nx * nz;
+    q->a11 += w * ny * ny; q->a12 += w * ny * nz; q->a22 += w * nz * nz;
+    q->b0 += w * nx * d; q->b1 += w * ny * d; q->b2 += w * nz * d;
+    q->c += w * d * d;
+    q->w += w;
+}
+
+static void quad_add(quad *q, const quad *r) {
+    q->a00 += r->a00; q->a01 += r->a01; q->a02 += r->a02;
+    q->a11 += r->a11; q->a12 += r->a12; q->a22 += r->a22;
+    q->b0 += r->b0; q->b1 += r->b1; q->b2 += r->b2;
+    q->c += r->c; q->w += r->w;
+}
+
+static double quad_eval(const quad *q, const double p[3]) {
+    double x = p[0], y = p[1], z = p[2];
+    double v = q->a00 * x * x + q->a11 * y * y + q->a22 * z * z +
+               2 * (q->a01 * x * y + q->a02 * x * z + q->a12 * y * z) +
+               2 * (q->b0 * x + q->b1 * y + q->b2 * z) + q->c;
+    return v > 0 ? v : 0;
+}
+
+/* Minimise Q(p) + r|p - m|^2: the small Tikhonov term r keeps the system
+ * solvable on flat and ridge regions and holds p at m along the directions
+ * the planes do not constrain.  Returns 0 when the system is still
+ * singular. */
+static int quad_solve(const quad *q, const double m[3], double p[3]) {
+    double r = 1e-6 * (q->a00 + q->a11 + q->a22) + 1e-300;
+    double a = q->a00 + r, b = q->a01, c = q->a02, d = q->a11 + r, e = q->a12, f = q->a22 + r;
+    double x0 = -q->b0 + r * m[0], x1 = -q->b1 + r * m[1], x2 = -q->b2 + r * m[2];
+    double c00 = d * f - e * e, c01 = c * e - b * f, c02 = b * e - c * d;
+    double det = a * c00 + b * c01 + c * c02;
+    if (!(fabs(det) > 1e-30)) return 0;
+    double c11 = a * f - c * c, c12 = b * c - a * e, c22 = a * d - b * b;
+    double inv = 1.0 / det;
+    p[0] = (c00 * x0 + c01 * x1 + c02 * x2) * inv;
+    p[1] = (c01 * x0 + c11 * x1 + c12 * x2) * inv;
+    p[2] = (c02 * x0 + c12 * x1 + c22 * x2) * inv;
+    return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+}
+
+/* ---- working state ---------------------------------------------------------- */
+typedef struct ctx {
+    const cg_mesh *m;  /* triangulated input */
+    cg_he he;
+    double *pos;       /* 3 * he.nv, centred on the bbox centre */
+    quad *q;           /* he.nv */
+    uint32_t *cattr;   /* m->ncorners: attribute (mesh) vertex of each corner */
+    uint32_t *stamp;   /* he.nv: pass in which the vertex was touched */
+    uint8_t *lock;     /* he.nv */
+    float *attr;       /* na floats per mesh vertex: uv, normal, colour */
+    uint32_t na;
+    float *cost;       /* he.ne */
+    double center[3], diag;
+    double attr_w2;    /* weight^2 * diag^2 / 4, multiplies squared attribute distance */
+    double bnd_w;
+    double limit;      /* cost limit (absolute, squared) */
+    int threads;
+} ctx;
+
+static double attr_d2(const ctx *c, uint32_t a, uint32_t b) {
+    if (!c->na || a == b) return 0;
+    const float *x = c->attr + (size_t)a * c->na, *y = c->attr + (size_t)b * c->na;
+    double s = 0;
+    for (uint32_t i = 0; i < c->na; i++) s += (double)(x[i] - y[i]) * (x[i] - y[i]);
+    return s;
+}
+
+static inline uint32_t origin(const cg_he *he, uint32_t h) { return he->to[h ^ 1u]; }
+
+/* Price edge e: cost (absolute squared error plus attribute term) and the
+ * placement p.  FLT_MAX when the edge cannot go. */
+static float edge_cost(const ctx *c, uint32_t e, double p[3], double *mean) {
+    const cg_he *he = &c->he;
+    uint32_t h = 2 * e, a = origin(he, h), b = he->to[h];
+    if (he->next[h] == NONE || (c->lock[a] && c->lock[b])) return FLT_MAX;
+    quad Q = c->q[a];
+    quad_add(&Q, &c->q[b]);
+    const double *pa = c->pos + 3 * (size_t)a, *pb = c->pos + 3 * (size_t)b;
+    double mid[3] = {(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5, (pa[2] + pb[2]) * 0.5};
+    double len2 = (pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
+                  (pa[2] - pb[2]) * (pa[2] - pb[2]);
+    double err;
+    if (c->lock[a] || c->lock[b]) {
+        const double *t = c->lock[a] ? pa : pb;
+        p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
+        err = quad_eval(&Q, p);
+    } else {
+        int ok = quad_solve(&Q, mid, p);
+        if (ok) {
+            double dx = p[0] - mid[0], dy = p[1] - mid[1], dz = p[2] - mid[2];
+            ok = dx * dx + dy * dy + dz * dz <= 4 * len2;
+        }
+        if (ok) {
+            err = quad_eval(&Q, p);
+        } else {
+            double ea = quad_eval(&Q, pa), eb = quad_eval(&Q, pb), em = quad_eval(&Q, mid);
+            const double *t = ea <= eb ? (ea <= em ? pa : mid) : (eb <= em ? pb : mid);
+            err = ea <= eb ? (ea <= em ? ea : em) : (eb <= em ? eb : em);
+            p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
+        }
+    }
+    /* Order by the plain sum (Garland-Heckbert); report the mean per plane. */
+    if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
+    if (c->na) {
+        double d = 0;
+        if (he->face[h] != NONE) d = attr_d2(c, c->cattr[he->corner[h]], c->cattr[he->corner[he->next[h]]]);
+        if (he->face[h ^ 1u] != NONE) {
+            double d2 = attr_d2(c, c->cattr[he->corner[he->next[h ^ 1u]]], c->cattr[he->corner[h ^ 1u]]);
+            if (d2 > d) d = d2;
+        }
+        err += c->attr_w2 * d * Q.w;
+        if (mean) *mean += c->attr_w2 * d;
+    }
+    return err < FLT_MAX ? (float)err : FLT_MAX;
+}
+
+/* ---- parallel loops ---------------------------------------------------------- */
+typedef struct job {
+    ctx *c;
+    uint32_t lo, hi;
+    void (*fn)(ctx *, uint32_t, uint32_t);
+} job;
+
+static void *job_run(void *arg) {
+    job *j = arg;
+    j->fn(j->c, j->lo, j->hi);
+    return NULL;
+}
+
+/* Run fn over [0, n) split in two halves on two threads when it pays. */
+static void parallel(ctx *c, uint32_t n, void (*fn)(ctx *, uint32_t, uint32_t)) {
+    if (c->threads < 2 || n < 20000) { fn(c, 0, n); return; }
+    job j = {c, n / 2, n, fn};
+    pthread_t t;
+    if (pthread_create(&t, NULL, job_run, &j) != 0) { fn(c, 0, n); return; }
+    fn(c, 0, n / 2);
+    pthread_join(t, NULL);
+}
+
+static void costs_range(ctx *c, uint32_t lo, uint32_t hi) {
+    double p[3];
+    for (uint32_t e = lo; e < hi; e++) c->cost[e] = edge_cost(c, e, p, NULL);
+}
+
+/* Seam edge: the faces on its two sides disagree on an end's attribute vertex. */
+static int is_seam(const ctx *c, uint32_t g) {
+    const cg_he *he = &c->he;
+    uint32_t t = g ^ 1u;
+    if (he->face[g] == NONE || he->face[t] == NONE) return 0;
+    return c->cattr[he->corner[g]] != c->cattr[he->corner[he->next[t]]] ||
+           c->cattr[he->corner[he->next[g]]] != c->cattr[he->corner[t]];
+}
+
+static void face_normal(const double *p0, const double *p1, const double *p2, double n[3]) {
+    double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    double v[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+/* Vertex quadrics: face planes plus, on boundary and seam
+ * edges, a plane through the edge perpendicular to its face.  Each vertex
+ * sums its own fan, so the two threads never write the same quadric. */
+static void quadrics_range(ctx *c, uint32_t lo, uint32_t hi) {
+    const cg_he *he = &c->he;
+    for (uint32_t v = lo; v < hi; v++) {
+        quad *q = &c->q[v];
+        memset(q, 0, sizeof *q);
+        uint32_t g0 = he->out[v], g = g0;
+        if (g == NONE) continue;
+        const double *pv = c->pos + 3 * (size_t)v;
+        do {
+            uint32_t w = he->to[g];
+            const double *pw = c->pos + 3 * (size_t)w;
+            if (he->face[g] != NONE) {
+                double n[3];
+                face_normal(pv, pw, c->pos + 3 * (size_t)he->to[he->next[g]], n);
+                double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                if (l > 0) {
+                    n[0] /= l; n[1] /= l; n[2] /= l;
+                    quad_plane(q, n[0], n[1], n[2], -(n[0] * pv[0] + n[1] * pv[1] + n[2] * pv[2]), 1.0);
+                }
+            }
+            uint32_t fg = he->face[g] != NONE ? g : g ^ 1u; /* the side that has a face */
+            if (he->face[fg] != NONE && (he->face[g] == NONE || he->face[g ^ 1u] == NONE || is_seam(c, g))) {
+                uint32_t a = origin(he, fg), b = he->to[fg], o = he->to[he->next[fg]];
+                const double *pa = c->pos + 3 * (size_t)a, *pb = c->pos + 3 * (size_t)b;
+                double n[3], e[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+                face_normal(pa, pb, c->pos + 3 * (size_t)o, n);
+                double k[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
+                double l = sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
+                if (l > 0) {
+                    k[0] /= l; k[1] /= l; k[2] /= l;
+                    quad_plane(q, k[0], k[1], k[2], -(k[0] * pa[0] + k[1] * pa[1] + k[2] * pa[2]),
+                               c->bnd_w);
+                }
+            }
+            g = he->next[g ^ 1u];
+        } while (g != g0);
+    }
+}
+
+/* ---- one collapse ---------------------------------------------------------- */
+typedef struct amap {
+    uint32_t n, from[2], to[2];
+} amap;
+
+/* Attribute vertices of v0 = origin(h) map to v1's through the edge's
+ * faces; every wedge of v0 must be one of them, else a seam would tear. */
+static int attr_map(const ctx *c, uint32_t h, amap *mp) {
+    const cg_he *he = &c->he;
+    uint32_t o = h ^ 1u;
+    mp->n = 0;
+    if (he->face[h] != NONE) {
+        mp->from[mp->n] = c->cattr[he->corner[h]];
+        mp->to[mp->n++] = c->cattr[he->corner[he->next[h]]];
+    }
+    if (he->face[o] != NONE) {
+        uint32_t f = c->cattr[he->corner[he->next[o]]], t = c->cattr[he->corner[o]];
+        if (mp->n && mp->from[0] == f) {
+            if (mp->to[0] != t) return 0;
+        } else {
+            mp->from[mp->n] = f;
+            mp->to[mp->n++] = t;
+        }
+    }
+    uint32_t v0 = origin(he, h), g0 = he->out[v0], g = g0;
+    do {
+        if (he->face[g] != NONE) {
+            uint32_t a = c->cattr[he->corner[g]];
+            if (a != mp->from[0] && (mp->n < 2 || a != mp->from[1])) return 0;
+        }
+        g = he->next[g ^ 1u];
+    } while (g != g0);
+    return 1;
+}
+
+/* Would moving v to p flip, fold or flatten one of its faces other than
+ * the two (f1, f2) that the collapse deletes? */
+static int fan_flips(const ctx *c, uint32_t v, const double p[3], uint32_t f1, uint32_t f2) {
+    const cg_he *he = &c->he;
+    const double *pv = c->pos + 3 * (size_t)v;
+    uint32_t g0 = he->out[v], g = g0;
+    do {
+        uint32_t f = he->face[g];
+        if (f != NONE && f != f1 && f != f2) {
+            const double *px = c->pos + 3 * (size_t)he->to[g], *py = c->pos + 3 * (size_t)he->to[he->next[g]];
+            double n0[3], n1[3];
+            face_normal(pv, px, py, n0);
+            face_normal(p, px, py, n1);
+            double d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+            double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+            double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+            if (d <= 0 || d * d < 0.25 * l0 * l1) return 1; /* turned by more than 60 degrees */ /* turned by more than ~75 degrees */
+            double ex = (px[0] - p[0]) * (px[0] - p[0]) + (px[1] - p[1]) * (px[1] - p[1]) + (px[2] - p[2]) * (px[2] - p[2]);
+            double ey = (py[0] - p[0]) * (py[0] - p[0]) + (py[1] - p[1]) * (py[1] - p[1]) + (py[2] - p[2]) * (py[2] - p[2]);
+            if (l1 <= 1e-10 * ex * ey) return 1; /* sliver: near-collinear corners */
+        }
+        g = he->next[g ^ 1u];
+    } while (g != g0);
+    return 0;
+}
+
+static int collapse_valid(const ctx *c, uint32_t h, const double p[3], amap *mp) {
+    const cg_he *he = &c->he;
+    uint32_t v0 = origin(he, h), v1 = he->to[h];
+    if (c->lock[v0]) return 0;
+    if (!attr_map(c, h, mp)) return 0;
+    if (!cg_he_collapse_ok(he, h)) return 0;
+    uint32_t f1 = he->face[h], f2 = he->face[h ^ 1u];
+    return !fan_flips(c, v0, p, f1, f2) && !fan_flips(c, v1, p, f1, f2);
+}
+
+static void collapse_apply(ctx *c, uint32_t h, const double p[3], const amap *mp) {
+    cg_he *he = &c->he;
+    uint32_t v0 = origin(he, h), v1 = he->to[h];
+    uint32_t g0 = he->out[v0], g = g0;
+    do {
+        if (he->face[g] != NONE) {
+            uint32_t *a = &c->cattr[he->corner[g]];
+            *a = *a == mp->from[0] ? mp->to[0] : mp->to[1];
+        }
+        g = he->next[g ^ 1u];
+    } while (g != g0);
+    double *p0 = c->pos + 3 * (size_t)v0, *p1 = c->pos + 3 * (size_t)v1;
+    if (c->na) {
+        /* Interpolate the attributes at p's parameter along v1 -> v0. */
+        double d[3] = {p0[0] - p1[0], p0[1] - p1[1], p0[2] - p1[2]};
+        double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        double t = l2 > 0 ? ((p[0] - p1[0]) * d[0] + (p[1] - p1[1]) * d[1] + (p[2] - p1[2]) * d[2]) / l2 : 0;
+        t = t < 0 ? 0 : t > 1 ? 1 : t;
+        for (uint32_t k = 0; k < mp->n; k++) {
+            if (mp->from[k] == mp->to[k] || (k == 1 && mp->to[1] == mp->to[0])) continue;
+            float *x = c->attr + (size_t)mp->to[k] * c->na;
+            const float *y = c->attr + (size_t)mp->from[k] * c->na;
+            for (uint32_t i = 0; i < c->na; i++) x[i] += (float)t * (y[i] - x[i]);
+        }
+    }
+    quad_add(&c->q[v1], &c->q[v0]);
+    p1[0] = p[0]; p1[1] = p[1]; p1[2] = p[2];
+    cg_he_collapse(he, h);
+}
+
+/* ---- radix sort of (cost, edge) ------------------------------------------- */
+static void radix_sort(uint32_t *key, uint32_t *id, uint32_t *tk, uint32_t *ti, uint32_t n) {
+    enum { B = 11, NB = 1 << B };
+    static const int shifts[3] = {0, 11, 22};
+    for (int pass = 0; pass < 3; pass++) {
+        uint32_t hist[NB] = {0};
+        int s = shifts[pass];
+        for (uint32_t i = 0; i < n; i++) hist[(key[i] >> s) & (NB - 1)]++;
+        uint32_t sum = 0;
+        for (uint32_t i = 0; i < NB; i++) { uint32_t k = hist[i]; hist[i] = sum; sum += k; }
+        for (uint32_t i = 0; i < n; i++) {
+            uint32_t d = hist[(key[i] >> s) & (NB - 1)]++;
+            tk[d] = key[i];
+            ti[d] = id[i];
+        }
+        uint32_t *x = key; key = tk; tk = x;
+        x = id; id = ti; ti = x;
+    }
+    /* three passes: the result is in the temporaries; copy back */
+    memcpy(tk, key, (size_t)n * sizeof *key);
+    memcpy(ti, id, (size_t)n * sizeof *id);
+}
+
+/* ---- input preparation ---------------------------------------------------- */
+/* Fan-triangulate polygons into t (attributes shared: they are per vertex). */
+static cg_result triangulate(const cg_mesh *m, cg_mesh *t, cg_error *err) {
+    uint64_t ntri = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t k = cg_mesh_face_size(m, f);
+        if (k >= 3) ntri += k - 2;
+    }
+    if (ntri > UINT32_MAX / 3) return cg_error_set(err, CG_ERR_INVALID, "simplify: too many triangles");
+    cg_result r = cg_mesh_copy(t, m, err);
+    if (r) return r;
+    uint32_t *cn = malloc((size_t)(3 * ntri + 1) * sizeof *cn);
+    uint32_t *gr = m->group ? malloc((size_t)(ntri + 1) * sizeof *gr) : NULL;
+    uint32_t *ma = m->material ? malloc((size_t)(ntri + 1) * sizeof *ma) : NULL;
+    if (!cn || (m->group && !gr) || (m->material && !ma)) {
+        free(cn); free(gr); free(ma);
+        cg_mesh_free(t);
+        return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory triangulating");
+    }
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t k = cg_mesh_face_size(m, f);
+        const uint32_t *fc = cg_mesh_face(m, f);
+        for (uint32_t i = 1; i + 1 < k; i++) {
+            cn[3 * n] = fc[0]; cn[3 * n + 1] = fc[i]; cn[3 * n + 2] = fc[i + 1];
+            if (gr) gr[n] = m->group[f];
+            if (ma) ma[n] = m->material[f];
+            n++;
+        }
+    }
+    free(t->corners); free(t->offsets); free(t->group); free(t->material);
+    t->corners = cn; t->offsets = NULL; t->group = gr; t->material = ma;
+    t->nf = n; t->ncorners = 3 * n;
+    return CG_OK;
+}
+
+static void ctx_free(ctx *c) {
+    cg_he_free(&c->he);
+    free(c->pos); free(c->q); free(c->cattr); free(c->stamp); free(c->lock);
+    free(c->attr); free(c->cost);
+}
+
+static double bbox_diag(const cg_mesh *m, double center[3]) {
+    float lo[3], hi[3];
+    cg_bbox(m->pos, m->nv, lo, hi);
+    double d = 0;
+    for (int i = 0; i < 3; i++) {
+        center[i] = 0.5 * ((double)lo[i] + hi[i]);
+        d += ((double)hi[i] - lo[i]) * ((double)hi[i] - lo[i]);
+    }
+    return sqrt(d);
+}
+
+/* Copy the names and labels of src's face sf to face df of out. */
+static cg_result copy_tables(const cg_mesh *src, cg_mesh *out, cg_error *err) {
+    for (uint32_t i = 0; i < src->ngroup_names; i++)
+        if (cg_names_intern(&out->group_names, &out->ngroup_names, src->group_names[i],
+                            strlen(src->group_names[i])) == UINT32_MAX)
+            return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory");
+    for (uint32_t i = 0; i < src->nmaterial_names; i++)
+        if (cg_names_intern(&out->material_names, &out->nmaterial_names, src->material_names[i],
+                            strlen(src->material_names[i])) == UINT32_MAX)
+            return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory");
+    if (src->mtllib && !(out->mtllib = strdup(src->mtllib)))
+        return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory");
+    return CG_OK;
+}
+
+static unsigned attr_flags(const cg_mesh *m) {
+    return (m->nrm ? CG_ATTR_NORMAL : 0) | (m->uv ? CG_ATTR_UV : 0) | (m->col ? CG_ATTR_COLOR : 0);
+}
+
+/* Write the surviving faces: vertices are the attribute vertices still
+ * referenced, in input order, at their he vertex's position. */
+static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
+    const cg_mesh *m = c->m;
+    const cg_he *he = &c->he;
+    uint32_t *remap = malloc((size_t)(m->nv + 1) * sizeof *remap);
+    uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
+    if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
+    for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
+    uint32_t nf = 0;
+    for (uint32_t f = 0; f < he->nf; f++) {
+        uint32_t h = he->fhe[f];
+        if (h == NONE) continue;
+        nf++;
+        for (int k = 0; k < 3; k++, h = he->next[h]) owner[c->cattr[he->corner[h]]] = origin(he, h);
+    }
+    uint32_t nv = 0;
+    for (uint32_t i = 0; i < m->nv; i++) remap[i] = owner[i] != NONE ? nv++ : NONE;
+    cg_mesh_init(out);
+    cg_result r = cg_mesh_alloc(out, nv, attr_flags(m), nf, 3 * nf, 0, err);
+    if (!r && m->group && !(out->group = malloc((size_t)(nf + 1) * sizeof *out->group))) r = CG_ERR_NOMEM;
+    if (!r && m->material && !(out->material = malloc((size_t)(nf + 1) * sizeof *out->material))) r = CG_ERR_NOMEM;
+    if (r) {
+        free(remap); free(owner); cg_mesh_free(out);
+        return cg_error_set(err, r, "simplify: out of memory writing %u faces", nf);
+    }
+    uint32_t uo = m->uv ? 0 : 0, no = (m->uv ? 2 : 0), co = no + (m->nrm ? 3 : 0);
+    for (uint32_t i = 0; i < m->nv; i++) {
+        uint32_t j = remap[i];
+        if (j == NONE) continue;
+        const double *p = c->pos + 3 * (size_t)owner[i];
+        for (int k = 0; k < 3; k++) out->pos[3 * j + k] = (float)(p[k] + c->center[k]);
+        const float *a = c->attr + (size_t)i * c->na;
+        if (m->uv) memcpy(out->uv + 2 * (size_t)j, a + uo, 2 * sizeof(float));
+        if (m->nrm) {
+            double x = a[no], y = a[no + 1], z = a[no + 2], l = sqrt(x * x + y * y + z * z);
+            if (l > 0) { x /= l; y /= l; z /= l; }
+            out->nrm[3 * j] = (float)x; out->nrm[3 * j + 1] = (float)y; out->nrm[3 * j + 2] = (float)z;
+        }
+        if (m->col) memcpy(out->col + 4 * (size_t)j, a + co, 4 * sizeof(float));
+    }
+    uint32_t n = 0;
+    for (uint32_t f = 0; f < he->nf; f++) {
+        uint32_t h = he->fhe[f];
+        if (h == NONE) continue;
+        for (int k = 0; k < 3; k++, h = he->next[h]) out->corners[3 * n + k] = remap[c->cattr[he->corner[h]]];
+        if (out->group) out->group[n] = m->group[he->face_origin[f]];
+        if (out->material) out->material[n] = m->material[he->face_origin[f]];
+        n++;
+    }
+    free(remap); free(owner);
+    return copy_tables(m, out, err);
+}
+
+static uint32_t face_target(const cg_simplify_options *o, uint32_t nf) {
+    if (o->target_faces) return o->target_faces < nf ? o->target_faces : nf;
+    if (o->ratio > 0 && o->ratio < 1) return (uint32_t)floor(o->ratio * nf + 0.5);
+    return o->max_error > 0 ? 0 : nf;
+}
+
+static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simplify_options *o,
+                                   cg_simplify_stats *st, cg_error *err) {
+    TSTART;
+    ctx c;
+    memset(&c, 0, sizeof c);
+    c.m = m;
+    c.threads = o->threads > 0 ? o->threads : 2;
+    c.diag = bbox_diag(m, c.center);
+    cg_he_options ho = {.split_nonmanifold = 1};
+    cg_result r = cg_he_build(&c.he, m, &ho, NULL, err);
+    if (r) return r;
+    TMARK("he_build");
+    cg_he *he = &c.he;
+    uint32_t nv = he->nv;
+    c.na = (m->uv ? 2 : 0) + (m->nrm ? 3 : 0) + (m->col ? 4 : 0);
+    c.pos = malloc((size_t)(3 * (size_t)nv + 1) * sizeof *c.pos);
+    c.q = malloc((size_t)(nv + 1) * sizeof *c.q);
+    c.cattr = malloc((size_t)(m->ncorners + 1) * sizeof *c.cattr);
+    c.stamp = calloc((size_t)nv + 1, sizeof *c.stamp);
+    c.lock = calloc((size_t)nv + 1, 1);
+    c.cost = malloc((size_t)(he->ne + 1) * sizeof *c.cost);
+    c.attr = c.na ? malloc((size_t)m->nv * c.na * sizeof *c.attr + 1) : NULL;
+    uint32_t *keys = malloc((size_t)(4 * (size_t)he->ne + 4) * sizeof *keys);
+    uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
+    if (!c.pos || !c.q || !c.cattr || !c.stamp || !c.lock || !c.cost || (c.na && !c.attr) || !keys || !owner) {
+        free(keys); free(owner); ctx_free(&c);
+        return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory for %u vertices", nv);
+    }
+    for (uint32_t v = 0; v < nv; v++) {
+        const float *p = m->pos + 3 * (size_t)he->vertex_origin[v];
+        for (int k = 0; k < 3; k++) c.pos[3 * v + k] = p[k] - c.center[k];
+    }
+    if (c.na) {
+        for (uint32_t i = 0; i < m->nv; i++) {
+            float *a = c.attr + (size_t)i * c.na;
+            if (m->uv) { memcpy(a, m->uv + 2 * (size_t)i, 2 * sizeof(float)); a += 2; }
+            if (m->nrm) { memcpy(a, m->nrm + 3 * (size_t)i, 3 * sizeof(float)); a += 3; }
+            if (m->col) memcpy(a, m->col + 4 * (size_t)i, 4 * sizeof(float));
+        }
+    }
+    /* Corners name their attribute vertex; without attributes, duplicate
+     * positions are not seams, so every corner names its weld class. */
+    for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
+    for (uint32_t h = 0; h < he->nh; h++) {
+        if (he->face[h] == NONE) continue;
+        uint32_t v = origin(he, h), a = c.na ? m->corners[he->corner[h]] : he->vertex_origin[v];
+        c.cattr[he->corner[h]] = a;
+        /* an attribute vertex shared by two he vertices (a non-manifold cut) pins both */
+        if (owner[a] == NONE) owner[a] = v;
+        else if (owner[a] != v) c.lock[v] = c.lock[owner[a]] = 1;
+    }
+    free(owner);
+    if (o->flags & CG_SIMPLIFY_LOCK_BOUNDARY)
+        for (uint32_t v = 0; v < nv; v++)
+            if (he->out[v] != NONE && he->face[he->out[v]] == NONE) c.lock[v] = 1;
+    double aw = o->attribute_weight < 0 ? 0 : o->attribute_weight > 0 ? o->attribute_weight : 0.01;
+    c.attr_w2 = aw * aw * c.diag * c.diag * 0.25;
+    c.bnd_w = o->boundary_weight > 0 ? o->boundary_weight : 4.0;
+    c.limit = o->max_error > 0 ? (o->max_error * c.diag) * (o->max_error * c.diag) : DBL_MAX;
+    TMARK("setup");
+    parallel(&c, nv, quadrics_range);
+    TMARK("quadrics");
+
+    uint32_t nf_in = m->nf, nf = he->nf, target = face_target(o, nf_in);
+    uint32_t *key = keys, *id = keys + he->ne + 1, *tk = id + he->ne + 1, *ti = tk + he->ne + 1;
+    double max_cost = 0;
+    uint32_t passes = 0, collapses = 0;
+    while (nf > target && passes < 200) {
+        passes++;
+        parallel(&c, he->ne, costs_range);
+        TMARK("costs");
+        uint32_t n = 0;
+        for (uint32_t e = 0; e < he->ne; e++) {
+            float k = c.cost[e];
+            if (k < FLT_MAX) {
+                uint32_t bits;
+                memcpy(&bits, &k, sizeof bits);
+                key[n] = bits;
+                id[n++] = e;
+            }
+        }
+        if (!n) break;
+        radix_sort(key, id, tk, ti, n);
+        TMARK("sort");
+        uint32_t goal = nf - target, edge_goal = goal / 2, removed = 0, done = 0;
+        /* Many cheap collapses are blocked by their neighbours' in the
+         * same pass, so accept up to 1.5x the cost of the goal-th edge
+         * before waiting for the next pass (meshoptimizer's rule). */
+        float error_goal = edge_goal < n ? 1.5f * c.cost[id[edge_goal]] : FLT_MAX;
+        for (uint32_t i = 0; i < n && nf > target; i++) {
+            uint32_t e = id[i];
+            float k = c.cost[e];
+            if (k > error_goal && removed > goal / 6) break;
+            uint32_t h = 2 * e, a = origin(he, h), b = he->to[h];
+            if (c.stamp[a] == passes || c.stamp[b] == passes || he->next[h] == NONE) continue;
+            double p[3], mean;
+            edge_cost(&c, e, p, &mean);
+            if (mean > c.limit) continue;
+            amap mp;
+            if (!collapse_valid(&c, h, p, &mp)) {
+                h ^= 1u;
+                if (!collapse_valid(&c, h, p, &mp)) continue;
+            }
+            uint32_t gone = (he->face[h] != NONE) + (he->face[h ^ 1u] != NONE);
+            collapse_apply(&c, h, p, &mp);
+            c.stamp[a] = c.stamp[b] = passes;
+            nf -= gone;
+            removed += gone;
+            done++;
+            if (mean > max_cost) max_cost = mean;
+        }
+        collapses += done;
+        TMARK("collapse");
+        if (o->progress && nf_in > target)
+            o->progress(o->progress_user, (double)(nf_in - nf) / (double)(nf_in - target));
+        if (!done) break;
+    }
+    free(keys);
+    r = write_out(&c, out, err);
+    TMARK("write_out");
+    if (st) {
+        st->faces_out = out->nf;
+        st->vertices_out = out->nv;
+        st->target_faces = target;
+        st->error = c.diag > 0 ? sqrt(max_cost) / c.diag : 0;
+        st->diagonal = c.diag;
+        st->collapses = collapses;
+        st->passes = passes;
+    }
+    ctx_free(&c);
+    return r;
+}
+
+/* ---- sloppy: grid vertex clustering ----------------------------------------- */
+typedef struct sloppy {
+    const cg_mesh *m;
+    float lo[3];
+    double scale;   /* cells per unit length for the current grid */
+    uint32_t grid;
+    uint32_t *vid;  /* nv: cell id */
+    uint32_t count[2];
+    int threads;
+} sloppy;
+
+typedef struct sjob {
+    sloppy *s;
+    uint32_t lo, hi;
+    int slot;
+    void (*fn)(sloppy *, uint32_t, uint32_t, int);
+} sjob;
+
+static void *sjob_run(void *arg) {
+    sjob *j = arg;
+    j->fn(j->s, j->lo, j->hi, j->slot);
+    return NULL;
+}
+
+static void sparallel(sloppy *s, uint32_t n, void (*fn)(sloppy *, uint32_t, uint32_t, int)) {
+    if (s->threads < 2 || n < 50000) { fn(s, 0, n, 0); s->count[1] = 0; return; }
+    sjob j = {s, n / 2, n, 1, fn};
+    pthread_t t;
+    if (pthread_create(&t, NULL, sjob_run, &j) != 0) { fn(s, 0, n, 0); s->count[1] = 0; return; }
+    fn(s, 0, n / 2, 0);
+    pthread_join(t, NULL);
+}
+
+static void ids_range(sloppy *s, uint32_t lo, uint32_t hi, int slot) {
+    (void)slot;
+    const float *p = s->m->pos;
+    uint32_t g = s->grid, gm = g - 1;
+    for (uint32_t v = lo; v < hi; v++) {
+        uint32_t k[3];
+        for (int i = 0; i < 3; i++) {
+            double x = ((double)p[3 * (size_t)v + i] - s->lo[i]) * s->scale;
+            k[i] = x >= 0 ? (x < gm ? (uint32_t)x : gm) : 0;
+        }
+        s->vid[v] = (k[0] * g + k[1]) * g + k[2];
+    }
+}
+
+static void count_range(sloppy *s, uint32_t lo, uint32_t hi, int slot) {
+    const uint32_t *c = s->m->corners, *id = s->vid;
+    uint32_t n = 0;
+    for (uint32_t f = lo; f < hi; f++) {
+        uint32_t a = id[c[3 * f]], b = id[c[3 * f + 1]], d = id[c[3 * f + 2]];
+        n += a != b && b != d && a != d;
+    }
+    s->count[slot] = n;
+}
+
+static uint32_t sloppy_count(sloppy *s, uint32_t grid, double extent) {
+    s->grid = grid;
+    s->scale = extent > 0 ? grid / extent : 0;
+    s->count[0] = s->count[1] = 0;
+    sparallel(s, s->m->nv, ids_range);
+    sparallel(s, s->m->nf, count_range);
+    return s->count[0] + s->count[1];
+}
+
+static uint32_t hash32(uint32_t x) {
+    x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
+    return x;
+}
+
+static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simplify_options *o,
+                                 cg_simplify_stats *st, cg_error *err) {
+    sloppy s;
+    memset(&s, 0, sizeof s);
+    s.m = m;
+    s.threads = o->threads > 0 ? o->threads : 2;
+    float hi[3];
+    cg_bbox(m->pos, m->nv, s.lo, hi);
+    double center[3], diag = bbox_diag(m, center);
+    double extent = 0;
+    for (int i = 0; i < 3; i++) if (hi[i] - s.lo[i] > extent) extent = (double)hi[i] - s.lo[i];
+    uint32_t target = face_target(o, m->nf);
+    s.vid = malloc((size_t)(m->nv + 1) * sizeof *s.vid);
+    if (!s.vid) return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory");
+    /* Largest grid whose clustering keeps at most target faces; with only
+     * an error limit, the grid whose cell is that size. */
+    uint32_t lo = 1, hi_g = 1024, best = 1;
+    if (target >= m->nf && o->max_error > 0) {
+        double cell = o->max_error * diag;
+        best = cell > 0 ? (uint32_t)fmin(1024, ceil(extent / cell)) : 1024;
+        if (best < 1) best = 1;
+    } else {
+        while (lo <= hi_g) {
+            uint32_t mid = lo + (hi_g - lo) / 2;
+            if (sloppy_count(&s, mid, extent) <= target) { best = mid; lo = mid + 1; }
+            else hi_g = mid - 1;
+        }
+    }
+    sloppy_count(&s, best, extent);
+
+    /* Cells: hash the ids to dense indices. */
+    uint32_t cap = 1;
+    while (cap < 2 * m->nv + 2) cap <<= 1;
+    uint32_t *tab = malloc((size_t)cap * 2 * sizeof *tab); /* (id, cell) pairs */
+    uint32_t *cell = malloc((size_t)(m->nv + 1) * sizeof *cell);
+    quad *cq = NULL;
+    double *csum = NULL;
+    uint32_t *rep = NULL, *tri = NULL;
+    cg_result r = CG_OK;
+    if (!tab || !cell) goto nomem;
+    memset(tab, 0xff, (size_t)cap * 2 * sizeof *tab);
+    uint32_t nc = 0;
+    for (uint32_t v = 0; v < m->nv; v++) {
+        uint32_t id = s.vid[v], k = hash32(id) & (cap - 1);
+        while (tab[2 * k] != NONE && tab[2 * k] != id) k = (k + 1) & (cap - 1);
+        if (tab[2 * k] == NONE) { tab[2 * k] = id; tab[2 * k + 1] = nc++; }
+        cell[v] = tab[2 * k + 1];
+    }
+    cq = calloc((size_t)nc + 1, sizeof *cq);
+    csum = calloc(4 * (size_t)nc + 1, sizeof *csum);
+    rep = malloc((size_t)(nc + 1) * sizeof *rep);
+    tri = malloc((size_t)(3 * (size_t)m->nf + 1) * sizeof *tri);
+    if (!cq || !csum || !rep || !tri) goto nomem;
+    for (uint32_t i = 0; i < nc; i++) rep[i] = NONE;
+    for (uint32_t v = 0; v < m->nv; v++) {
+        double *a = csum + 4 * (size_t)cell[v];
+        for (int i = 0; i < 3; i++) a[i] += (double)m->pos[3 * (size_t)v + i] - center[i];
+        a[3] += 1;
+        if (rep[cell[v]] == NONE) rep[cell[v]] = v;
+    }
+    /* Face planes into the cells of their corners; keep faces spanning 3 cells. */
+    uint32_t nt = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        const uint32_t *fc = m->corners + 3 * (size_t)f;
+        double p[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int i = 0; i < 3; i++) p[k][i] = (double)m->pos[3 * (size_t)fc[k] + i] - center[i];
+        double n[3];
+        face_normal(p[0], p[1], p[2], n);
+        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (l > 0) {
+            n[0] /= l; n[1] /= l; n[2] /= l;
+            double d = -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]);
+            for (int k = 0; k < 3; k++) quad_plane(&cq[cell[fc[k]]], n[0], n[1], n[2], d, l * 0.5);
+        }
+        uint32_t a = cell[fc[0]], b = cell[fc[1]], c = cell[fc[2]];
+        if (a != b && b != c && a != c) { tri[3 * nt] = a; tri[3 * nt + 1] = b; tri[3 * nt + 2] = c; nt++; }
+    }
+    /* Drop repeated triangles (same three cells, either winding). */
+    memset(tab, 0xff, (size_t)cap * 2 * sizeof *tab);
+    uint32_t kept = 0;
+    for (uint32_t t = 0; t < nt; t++) {
+        uint32_t a = tri[3 * t], b = tri[3 * t + 1], c = tri[3 * t + 2];
+        uint32_t x = a < b ? a : b, y = a < b ? b : a, z = c;
+        if (z < x) { uint32_t w = x; x = z; z = w; }
+        if (z < y) { uint32_t w = y; y = z; z = w; }
+        uint32_t h = hash32(x * 0x9e3779b1u ^ hash32(y * 0x85ebca6bu ^ hash32(z))), k = h & (cap - 1);
+        int dup = 0;
+        while (tab[2 * k] != NONE) {
+            uint32_t u = tab[2 * k + 1];
+            uint32_t ua = tri[3 * u], ub = tri[3 * u + 1], uc = tri[3 * u + 2];
+            if (tab[2 * k] == h && (ua == x || ub == x || uc == x) && (ua == y || ub == y || uc == y) &&
+                (ua == z || ub == z || uc == z)) { dup = 1; break; }
+            k = (k + 1) & (cap - 1);
+        }
+        if (dup) continue;
+        if (h == NONE) h = 0;
+        tab[2 * k] = h;
+        tab[2 * k + 1] = kept;
+        memmove(tri + 3 * kept, tri + 3 * t, 3 * sizeof *tri);
+        kept++;
+    }
+    /* Used cells become output vertices. */
+    uint32_t *vmap = cell; /* reuse: cell index -> output vertex */
+    for (uint32_t i = 0; i < nc; i++) vmap[i] = NONE;
+    uint32_t nvo = 0;
+    for (uint32_t t = 0; t < 3 * kept; t++)
+        if (vmap[tri[t]] == NONE) vmap[tri[t]] = nvo++;
+    cg_mesh_init(out);
+    r = cg_mesh_alloc(out, nvo, attr_flags(m), kept, 3 * kept, 0, err);
+    if (r) goto done;
+    double max_err = 0, cellsize = extent / best;
+    for (uint32_t i = 0; i < nc; i++) {
+        uint32_t j = vmap[i];
+        if (j == NONE) continue;
+        const double *a = csum + 4 * (size_t)i;
+        double mean[3] = {a[0] / a[3], a[1] / a[3], a[2] / a[3]}, p[3];
+        /* Quadric-optimal point, unless it leaves the cell's neighbourhood. */
+        if (!quad_solve(&cq[i], mean, p) ||
+            fabs(p[0] - mean[0]) > cellsize || fabs(p[1] - mean[1]) > cellsize || fabs(p[2] - mean[2]) > cellsize)
+            memcpy(p, mean, sizeof p);
+        double e = cq[i].w > 0 ? quad_eval(&cq[i], p) / cq[i].w : 0;
+        if (e > max_err) max_err = e;
+        for (int k = 0; k < 3; k++) out->pos[3 * (size_t)j + k] = (float)(p[k] + center[k]);
+        uint32_t v = rep[i];
+        if (m->nrm) memcpy(out->nrm + 3 * (size_t)j, m->nrm + 3 * (size_t)v, 3 * sizeof(float));
+        if (m->uv) memcpy(out->uv + 2 * (size_t)j, m->uv + 2 * (size_t)v, 2 * sizeof(float));
+        if (m->col) memcpy(out->col + 4 * (size_t)j, m->col + 4 * (size_t)v, 4 * sizeof(float));
+    }
+    for (uint32_t t = 0; t < 3 * kept; t++) out->corners[t] = vmap[tri[t]];
+    r = copy_tables(m, out, err);
+    if (st) {
+        st->faces_out = out->nf;
+        st->vertices_out = out->nv;
+        st->target_faces = target;
+        st->error = diag > 0 ? sqrt(max_err) / diag : 0;
+        st->diagonal = diag;
+        st->grid = best;
+    }
+    goto done;
+nomem:
+    r = cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory clustering %u vertices", m->nv);
+done:
+    free(s.vid); free(tab); free(cell); free(cq); free(csum); free(rep); free(tri);
+    return r;
+}
+
+/* ---- entry point ---------------------------------------------------------- */
+cg_result cg_simplify(const cg_mesh *in, cg_mesh *out, const cg_simplify_options *opt,
+                      cg_simplify_stats *stats, cg_error *err) {
+    cg_simplify_options o;
+    if (opt) o = *opt;
+    else memset(&o, 0, sizeof o);
+    if (!(o.ratio >= 0 && o.ratio <= 1) || !(o.max_error >= 0) || !isfinite(o.max_error))
+        return cg_error_set(err, CG_ERR_INVALID, "simplify: ratio must be in [0,1] and error >= 0");
+    if (stats) memset(stats, 0, sizeof *stats);
+    cg_result r = cg_mesh_validate(in, err);
+    if (r) return r;
+    cg_mesh tri, res;
+    cg_mesh_init(&tri);
+    cg_mesh_init(&res);
+    const cg_mesh *m = in;
+    if (in->offsets) {
+        r = triangulate(in, &tri, err);
+        if (r) return r;
+        m = &tri;
+    }
+    if (stats) stats->faces_in = m->nf;
+    if (m->nf == 0) {
+        r = cg_mesh_copy(&res, m, err);
+    } else if (o.flags & CG_SIMPLIFY_SLOPPY) {
+        r = simplify_sloppy(m, &res, &o, stats, err);
+    } else {
+        r = simplify_collapse(m, &res, &o, stats, err);
+    }
+    cg_mesh_free(&tri);
+    if (r) { cg_mesh_free(&res); return r; }
+    cg_mesh_move(out, &res);
+    return CG_OK;
+}

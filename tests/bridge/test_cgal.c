@@ -1,0 +1,328 @@
+/* test_cgal.c - the CGAL bridge (bridge/cg_cgal.h) on corpus meshes.
+ *
+ * Self-intersection counts are checked against MANIFEST.md ("self-intersecting
+ * face pairs").  The manifest's checker only looked for an edge of one
+ * triangle crossing the interior of another triangle that shares no vertex
+ * with it; CGAL (exact predicates) also counts coplanar overlaps, touching
+ * contacts and pairs that share a vertex, so it may count more: the table
+ * says where the two must agree and where CGAL may only find more. */
+#include "cg_cgal.h"
+#include "cg_io.h"
+#include "cg_report.h"
+#include "test.h"
+
+#include <stdint.h>
+#include <time.h>
+
+#ifndef CG_HAVE_CGAL_BRIDGE
+int main(void) {
+    printf("CGAL bridge not built: skipped\n");
+    return 0;
+}
+#else
+
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int load(const char *rel, cg_mesh *m) {
+    const char *p = t_data(rel);
+    if (!p) { fprintf(stderr, "   %s: not in the corpus, skipped\n", rel); return 0; }
+    cg_error err = {0};
+    if (cg_read_file(p, NULL, m, &err) != CG_OK) {
+        fprintf(stderr, "   %s: %s\n", rel, err.msg);
+        t_fail++;
+        return 0;
+    }
+    return 1;
+}
+
+static int64_t count_si(const cg_mesh *m) {
+    uint64_t n = 0;
+    cg_error err = {0};
+    if (cg_cgal_self_intersections(m, 0, &n, NULL, &err) != CG_OK) {
+        fprintf(stderr, "   self_intersections: %s\n", err.msg);
+        return -1;
+    }
+    return (int64_t)n;
+}
+
+/* exact: CGAL must agree with the manifest; otherwise it may find more
+ * (coplanar overlaps, touching pairs, pairs sharing a vertex). */
+static const struct { const char *file; int64_t manifest; int exact; } si_table[] = {
+    {"scans/cgal_camel.off", 20, 1},
+    {"formats/ply/camel_be.ply", 20, 1},
+    {"scans/dragon_vrip_res4.ply", 2, 0},
+    {"broken/trimesh_soup.stl", 1248, 0},
+    {"broken/assimp_Spider_binary.stl", 317, 0},
+    {"csg/ballA.off", 0, 1},
+    {"csg/ballB.off", 0, 1},
+    {"scans/cgal_elephant.off", 0, 1},
+    {"scans/bunny_npm_lowres.obj", 0, 1},
+    {"scans/spot_triangulated.obj", 0, 1},
+    {"scans/spot_quadrangulated.obj", 0, 1},
+    {"scans/cgal_fandisk.off", 0, 1},
+    {"scans/homer.obj", 0, 1},
+    {"broken/beetle.obj", 31, 0},
+    {"broken/dragon_vrip_res3.ply", 11, 0},
+    {"broken/igl_truck.obj", 411, 0},
+};
+
+static void test_counts(void) {
+    for (size_t i = 0; i < sizeof si_table / sizeof si_table[0]; i++) {
+        cg_mesh m;
+        if (!load(si_table[i].file, &m)) continue;
+        double t0 = now();
+        int64_t n = count_si(&m);
+        fprintf(stderr, "   %-36s %7u faces: %6lld pairs (manifest %lld) %.3f s\n", si_table[i].file, m.nf,
+                (long long)n, (long long)si_table[i].manifest, now() - t0);
+        if (si_table[i].exact) CHECK_EQ(n, si_table[i].manifest);
+        else CHECK(n >= si_table[i].manifest);
+        cg_mesh_free(&m);
+    }
+}
+
+/* The pair list: sorted, i < j, within range; max_pairs caps it. */
+static void test_pairs_list(void) {
+    cg_mesh m;
+    if (!load("scans/cgal_camel.off", &m)) return;
+    cg_error err = {0};
+    uint64_t n = 0;
+    cg_index_list l = {0, NULL};
+    REQUIRE(cg_cgal_self_intersections(&m, 0, &n, &l, &err) == CG_OK);
+    CHECK_EQ(l.n, n);
+    CHECK(l.idx != NULL);
+    for (uint32_t k = 0; k < l.n; k++) {
+        CHECK(l.idx[2 * k] < l.idx[2 * k + 1]);
+        CHECK(l.idx[2 * k + 1] < m.nf);
+        if (k) CHECK(l.idx[2 * k - 2] < l.idx[2 * k] ||
+                     (l.idx[2 * k - 2] == l.idx[2 * k] && l.idx[2 * k - 1] < l.idx[2 * k + 1]));
+    }
+    cg_index_list l5 = {0, NULL};
+    uint64_t n5 = 0;
+    CHECK(cg_cgal_self_intersections(&m, 5, &n5, &l5, &err) == CG_OK);
+    CHECK_EQ(n5, 5);
+    CHECK_EQ(l5.n, 5);
+    free(l5.idx);
+
+    /* A duplicated face makes the mesh non-manifold: the count then comes
+     * from the soup test instead of PMP::self_intersections; both must find
+     * the same pairs (the duplicate copies a face that intersects nothing). */
+    uint32_t f0 = 0;
+    for (;; f0++) {
+        int used = 0;
+        for (uint32_t k = 0; k < 2 * l.n; k++) used |= l.idx[k] == f0;
+        if (!used) break;
+    }
+    cg_mesh d;
+    cg_mesh_init(&d);
+    REQUIRE(cg_mesh_alloc(&d, m.nv, 0, m.nf + 1, 3 * (m.nf + 1), 0, &err) == CG_OK);
+    memcpy(d.pos, m.pos, sizeof(float) * 3 * m.nv);
+    memcpy(d.corners, m.corners, sizeof(uint32_t) * 3 * m.nf);
+    memcpy(d.corners + 3 * m.nf, m.corners + 3 * f0, 3 * sizeof(uint32_t));
+    cg_index_list ld = {0, NULL};
+    uint64_t nd = 0;
+    CHECK(cg_cgal_self_intersections(&d, 0, &nd, &ld, &err) == CG_OK);
+    CHECK_EQ(nd, n);
+    if (nd == n) CHECK(memcmp(ld.idx, l.idx, sizeof(uint32_t) * 2 * n) == 0);
+    free(ld.idx);
+    cg_mesh_free(&d);
+    free(l.idx);
+    cg_mesh_free(&m);
+}
+
+/* Two triangles crossing, one shared vertex that pierces, a touching pair. */
+static void test_small(void) {
+    static const float pos[] = {0, 0, 0, 2, 0, 0, 0, 2, 0,          /* t0 in z=0 */
+                                0.5f, 0.5f, -1, 0.5f, 0.5f, 1, 1.5f, 1.5f, 1, /* t1 crosses t0 */
+                                10, 0, 0, 12, 0, 0, 10, 2, 0};      /* t2 far away */
+    static const uint32_t tri[] = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+    cg_mesh m;
+    cg_error err = {0};
+    cg_mesh_init(&m);
+    REQUIRE(cg_mesh_alloc(&m, 9, 0, 3, 9, 0, &err) == CG_OK);
+    memcpy(m.pos, pos, sizeof pos);
+    memcpy(m.corners, tri, sizeof tri);
+    cg_index_list l = {0, NULL};
+    uint64_t n = 0;
+    CHECK(cg_cgal_self_intersections(&m, 0, &n, &l, &err) == CG_OK);
+    CHECK_EQ(n, 1);
+    if (n == 1) { CHECK_EQ(l.idx[0], 0); CHECK_EQ(l.idx[1], 1); }
+    free(l.idx);
+    CHECK(cg_cgal_self_intersections(NULL, 0, &n, NULL, &err) == CG_ERR_INVALID);
+    CHECK(strstr(err.msg, "cgal") != NULL);
+    cg_mesh_free(&m);
+}
+
+static void check_solid(const cg_mesh *m, double volume_before, const char *what) {
+    cg_report r;
+    cg_error err = {0};
+    cg_report_options ro = {0};
+    if (cg_report_compute(m, &ro, &r, &err) != CG_OK) { t_fail++; return; }
+    fprintf(stderr, "   %s: closed %d manifold %d oriented %d, volume %.6g (before %.6g), %u triangles\n", what,
+            r.closed, r.manifold, r.oriented, r.volume, volume_before, r.triangles);
+    CHECK(r.closed);
+    CHECK(r.manifold);
+    CHECK(r.oriented);
+    CHECK(fabs(r.volume - volume_before) <= 0.01 * fabs(volume_before));
+    cg_report_free(&r);
+}
+
+static double volume_of(const cg_mesh *m) {
+    cg_report r;
+    cg_error err = {0};
+    cg_report_options ro = {0};
+    if (cg_report_compute(m, &ro, &r, &err) != CG_OK) return NAN;
+    double v = r.volume;
+    cg_report_free(&r);
+    return v;
+}
+
+static void test_resolve_camel(void) {
+    cg_mesh m;
+    if (!load("scans/cgal_camel.off", &m)) return;
+    double v0 = volume_of(&m);
+    cg_error err = {0};
+    uint64_t after = 99;
+    double t0 = now();
+    cg_result rc = cg_cgal_resolve_self_intersections(&m, &after, &err);
+    fprintf(stderr, "   camel resolve: %s, %llu pairs left, %.2f s\n", rc == CG_OK ? "ok" : err.msg,
+            (unsigned long long)after, now() - t0);
+    CHECK(rc == CG_OK);
+    CHECK_EQ(after, 0);
+    CHECK_EQ(count_si(&m), 0);
+    check_solid(&m, v0, "camel after resolve");
+    cg_mesh_free(&m);
+
+    /* a clean mesh is left untouched */
+    if (!load("scans/cgal_elephant.off", &m)) return;
+    uint32_t nf = m.nf;
+    CHECK(cg_cgal_resolve_self_intersections(&m, &after, &err) == CG_OK);
+    CHECK_EQ(after, 0);
+    CHECK_EQ(m.nf, nf);
+    cg_mesh_free(&m);
+}
+
+static void test_fill_shark(void) {
+    cg_mesh m;
+    if (!load("broken/cgal_mech-holes-shark.off", &m)) return;
+    cg_error err = {0};
+    cg_fill_stats st;
+    double t0 = now();
+    cg_result rc = cg_cgal_fill_holes(&m, 0, &st, &err);
+    fprintf(stderr, "   shark fill: %s, holes %u filled %u skipped %u, +%u faces +%u vertices, %.2f s\n",
+            rc == CG_OK ? "ok" : err.msg, st.holes, st.filled, st.skipped, st.faces_added,
+            st.vertices_added, now() - t0);
+    CHECK(rc == CG_OK);
+    CHECK_EQ(st.holes, 4);
+    CHECK_EQ(st.filled, 4);
+    cg_report r;
+    cg_report_options ro = {0};
+    REQUIRE(cg_report_compute(&m, &ro, &r, &err) == CG_OK);
+    CHECK(r.closed);
+    CHECK(r.manifold);
+    CHECK(r.oriented);
+    CHECK_EQ(r.boundary_edges, 0);
+    CHECK(r.volume > 0);
+    cg_report_free(&r);
+    cg_mesh_free(&m);
+
+    /* max_hole_edges leaves the big ones alone */
+    if (!load("broken/cgal_mech-holes-shark.off", &m)) return;
+    CHECK(cg_cgal_fill_holes(&m, 10, &st, &err) == CG_OK);
+    CHECK_EQ(st.holes, 4);
+    CHECK_EQ(st.filled + st.skipped, 4);
+    CHECK(st.skipped >= 1);
+    cg_mesh_free(&m);
+}
+
+/* Attributes survive where the surface is untouched (spot: uvs, seams). */
+static void test_attributes(void) {
+    cg_mesh m;
+    if (!load("scans/spot_triangulated.obj", &m)) return;
+    REQUIRE(m.uv != NULL);
+    cg_mesh c;
+    cg_error err = {0};
+    REQUIRE(cg_mesh_copy(&c, &m, &err) == CG_OK);
+    /* open one hole: drop face 0, fill it back */
+    memmove(c.corners, c.corners + 3, sizeof(uint32_t) * 3 * (c.nf - 1));
+    c.nf--;
+    c.ncorners -= 3;
+    cg_fill_stats st;
+    CHECK(cg_cgal_fill_holes(&c, 0, &st, &err) == CG_OK);
+    CHECK_EQ(st.filled, 1);
+    CHECK(c.uv != NULL);
+    CHECK_EQ(c.nf, m.nf);
+    /* every original face except the refilled one is there with its uvs */
+    uint32_t same = 0;
+    for (uint32_t f = 0; f + 1 < c.nf && f + 1 < m.nf; f++) {
+        int ok = 1;
+        for (int k = 0; k < 3; k++) {
+            const uint32_t a = c.corners[3 * f + k], b = m.corners[3 * (f + 1) + k];
+            ok &= memcmp(c.pos + 3 * a, m.pos + 3 * b, 12) == 0 && memcmp(c.uv + 2 * a, m.uv + 2 * b, 8) == 0;
+        }
+        same += ok;
+    }
+    CHECK_EQ(same, m.nf - 1);
+    cg_mesh_free(&c);
+    cg_mesh_free(&m);
+}
+
+static void test_pipeline(void) {
+    static const char *files[] = {"broken/admesh_block_fill-holes-bad.stl", "broken/cgal_mech-holes-shark.off",
+                                  "broken/cgal_blobby-shuffled.off", "broken/trimesh_multibody.stl"};
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        cg_mesh m;
+        if (!load(files[i], &m)) continue;
+        cg_error err = {0};
+        double t0 = now();
+        cg_result rc = cg_cgal_repair_pipeline(&m, &err);
+        cg_report r;
+        cg_report_options ro = {0};
+        CHECK(rc == CG_OK);
+        if (rc != CG_OK || cg_report_compute(&m, &ro, &r, &err) != CG_OK) { cg_mesh_free(&m); continue; }
+        fprintf(stderr, "   pipeline %-40s closed %d manifold %d oriented %d volume %.4g, %.3f s\n", files[i],
+                r.closed, r.manifold, r.oriented, r.volume, now() - t0);
+        CHECK(r.closed && r.manifold && r.oriented && r.volume > 0);
+        cg_report_free(&r);
+        cg_mesh_free(&m);
+    }
+}
+
+/* Timing on the 96k-triangle horse (reported, not asserted). */
+static void test_horse_timing(void) {
+    cg_mesh m;
+    if (!load("scans/horse.ply", &m)) return;
+    cg_error err = {0};
+    double t0 = now();
+    int64_t n = count_si(&m);
+    double t1 = now();
+    uint64_t after = 0;
+    cg_result rr = cg_cgal_resolve_self_intersections(&m, &after, &err);
+    double t2 = now();
+    cg_fill_stats st;
+    cg_result rf = cg_cgal_fill_holes(&m, 0, &st, &err);
+    double t3 = now();
+    fprintf(stderr, "   horse %u faces: self_intersections %lld pairs %.3f s; resolve %s (%llu left) %.3f s; "
+            "fill %s (%u holes) %.3f s\n", m.nf, (long long)n, t1 - t0, rr == CG_OK ? "ok" : err.msg,
+            (unsigned long long)after, t2 - t1, rf == CG_OK ? "ok" : err.msg, st.holes, t3 - t2);
+    CHECK(n >= 0);
+    CHECK(rr == CG_OK);
+    CHECK(rf == CG_OK);
+    cg_mesh_free(&m);
+}
+
+int main(void) {
+    RUN(test_small);
+    RUN(test_counts);
+    RUN(test_pairs_list);
+    RUN(test_resolve_camel);
+    RUN(test_fill_shark);
+    RUN(test_attributes);
+    RUN(test_pipeline);
+    RUN(test_horse_timing);
+    return TEST_RESULT();
+}
+#endif

@@ -1,0 +1,66 @@
+#!/bin/bash
+# cg-repair: single files, pipes, --closed, --json, batch mode with a broken
+# file among good ones, concurrent runs under xargs -P.
+. "$(dirname "$0")/common.bash"
+R=$BIN/cg-repair
+[ -x "$R" ] || { echo "skip: $R not built"; exit 0; }
+B=$DATA/broken
+[ -d "$B" ] || { echo "skip: corpus absent"; exit 0; }
+
+# one file: a cracked CAD STL comes out clean (cg-check exit 0)
+expect_exit 0 "$R" "$B/trimesh_featuretype.STL" -o "$T/feat.ply"
+[ -x "$BIN/cg-check" ] && expect_exit 0 "$BIN/cg-check" "$T/feat.ply"
+expect_exit 0 "$R" --closed "$B/admesh_block_fill-holes-bad.stl" -o "$T/block.stl"
+[ -x "$BIN/cg-check" ] && expect_exit 0 "$BIN/cg-check" "$T/block.stl"
+
+# pipes: stdin -> binary PLY on stdout
+"$R" < "$B/cgal_cube-shuffled.off" > "$T/pipe.ply" 2>"$T/err"
+check "stdout is PLY" [ "$(head -c 3 "$T/pipe.ply")" = "ply" ]
+
+# --closed: an unclosable soup still writes its output, exit 1
+expect_exit 1 "$R" --closed "$B/trimesh_soup.stl" -o "$T/soup.ply"
+check "output written despite --closed" [ -s "$T/soup.ply" ]
+expect_exit 0 "$R" "$B/trimesh_soup.stl" -o "$T/soup2.ply"
+expect_exit 3 "$R" "$B/draco_inf_nan.obj" -o "$T/nan.ply"
+expect_exit 2 "$R" --max-hole x "$B/trimesh_soup.stl"
+
+# --report on stderr, --json on stdout
+"$R" --report "$B/assimp_sphereWithHole.stl" -o "$T/s.ply" >"$T/out" 2>"$T/err"
+check "report on stderr" grep -q "boundary edges" "$T/err"
+check "report lists steps" grep -q "fill" "$T/err"
+check "nothing on stdout" [ ! -s "$T/out" ]
+"$R" --json "$B/assimp_sphereWithHole.stl" -o "$T/s.ply" >"$T/j.json"
+check "json shape" [ "$(json "$T/j.json" "j['result'], j['before']['boundary_edges'], j['after']['boundary_edges'], j['after']['closed'], len(j['steps']) > 5, j['holes_filled'] >= 1")" = "ok 9 0 True True True" ]
+"$R" --no-fill --json "$B/assimp_sphereWithHole.stl" -o "$T/s.ply" >"$T/j.json"
+check "--no-fill leaves the hole" [ "$(json "$T/j.json" "j['result'], j['after']['boundary_edges'] > 0")" = "open True" ]
+
+# batch: good files, a directory, and a garbage file; originals untouched
+mkdir -p "$T/in/sub"
+cp "$B/admesh_block_nearby-bad.stl" "$B/cgal_cube-shuffled.off" "$T/in/"
+cp "$B/trimesh_multibody.stl" "$T/in/sub/"
+head -c 3000 /dev/urandom > "$T/in/garbage.stl"
+sum0=$(find "$T/in" -type f | sort | xargs cat | md5sum)
+"$R" --json -o "$T/bout/" "$T/in" >"$T/batch.jsonl" 2>"$T/err"; rc=$?
+check "batch exit 3 with an unreadable file ($rc)" [ "$rc" = 3 ]
+check "batch: one JSON line per file" [ "$(wc -l < "$T/batch.jsonl")" = 4 ]
+check "batch: garbage failed, others ok" [ "$(python3 -c "
+import json,sys
+r={json.loads(l)['file'].split('/')[-1]: json.loads(l)['result'] for l in open(sys.argv[1])}
+print(r['garbage.stl'], r['admesh_block_nearby-bad.stl'], r['cgal_cube-shuffled.off'], r['trimesh_multibody.stl'])" "$T/batch.jsonl")" = "failed ok ok ok" ]
+check "batch outputs" [ -s "$T/bout/admesh_block_nearby-bad.stl" -a -s "$T/bout/cgal_cube-shuffled.off" -a -s "$T/bout/trimesh_multibody.stl" ]
+check "originals untouched" [ "$(find "$T/in" -type f | sort | xargs cat | md5sum)" = "$sum0" ]
+# table output and -f
+"$R" -f ply -o "$T/out2" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl" >"$T/table" 2>"$T/err"; rc=$?
+check "table exit 0 ($rc)" [ "$rc" = 0 ]
+check "table rows" grep -q "trimesh_soup.stl *open" "$T/table"
+check "-f ply names" [ -s "$T/out2/cgal_cube-shuffled.ply" -a -s "$T/out2/trimesh_soup.ply" ]
+expect_exit 1 "$R" --closed -o "$T/out3/" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl"
+expect_exit 2 "$R" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl"
+
+# concurrent runs under xargs -P2 never collide
+mkdir -p "$T/px"
+printf '%s\0' "$T/in/admesh_block_nearby-bad.stl" "$T/in/cgal_cube-shuffled.off" "$T/in/sub/trimesh_multibody.stl" |
+  xargs -0 -P2 -I{} sh -c '"$0" "$1" -o "$2/$(basename "$1").ply"' "$R" {} "$T/px"
+check "xargs -P2 outputs" [ "$(ls "$T/px"/*.ply 2>/dev/null | wc -l)" -ge 3 ]
+check "no temporaries left" [ -z "$(ls -a "$T/px" "$T/bout" | grep -E '^\.(tmp|cg)')" ]
+finish
