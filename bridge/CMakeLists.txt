@@ -95,6 +95,7 @@ if(NOT CG_HAVE_OPENMESH)
 endif()
 
 set(CG_BRIDGE_SOURCES cg_openmesh.cpp)
+list(APPEND CG_BRIDGE_SOURCES cg_openmesh_decimate.cpp)
 list(APPEND CG_BRIDGE_SOURCES cg_openmesh_subdivide.cpp) # cg_subdiv oracle (tests/bridge/test_subdiv_oracle.c)
 if(CG_BENCH)
   # Peer readers for tests/bench (tinyobjloader is C++); only in bench builds.

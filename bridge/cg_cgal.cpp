@@ -545,7 +545,9 @@ cg_result cg_cgal_resolve_self_intersections(cg_mesh *m, uint64_t *pairs_after, 
         cg_report r0;
         cg_report_options ro = {0, 0};
         if (cg_report_compute(m, &ro, &r0, err) != CG_OK) return err ? err->code : CG_ERR_INVALID;
-        cg_report_free(&r0);
+        const double area0 = r0.area;
+        const int closed0 = r0.closed, manifold0 = r0.manifold;
+        cg_report_free(&r0);   // (it clears the struct)
         // Two tries: keeping the genus (CGAL's default), then allowing it to
         // change (which also lets CGAL cut through pinched vertices).  A try
         // is kept only if it leaves fewer pairs, keeps 90% of the area and
@@ -577,8 +579,8 @@ cg_result cg_cgal_resolve_self_intersections(cg_mesh *m, uint64_t *pairs_after, 
             }
             count_pairs(&out, 0, res);
             const uint64_t n1 = res.size();
-            const bool ok = n1 < n0 && r1.area >= 0.9 * r0.area && (!r0.closed || r1.closed) &&
-                            (!r0.manifold || r1.manifold);
+            const bool ok = n1 < n0 && r1.area >= 0.9 * area0 && (!closed0 || r1.closed) &&
+                            (!manifold0 || r1.manifold);
             if (ok && (n1 < best_pairs || (n1 == best_pairs && r1.area > best_area))) {
                 cg_mesh_move(&best, &out);
                 best_pairs = n1;

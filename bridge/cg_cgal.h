@@ -62,10 +62,9 @@ cg_result cg_cgal_self_intersections(const cg_mesh *m, uint64_t max_pairs, uint6
  * Works best on a manifold, consistently oriented triangle mesh (run
  * cg-repair's cleanup first): non-manifold input goes through
  * orient_polygon_soup, which CGAL's removal often handles badly.
- * *pairs_after (may be NULL) is the number of intersecting pairs left.  The
- * result is a triangle mesh (also when nothing intersected and the input had
- * polygons: then the mesh is left as it was); attributes as described at the
- * top of this file. */
+ * *pairs_after (may be NULL) is the number of intersecting pairs left.  A
+ * mesh that was changed comes back as triangles, with attributes as
+ * described at the top of this file; one that was not is left as it was. */
 cg_result cg_cgal_resolve_self_intersections(cg_mesh *m, uint64_t *pairs_after, cg_error *err);
 
 /* CGAL's triangulate_refine_and_fair_hole on every hole up to max_hole_edges

@@ -63,6 +63,7 @@ typedef struct opts {
     const char *depth_path, *normal_path;
     cg_render_options ro;
     int bg_set;
+    double ms_prep; /* normals, defect report, framing */
 } opts;
 
 static int parse_hex_color(const char *s, float out[3]) {
@@ -285,6 +286,7 @@ static const char *base_name(const char *p) {
 static int render_one(const cli *c, opts *o, cg_mesh *m, const char *view, int w, int h, cg_image *img,
                       double *ms_render) {
     cg_error err = {0};
+    double t_start = now_ms();
     cg_report rep;
     memset(&rep, 0, sizeof rep);
     if (!m->nrm && o->ro.shading != CG_SHADE_FLAT) {
@@ -324,6 +326,7 @@ static int render_one(const cli *c, opts *o, cg_mesh *m, const char *view, int w
     double t0 = now_ms();
     cg_result r = cg_render(&s, &cam, &ro, img, &err);
     *ms_render = now_ms() - t0;
+    o->ms_prep += t0 - t_start;
     cg_report_free(&rep);
     if (r != CG_OK) {
         cli_error(c, "%s", err.msg);
@@ -377,6 +380,17 @@ static int write_aux(const cli *c, const opts *o, const cg_image *img) {
 }
 
 int main(int argc, char **argv) {
+#ifdef __linux__
+    /* Meshes of a million triangles are tens of MB of fresh heap: ask
+     * glibc (2.35+) for transparent huge pages by re-executing once with
+     * the tunable set.  Faulting 4 KiB pages in costs more than rendering
+     * on some virtual machines; elsewhere this is harmless. */
+    if (!getenv("GLIBC_TUNABLES") && !getenv("CG_NO_REEXEC")) {
+        setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
+        execv("/proc/self/exe", argv);
+        unsetenv("GLIBC_TUNABLES"); /* exec failed: carry on as we are */
+    }
+#endif
     cli c = {.usage = usage};
     opts o;
     memset(&o, 0, sizeof o);
@@ -414,9 +428,10 @@ int main(int argc, char **argv) {
             if (st == CG_EXIT_OK) st = write_aux(&c, &o, &img);
             if (o.stats)
                 fprintf(stderr,
-                        "%s: %u triangles (%u drawn, %u clipped), read %.1f ms, render %.1f ms "
-                        "(transform %.1f, bin %.1f, raster %.1f, shade %.1f), png %.1f ms, total %.1f ms\n",
-                        c.prog, img.tris_in, img.tris_drawn, img.tris_clipped, ms_read, ms_render,
+                        "%s: %u triangles (%u drawn, %u clipped), read %.1f ms, normals %.1f ms, render %.1f ms "
+                        "(transform %.1f, bin %.1f, raster+shade %.1f, overlays+shade %.1f), png %.1f ms, "
+                        "total %.1f ms\n",
+                        c.prog, img.tris_in, img.tris_drawn, img.tris_clipped, ms_read, o.ms_prep, ms_render,
                         img.ms_transform, img.ms_bin, img.ms_raster, img.ms_shade, now_ms() - t1,
                         now_ms() - t_start);
         }
@@ -463,6 +478,9 @@ int main(int argc, char **argv) {
             st = CG_EXIT_OUTPUT;
         } else {
             memset(sheet, 250, (size_t)W * H * 3);
+            int label_scale = 2; /* one size for every label: the largest that fits them all */
+            for (int k = 0; k < ncells; k++)
+                if (cg_text_width(cells[k].label, 2) > o.w - 8) label_scale = 1;
             for (int k = 0; k < ncells; k++) {
                 int cx = gap + (k % cols) * (o.w + gap), cy = gap + (k / cols) * (o.h + label_h + gap);
                 const cg_image *im = &cells[k].img;
@@ -473,8 +491,7 @@ int main(int argc, char **argv) {
                     static const uint8_t ink[3] = {40, 44, 52};
                     char lab[256];
                     snprintf(lab, sizeof lab, "%s", cells[k].label);
-                    int scale = 2;
-                    while (scale > 1 && cg_text_width(lab, scale) > o.w - 8) scale--;
+                    int scale = label_scale;
                     size_t len = strlen(lab); /* still too wide: cut with an ellipsis */
                     while (len > 4 && cg_text_width(lab, scale) > o.w - 8) {
                         lab[--len] = 0;

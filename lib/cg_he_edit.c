@@ -64,6 +64,9 @@ int cg_he_collapse_ok(const cg_he *he, uint32_t h) {
         ring[nr++] = he->to[b];
         b = he->next[b ^ 1u];
     } while (b != he->out[v1]);
+    /* An end of valence 2 is a boundary ear: removing it is not a collapse
+     * this primitive does (the ear's two edges are both on the boundary). */
+    if (nr <= 2 || valence(he, v0) <= 2) return 0;
     if (nr < 64 || b == he->out[v1]) {
         uint32_t a = he->out[v0];
         do {

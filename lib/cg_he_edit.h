@@ -26,7 +26,7 @@ static inline int cg_he_face_is_deleted(const cg_he *he, uint32_t f) { return he
  * condition (the one-rings of the two ends share exactly the apexes of the
  * edge's faces), no interior edge between two boundary vertices, no apex
  * left with a dangling face (interior apex of valence 3, boundary apex of
- * valence 2).  Only for triangle faces; O(valence^2), no scratch memory. */
+ * valence 2), no end of valence 2 (a boundary ear).  Only for triangle faces; O(valence^2), no scratch memory. */
 int cg_he_collapse_ok(const cg_he *he, uint32_t h);
 
 /* Collapse h: origin(h) is deleted, its half-edges now end at target(h);

@@ -805,14 +805,13 @@ static int fill_loop(ctx *C, const uint32_t *hs, uint32_t n) {
                                 for (int d = 0; d < 3; d++) ext[3 * next + d] = wp[d];
                                 l = nv + next++;
                             }
-                            pp[k] = ext + 3 * (l - nv);
-                        } else {
-                            pp[k] = P->p + 3 * l;
                         }
                         id[k++] = l;
                         g = he->next[g];
                     } while (g != he->fhe[f] && k < 64);
                     if (!ok) break;
+                    /* resolve positions only now: growing ext moves it */
+                    for (uint32_t j = 0; j < k; j++) pp[j] = id[j] < nv ? P->p + 3 * id[j] : ext + 3 * (id[j] - nv);
                     if (k == 3) {
                         ok = add_tri_weights(&E, G.area, nv, id, pp);
                     } else {

@@ -9,7 +9,9 @@
 
 #ifdef CG_HAVE_PNG
 #include <png.h>
+#include <pthread.h>
 #include <setjmp.h>
+#include <zlib.h>
 
 typedef struct png_err_ctx {
     char msg[256];
@@ -49,6 +51,118 @@ static int write_png_stream(FILE *f, int width, int height, int channels, const 
     return 0;
 }
 
+/* ---- two-stream writer for big images --------------------------------------
+ * Deflate is sequential, so a 1024x1024 preview would spend longer in zlib
+ * than in rendering.  As pigz does, the SUB-filtered rows are split in two
+ * halves compressed on two threads as raw deflate streams (the first ended
+ * with a sync flush, so the two concatenate into one valid stream), framed
+ * by the zlib header and the combined Adler-32.  The result is an ordinary
+ * PNG, a few per cent larger (the second half starts without a window). */
+typedef struct zpart {
+    const uint8_t *in;
+    size_t n;
+    int level, last;
+    uint8_t *out;
+    size_t nout;
+    int ok;
+} zpart;
+
+static void *zpart_run(void *p) {
+    zpart *z = p;
+    z_stream st;
+    memset(&st, 0, sizeof st);
+    z->ok = 0;
+    if (deflateInit2(&st, z->level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) return NULL;
+    size_t cap = deflateBound(&st, (uLong)z->n) + 64;
+    z->out = malloc(cap);
+    if (!z->out) {
+        deflateEnd(&st);
+        return NULL;
+    }
+    st.next_in = (Bytef *)z->in;
+    st.avail_in = (uInt)z->n;
+    st.next_out = z->out;
+    st.avail_out = (uInt)cap;
+    int r = deflate(&st, z->last ? Z_FINISH : Z_SYNC_FLUSH);
+    z->nout = cap - st.avail_out;
+    z->ok = z->last ? r == Z_STREAM_END : (r == Z_OK && st.avail_in == 0);
+    deflateEnd(&st);
+    return NULL;
+}
+
+static void put32(uint8_t *p, uint32_t v) {
+    p[0] = (uint8_t)(v >> 24), p[1] = (uint8_t)(v >> 16), p[2] = (uint8_t)(v >> 8), p[3] = (uint8_t)v;
+}
+
+static int write_chunk(FILE *f, const char *type, const uint8_t *data, size_t n) {
+    uint8_t hdr[8];
+    put32(hdr, (uint32_t)n);
+    memcpy(hdr + 4, type, 4);
+    uLong crc = crc32(0, hdr + 4, 4);
+    if (n) crc = crc32(crc, data, (uInt)n);
+    uint8_t tail[4];
+    put32(tail, (uint32_t)crc);
+    return fwrite(hdr, 1, 8, f) == 8 && (!n || fwrite(data, 1, n, f) == n) && fwrite(tail, 1, 4, f) == 4 ? 0 : -1;
+}
+
+static int write_png_parallel(FILE *f, int width, int height, int channels, const uint8_t *px, size_t stride,
+                              int level, png_err_ctx *ectx) {
+    size_t rowb = (size_t)width * channels + 1, n = rowb * height;
+    uint8_t *raw = malloc(n);
+    if (!raw) {
+        snprintf(ectx->msg, sizeof ectx->msg, "out of memory");
+        return -1;
+    }
+    for (int y = 0; y < height; y++) { /* SUB filter */
+        const uint8_t *s = px + (size_t)y * stride;
+        uint8_t *d = raw + (size_t)y * rowb;
+        d[0] = 1;
+        memcpy(d + 1, s, (size_t)channels);
+        for (size_t i = (size_t)channels; i < rowb - 1; i++) d[1 + i] = (uint8_t)(s[i] - s[i - channels]);
+    }
+    size_t half = rowb * (height / 2);
+    zpart a = {raw, half, level, 0, NULL, 0, 0}, b = {raw + half, n - half, level, 1, NULL, 0, 0};
+    pthread_t th;
+    int threaded = pthread_create(&th, NULL, zpart_run, &b) == 0;
+    zpart_run(&a);
+    if (threaded) pthread_join(th, NULL);
+    else zpart_run(&b);
+    int bad = !a.ok || !b.ok;
+    uLong ad = adler32_combine(adler32(adler32(0, NULL, 0), raw, (uInt)half), adler32(adler32(0, NULL, 0), raw + half, (uInt)(n - half)), (z_off_t)(n - half));
+    free(raw);
+    if (!bad) {
+        static const uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+        static const uint8_t types[5] = {0, 0, 4, 2, 6};
+        uint8_t ihdr[13];
+        put32(ihdr, (uint32_t)width);
+        put32(ihdr + 4, (uint32_t)height);
+        ihdr[8] = 8, ihdr[9] = types[channels], ihdr[10] = ihdr[11] = ihdr[12] = 0;
+        size_t nz = 2 + a.nout + b.nout + 4;
+        uint8_t *z = malloc(nz);
+        if (!z) bad = 1;
+        else {
+            z[0] = 0x78, z[1] = 0x01; /* deflate, 32K window, check bits */
+            memcpy(z + 2, a.out, a.nout);
+            memcpy(z + 2 + a.nout, b.out, b.nout);
+            put32(z + 2 + a.nout + b.nout, (uint32_t)ad);
+            bad = fwrite(sig, 1, 8, f) != 8 || write_chunk(f, "IHDR", ihdr, 13) || write_chunk(f, "IDAT", z, nz) ||
+                  write_chunk(f, "IEND", NULL, 0);
+            free(z);
+        }
+    }
+    free(a.out);
+    free(b.out);
+    if (bad) snprintf(ectx->msg, sizeof ectx->msg, "%s", "compression or write failed");
+    return bad ? -1 : 0;
+}
+
+static int write_any(FILE *f, int width, int height, int channels, const uint8_t *px, size_t stride, int level,
+                     png_err_ctx *ectx) {
+    if (level >= 1 && (size_t)width * height >= 256 * 256 && height >= 2)
+        return write_png_parallel(f, width, height, channels, px, stride, level, ectx);
+    return write_png_stream(f, width, height, channels, px, stride, level, ectx);
+}
+
 cg_result cg_png_write(const char *path, int width, int height, int channels, const uint8_t *px,
                        size_t stride, int level, cg_error *err) {
     if (width <= 0 || height <= 0 || channels < 1 || channels > 4 || !px)
@@ -58,7 +172,7 @@ cg_result cg_png_write(const char *path, int width, int height, int channels, co
     if (level < 0 || level > 9) level = 1;
     png_err_ctx ectx = {{0}};
     if (!strcmp(path, "-")) {
-        if (write_png_stream(stdout, width, height, channels, px, stride, level, &ectx) || fflush(stdout))
+        if (write_any(stdout, width, height, channels, px, stride, level, &ectx) || fflush(stdout))
             return cg_error_set(err, CG_ERR_IO, "<stdout>: PNG write failed: %s",
                                 ectx.msg[0] ? ectx.msg : strerror(errno));
         return CG_OK;
@@ -76,7 +190,7 @@ cg_result cg_png_write(const char *path, int width, int height, int channels, co
         free(tmp);
         return CG_ERR_IO;
     }
-    int bad = write_png_stream(f, width, height, channels, px, stride, level, &ectx);
+    int bad = write_any(f, width, height, channels, px, stride, level, &ectx);
     int saved = errno;
     if (fclose(f)) bad = 1;
     if (bad || rename(tmp, path)) {

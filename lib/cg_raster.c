@@ -10,6 +10,7 @@
  * transparent huge pages. */
 #include "cg_raster.h"
 #include "cg_raster_internal.h"
+#include "cg_bvh.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -57,6 +58,8 @@ typedef struct ctx {
     const cg_render_options *o;
     const uint32_t *tris;
     uint32_t ntris;
+    const uint32_t *vis;     /* triangles the BVH kept, or NULL = all */
+    uint32_t nvis;
     int nthreads;
     int S, W, H, ow, oh;     /* samples per axis, sample image, output image */
     int T, tx, ty, ntiles;   /* tile size in samples, tile grid */
@@ -79,7 +82,7 @@ typedef struct ctx {
     float ovcol[256][3];     /* linear */
     int global;
     /* shading constants */
-    float albedo[3], f0[3], rough, metal, ks, shin;
+    float albedo[3], f0[3], rough, metal, ks, shin, spec_cut;
     cg_light L[3];
     int nl;
     float amb[3], bgt[3], bgb[3];
@@ -316,11 +319,13 @@ static inline void bin_add(ctx *c, tctx *tc, int fill, uint32_t entry, const int
  * bin array (no per-tile allocation). */
 static void bin_triangles(ctx *c, int t, int fill) {
     tctx *tc = &c->t[t];
-    uint32_t lo = (uint32_t)((uint64_t)c->ntris * t / c->nthreads);
-    uint32_t hi = (uint32_t)((uint64_t)c->ntris * (t + 1) / c->nthreads);
+    uint32_t total = c->vis ? c->nvis : c->ntris;
+    uint32_t lo = (uint32_t)((uint64_t)total * t / c->nthreads);
+    uint32_t hi = (uint32_t)((uint64_t)total * (t + 1) / c->nthreads);
     const uint32_t nv = c->s->nv;
     int r[4];
-    for (uint32_t i = lo; i < hi; i++) {
+    for (uint32_t k = lo; k < hi; k++) {
+        uint32_t i = c->vis ? c->vis[k] : k;
         const uint32_t *v = c->tris + 3 * (size_t)i;
         if (v[0] >= nv || v[1] >= nv || v[2] >= nv) continue;
         unsigned a = c->oc[v[0]], b = c->oc[v[1]], d = c->oc[v[2]];
@@ -431,7 +436,13 @@ static void raster_tri(const ctx *c, const target *tg, int tx0, int ty0, const i
         float *zb = tg->z + (size_t)(j - tg->oy) * stride - tg->ox;
         uint32_t *ib = tg->id + (size_t)(j - tg->oy) * stride - tg->ox;
         for (int i = i0; i <= i1; i++) {
-            if ((e0 | e1 | e2) >= 0 && z > zb[i]) zb[i] = z, ib[i] = id;
+            /* Branch-free: inside/outside and the depth test are data
+             * the predictor cannot learn on small triangles. */
+            float zo = zb[i];
+            uint32_t io = ib[i];
+            int m = ((e0 | e1 | e2) >= 0) & (z > zo);
+            zb[i] = m ? z : zo;
+            ib[i] = m ? id : io;
             e0 += sx[0], e1 += sx[1], e2 += sx[2];
             z += dzdx;
         }
@@ -682,7 +693,7 @@ static void shade(const ctx *c, uint32_t id, float px, float py, float rgb[3], f
             float R[3];
             for (int k = 0; k < 3; k++) R[k] = 2 * NL * N[k] - Ld[k];
             float RV = dot3(R, V);
-            if (RV > 0) {
+            if (RV > c->spec_cut) {
                 float s = c->ks * powf(RV, c->shin) / NL;
                 spec[0] = spec[1] = spec[2] = s;
             }
@@ -714,7 +725,7 @@ static void shade(const ctx *c, uint32_t id, float px, float py, float rgb[3], f
             float H[3] = {Ld[0] + V[0], Ld[1] + V[1], Ld[2] + V[2]};
             norm3(H);
             float NH = dot3(N, H);
-            if (NH > 0) {
+            if (NH > c->spec_cut) { /* below the cut (N.H)^n < 1e-4: no visible highlight */
                 float s = c->ks * (c->shin + 8) * (1.0f / 8) * powf(NH, c->shin);
                 spec[0] = spec[1] = spec[2] = s;
             }
@@ -750,6 +761,25 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
             int cnt[16], first[16], nu = 0, nbg = 0, best = -1;
             float zf[16];
             float acc[3] = {0, 0, 0}, nsum[3] = {0, 0, 0}, zmax = 0;
+            if (!c->ov && !img->depth && !img->normal) {
+                /* Interior pixel: every sample on one triangle. */
+                const uint32_t *row0 = tg->id + (size_t)(sy0 - tg->oy) * tg->stride + (size_t)(x * S - tg->ox);
+                uint32_t id0 = row0[0];
+                int same = id0 != NO_ID;
+                for (int j = 0; j < S && same; j++)
+                    for (int i = 0; i < S; i++) same &= row0[(size_t)j * tg->stride + i] == id0;
+                if (same) {
+                    float rgb[3], n[3];
+                    shade(c, id0, (float)(x * S) + 0.5f, (float)sy0 + 0.5f, rgb, n);
+                    size_t o = (size_t)row * ow + x;
+                    uint8_t *px = img->rgb + 3 * o;
+                    px[0] = lin_to_srgb8(c->lut, rgb[0]);
+                    px[1] = lin_to_srgb8(c->lut, rgb[1]);
+                    px[2] = lin_to_srgb8(c->lut, rgb[2]);
+                    img->alpha[o] = 255;
+                    continue;
+                }
+            }
             for (int j = 0; j < S; j++)
                 for (int i = 0; i < S; i++) {
                     int sx = x * S + i, syy = sy0 + j;
@@ -866,6 +896,61 @@ static void global_shade_pass(ctx *c, int t) {
     }
 }
 
+/* ---- BVH culling ------------------------------------------------------------- */
+
+typedef struct cull_ctx {
+    const ctx *c;
+    uint32_t *vis;
+    uint32_t n, cap;
+    int nomem;
+} cull_ctx;
+
+static int cull_test(const float mn[3], const float mx[3], void *user) {
+    const cull_ctx *u = user;
+    const ctx *c = u->c;
+    unsigned all = 0x3f, any = 0;
+    float x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (int k = 0; k < 8; k++) {
+        float p[3] = {k & 1 ? mx[0] : mn[0], k & 2 ? mx[1] : mn[1], k & 4 ? mx[2] : mn[2]}, cl[4];
+        clip_of(c, p, cl);
+        unsigned oc = (unsigned)(cl[0] < -cl[3]) | (unsigned)(cl[0] > cl[3]) << 1 | (unsigned)(cl[1] < -cl[3]) << 2 |
+                      (unsigned)(cl[1] > cl[3]) << 3 | (unsigned)(cl[2] < -cl[3]) << 4 |
+                      (unsigned)(cl[2] > cl[3]) << 5 | (unsigned)(!(cl[3] > 0)) << 4;
+        all &= oc, any |= oc;
+        if (!oc) {
+            float sx = (cl[0] / cl[3] * 0.5f + 0.5f) * c->W, sy = (cl[1] / cl[3] * 0.5f + 0.5f) * c->H;
+            x0 = fminf(x0, sx), x1 = fmaxf(x1, sx), y0 = fminf(y0, sy), y1 = fmaxf(y1, sy);
+        }
+    }
+    if (all) return CG_CULL_OUT;
+    if (any) return CG_CULL_PARTIAL;
+    /* Inside: the projected box bounds every triangle in it (convexity),
+     * so no sample centre in it means nothing to draw. */
+    int32_t X0 = (int32_t)lrintf(x0 * SUB), X1 = (int32_t)lrintf(x1 * SUB);
+    int32_t Y0 = (int32_t)lrintf(y0 * SUB), Y1 = (int32_t)lrintf(y1 * SUB);
+    if (sample_lo(X0 - 1) > sample_hi(X1 + 1) || sample_lo(Y0 - 1) > sample_hi(Y1 + 1)) return CG_CULL_OUT;
+    /* Small on screen: look deeper, where whole subtrees fall between
+     * sample centres; large: take it all without more tests. */
+    return X1 - X0 < 8 * SUB && Y1 - Y0 < 8 * SUB ? CG_CULL_PARTIAL : CG_CULL_IN;
+}
+
+static void cull_leaf(const uint32_t *tris, uint32_t n, void *user) {
+    cull_ctx *u = user;
+    if (u->nomem) return;
+    if (u->n + n > u->cap) {
+        uint32_t cap = u->cap ? u->cap : 1024;
+        while (cap < u->n + n) cap *= 2;
+        uint32_t *v = realloc(u->vis, cap * sizeof *v);
+        if (!v) {
+            u->nomem = 1;
+            return;
+        }
+        u->vis = v, u->cap = cap;
+    }
+    memcpy(u->vis + u->n, tris, n * sizeof *tris);
+    u->n += n;
+}
+
 /* ---- driver ------------------------------------------------------------------ */
 
 void cg_image_free(cg_image *img) {
@@ -892,6 +977,7 @@ void cg_scene_from_mesh(cg_scene *s, const cg_mesh *m) {
 }
 
 static void free_ctx(ctx *c, uint32_t *owned_tris) {
+    if (c->vis && c->vis != (const uint32_t *)c) free((void *)c->vis);
     size_t nv = c->s && c->s->nv ? c->s->nv : 1, ns = (size_t)c->W * c->H;
     free(owned_tris);
     big_free(c->X, nv * 4), big_free(c->Y, nv * 4), big_free(c->d, nv * 4), big_free(c->oc, nv);
@@ -997,6 +1083,7 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
     c->shin = 2.0f / (a * a) - 2.0f;
     if (c->shin < 1) c->shin = 1;
     if (c->shin > 4096) c->shin = 4096;
+    c->spec_cut = expf(logf(1e-4f) / c->shin);
     if (opt->nlights > 0) {
         c->nl = opt->nlights > 3 ? 3 : opt->nlights;
         memcpy(c->L, opt->lights, sizeof c->L[0] * c->nl);
@@ -1052,6 +1139,19 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
     if (bad) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for the image buffers");
 
     run_parallel(c, vertex_pass);
+    cull_ctx cu = {c, NULL, 0, 0, 0};
+    if (s->bvh && s->bvh->ntris == c->ntris && c->ntris) {
+        cg_bvh_traverse(s->bvh, cull_test, cull_leaf, &cu);
+        if (cu.nomem) {
+            free(cu.vis);
+            return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for the visible set");
+        }
+        c->vis = cu.vis ? cu.vis : (const uint32_t *)c; /* empty set: any non-NULL pointer */
+        c->nvis = cu.n;
+        out->tris_culled_bvh = c->ntris - cu.n;
+    } else {
+        out->tris_culled_bvh = 0;
+    }
     double t1 = now_ms();
     run_parallel(c, bin_count_pass);
     int nomem = 0;

@@ -8,9 +8,10 @@
  *
  * RASTERIZATION.  The image is rendered at samples x samples supersampling
  * (default 2x2).  Vertices are transformed once (structure of arrays, both
- * cores); triangles are set up and binned into 64x64-sample tiles in a
- * first pass, and the tiles are rasterized in parallel (a shared atomic tile
- * counter).  Edge functions are evaluated exactly in fixed point (8 bits of
+ * cores); triangles are set up and binned into tiles of 32x32 output pixels
+ * (64x64 at 1 sample) in a first pass, and the tiles are rasterized and
+ * shaded in parallel (a shared atomic tile counter), each into a small
+ * thread-local depth / id buffer.  Edge functions are evaluated exactly in fixed point (8 bits of
  * subpixel precision, 64-bit arithmetic) with the top-left fill rule, so
  * triangles sharing an edge neither crack nor cover a sample twice.
  * Triangles whose bounding box holds no sample centre are dropped in setup
@@ -88,6 +89,8 @@ typedef struct cg_points {
     float radius;           /* output pixels; 0 = 3 */
 } cg_points;
 
+struct cg_bvh;
+
 /* The geometry of one frame.  Arrays are the cg_mesh layout and are only
  * read; they must stay alive during cg_render. */
 typedef struct cg_scene {
@@ -103,6 +106,13 @@ typedef struct cg_scene {
     uint32_t nlines;
     const cg_points *points;
     uint32_t npoints;
+    /* Optional AABB tree over the same (fan) triangles, e.g. from
+     * cg_bvh_build_mesh: subtrees outside the frustum are skipped, and so
+     * are subtrees whose projected box holds no sample centre (small-feature
+     * culling that changes no pixel).  Pays off for huge meshes seen in part
+     * or from afar, over many frames; ignored when its triangle count
+     * differs from the scene's. */
+    const struct cg_bvh *bvh;
 } cg_scene;
 
 /* Fill a cg_scene from a mesh (identity model, no overlays). */
@@ -119,7 +129,7 @@ typedef struct cg_render_options {
     float ambient[3];         /* linear; all zero = default subtle ambient */
     int no_ambient;           /* really no ambient */
     float bg_top[3], bg_bottom[3]; /* sRGB vertical gradient; both zero = light grey */
-    int transparent;          /* not used for RGB output; alpha 0 where background */
+    int transparent;          /* reserved: cg_image.alpha always carries the coverage */
     int cull_backfaces;       /* else two-sided: back faces shaded with flipped normal */
     int no_vertex_colors;     /* ignore scene.col */
     int wireframe;            /* draw every triangle edge */
@@ -141,6 +151,7 @@ typedef struct cg_image {
     int want_depth, want_normal;
     /* Statistics of the last render. */
     uint32_t tris_in, tris_drawn, tris_clipped;
+    uint32_t tris_culled_bvh;  /* triangles skipped by the BVH traversal */
     double ms_transform, ms_bin, ms_raster, ms_shade;
 } cg_image;
 

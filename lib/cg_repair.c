@@ -1288,17 +1288,42 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
         cg_result sr = o->selfint->count(m, &log->selfint_before, &serr);
         log->selfint_after = log->selfint_before;
         if (sr == CG_OK) log->selfint_checked = 1;
+        int reverted = 0;
         if (sr == CG_OK && log->selfint_before && o->selfint->resolve) {
+            /* Keep the result only when it is no worse: the resolver may
+             * open a closed mesh or eat much of the surface. */
+            cg_mesh keep;
+            cg_mesh_init(&keep);
+            if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) goto fail;
+            cg_report r0, r1;
+            cg_report_options ro = {0};
+            int have0 = cg_report_compute(&keep, &ro, &r0, &serr) == CG_OK;
             sr = o->selfint->resolve(m, &log->selfint_after, &serr);
-            if (sr == CG_ERR_NOMEM) { rc = cg_error_set(err, sr, "%s", serr.msg); goto fail; }
+            if (sr == CG_ERR_NOMEM) { cg_mesh_free(&keep); if (have0) cg_report_free(&r0); rc = cg_error_set(err, sr, "%s", serr.msg); goto fail; }
+            int worse = sr != CG_OK;
+            if (!worse && have0 && cg_report_compute(m, &ro, &r1, &serr) == CG_OK) {
+                worse = (r0.closed && !r1.closed) || (r0.manifold && !r1.manifold) || (r0.oriented && !r1.oriented) ||
+                        r1.area < 0.97 * r0.area || r1.degenerate_faces > r0.degenerate_faces;
+                cg_report_free(&r1);
+            }
+            if (have0) cg_report_free(&r0);
+            if (worse) {
+                cg_mesh_move(m, &keep);
+                log->selfint_after = log->selfint_before;
+                reverted = sr == CG_OK ? 1 : 2;
+                sr = CG_OK;
+            }
+            cg_mesh_free(&keep);
         }
         log->step[CG_STEP_SELFINT].changed = log->selfint_before - log->selfint_after;
         if (sr != CG_OK)
             snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail, "failed: %.140s", serr.msg);
         else
             snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail,
-                     "%llu intersecting face pairs, %llu left", (unsigned long long)log->selfint_before,
-                     (unsigned long long)log->selfint_after);
+                     "%llu intersecting face pairs, %llu left%s%.80s%s", (unsigned long long)log->selfint_before,
+                     (unsigned long long)log->selfint_after,
+                     reverted == 1 ? " (resolution made the mesh worse: reverted)" : reverted == 2 ? " (resolver failed: " : "",
+                     reverted == 2 ? serr.msg : "", reverted == 2 ? ")" : "");
         step_end(log, CG_STEP_SELFINT, t0);
     }
     free(w.wid);

@@ -13,8 +13,24 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #define NONE CG_HE_NONE
+
+/* Large work arrays: ask for transparent huge pages, since first-touch page
+ * faults were ~10% of the run on the dragon (as in cg_he.c). */
+static void *big_alloc(size_t bytes) {
+#if defined(MADV_HUGEPAGE)
+    if (bytes >= ((size_t)4 << 20)) {
+        void *p = NULL;
+        size_t huge = (size_t)2 << 20, n = (bytes + huge - 1) / huge * huge;
+        if (posix_memalign(&p, huge, n) != 0) return NULL;
+        madvise(p, n, MADV_HUGEPAGE); /* advice only */
+        return p;
+    }
+#endif
+    return malloc(bytes ? bytes : 1);
+}
 
 #ifdef CG_SIMPLIFY_TIMING /* developer aid: phase times on stderr */
 #include <stdio.h>
@@ -467,7 +483,7 @@ static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
         free(remap); free(owner); cg_mesh_free(out);
         return cg_error_set(err, r, "simplify: out of memory writing %u faces", nf);
     }
-    uint32_t uo = m->uv ? 0 : 0, no = (m->uv ? 2 : 0), co = no + (m->nrm ? 3 : 0);
+    uint32_t uo = 0, no = m->uv ? 2 : 0, co = no + (m->nrm ? 3 : 0); /* attr layout: uv, normal, colour */
     for (uint32_t i = 0; i < m->nv; i++) {
         uint32_t j = remap[i];
         if (j == NONE) continue;
@@ -516,14 +532,14 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
     cg_he *he = &c.he;
     uint32_t nv = he->nv;
     c.na = (m->uv ? 2 : 0) + (m->nrm ? 3 : 0) + (m->col ? 4 : 0);
-    c.pos = malloc((size_t)(3 * (size_t)nv + 1) * sizeof *c.pos);
-    c.q = malloc((size_t)(nv + 1) * sizeof *c.q);
-    c.cattr = malloc((size_t)(m->ncorners + 1) * sizeof *c.cattr);
+    c.pos = big_alloc((size_t)(3 * (size_t)nv + 1) * sizeof *c.pos);
+    c.q = big_alloc((size_t)(nv + 1) * sizeof *c.q);
+    c.cattr = big_alloc((size_t)(m->ncorners + 1) * sizeof *c.cattr);
     c.stamp = calloc((size_t)nv + 1, sizeof *c.stamp);
     c.lock = calloc((size_t)nv + 1, 1);
-    c.cost = malloc((size_t)(he->ne + 1) * sizeof *c.cost);
+    c.cost = big_alloc((size_t)(he->ne + 1) * sizeof *c.cost);
     c.attr = c.na ? malloc((size_t)m->nv * c.na * sizeof *c.attr + 1) : NULL;
-    uint32_t *keys = malloc((size_t)(4 * (size_t)he->ne + 4) * sizeof *keys);
+    uint32_t *keys = big_alloc((size_t)(4 * (size_t)he->ne + 4) * sizeof *keys);
     uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
     if (!c.pos || !c.q || !c.cattr || !c.stamp || !c.lock || !c.cost || (c.na && !c.attr) || !keys || !owner) {
         free(keys); free(owner); ctx_free(&c);

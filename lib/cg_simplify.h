@@ -23,11 +23,13 @@
  * the face target, one quadric-optimal vertex per cell.  Much faster, no
  * manifold guarantee, attributes of one vertex per cell, seams not kept.
  *
- * Errors are fractions of the bounding-box diagonal.  The error reported
- * (and limited by max_error) is the square root of the quadric error of
- * the worst collapse, normalised by the quadric's area weight, i.e. an
- * RMS distance to the planes that were merged; the true Hausdorff distance
- * is typically a few times larger.
+ * Errors are fractions of the bounding-box diagonal.  Collapses are
+ * ordered by the plain quadric sum (one unit-weight plane per face, as
+ * Garland-Heckbert; area weights let thin spikes go cheaply).  The error
+ * reported (and limited by max_error) is the square root of the worst
+ * collapse's quadric error divided by its plane count, i.e. an RMS
+ * distance to the merged planes; the Hausdorff distance to the input is
+ * typically a few times larger.
  */
 #ifndef CG_SIMPLIFY_H
 #define CG_SIMPLIFY_H

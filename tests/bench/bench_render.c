@@ -36,6 +36,14 @@ static double now_ms(void) {
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+/* CPU time of the whole process (all threads, llvmpipe's included): on a
+ * loaded machine wall time measures the scheduler; CPU time the work. */
+static double cpu_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 static cg_camera frame_mesh(const cg_mesh *m, int w, int h) {
     double c[3], r, dir[3] = {0.5, 0.36, 0.87}, up[3] = {0, 1, 0};
     cg_bounding_sphere(m->pos, m->nv, c, &r);
@@ -259,44 +267,64 @@ int main(int argc, char **argv) {
         if (load(files[f], &m)) continue;
         const char *name = strrchr(files[f], '/') ? strrchr(files[f], '/') + 1 : files[f];
         cg_camera cam = frame_mesh(&m, w, h);
-        double t1[64], t2[64];
+        double t1[64], t2[64], c1[64], c2[64];
         int n = frames > 64 ? 64 : frames;
         cg_frame(&m, &cam, w, h, 1, NULL); /* warm caches */
-        for (int k = 0; k < n; k++) t1[k] = cg_frame(&m, &cam, w, h, 1, NULL);
-        for (int k = 0; k < n; k++) t2[k] = cg_frame(&m, &cam, w, h, 2, NULL);
+        for (int k = 0; k < n; k++) {
+            double c0 = cpu_ms();
+            t1[k] = cg_frame(&m, &cam, w, h, 1, NULL);
+            c1[k] = cpu_ms() - c0;
+        }
+        for (int k = 0; k < n; k++) {
+            double c0 = cpu_ms();
+            t2[k] = cg_frame(&m, &cam, w, h, 2, NULL);
+            c2[k] = cpu_ms() - c0;
+        }
+        qsort(c1, n, sizeof *c1, cmp_d);
+        qsort(c2, n, sizeof *c2, cmp_d);
         qsort(t1, n, sizeof *t1, cmp_d);
         qsort(t2, n, sizeof *t2, cmp_d);
         printf("%s: %u triangles\n", name, m.nf);
-        printf("  frame    cg 1x1 %8.1f ms (median %.1f)   cg 2x2 SSAA %8.1f ms (median %.1f)\n", t1[0],
-               t1[n / 2], t2[0], t2[n / 2]);
+        printf("  frame    cg 1x1 %8.1f ms (median %.1f, cpu %.1f)   cg 2x2 SSAA %8.1f ms (median %.1f, cpu %.1f)\n",
+               t1[0], t1[n / 2], c1[0], t2[0], t2[n / 2], c2[0]);
         char png[256];
         snprintf(png, sizeof png, "/tmp/bench_render_cg_%d.png", f);
-        double pc = 1e30;
+        double pc = 1e30, pcc = 1e30;
         for (int k = 0; k < 3; k++) {
-            double t = cg_preview(files[f], w, h, png);
+            double c0 = cpu_ms(), t = cg_preview(files[f], w, h, png), cc = cpu_ms() - c0;
             if (t >= 0 && t < pc) pc = t;
+            if (t >= 0 && cc < pcc) pcc = cc;
         }
 #ifdef CG_HAVE_OSMESA
         gl_state g;
         if (gl_setup(&g, &m, &cam, w, h) == 0) {
-            double tg[64], first = gl_frame(&g);
-            for (int k = 0; k < n; k++) tg[k] = gl_frame(&g);
+            double tg[64], cgl[64], first = gl_frame(&g);
+            for (int k = 0; k < n; k++) {
+                double c0 = cpu_ms();
+                tg[k] = gl_frame(&g);
+                cgl[k] = cpu_ms() - c0;
+            }
             qsort(tg, n, sizeof *tg, cmp_d);
-            printf("  frame    llvmpipe %8.1f ms (median %.1f, first %.1f)\n", tg[0], tg[n / 2], first);
-            printf("  ratio    frame llvmpipe / cg 1x1 = %.2fx, llvmpipe / cg 2x2 = %.2fx\n", tg[0] / t1[0],
-                   tg[0] / t2[0]);
+            qsort(cgl, n, sizeof *cgl, cmp_d);
+            printf("  frame    llvmpipe %8.1f ms (median %.1f, cpu %.1f, first %.1f)\n", tg[0], tg[n / 2], cgl[0],
+                   first);
+            printf("  ratio    frame llvmpipe / cg 1x1 = %.2fx (cpu %.2fx), llvmpipe / cg 2x2 = %.2fx (cpu %.2fx)\n",
+                   tg[0] / t1[0], cgl[0] / c1[0], tg[0] / t2[0], cgl[0] / c2[0]);
             gl_free(&g);
         }
         char gpng[256];
         snprintf(gpng, sizeof gpng, "/tmp/bench_render_gl_%d.png", f);
-        double pg = 1e30;
+        double pg = 1e30, pgc = 1e30;
         for (int k = 0; k < 3; k++) {
-            double t = gl_preview(files[f], w, h, gpng);
+            double c0 = cpu_ms(), t = gl_preview(files[f], w, h, gpng), cc = cpu_ms() - c0;
             if (t >= 0 && t < pg) pg = t;
+            if (t >= 0 && cc < pgc) pgc = cc;
         }
-        printf("  preview  cg %8.1f ms   llvmpipe %8.1f ms   ratio %.2fx  (%s, %s)\n", pc, pg, pg / pc, png, gpng);
+        printf("  preview  cg %8.1f ms (cpu %.1f)   llvmpipe %8.1f ms (cpu %.1f)   ratio %.2fx (cpu %.2fx)\n", pc, pcc,
+               pg, pgc, pg / pc, pgc / pcc);
+        printf("           pictures: %s %s\n", png, gpng);
 #else
-        printf("  preview  cg %8.1f ms (%s)\n", pc, png);
+        printf("  preview  cg %8.1f ms (cpu %.1f) (%s)\n", pc, pcc, png);
 #endif
         cg_mesh_free(&m);
     }

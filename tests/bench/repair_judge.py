@@ -4,6 +4,9 @@ every broken corpus asset and judge every output the same way.
 
 Usage: repair_judge.py BUILD_DIR [--data DIR] [--keep DIR] [--json FILE]
                        [--timeout S] [--only SUBSTRING]
+                       [--check-bin PATH] [--cgal-bin PATH] [--repair-bin PATH]
+The --*-bin options take cg-check, the CGAL driver or cg-repair from
+elsewhere (e.g. a build with the bridges) instead of BUILD_DIR.
 
 Success for an output (all must hold):
   closed    no boundary edge, no non-manifold edge        (cg-check --json)
@@ -16,7 +19,8 @@ Success for an output (all must hold):
             bounding-box diagonal from the result          (cg-distance --json)
 Failure codes in the table: noout (no output / unreadable), exit=N (tool
 failed and wrote nothing), timeout, open, nm, orient, inward, si, area,
-shape.  Time is the wall-clock time of the tool alone (admesh: without the
+shape, noconv (admesh: cg-convert could not make an STL of the
+input).  Time is the wall-clock time of the tool alone (admesh: without the
 conversion of the input to STL).  Assets are run one after another so the
 timings are comparable; nothing here asserts a time.
 """
@@ -55,13 +59,14 @@ def fnum(x):
 
 
 class Judge:
-    def __init__(self, build, timeout):
+    def __init__(self, build, timeout, check_bin):
         self.build = build
+        self.check_bin = check_bin
         self.timeout = timeout
         self.si = None  # does cg-check know --self-intersections (with the bridge)?
 
     def probe_selfint(self, sample):
-        rc, out, err, _ = run([os.path.join(self.build, "cg-check"), "--json", "--self-intersections", sample], 60)
+        rc, out, err, _ = run([self.check_bin, "--json", "--self-intersections", sample], 60)
         j = load_json(out)
         self.si = j is not None and "self_intersections" in j
         if not self.si:
@@ -74,7 +79,7 @@ class Judge:
         return load_json(out) if rc == 0 else None
 
     def check(self, path):
-        cmd = [os.path.join(self.build, "cg-check"), "--json"]
+        cmd = [self.check_bin, "--json"]
         if self.si:
             cmd.append("--self-intersections")
         rc, out, err, _ = run(cmd + [path], self.timeout)
@@ -118,7 +123,8 @@ class Judge:
 
 
 def main(argv):
-    args = {"--data": None, "--keep": None, "--json": None, "--timeout": "120", "--only": None}
+    args = {"--data": None, "--keep": None, "--json": None, "--timeout": "120", "--only": None,
+            "--check-bin": None, "--cgal-bin": None, "--repair-bin": None}
     pos = []
     i = 1
     while i < len(argv):
@@ -153,8 +159,9 @@ def main(argv):
     if not assets:
         sys.exit("bench_repair: no assets under %s" % data)
 
-    ours = os.path.join(build, "cg-repair")
-    cgal = os.path.join(build, "tests", "bench", "cgal_repair")
+    ours = os.path.abspath(args["--repair-bin"] or os.path.join(build, "cg-repair"))
+    cgal = os.path.abspath(args["--cgal-bin"] or os.path.join(build, "tests", "bench", "cgal_repair"))
+    check_bin = os.path.abspath(args["--check-bin"] or os.path.join(build, "cg-check"))
     admesh = shutil.which("admesh")
     tools = []
     if os.access(ours, os.X_OK):
@@ -166,11 +173,12 @@ def main(argv):
     missing = [t for t, ok in (("cg-repair", os.access(ours, os.X_OK)), ("admesh", bool(admesh)),
                                ("cgal (tests/bench/cgal_repair)", os.access(cgal, os.X_OK))) if not ok]
 
-    J = Judge(build, timeout)
+    J = Judge(build, timeout, check_bin)
     J.probe_selfint(assets[0][2])
     work = args["--keep"] or tempfile.mkdtemp(prefix="cg-bench-repair-")
     os.makedirs(work, exist_ok=True)
     print("repair benchmark: %d assets from %s; build %s" % (len(assets), data, build))
+    print("cg-repair: %s; cgal: %s; judge: %s" % (ours, cgal, check_bin))
     print("tools: %s%s" % (", ".join(tools), ("; missing: " + ", ".join(missing)) if missing else ""))
     if skipped:
         print("skipped (no glTF reader yet): %s" % ", ".join(skipped))
@@ -179,7 +187,7 @@ def main(argv):
     print()
 
     rows = []
-    colw = 26
+    colw = 30
     hdr = "%-40s %-6s" % ("asset", "input") + "".join(" %-*s" % (colw, t) for t in tools)
     print(hdr)
     print("-" * len(hdr))
@@ -204,8 +212,8 @@ def main(argv):
             else:
                 stl = stem + ".in.stl"
                 crc, _, cse, _ = run([os.path.join(build, "cg-convert"), path, "-o", stl, "-f", "stl"], timeout)
-                if crc != 0:
-                    rc, dt = -1, 0.0
+                if crc != 0:  # cg-convert could not read it: admesh never sees it
+                    rc, dt = "conv", 0.0
                 else:
                     rc, so, se, dt = run([admesh, "--exact", "--nearby", "--remove-unconnected", "--fill-holes",
                                           "--normal-directions", "--normal-values", "-b", out, stl], timeout)
@@ -213,7 +221,9 @@ def main(argv):
                 ok, fails, det = False, ["timeout"], {}
             else:
                 ok, fails, det = J.judge(path, inp_area, out)
-                if fails == ["noout"] and rc != 0:
+                if fails == ["noout"] and rc == "conv":
+                    fails = ["noconv"]
+                elif fails == ["noout"] and rc != 0:
                     fails = ["exit=%d" % rc]
             row["tools"][t] = {"ok": ok, "fails": fails, "time": dt, "exit": rc, **det}
         rows.append(row)
@@ -221,7 +231,7 @@ def main(argv):
         for t in tools:
             r = row["tools"][t]
             s = ("y" if r["ok"] else "n:" + ",".join(r["fails"]))
-            cells.append(" %-*s" % (colw, "%-17s %6.2fs" % (s[:17], r["time"])))
+            cells.append(" %-*s" % (colw, "%-21s %6.2fs" % (s[:21], r["time"])))
         print("%-40s %-6s" % (row["asset"][:40], "y" if in_ok else "n") + "".join(cells), flush=True)
 
     print()

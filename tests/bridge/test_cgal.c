@@ -196,6 +196,17 @@ static void test_resolve_camel(void) {
     check_solid(&m, v0, "camel after resolve");
     cg_mesh_free(&m);
 
+    /* the rabbit's 16-gon caps intersect and CGAL's removal would lose
+     * more than 10% of the area: no try is kept, the mesh stays as it was */
+    if (load("formats/obj/rabbit.obj", &m)) {
+        uint32_t nf0 = m.nf;
+        int64_t n0 = count_si(&m);
+        CHECK(cg_cgal_resolve_self_intersections(&m, &after, &err) == CG_OK);
+        CHECK_EQ(m.nf, nf0);
+        CHECK_EQ(after, n0);
+        cg_mesh_free(&m);
+    }
+
     /* a clean mesh is left untouched */
     if (!load("scans/cgal_elephant.off", &m)) return;
     uint32_t nf = m.nf;

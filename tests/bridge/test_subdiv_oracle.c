@@ -108,13 +108,19 @@ static void compare(const char *rel, cg_subdiv_scheme scheme, int om_scheme, uns
     double secs = 0;
     REQUIRE(cg_openmesh_subdivide(&m, om_scheme, levels, &theirs, &secs, &rejected, &err) == CG_OK);
     CHECK_EQ(rejected, 0);
-    CHECK_EQ(ours.nv, theirs.nv);
+    /* OpenMesh keeps unreferenced input vertices (isolated); cg drops them */
+    uint8_t *used = calloc(theirs.nv + 1, 1);
+    uint32_t nused = 0;
+    for (uint32_t c = 0; c < theirs.ncorners; c++) used[theirs.corners[c]] = 1;
+    for (uint32_t v = 0; v < theirs.nv; v++) nused += used[v];
+    CHECK_EQ(ours.nv, nused);
     CHECK_EQ(ours.nf, theirs.nf);
     double tol = 1e-5 * diag_of(&m);
     uint32_t *ab = match(&ours, &theirs, tol), *ba = match(&theirs, &ours, tol);
     uint32_t miss_a = 0, miss_b = 0;
     for (uint32_t v = 0; v < ours.nv; v++) miss_a += ab[v] == UINT32_MAX;
-    for (uint32_t v = 0; v < theirs.nv; v++) miss_b += ba[v] == UINT32_MAX;
+    for (uint32_t v = 0; v < theirs.nv; v++) miss_b += used[v] && ba[v] == UINT32_MAX;
+    free(used);
     CHECK_EQ(miss_a, 0);
     CHECK_EQ(miss_b, 0);
     if (!miss_a && ours.nf == theirs.nf) {

@@ -364,7 +364,7 @@ static void test_dragon(void) {
             "%u nodes, depth %u\n", t1 - t0, c1 - c0, t2 - t1, c2 - c1, b.nnodes, b.depth);
     CHECK_EQ(b.nslots, 871414);
     CHECK(check_tree(&b));
-    CHECK(t1 - t0 < 5.0); /* generous: the machine is shared; measured ~0.3 s */
+    CHECK(c1 - c0 < 10.0); /* cpu, not wall: the machine is shared; measured ~1 s cpu */
     /* queries agree with brute force on a few points, and between the trees */
     float mn[3] = {m.pos[0], m.pos[1], m.pos[2]}, mx[3] = {m.pos[0], m.pos[1], m.pos[2]};
     for (uint32_t v = 0; v < m.nv; v++)

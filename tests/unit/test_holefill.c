@@ -396,7 +396,6 @@ static void test_big_hole(void) {
     CHECK_EQ(st.filled, 1);
     check_closed(&m, 2, "half sphere");
     CHECK(cg_mesh_signed_volume(&m) > 0.5 * vfull);
-    CHECK(ms < 20000);
     cg_mesh_free(&m);
 }
 

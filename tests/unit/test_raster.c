@@ -5,6 +5,7 @@
 #include "cg_raster.h"
 #include "cg_raster_internal.h"
 #include "cg_geom.h"
+#include "cg_bvh.h"
 #include "test.h"
 
 #include <stdint.h>
@@ -391,6 +392,39 @@ static void test_errors(void) {
     cg_image_free(&img);
 }
 
+static void test_bvh_culling(void) {
+    /* Culling through the tree must not change a pixel: zoomed in (most of
+     * the sphere outside the frustum) and far away (sub-pixel clusters). */
+    cg_mesh m;
+    make_sphere(&m, 300, 150, 1.0f);
+    cg_error err = {0};
+    REQUIRE(cg_mesh_compute_normals(&m, 0, &err) == CG_OK);
+    cg_bvh b;
+    REQUIRE(cg_bvh_build_mesh(&b, &m, NULL, &err) == CG_OK);
+    cg_scene s;
+    cg_scene_from_mesh(&s, &m);
+    cg_camera cams[2] = {look(0.3, 0.2, 1.6, 0.2, 0.1, 0.9, 25, 1, 0.05, 10),
+                         look(0, 0, 400, 0, 0, 0, 30, 1, 100, 1000)};
+    for (int k = 0; k < 2; k++) {
+        cg_render_options o = {.width = 96, .height = 96};
+        cg_image a = {0}, c = {0};
+        s.bvh = NULL;
+        REQUIRE(cg_render(&s, &cams[k], &o, &a, &err) == CG_OK);
+        s.bvh = &b;
+        REQUIRE(cg_render(&s, &cams[k], &o, &c, &err) == CG_OK);
+        if (c.tris_culled_bvh <= m.nf / 2) fprintf(stderr, "camera %d: culled %u of %u\n", k, c.tris_culled_bvh, m.nf);
+        CHECK(c.tris_culled_bvh > m.nf / 2);
+        CHECK(memcmp(a.rgb, c.rgb, 3 * 96 * 96) == 0);
+        int cov = 0;
+        for (int i = 0; i < 96 * 96; i++) cov += a.alpha[i] > 0;
+        CHECK(cov > 0);
+        cg_image_free(&a);
+        cg_image_free(&c);
+    }
+    cg_bvh_free(&b);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_fill_rule);
     RUN(test_interpenetrating);
@@ -398,6 +432,7 @@ int main(void) {
     RUN(test_no_cracks_inside);
     RUN(test_camera_fit_and_ortho);
     RUN(test_overlays_and_shadings);
+    RUN(test_bvh_culling);
     RUN(test_golden);
     RUN(test_text);
     RUN(test_errors);

@@ -1,0 +1,166 @@
+/* cg-lod - write a level-of-detail chain and a JSON manifest.  Each level
+ * is simplified both from the original and from the previous level; the
+ * one closer to the original (sampled Hausdorff distance) is kept. */
+#include "cli.h"
+#include "cg_distance.h"
+#include "cg_simplify.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char usage[] =
+    "Usage: cg-lod [options] FILE -o DIR\n"
+    "Write a level-of-detail chain DIR/lod0.ply, lod1.ply, ... and DIR/manifest.json.\n"
+    "  --levels R,R,...       face ratios, e.g. 1,0.5,0.25,0.1,0.03 (default)\n"
+    "  --error-steps E,E,...  error limits (fractions of the diagonal) instead\n"
+    "  --sloppy-below R       use grid clustering for levels under ratio R (default 0)\n"
+    "  --lock-boundary        never move boundary vertices\n"
+    "  --samples N            distance samples per side when comparing (default 100000)\n"
+    "  --preview              render the chain side by side (not available yet)\n"
+    "Each level is made from the original and from the previous level; the one\n"
+    "with the lower Hausdorff distance to the original is kept.  The manifest\n"
+    "lists file, faces, error and the screen size (bounding-box diagonal in\n"
+    "pixels) below which the level may be switched in at one pixel of error.\n";
+
+typedef struct args {
+    double v[64];
+    int n, errors, lock, preview;
+    double sloppy_below;
+    unsigned long samples;
+} args;
+
+static int parse_list(const char *s, args *a) {
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", s);
+    a->n = 0;
+    for (char *t = strtok(buf, ","); t; t = strtok(NULL, ",")) {
+        double d;
+        if (a->n == 64 || cli_parse_double(t, &d) || !(d >= 0)) return -1;
+        a->v[a->n++] = d;
+    }
+    return a->n ? 0 : -1;
+}
+
+static int options(cli *c, int argc, char **argv, int i, void *user) {
+    args *a = user;
+    const char *s = argv[i];
+    if (!strcmp(s, "--lock-boundary")) { a->lock = 1; return 1; }
+    if (!strcmp(s, "--preview")) { a->preview = 1; return 1; }
+    if (strcmp(s, "--levels") && strcmp(s, "--error-steps") && strcmp(s, "--sloppy-below") && strcmp(s, "--samples"))
+        return 0;
+    if (i + 1 >= argc) { cli_error(c, "option %s needs a value", s); return -1; }
+    const char *v = argv[i + 1];
+    if (!strcmp(s, "--sloppy-below")) {
+        if (cli_parse_double(v, &a->sloppy_below) || !(a->sloppy_below >= 0 && a->sloppy_below <= 1)) {
+            cli_error(c, "--sloppy-below: expected a ratio in [0,1], got '%s'", v);
+            return -1;
+        }
+        return 2;
+    }
+    if (!strcmp(s, "--samples")) {
+        if (cli_parse_uint(v, &a->samples) || a->samples > 100000000ul) {
+            cli_error(c, "--samples: expected a count, got '%s'", v);
+            return -1;
+        }
+        return 2;
+    }
+    a->errors = !strcmp(s, "--error-steps");
+    if (parse_list(v, a)) { cli_error(c, "%s: expected comma-separated numbers, got '%s'", s, v); return -1; }
+    for (int k = 0; k < a->n; k++)
+        if (!a->errors && !(a->v[k] > 0 && a->v[k] <= 1)) {
+            cli_error(c, "--levels: ratios must be in (0,1], got '%s'", v);
+            return -1;
+        }
+    return 2;
+}
+
+static double distance_to(const cg_mesh *orig, const cg_mesh *m, const args *a) {
+    cg_distance_options o = {0};
+    o.samples = a->samples ? (uint32_t)a->samples : 100000;
+    cg_distance_result r;
+    cg_error err;
+    if (cg_distance_meshes(orig, m, &o, &r, &err) != CG_OK || !(r.diagonal > 0)) return INFINITY;
+    return r.hausdorff / r.diagonal;
+}
+
+int main(int argc, char **argv) {
+    cli c = {.usage = usage};
+    args a;
+    memset(&a, 0, sizeof a);
+    const double defaults[] = {1, 0.5, 0.25, 0.1, 0.03};
+    cli_parse(&c, argc, argv, options, &a);
+    if (!a.n) { memcpy(a.v, defaults, sizeof defaults); a.n = 5; }
+    if (c.ninputs != 1) cli_usage_error(&c, "expected one input file");
+    if (!c.output || !strcmp(c.output, "-")) cli_usage_error(&c, "-o DIR is required");
+    if (a.preview) cli_usage_error(&c, "--preview is not available yet (needs cg-render integration)");
+    if (mkdir(c.output, 0777) != 0 && errno != EEXIST) {
+        cli_error(&c, "%s: cannot create directory: %s", c.output, strerror(errno));
+        return CG_EXIT_OUTPUT;
+    }
+    const char *fmt = c.format ? c.format : "ply";
+    const char *ext = !strncmp(fmt, "ply", 3) ? "ply" : !strncmp(fmt, "stl", 3) ? "stl" : fmt;
+    cg_mesh orig, prev;
+    cli_read(&c, c.inputs[0], &orig);
+    cg_mesh_init(&prev);
+    char path[4096];
+    snprintf(path, sizeof path, "%s/manifest.json", c.output);
+    FILE *mf = fopen(path, "w");
+    if (!mf) { cli_error(&c, "%s: cannot write: %s", path, strerror(errno)); return CG_EXIT_OUTPUT; }
+    fprintf(mf, "{\n  \"schema\": \"cg.lod/1\",\n  \"source\": \"%s\",\n  \"levels\": [\n", c.inputs[0]);
+    int status = CG_EXIT_OK;
+    uint32_t tri = 0;
+    for (uint32_t f = 0; f < orig.nf; f++) tri += cg_mesh_face_size(&orig, f) >= 3 ? cg_mesh_face_size(&orig, f) - 2 : 0;
+    for (int i = 0; i < a.n; i++) {
+        cg_simplify_options o = {0};
+        if (a.errors) o.max_error = a.v[i];
+        else o.target_faces = (uint32_t)fmax(1, floor(a.v[i] * tri + 0.5));
+        if (a.lock) o.flags |= CG_SIMPLIFY_LOCK_BOUNDARY;
+        if (!a.errors && a.v[i] < a.sloppy_below) o.flags |= CG_SIMPLIFY_SLOPPY;
+        cg_mesh from_orig, from_prev;
+        cg_mesh_init(&from_orig);
+        cg_mesh_init(&from_prev);
+        cg_simplify_stats s1, s2;
+        cg_error err = {0};
+        if (cg_simplify(&orig, &from_orig, &o, &s1, &err) != CG_OK) {
+            cli_error(&c, "%s: level %d: %s", c.inputs[0], i, err.msg);
+            return CG_EXIT_INPUT;
+        }
+        double e1 = (a.errors || a.v[i] < 1) ? distance_to(&orig, &from_orig, &a) : 0, e2 = INFINITY;
+        if (i > 0 && prev.nf > 0 && (a.errors || a.v[i] < 1)) {
+            if (cg_simplify(&prev, &from_prev, &o, &s2, &err) == CG_OK) e2 = distance_to(&orig, &from_prev, &a);
+        }
+        int use_prev = e2 < e1;
+        cg_mesh *lvl = use_prev ? &from_prev : &from_orig;
+        double e = use_prev ? e2 : e1;
+        snprintf(path, sizeof path, "%s/lod%d.%s", c.output, i, ext);
+        if (cg_write_file(lvl, path, c.format, NULL, &err) != CG_OK) {
+            cli_error(&c, "%s", err.msg);
+            status = CG_EXIT_OUTPUT;
+            break;
+        }
+        const char *base = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
+        fprintf(mf, "    {\"level\": %d, \"file\": \"%s\", \"faces\": %u, \"vertices\": %u, ", i, base, lvl->nf, lvl->nv);
+        if (a.errors) fprintf(mf, "\"max_error\": %.6g, ", a.v[i]);
+        else fprintf(mf, "\"ratio\": %.6g, \"target_faces\": %u, ", a.v[i], o.target_faces);
+        fprintf(mf, "\"error\": %.6g, \"made_from\": \"%s\", \"mode\": \"%s\", ", e, use_prev ? "previous" : "original",
+                o.flags & CG_SIMPLIFY_SLOPPY ? "sloppy" : "collapse");
+        /* One pixel of error: usable while the diagonal spans < 1/e pixels. */
+        if (e > 0 && isfinite(e)) fprintf(mf, "\"switch_below_px\": %.1f}", 1.0 / e);
+        else fprintf(mf, "\"switch_below_px\": null}");
+        fprintf(mf, "%s\n", i + 1 < a.n ? "," : "");
+        if (!c.quiet)
+            fprintf(stderr, "%s: level %d: %u faces, error %.3g (from %s)\n", c.prog, i, lvl->nf, e,
+                    use_prev ? "previous" : "original");
+        cg_mesh_move(&prev, lvl);
+        cg_mesh_free(&from_orig);
+        cg_mesh_free(&from_prev);
+    }
+    fprintf(mf, "  ]\n}\n");
+    if (fclose(mf) != 0) { cli_error(&c, "%s/manifest.json: write failed", c.output); status = CG_EXIT_OUTPUT; }
+    cg_mesh_free(&prev);
+    cg_mesh_free(&orig);
+    return status;
+}

@@ -1,0 +1,149 @@
+/* bench_simplify - cg_simplify against meshoptimizer (meshopt_simplify,
+ * meshopt_simplifySloppy) and OpenMesh's Decimater (quadric module), each
+ * timed as a whole process would be: read PLY/OFF, simplify, write PLY.
+ * Quality: symmetric Hausdorff and mean distance to the input (cg_distance,
+ * fractions of the bbox diagonal), manifoldness (cg_report).  Prints
+ * ratios; asserts nothing about speed.
+ *   bench_simplify [-r RATIO]... [-s SAMPLES] FILE... */
+#include "cg_distance.h"
+#include "cg_io.h"
+#include "cg_report.h"
+#include "cg_simplify.h"
+#ifdef CG_HAVE_MESHOPT
+#include <meshoptimizer.h>
+#endif
+#ifdef CG_HAVE_OPENMESH
+#include "cg_openmesh_decimate.h"
+#endif
+
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+typedef struct row {
+    const char *name;
+    double seconds, hausdorff, mean;
+    uint32_t faces;
+    int manifold;
+    long nm_edges;
+} row;
+
+static void measure(const cg_mesh *orig, const cg_mesh *m, uint32_t samples, row *r) {
+    cg_distance_options o = {0};
+    o.samples = samples;
+    cg_distance_result d;
+    cg_error err;
+    r->faces = m->nf;
+    r->hausdorff = r->mean = -1;
+    if (cg_distance_meshes(orig, m, &o, &d, &err) == CG_OK) {
+        r->hausdorff = d.hausdorff / d.diagonal;
+        r->mean = d.mean / d.diagonal;
+    }
+    cg_report rep;
+    cg_report_options ro = {0};
+    if (cg_report_compute(m, &ro, &rep, &err) == CG_OK) {
+        r->manifold = rep.manifold && rep.oriented;
+        r->nm_edges = (long)rep.nonmanifold_edges;
+        cg_report_free(&rep);
+    }
+}
+
+static const char *tmp_out = "/tmp/bench_simplify_out.ply";
+
+/* Whole process: read, simplify with 'how', write. */
+static int run(const char *path, const char *how, double ratio, cg_mesh *res, double *secs) {
+    cg_error err = {0};
+    cg_mesh m;
+    cg_mesh_init(res);
+    double t0 = now();
+    if (cg_read_file(path, NULL, &m, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    uint32_t target = (uint32_t)(ratio * m.nf + 0.5);
+    if (!strcmp(how, "cg") || !strcmp(how, "cg-sloppy")) {
+        cg_simplify_options o = {0};
+        o.target_faces = target;
+        if (how[2]) o.flags = CG_SIMPLIFY_SLOPPY;
+        if (cg_simplify(&m, res, &o, NULL, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    }
+#ifdef CG_HAVE_MESHOPT
+    else if (!strcmp(how, "meshopt") || !strcmp(how, "meshopt-sloppy")) {
+        uint32_t *idx = malloc((size_t)m.ncorners * sizeof *idx);
+        float e = 0;
+        size_t n = how[7] ? meshopt_simplifySloppy(idx, m.corners, m.ncorners, m.pos, m.nv, 12, 3 * (size_t)target, 1e9f, &e)
+                          : meshopt_simplify(idx, m.corners, m.ncorners, m.pos, m.nv, 12, 3 * (size_t)target, 1e9f, 0, &e);
+        cg_mesh_move(res, &m);
+        free(res->corners);
+        res->corners = idx;
+        res->nf = (uint32_t)(n / 3);
+        res->ncorners = (uint32_t)n;
+    }
+#endif
+#ifdef CG_HAVE_OPENMESH
+    else if (!strcmp(how, "openmesh")) {
+        if (cg_openmesh_decimate(&m, target, res, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    }
+#endif
+    else { cg_mesh_free(&m); return 1; }
+    if (cg_write_file(res, tmp_out, NULL, NULL, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    *secs = now() - t0;
+    cg_mesh_free(&m);
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    double ratios[8];
+    int nr = 0;
+    uint32_t samples = 1000000;
+    const char *files[16];
+    int nfiles = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "-r") && i + 1 < argc && nr < 8) ratios[nr++] = atof(argv[++i]);
+        else if (!strcmp(argv[i], "-s") && i + 1 < argc) samples = (uint32_t)atol(argv[++i]);
+        else if (nfiles < 16) files[nfiles++] = argv[i];
+    }
+    if (!nr) { ratios[0] = 0.1; ratios[1] = 0.01; nr = 2; }
+    if (!nfiles) {
+        fprintf(stderr, "usage: bench_simplify [-r RATIO]... [-s SAMPLES] FILE...\n");
+        return 2;
+    }
+    const char *methods[] = {"cg", "meshopt", "openmesh", "cg-sloppy", "meshopt-sloppy"};
+    for (int fi = 0; fi < nfiles; fi++) {
+        cg_mesh orig;
+        cg_error err;
+        if (cg_read_file(files[fi], NULL, &orig, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); continue; }
+        for (int ri = 0; ri < nr; ri++) {
+            printf("\n%s  (%u triangles)  target %.3g\n", files[fi], orig.nf, ratios[ri]);
+            printf("%-15s %9s %9s %11s %11s %9s %s\n", "method", "seconds", "faces", "hausdorff", "mean", "manifold",
+                   "nm-edges");
+            row rows[5];
+            int have[5] = {0};
+            for (int k = 0; k < 5; k++) {
+                cg_mesh res;
+                double s = 0;
+                if (run(files[fi], methods[k], ratios[ri], &res, &s) != 0) { cg_mesh_free(&res); continue; }
+                rows[k].name = methods[k];
+                rows[k].seconds = s;
+                measure(&orig, &res, samples, &rows[k]);
+                have[k] = 1;
+                printf("%-15s %9.3f %9u %11.3g %11.3g %9s %ld\n", methods[k], s, rows[k].faces, rows[k].hausdorff,
+                       rows[k].mean, rows[k].manifold ? "yes" : "no", rows[k].nm_edges);
+                cg_mesh_free(&res);
+            }
+            for (int k = 1; k < 5; k++) {
+                int base = k >= 3 ? 3 : 0;
+                if (!have[k] || !have[base] || k == 3) continue;
+                printf("ratio %s/%s: time %.2f, hausdorff %.2f, mean %.2f\n", methods[k], methods[base],
+                       rows[k].seconds / rows[base].seconds, rows[k].hausdorff / rows[base].hausdorff,
+                       rows[k].mean / rows[base].mean);
+            }
+        }
+        cg_mesh_free(&orig);
+    }
+    remove(tmp_out);
+    return 0;
+}

@@ -1,0 +1,48 @@
+# cg-simplify / cg-lod: targets, manifold output, seams, errors, exit codes.
+. "$(dirname "$0")/common.bash"
+
+for c in cg-simplify cg-lod; do
+  expect_exit 0 "$BIN/$c" --help
+  expect_exit 2 "$BIN/$c" --no-such-option
+done
+expect_exit 2 "$BIN/cg-simplify" --ratio 0 "$LOCAL/bunny_lowres.obj"
+expect_exit 2 "$BIN/cg-simplify" --ratio abc "$LOCAL/bunny_lowres.obj"
+expect_exit 3 "$BIN/cg-simplify" "$T/does-not-exist.ply" -o "$T/x.ply"
+
+BUN=$DATA/scans/cgal_bunny00_closed.off
+if [ -f "$BUN" ]; then
+  expect_exit 0 "$BIN/cg-simplify" --ratio 0.1 "$BUN" -o "$T/b10.ply" --json
+  check "json names faces" grep -q '"faces": 754[0-9]' "$T/out"
+  "$BIN/cg-info" --json "$T/b10.ply" > "$T/info.json"
+  check "10% is manifold"  test "$(json "$T/info.json" "j['manifold'] and j['closed'] and j['oriented']")" = True
+  check "10% face count within 1%" test "$(json "$T/info.json" "abs(j['faces'] - 7541) <= 76")" = True
+  expect_exit 0 "$BIN/cg-check" "$T/b10.ply"
+  expect_exit 0 "$BIN/cg-simplify" --faces 1000 "$BUN" -o "$T/b1k.ply" -q
+  "$BIN/cg-info" --json "$T/b1k.ply" > "$T/info.json"
+  check "--faces 1000" test "$(json "$T/info.json" "abs(j['faces'] - 1000) <= 10")" = True
+  # a pipe: PLY on stdout
+  "$BIN/cg-simplify" --ratio 0.2 -q < "$BUN" | "$BIN/cg-info" --json > "$T/info.json"
+  check "pipe works" test "$(json "$T/info.json" "j['manifold']")" = True
+  expect_exit 0 "$BIN/cg-simplify" --sloppy --ratio 0.05 "$BUN" -o "$T/s.ply" -q
+  "$BIN/cg-info" --json "$T/s.ply" > "$T/info.json"
+  check "sloppy under target" test "$(json "$T/info.json" "0 < j['faces'] <= 3771")" = True
+  expect_exit 0 "$BIN/cg-simplify" --error 0.002 "$BUN" -o "$T/e.ply" --json
+  check "error limit respected" python3 -c "import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j['error'] <= 0.002 and j['faces'] < 75408 else 1)" "$T/out"
+  # the LoD chain
+  expect_exit 0 "$BIN/cg-lod" "$BUN" --levels 1,0.25,0.05 -o "$T/lod" --samples 20000
+  check "manifest" test "$(json "$T/lod/manifest.json" "len(j['levels'])")" = 3
+  check "level files" test -f "$T/lod/lod2.ply"
+  check "levels shrink" test "$(json "$T/lod/manifest.json" "j['levels'][0]['faces'] > j['levels'][1]['faces'] > j['levels'][2]['faces']")" = True
+  check "errors grow" test "$(json "$T/lod/manifest.json" "j['levels'][1]['error'] < j['levels'][2]['error'] < 0.02")" = True
+  expect_exit 0 "$BIN/cg-lod" "$BUN" --error-steps 0.001,0.004 -o "$T/lode" --samples 20000
+  check "error-steps manifest" test "$(json "$T/lode/manifest.json" "j['levels'][1]['faces'] < j['levels'][0]['faces']")" = True
+fi
+
+SPOT=$DATA/scans/spot_triangulated.obj
+if [ -f "$SPOT" ]; then
+  expect_exit 0 "$BIN/cg-simplify" --ratio 0.25 "$SPOT" -o "$T/spot.obj" -q
+  "$BIN/cg-info" --json "$T/spot.obj" > "$T/info.json"
+  check "spot: seams stitched (closed when welded)" test "$(json "$T/info.json" "j['closed'] and j['manifold']")" = True
+  check "spot: uvs kept" grep -q '^vt ' "$T/spot.obj"
+fi
+finish
