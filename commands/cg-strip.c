@@ -141,7 +141,7 @@ int main(int argc, char **argv) {
         return CG_EXIT_OK;
     }
 
-    size_t ntri;
+    size_t ntri = 0;
     uint32_t *t = triangles_of(&m, &ntri);
     uint32_t *out = t ? malloc(cg_stripify_bound(ntri) * sizeof *out) : NULL;
     uint32_t *dec = out ? malloc((3 * ntri + 3) * sizeof *dec) : NULL;

@@ -78,7 +78,7 @@ int main(int argc, char **argv) {
             t0 = now(); nsz = cg_stripify(t, ntri, nv, &so, strip, &ns, &err); t0 = now() - t0;
             if (t0 < tm_cs) tm_cs = t0;
         }
-        size_t nd = cg_unstripify(strip, nsz, dec);
+        size_t ns_size = ns, nd = cg_unstripify(strip, nsz, dec);
         double acmr_size = acmr_of(dec, nd, nv);
         so.goal = CG_STRIP_FOR_CACHE;
         size_t ncache = cg_stripify(t, ntri, nv, &so, strip, &ns, &err);
@@ -88,7 +88,7 @@ int main(int argc, char **argv) {
         printf("%s: %zu triangles\n", argv[a], ntri);
         printf("  size : cg %.4f idx/tri (%zu strips, %.1f ms) | meshopt_stripify %.4f after its cache optimiser, "
                "%.4f on the original order (%.1f ms) | ratio cg/meshopt %.3f, %.3f\n",
-               ipt_cg, ns, tm_cs * 1e3, ipt_mo, ipt_mo0, tm_ms * 1e3, ipt_cg / ipt_mo, ipt_cg / ipt_mo0);
+               ipt_cg, ns_size, tm_cs * 1e3, ipt_mo, ipt_mo0, tm_ms * 1e3, ipt_cg / ipt_mo, ipt_cg / ipt_mo0);
         printf("  cache: ACMR input %.4f | cg --for-cache strips %.4f (%.4f idx/tri), cg optimiser list %.4f (%.1f ms) | "
                "meshopt_optimizeVertexCache %.4f (%.1f ms) | ratio %.3f; size-mode strips ACMR %.4f\n",
                acmr_in, acmr_cache, (double)ncache / ntri, acmr_cgvc, tm_cg_vc * 1e3, acmr_mo, tm_vc * 1e3,

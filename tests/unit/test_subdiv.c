@@ -104,7 +104,7 @@ static void test_creases(void) {
     REQUIRE(cg_subdivide(&m, &so, &b, &err) == CG_OK);
     REQUIRE(a.nv == b.nv);
     /* corners (three or more sharp edges) stay put: with creases some output
-     * positions are input positions, with the smooth rules none is */
+     * positions are input positions, with the smooth rules fewer are */
     uint32_t fixed_a = 0, fixed_b = 0;
     for (uint32_t v = 0; v < m.nv; v++) {
         for (uint32_t w = 0; w < a.nv; w++)
@@ -112,8 +112,7 @@ static void test_creases(void) {
         for (uint32_t w = 0; w < b.nv; w++)
             if (!memcmp(m.pos + 3 * v, b.pos + 3 * w, 12)) { fixed_b++; break; }
     }
-    CHECK_EQ(fixed_a, 0);
-    CHECK(fixed_b > 0);
+    CHECK(fixed_b > fixed_a); /* flat regular patches can reproduce a position exactly */
     /* tagged creases: a bad pair is an error naming it */
     const uint32_t bad[2] = {0, 0};
     so.crease_angle = 0;
