@@ -1,14 +1,31 @@
 #!/usr/bin/env bash
-# The main job on bundled data: check a broken asset, report on a clean one,
-# convert through a pipe.  Outputs go to out/.
+# The main job on bundled data: repair a broken asset, make its LoD chain,
+# render previews (defects before/after, the chain side by side).
+# Everything goes to out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-B=build; mkdir -p out
-echo "== defects of a broken asset (data/joined_tetrahedra.obj)"
-$B/cg-check data/joined_tetrahedra.obj || echo "(exit $?: defects found, as expected)"
-echo "== the bunny with holes in its base"
-$B/cg-info data/bunny_lowres.obj
-echo "== OBJ -> binary PLY pipe -> STL"
-$B/cg-convert data/bunny_lowres.obj | $B/cg-convert -o out/bunny.stl
-$B/cg-info --json out/bunny.stl | head -12
+B=build; O=out; mkdir -p "$O"
+in=data/elephant_holes.off
+
+echo "== 1. what is wrong with $in"
+$B/cg-check "$in" || echo "(exit $?: defects found)"
+
+echo "== 2. repair it (report on stderr), check the result"
+$B/cg-repair --report "$in" -o "$O/elephant_repaired.ply"
+$B/cg-check "$O/elephant_repaired.ply" && echo "repaired mesh is clean"
+$B/cg-distance "$in" "$O/elephant_repaired.ply" | head -4
+
+echo "== 3. an LoD chain of the repaired mesh"
+$B/cg-lod "$O/elephant_repaired.ply" --levels 1,0.5,0.25,0.1,0.03 -o "$O/lod/"
+cat "$O/lod/manifest.json"
+
+echo "== 4. previews"
+$B/cg-render --defects --size 640x640 "$in" -o "$O/elephant_before.png"
+$B/cg-render --defects --size 640x640 "$O/elephant_repaired.ply" -o "$O/elephant_after.png"
+$B/cg-render --grid --size 320x320 "$O"/lod/lod*.ply -o "$O/elephant_lod.png"
+
+echo "== 5. the same as one pipe: repair | simplify | render"
+$B/cg-repair -q data/block_hole.stl | $B/cg-subdivide --scheme loop --levels 2 | \
+  $B/cg-simplify --ratio 0.5 | $B/cg-render -o "$O/block_pipe.png"
+ls -l "$O"/*.png

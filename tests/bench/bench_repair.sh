@@ -3,6 +3,7 @@
 # broken corpus asset, judged the same way (see repair_judge.py and
 # tests/bench/README.md).  Run on demand, not in ctest:
 #   tests/bench/bench_repair.sh [BUILD_DIR] [--keep DIR] [--json FILE] [--only NAME]
+#                               [--tools cg-repair,admesh,cgal]
 # BUILD_DIR defaults to $CG_BIN, else ./build.  The corpus is $CG_DATA,
 # else ../shared/data next to the repository.
 here=$(dirname "$0")

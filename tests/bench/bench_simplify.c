@@ -4,7 +4,9 @@
  * Quality: symmetric Hausdorff and mean distance to the input (cg_distance,
  * fractions of the bbox diagonal), manifoldness (cg_report).  Prints
  * ratios; asserts nothing about speed.
- *   bench_simplify [-r RATIO]... [-s SAMPLES] FILE... */
+ * With -n N each run is repeated N times and the fastest kept; -q skips
+ * the quality measures (timing only).
+ *   bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] FILE... */
 #include "cg_distance.h"
 #include "cg_io.h"
 #include "cg_report.h"
@@ -18,6 +20,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 
 static double now(void) {
@@ -26,9 +29,17 @@ static double now(void) {
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
+/* CPU time of the process (user + sys, all threads): steadier than wall
+ * time on a shared machine, but it charges a second thread in full. */
+static double cpu_now(void) {
+    struct rusage u;
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 typedef struct row {
     const char *name;
-    double seconds, hausdorff, mean;
+    double seconds, cpu, hausdorff, mean;
     uint32_t faces;
     int manifold;
     long nm_edges;
@@ -57,11 +68,11 @@ static void measure(const cg_mesh *orig, const cg_mesh *m, uint32_t samples, row
 static const char *tmp_out = "/tmp/bench_simplify_out.ply";
 
 /* Whole process: read, simplify with 'how', write. */
-static int run(const char *path, const char *how, double ratio, cg_mesh *res, double *secs) {
+static int run(const char *path, const char *how, double ratio, cg_mesh *res, double *secs, double *cpu) {
     cg_error err = {0};
     cg_mesh m;
     cg_mesh_init(res);
-    double t0 = now();
+    double t0 = now(), c0 = cpu_now();
     if (cg_read_file(path, NULL, &m, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); return -1; }
     uint32_t target = (uint32_t)(ratio * m.nf + 0.5);
     if (!strcmp(how, "cg") || !strcmp(how, "cg-sloppy")) {
@@ -91,6 +102,7 @@ static int run(const char *path, const char *how, double ratio, cg_mesh *res, do
     else { cg_mesh_free(&m); return 1; }
     if (cg_write_file(res, tmp_out, NULL, NULL, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); return -1; }
     *secs = now() - t0;
+    *cpu = cpu_now() - c0;
     cg_mesh_free(&m);
     return 0;
 }
@@ -99,16 +111,19 @@ int main(int argc, char **argv) {
     double ratios[8];
     int nr = 0;
     uint32_t samples = 1000000;
+    int reps = 1, quality = 1;
     const char *files[16];
     int nfiles = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-r") && i + 1 < argc && nr < 8) ratios[nr++] = atof(argv[++i]);
         else if (!strcmp(argv[i], "-s") && i + 1 < argc) samples = (uint32_t)atol(argv[++i]);
+        else if (!strcmp(argv[i], "-n") && i + 1 < argc) reps = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "-q")) quality = 0;
         else if (nfiles < 16) files[nfiles++] = argv[i];
     }
     if (!nr) { ratios[0] = 0.1; ratios[1] = 0.01; nr = 2; }
     if (!nfiles) {
-        fprintf(stderr, "usage: bench_simplify [-r RATIO]... [-s SAMPLES] FILE...\n");
+        fprintf(stderr, "usage: bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] FILE...\n");
         return 2;
     }
     const char *methods[] = {"cg", "meshopt", "openmesh", "cg-sloppy", "meshopt-sloppy"};
@@ -118,27 +133,39 @@ int main(int argc, char **argv) {
         if (cg_read_file(files[fi], NULL, &orig, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); continue; }
         for (int ri = 0; ri < nr; ri++) {
             printf("\n%s  (%u triangles)  target %.3g\n", files[fi], orig.nf, ratios[ri]);
-            printf("%-15s %9s %9s %11s %11s %9s %s\n", "method", "seconds", "faces", "hausdorff", "mean", "manifold",
-                   "nm-edges");
+            printf("%-15s %9s %9s %9s %11s %11s %9s %s\n", "method", "seconds", "cpu", "faces", "hausdorff", "mean",
+                   "manifold", "nm-edges");
             row rows[5];
             int have[5] = {0};
             for (int k = 0; k < 5; k++) {
                 cg_mesh res;
-                double s = 0;
-                if (run(files[fi], methods[k], ratios[ri], &res, &s) != 0) { cg_mesh_free(&res); continue; }
+                double s = 1e30, cs = 1e30;
+                int bad = 0;
+                for (int rep = 0; rep < (reps > 0 ? reps : 1) && !bad; rep++) {
+                    double s1 = 0, c1 = 0;
+                    if (rep) cg_mesh_free(&res);
+                    bad = run(files[fi], methods[k], ratios[ri], &res, &s1, &c1) != 0;
+                    if (s1 < s) s = s1;
+                    if (c1 < cs) cs = c1;
+                }
+                if (bad) { cg_mesh_free(&res); continue; }
                 rows[k].name = methods[k];
                 rows[k].seconds = s;
-                measure(&orig, &res, samples, &rows[k]);
+                rows[k].cpu = cs;
+                memset(&rows[k].hausdorff, 0, sizeof rows[k] - offsetof(row, hausdorff));
+                rows[k].faces = res.nf;
+                if (quality) measure(&orig, &res, samples, &rows[k]);
                 have[k] = 1;
-                printf("%-15s %9.3f %9u %11.3g %11.3g %9s %ld\n", methods[k], s, rows[k].faces, rows[k].hausdorff,
-                       rows[k].mean, rows[k].manifold ? "yes" : "no", rows[k].nm_edges);
+                printf("%-15s %9.3f %9.3f %9u %11.3g %11.3g %9s %ld\n", methods[k], s, cs, rows[k].faces,
+                       rows[k].hausdorff, rows[k].mean, rows[k].manifold ? "yes" : "no", rows[k].nm_edges);
                 cg_mesh_free(&res);
             }
             for (int k = 1; k < 5; k++) {
                 int base = k >= 3 ? 3 : 0;
                 if (!have[k] || !have[base] || k == 3) continue;
-                printf("ratio %s/%s: time %.2f, hausdorff %.2f, mean %.2f\n", methods[k], methods[base],
-                       rows[k].seconds / rows[base].seconds, rows[k].hausdorff / rows[base].hausdorff,
+                printf("ratio %s/%s: time %.2f, cpu %.2f, hausdorff %.2f, mean %.2f\n", methods[k], methods[base],
+                       rows[k].seconds / rows[base].seconds, rows[k].cpu / rows[base].cpu,
+                       rows[k].hausdorff / rows[base].hausdorff,
                        rows[k].mean / rows[base].mean);
             }
         }

@@ -5,8 +5,11 @@ every broken corpus asset and judge every output the same way.
 Usage: repair_judge.py BUILD_DIR [--data DIR] [--keep DIR] [--json FILE]
                        [--timeout S] [--only SUBSTRING]
                        [--check-bin PATH] [--cgal-bin PATH] [--repair-bin PATH]
+                       [--tools LIST]
 The --*-bin options take cg-check, the CGAL driver or cg-repair from
 elsewhere (e.g. a build with the bridges) instead of BUILD_DIR.
+--tools takes a comma-separated subset of cg-repair,admesh,cgal (e.g.
+--tools cg-repair,admesh skips the slow CGAL column).
 
 Success for an output (all must hold):
   closed    no boundary edge, no non-manifold edge        (cg-check --json)
@@ -124,7 +127,7 @@ class Judge:
 
 def main(argv):
     args = {"--data": None, "--keep": None, "--json": None, "--timeout": "120", "--only": None,
-            "--check-bin": None, "--cgal-bin": None, "--repair-bin": None}
+            "--check-bin": None, "--cgal-bin": None, "--repair-bin": None, "--tools": None}
     pos = []
     i = 1
     while i < len(argv):
@@ -170,6 +173,9 @@ def main(argv):
         tools.append("admesh")
     if os.access(cgal, os.X_OK):
         tools.append("cgal")
+    if args["--tools"]:
+        want = set(args["--tools"].split(","))
+        tools = [t for t in tools if t in want]
     missing = [t for t, ok in (("cg-repair", os.access(ours, os.X_OK)), ("admesh", bool(admesh)),
                                ("cgal (tests/bench/cgal_repair)", os.access(cgal, os.X_OK))) if not ok]
 
