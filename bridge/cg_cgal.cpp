@@ -18,6 +18,8 @@
 #include <CGAL/Polygon_mesh_processing/manifoldness.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/repair.h>
+#include <CGAL/Polygon_mesh_processing/corefinement.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
 #ifdef CGAL_LINKED_WITH_TBB
 #include <tbb/concurrent_vector.h>
 #endif
@@ -688,6 +690,110 @@ cg_result cg_cgal_repair_pipeline(cg_mesh *m, cg_error *err) {
         for (FI f : sm.faces())
             for (VI v : CGAL::vertices_around_face(sm.halfedge(f), sm)) r.corners[k++] = (uint32_t)v.idx();
         cg_mesh_move(m, &r);
+        return CG_OK;
+    } catch (const std::exception &e) {
+        return fail(err, step, e);
+    } catch (...) {
+        return cg_error_set(err, CG_ERR_INVALID, "cgal: %s failed", step);
+    }
+}
+
+cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) {
+    if (merged) *merged = 0;
+    if (!m) return cg_error_set(err, CG_ERR_INVALID, "cgal: corefine_and_compute_union: no mesh");
+    const char *step = "conversion";
+    try {
+        Soup s;
+        make_soup(m, s);
+        Mesh sm;
+        std::vector<VI> vmap(m->nv, Mesh::null_vertex());
+        for (const Tri &t : s.tris) {
+            VI v[3];
+            for (int k = 0; k < 3; k++) {
+                if (vmap[t.w[k]] == Mesh::null_vertex()) vmap[t.w[k]] = sm.add_vertex(point_of(m, t.w[k]));
+                v[k] = vmap[t.w[k]];
+            }
+            if (sm.add_face(v[0], v[1], v[2]) == Mesh::null_face())
+                return cg_error_set(err, CG_ERR_TOPOLOGY, "cgal: corefine_and_compute_union: input is not a manifold");
+        }
+        step = "PMP::split_connected_components";
+        std::vector<Mesh> cc;
+        PMP::split_connected_components(sm, cc);
+        // Closed, self-intersection free components can be united; the
+        // largest first so each union adds a small piece to the big one.
+        std::vector<Mesh *> solid, rest;
+        step = "PMP::does_self_intersect";
+        for (Mesh &c : cc) {
+            // corefinement's precondition: no degenerate triangle (it
+            // crashes on them in release builds)
+            bool degenerate = false;
+            for (FI f : c.faces())
+                if (PMP::is_degenerate_triangle_face(f, c)) { degenerate = true; break; }
+            if (!degenerate && CGAL::is_closed(c) && !PMP::does_self_intersect(c)) {
+                if (!PMP::is_outward_oriented(c)) PMP::reverse_face_orientations(c);
+                solid.push_back(&c);
+            } else {
+                rest.push_back(&c);
+            }
+        }
+        std::sort(solid.begin(), solid.end(),
+                  [](const Mesh *a, const Mesh *b) { return a->number_of_faces() > b->number_of_faces(); });
+        std::vector<Mesh> acc;
+        uint32_t n = 0;
+        step = "PMP::corefine_and_compute_union";
+        for (Mesh *c : solid) {
+            // Union with the first accumulated solid it overlaps (bounding
+            // boxes); a separate solid starts its own.
+            bool done = false;
+            CGAL::Bbox_3 bc = PMP::bbox(*c);
+            for (Mesh &a : acc) {
+                if (!CGAL::do_overlap(PMP::bbox(a), bc)) continue;
+                Mesh a1 = a, c1 = *c, out;
+                bool ok = false;
+                try {
+                    ok = PMP::corefine_and_compute_union(a1, c1, out);
+                } catch (...) {
+                    ok = false;
+                }
+                if (ok && CGAL::is_closed(out)) {
+                    out.collect_garbage();
+                    bool deg = false;   // keep the next union's precondition
+                    for (FI f : out.faces())
+                        if (PMP::is_degenerate_triangle_face(f, out)) { deg = true; break; }
+                    if (deg) continue;
+                    a = std::move(out);
+                    n++;
+                    done = true;
+                    break;
+                }
+            }
+            if (!done) acc.push_back(*c);
+        }
+        for (Mesh *c : rest) acc.push_back(*c);
+        step = "output";
+        uint32_t nv = 0, nf = 0;
+        for (Mesh &a : acc) {
+            a.collect_garbage();
+            nv += (uint32_t)a.number_of_vertices();
+            nf += (uint32_t)a.number_of_faces();
+        }
+        cg_mesh r;
+        cg_mesh_init(&r);
+        if (cg_mesh_alloc(&r, nv, 0, nf, 3 * nf, 0, err) != CG_OK) return err ? err->code : CG_ERR_NOMEM;
+        uint32_t vb = 0, k = 0;
+        for (Mesh &a : acc) {
+            for (VI v : a.vertices()) {
+                const Point &p = a.point(v);
+                r.pos[3 * (vb + v.idx())] = (float)p.x();
+                r.pos[3 * (vb + v.idx()) + 1] = (float)p.y();
+                r.pos[3 * (vb + v.idx()) + 2] = (float)p.z();
+            }
+            for (FI f : a.faces())
+                for (VI v : CGAL::vertices_around_face(a.halfedge(f), a)) r.corners[k++] = vb + (uint32_t)v.idx();
+            vb += (uint32_t)a.number_of_vertices();
+        }
+        cg_mesh_move(m, &r);
+        if (merged) *merged = n;
         return CG_OK;
     } catch (const std::exception &e) {
         return fail(err, step, e);

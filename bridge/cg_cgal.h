@@ -83,6 +83,16 @@ cg_result cg_cgal_fill_holes(cg_mesh *m, uint32_t max_hole_edges, cg_fill_stats 
  * when closed, experimental::remove_self_intersections.  Positions only. */
 cg_result cg_cgal_repair_pipeline(cg_mesh *m, cg_error *err);
 
+/* Union of the closed components of a manifold triangle mesh that overlap
+ * (PMP::corefine_and_compute_union, largest component first): a solid
+ * modelled as interpenetrating shells (eyes stuck into a head, a handle
+ * through a pot) becomes one shell without self-intersections.  Components
+ * that are open or intersect themselves, and unions CGAL refuses, are left
+ * as they are.  Positions only (attributes and labels are dropped; the
+ * caller carries them over).  *merged (may be NULL) = unions made.
+ * CG_ERR_TOPOLOGY when the mesh does not build as a manifold. */
+cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -383,10 +383,15 @@ int main(int argc, char **argv) {
 #ifdef __linux__
     /* Meshes of a million triangles are tens of MB of fresh heap: ask
      * glibc (2.35+) for transparent huge pages by re-executing once with
-     * the tunable set.  Faulting 4 KiB pages in costs more than rendering
-     * on some virtual machines; elsewhere this is harmless. */
+     * the tunables set.  Faulting 4 KiB pages in costs more than rendering
+     * on some virtual machines (~12 us a page measured, against ~0.1 ms a
+     * MiB in huge pages); elsewhere this is harmless.  The tunables reach
+     * every allocation of the process (reader, normals, PNG), which
+     * madvise on the renderer's own buffers cannot.  Big blocks stay in
+     * the (huge-page) heap below 32 MiB instead of fresh mmaps of small
+     * pages, and freed blocks are reused. */
     if (!getenv("GLIBC_TUNABLES") && !getenv("CG_NO_REEXEC")) {
-        setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
+        setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432", 1);
         execv("/proc/self/exe", argv);
         unsetenv("GLIBC_TUNABLES"); /* exec failed: carry on as we are */
     }

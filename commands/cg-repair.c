@@ -124,7 +124,11 @@ static cg_result si_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
 static cg_result si_resolve(cg_mesh *m, uint64_t *pairs_after, cg_error *err) {
     return cg_cgal_resolve_self_intersections(m, pairs_after, err);
 }
-static const cg_selfint_hooks si_hooks = {si_count, si_resolve};
+static cg_result si_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err) {
+    uint64_t n = 0;
+    return cg_cgal_self_intersections(m, 0, &n, pairs, err);
+}
+static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cgal_union_components};
 #endif
 
 /* ---- reporting ------------------------------------------------------------- */

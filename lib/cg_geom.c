@@ -2,8 +2,14 @@
 #include "cg_geom.h"
 
 #include <math.h>
+#include <pthread.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 static inline uint32_t face_start(const uint32_t *offsets, uint32_t f) {
     return offsets ? offsets[f] : 3u * f;
@@ -57,19 +63,167 @@ void cg_face_normals(const float *pos, const uint32_t *corners, const uint32_t *
     }
 }
 
+/* Huge-page hint for a big fresh array: first-touch faults of 4 KiB pages
+ * cost more than the normals themselves on some virtual machines. */
+static void hint_huge(void *p, size_t n) {
+#if defined(MADV_HUGEPAGE)
+    uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095, b = ((uintptr_t)p + n) & ~(uintptr_t)4095;
+    if (n >= (4u << 20) && b > a) madvise((void *)a, b - a, MADV_HUGEPAGE);
+#else
+    (void)p, (void)n;
+#endif
+}
+
+/* atan2(y, x) for y >= 0 in float, within ~2e-7 rad: reduce to [0, 1],
+ * then by pi/6 to |t| <= tan(pi/12), where five Taylor terms suffice. */
+static inline float atan2_pos(float y, float x) {
+    float ax = fabsf(x), mx = ax > y ? ax : y, mn = ax > y ? y : ax;
+    if (!(mx > 0)) return 0;
+    float t = mn / mx, base = 0;
+    if (t > 0.26794919f) { /* 2 - sqrt 3 */
+        t = (t * 1.7320508f - 1.0f) / (t + 1.7320508f);
+        base = 0.52359878f;
+    }
+    float t2 = t * t;
+    float a = base + t * (1.0f + t2 * (-1.0f / 3 + t2 * (1.0f / 5 + t2 * (-1.0f / 7 + t2 * (1.0f / 9)))));
+    if (y > ax) a = 1.57079633f - a;
+    return x < 0 ? 3.14159265f - a : a;
+}
+
+#if defined(__SSE2__)
+/* atan2_pos of (y, x0), (y, x1), (y, x2) at once: the same operations
+ * lane by lane, branches turned into selects (y > 0 here). */
+static inline void atan2_pos3(float y, float x0, float x1, float x2, float out[4]) {
+    const __m128 sign = _mm_set1_ps(-0.0f);
+    __m128 x = _mm_set_ps(x2, x2, x1, x0), yv = _mm_set1_ps(y);
+    __m128 ax = _mm_andnot_ps(sign, x);
+    __m128 mx = _mm_max_ps(ax, yv), mn = _mm_min_ps(ax, yv);
+    __m128 t = _mm_div_ps(mn, mx);
+    const __m128 r3 = _mm_set1_ps(1.7320508f);
+    __m128 tr = _mm_div_ps(_mm_sub_ps(_mm_mul_ps(t, r3), _mm_set1_ps(1.0f)), _mm_add_ps(t, r3));
+    __m128 big = _mm_cmpgt_ps(t, _mm_set1_ps(0.26794919f));
+    t = _mm_or_ps(_mm_and_ps(big, tr), _mm_andnot_ps(big, t));
+    __m128 base = _mm_and_ps(big, _mm_set1_ps(0.52359878f));
+    __m128 t2 = _mm_mul_ps(t, t);
+    __m128 p = _mm_add_ps(_mm_set1_ps(-1.0f / 7), _mm_mul_ps(t2, _mm_set1_ps(1.0f / 9)));
+    p = _mm_add_ps(_mm_set1_ps(1.0f / 5), _mm_mul_ps(t2, p));
+    p = _mm_add_ps(_mm_set1_ps(-1.0f / 3), _mm_mul_ps(t2, p));
+    p = _mm_add_ps(_mm_set1_ps(1.0f), _mm_mul_ps(t2, p));
+    __m128 a = _mm_add_ps(base, _mm_mul_ps(t, p));
+    __m128 sw = _mm_cmpgt_ps(yv, ax);
+    a = _mm_or_ps(_mm_and_ps(sw, _mm_sub_ps(_mm_set1_ps(1.57079633f), a)), _mm_andnot_ps(sw, a));
+    __m128 neg = _mm_cmplt_ps(x, _mm_setzero_ps());
+    a = _mm_or_ps(_mm_and_ps(neg, _mm_sub_ps(_mm_set1_ps(3.14159265f), a)), _mm_andnot_ps(neg, a));
+    _mm_storeu_ps(out, a);
+}
+#endif
+
+typedef struct nrm_job {
+    const float *pos;
+    const uint32_t *corners, *remap;
+    uint32_t f0, f1, v0, v1;
+    float *acc, *acc2, *out;
+} nrm_job;
+
+/* Triangles f0..f1: angle-weighted unit face normals into acc.  The three
+ * corner angles share |e1 x e2| = 2 * area, so each is one atan2 of it and
+ * a dot product. */
+static void *nrm_faces(void *p) {
+    nrm_job *j = p;
+    const float *pos = j->pos;
+    float *acc = j->acc;
+    for (uint32_t f = j->f0; f < j->f1; f++) {
+        const uint32_t *c = j->corners + 3 * (size_t)f;
+        const float *a = pos + 3 * (size_t)c[0], *b = pos + 3 * (size_t)c[1], *d = pos + 3 * (size_t)c[2];
+        float e0[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}; /* a -> b */
+        float e1[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]}; /* b -> d */
+        float e2[3] = {a[0] - d[0], a[1] - d[1], a[2] - d[2]}; /* d -> a */
+        float n[3] = {e0[1] * e1[2] - e0[2] * e1[1], e0[2] * e1[0] - e0[0] * e1[2], e0[0] * e1[1] - e0[1] * e1[0]};
+        float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (!(len > 0) || !isfinite(len)) continue;
+        float il = 1.0f / len;
+        n[0] *= il, n[1] *= il, n[2] *= il;
+        float c0 = -(e0[0] * e2[0] + e0[1] * e2[1] + e0[2] * e2[2]);
+        float c1 = -(e0[0] * e1[0] + e0[1] * e1[1] + e0[2] * e1[2]);
+        float c2 = -(e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]);
+        float w[4];
+#if defined(__SSE2__)
+        atan2_pos3(len, c0, c1, c2, w);
+#else
+        w[0] = atan2_pos(len, c0), w[1] = atan2_pos(len, c1), w[2] = atan2_pos(len, c2);
+#endif
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = j->remap ? j->remap[c[k]] : c[k];
+            float *o = acc + 3 * (size_t)v;
+            o[0] += w[k] * n[0], o[1] += w[k] * n[1], o[2] += w[k] * n[2];
+        }
+    }
+    return NULL;
+}
+
+/* Vertices v0..v1: sum the per-thread accumulators, normalise. */
+static void *nrm_verts(void *p) {
+    nrm_job *j = p;
+    for (uint32_t v = j->v0; v < j->v1; v++) {
+        uint32_t w = j->remap ? j->remap[v] : v;
+        const float *a = j->acc + 3 * (size_t)w;
+        float n[3] = {a[0], a[1], a[2]};
+        if (j->acc2) {
+            const float *b = j->acc2 + 3 * (size_t)w;
+            n[0] += b[0], n[1] += b[1], n[2] += b[2];
+        }
+        float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        float il = len > 0 && isfinite(len) ? 1.0f / len : 0.0f;
+        float *o = j->out + 3 * (size_t)v;
+        o[0] = n[0] * il, o[1] = n[1] * il, o[2] = n[2] * il;
+    }
+    return NULL;
+}
+
+/* Triangle meshes: float arithmetic, two threads over the faces (each its
+ * own accumulator, summed per vertex).  Returns 0 when out of memory. */
+static int normals_triangles(const float *pos, uint32_t nv, const uint32_t *corners, uint32_t nf,
+                             const uint32_t *remap, float *out) {
+    int nt = nf >= 50000 ? 2 : 1;
+    size_t na = (size_t)(nv ? nv : 1) * 3;
+    float *acc = calloc(na * nt, sizeof *acc);
+    if (!acc) return 0;
+    hint_huge(acc, na * nt * sizeof *acc);
+    nrm_job jb[2];
+    for (int t = 0; t < nt; t++)
+        jb[t] = (nrm_job){pos, corners, remap, (uint32_t)((uint64_t)nf * t / nt), (uint32_t)((uint64_t)nf * (t + 1) / nt),
+                          (uint32_t)((uint64_t)nv * t / nt), (uint32_t)((uint64_t)nv * (t + 1) / nt),
+                          acc + na * t, nt > 1 ? acc + na * (1 - t) : NULL, out};
+    for (int pass = 0; pass < 2; pass++) {
+        void *(*fn)(void *) = pass ? nrm_verts : nrm_faces;
+        pthread_t th;
+        int threaded = nt > 1 && pthread_create(&th, NULL, fn, &jb[1]) == 0;
+        fn(&jb[0]);
+        if (threaded) pthread_join(th, NULL);
+        else if (nt > 1) fn(&jb[1]);
+    }
+    free(acc);
+    return 1;
+}
+
 cg_result cg_vertex_normals_angle_weighted(const float *pos, uint32_t nv, const uint32_t *corners,
                                            const uint32_t *offsets, uint32_t nf, unsigned flags,
                                            float *out, cg_error *err) {
-    double *acc = calloc(nv ? (size_t)nv * 3 : 1, sizeof *acc);
     uint32_t *remap = NULL;
-    if (!acc) return cg_error_set(err, CG_ERR_NOMEM, "out of memory for normals of %u vertices", nv);
     if (!(flags & CG_NORMALS_NO_WELD)) {
         remap = malloc((nv ? nv : 1) * sizeof *remap);
-        if (!remap) {
-            free(acc);
-            return cg_error_set(err, CG_ERR_NOMEM, "out of memory for normals of %u vertices", nv);
-        }
+        if (!remap) return cg_error_set(err, CG_ERR_NOMEM, "out of memory for normals of %u vertices", nv);
         cg_weld_exact(pos, nv, remap);
+    }
+    if (!offsets) {
+        int ok = normals_triangles(pos, nv, corners, nf, remap, out);
+        free(remap);
+        return ok ? CG_OK : cg_error_set(err, CG_ERR_NOMEM, "out of memory for normals of %u vertices", nv);
+    }
+    double *acc = calloc(nv ? (size_t)nv * 3 : 1, sizeof *acc);
+    if (!acc) {
+        free(remap);
+        return cg_error_set(err, CG_ERR_NOMEM, "out of memory for normals of %u vertices", nv);
     }
     for (uint32_t f = 0; f < nf; f++) {
         const uint32_t *c = corners + face_start(offsets, f);
@@ -162,8 +316,10 @@ double cg_mesh_signed_volume(const cg_mesh *m) {
 
 cg_result cg_mesh_compute_normals(cg_mesh *m, unsigned flags, cg_error *err) {
     if (!m->nrm) {
-        m->nrm = malloc((m->nv ? (size_t)m->nv : 1) * 3 * sizeof(float));
+        size_t n = (m->nv ? (size_t)m->nv : 1) * 3 * sizeof(float);
+        m->nrm = malloc(n);
         if (!m->nrm) return cg_error_set(err, CG_ERR_NOMEM, "out of memory for normals of %u vertices", m->nv);
+        hint_huge(m->nrm, n);
     }
     return cg_vertex_normals_angle_weighted(m->pos, m->nv, m->corners, m->offsets, m->nf, flags, m->nrm, err);
 }

@@ -59,11 +59,15 @@ static int write_png_stream(FILE *f, int width, int height, int channels, const 
  * by the zlib header and the combined Adler-32.  The result is an ordinary
  * PNG, a few per cent larger (the second half starts without a window). */
 typedef struct zpart {
-    const uint8_t *in;
+    const uint8_t *px;  /* rows y0..y1 of the image, SUB-filtered into in */
+    size_t stride;
+    int y0, y1, width, channels;
+    uint8_t *in;
     size_t n;
     int level, last;
     uint8_t *out;
     size_t nout;
+    uLong adler;
     int ok;
 } zpart;
 
@@ -72,7 +76,19 @@ static void *zpart_run(void *p) {
     z_stream st;
     memset(&st, 0, sizeof st);
     z->ok = 0;
-    if (deflateInit2(&st, z->level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) return NULL;
+    const size_t rowb = (size_t)z->width * z->channels + 1, ch = (size_t)z->channels;
+    for (int y = z->y0; y < z->y1; y++) { /* SUB filter */
+        const uint8_t *restrict s = z->px + (size_t)y * z->stride;
+        uint8_t *restrict d = z->in + (size_t)(y - z->y0) * rowb;
+        d[0] = 1;
+        memcpy(d + 1, s, ch);
+        for (size_t i = ch; i < rowb - 1; i++) d[1 + i] = (uint8_t)(s[i] - s[i - ch]);
+    }
+    z->adler = adler32(adler32(0, NULL, 0), z->in, (uInt)z->n);
+    /* Level 1: run-length matches only, faster than zlib's fast level and
+     * smaller on SUB-filtered renders (flat runs dominate). */
+    int strategy = z->level == 1 ? Z_RLE : Z_DEFAULT_STRATEGY;
+    if (deflateInit2(&st, z->level, Z_DEFLATED, -15, 8, strategy) != Z_OK) return NULL;
     size_t cap = deflateBound(&st, (uLong)z->n) + 64;
     z->out = malloc(cap);
     if (!z->out) {
@@ -113,22 +129,16 @@ static int write_png_parallel(FILE *f, int width, int height, int channels, cons
         snprintf(ectx->msg, sizeof ectx->msg, "out of memory");
         return -1;
     }
-    for (int y = 0; y < height; y++) { /* SUB filter */
-        const uint8_t *s = px + (size_t)y * stride;
-        uint8_t *d = raw + (size_t)y * rowb;
-        d[0] = 1;
-        memcpy(d + 1, s, (size_t)channels);
-        for (size_t i = (size_t)channels; i < rowb - 1; i++) d[1 + i] = (uint8_t)(s[i] - s[i - channels]);
-    }
     size_t half = rowb * (height / 2);
-    zpart a = {raw, half, level, 0, NULL, 0, 0}, b = {raw + half, n - half, level, 1, NULL, 0, 0};
+    zpart a = {px, stride, 0, height / 2, width, channels, raw, half, level, 0, NULL, 0, 0, 0};
+    zpart b = {px, stride, height / 2, height, width, channels, raw + half, n - half, level, 1, NULL, 0, 0, 0};
     pthread_t th;
     int threaded = pthread_create(&th, NULL, zpart_run, &b) == 0;
     zpart_run(&a);
     if (threaded) pthread_join(th, NULL);
     else zpart_run(&b);
     int bad = !a.ok || !b.ok;
-    uLong ad = adler32_combine(adler32(adler32(0, NULL, 0), raw, (uInt)half), adler32(adler32(0, NULL, 0), raw + half, (uInt)(n - half)), (z_off_t)(n - half));
+    uLong ad = adler32_combine(a.adler, b.adler, (z_off_t)(n - half));
     free(raw);
     if (!bad) {
         static const uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};

@@ -15,10 +15,14 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
 #include <time.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #define SUBBITS 8
 #define SUB (1 << SUBBITS)
@@ -51,7 +55,10 @@ typedef struct target {
     float *z;
     uint32_t *id;
     int ox, oy, stride;
+    int padded;  /* private buffer with TILE_PAD spare entries: 4-wide
+                  * writes may run past a row (values unchanged there) */
 } target;
+#define TILE_PAD 4
 
 typedef struct ctx {
     const cg_scene *s;
@@ -65,11 +72,14 @@ typedef struct ctx {
     int T, tx, ty, ntiles;   /* tile size in samples, tile grid */
     int ortho;
     double mvp[16], proj[16];
+    float mvpf[16];
     float mv[12], nm[9];     /* object -> view (3x4, column-major), normal matrix */
     /* per vertex */
     int32_t *X, *Y;
     float *d;
     uint8_t *oc;
+    uint32_t *tcode;         /* per binned triangle: its one tile, TC_SKIP or TC_MANY */
+    size_t ntcode;           /* bytes of tcode */
     /* bins: tile-major, thread-minor, one array */
     tctx t[MAX_THREADS];
     uint32_t *binv;
@@ -83,6 +93,10 @@ typedef struct ctx {
     int global;
     /* shading constants */
     float albedo[3], f0[3], rough, metal, ks, shin, spec_cut;
+    /* The default look folded for shade_fast: ambient term, per light
+     * diffuse colour and specular scale. */
+    int fast;
+    float famb[3], fdiff[3][3], fspec[3][3];
     cg_light L[3];
     int nl;
     float amb[3], bgt[3], bgb[3];
@@ -112,11 +126,17 @@ static float srgb_to_linear(float c) {
 static void *big_alloc(size_t n) {
 #if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
     if (n >= BIG) {
+        /* 2 MiB-aligned, so every page of it can be huge: the address is
+         * rounded up inside a mapping one huge page longer, the slack
+         * unmapped. */
         size_t len = (n + BIG - 1) & ~(size_t)(BIG - 1);
-        void *p = mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        char *p = mmap(NULL, len + BIG, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
         if (p == MAP_FAILED) return NULL;
-        madvise(p, len, MADV_HUGEPAGE);
-        return p;
+        char *a = (char *)(((uintptr_t)p + BIG - 1) & ~(uintptr_t)(BIG - 1));
+        if (a > p) munmap(p, (size_t)(a - p));
+        if (a + len < p + len + BIG) munmap(a + len, (size_t)(p + len + BIG - (a + len)));
+        madvise(a, len, MADV_HUGEPAGE);
+        return a;
     }
 #endif
     return malloc(n ? n : 1);
@@ -166,10 +186,12 @@ static void run_parallel(ctx *c, job_fn fn) {
 
 /* ---- vertex pass --------------------------------------------------------- */
 
+/* In float: the result is rounded to float anyway, and every user (vertex
+ * pass, clipper, BVH test) goes through here, so shared vertices agree. */
 static inline void clip_of(const ctx *c, const float *p, float out[4]) {
-    const double *M = c->mvp;
-    double x = p[0], y = p[1], z = p[2];
-    for (int r = 0; r < 4; r++) out[r] = (float)(M[r] * x + M[4 + r] * y + M[8 + r] * z + M[12 + r]);
+    const float *M = c->mvpf;
+    const float x = p[0], y = p[1], z = p[2];
+    for (int r = 0; r < 4; r++) out[r] = M[r] * x + M[4 + r] * y + M[8 + r] * z + M[12 + r];
 }
 
 static void vertex_pass(ctx *c, int t) {
@@ -316,17 +338,31 @@ static inline void bin_add(ctx *c, tctx *tc, int fill, uint32_t entry, const int
 }
 
 /* Two passes over the same triangles: count per tile, then fill the one
- * bin array (no per-tile allocation). */
+ * bin array (no per-tile allocation).  The count pass leaves each
+ * triangle's single tile (or TC_SKIP / TC_MANY) in c->tcode, so the fill
+ * pass reads one word instead of redoing setup for most triangles. */
+#define TC_SKIP 0xffffffffu
+#define TC_MANY 0xfffffffeu
 static void bin_triangles(ctx *c, int t, int fill) {
     tctx *tc = &c->t[t];
     uint32_t total = c->vis ? c->nvis : c->ntris;
     uint32_t lo = (uint32_t)((uint64_t)total * t / c->nthreads);
     uint32_t hi = (uint32_t)((uint64_t)total * (t + 1) / c->nthreads);
     const uint32_t nv = c->s->nv;
+    uint32_t *code = c->tcode;
     int r[4];
     for (uint32_t k = lo; k < hi; k++) {
         uint32_t i = c->vis ? c->vis[k] : k;
+        if (fill) {
+            uint32_t tile = code[k];
+            if (tile == TC_SKIP) continue;
+            if (tile != TC_MANY) {
+                c->binv[tc->fill[tile]++] = i;
+                continue;
+            }
+        }
         const uint32_t *v = c->tris + 3 * (size_t)i;
+        if (!fill) code[k] = TC_SKIP;
         if (v[0] >= nv || v[1] >= nv || v[2] >= nv) continue;
         unsigned a = c->oc[v[0]], b = c->oc[v[1]], d = c->oc[v[2]];
         if ((a | b | d) & OC_NAN) continue;
@@ -336,7 +372,10 @@ static void bin_triangles(ctx *c, int t, int fill) {
             int32_t Y[3] = {c->Y[v[0]], c->Y[v[1]], c->Y[v[2]]};
             if (tri_tiles(c, X, Y, r)) {
                 bin_add(c, tc, fill, i, r);
-                tc->drawn += !fill;
+                if (!fill) {
+                    tc->drawn++;
+                    code[k] = r[0] == r[1] && r[2] == r[3] ? (uint32_t)(r[2] * c->tx + r[0]) : TC_MANY;
+                }
             }
         } else if (!fill) {
             clip_tri(c, tc, i, v, a | b | d);
@@ -389,6 +428,71 @@ static void raster_tri(const ctx *c, const target *tg, int tx0, int ty0, const i
     if (i1 >= c->W) i1 = c->W - 1;
     if (j1 >= c->H) j1 = c->H - 1;
     if (i0 > i1 || j0 > j1) return;
+    if (!c->count && xmax - xmin <= 64 * SUB && ymax - ymin <= 64 * SUB &&
+        (tg->padded || (i0 == i1 && j0 == j1))) {
+        /* Small triangle, the common case: edge functions fit in 32 bits
+         * (|e| <= 2 * 2^14 * 2^14 inside a box of at most 64 samples).
+         * Same functions and fill rule as the general path below. */
+        const int32_t px = i0 * SUB + SUB / 2, py = j0 * SUB + SUB / 2;
+        const int32_t dx0 = X[2] - X[1], dy0 = Y[2] - Y[1], dx1 = X[0] - X[2], dy1 = Y[0] - Y[2];
+        const int32_t dx2 = X[1] - X[0], dy2 = Y[1] - Y[0];
+        int32_t e0 = dx0 * (py - Y[1]) - dy0 * (px - X[1]) - !(dy0 < 0 || (dy0 == 0 && dx0 < 0));
+        int32_t e1 = dx1 * (py - Y[2]) - dy1 * (px - X[2]) - !(dy1 < 0 || (dy1 == 0 && dx1 < 0));
+        int32_t e2 = dx2 * (py - Y[0]) - dy2 * (px - X[0]) - !(dy2 < 0 || (dy2 == 0 && dx2 < 0));
+        /* Depth plane in sample units. */
+        const float ia = (SUB * (float)SUB) / (float)area, k = 1.0f / SUB;
+        const float fx1 = (X[1] - X[0]) * k, fy1 = (Y[1] - Y[0]) * k, fx2 = (X[2] - X[0]) * k, fy2 = (Y[2] - Y[0]) * k;
+        const float d1 = d[1] - d[0], d2 = d[2] - d[0];
+        const float dzdx = (d1 * fy2 - d2 * fy1) * ia, dzdy = (d2 * fx1 - d1 * fx2) * ia;
+        const float zrow = d[0] + dzdx * ((px - X[0]) * k) + dzdy * ((py - Y[0]) * k);
+        const size_t stride = (size_t)tg->stride;
+        if (i0 == i1 && j0 == j1) { /* one sample: most triangles of dense meshes */
+            if ((e0 | e1 | e2) >= 0) {
+                size_t idx = (size_t)(j0 - tg->oy) * stride + (size_t)(i0 - tg->ox);
+                if (zrow > tg->z[idx]) tg->z[idx] = zrow, tg->id[idx] = id;
+            }
+            return;
+        }
+#if defined(__SSE2__)
+        /* Four samples at a time; the buffer is private and padded, so
+         * lanes past the box are read and written back unchanged. */
+        const __m128i lane = _mm_set_epi32(3, 2, 1, 0), minus1 = _mm_set1_epi32(-1);
+        const int32_t sx0 = -dy0 * SUB, sx1 = -dy1 * SUB, sx2 = -dy2 * SUB;
+        __m128i r0 = _mm_add_epi32(_mm_set1_epi32(e0), _mm_set_epi32(3 * sx0, 2 * sx0, sx0, 0));
+        __m128i r1 = _mm_add_epi32(_mm_set1_epi32(e1), _mm_set_epi32(3 * sx1, 2 * sx1, sx1, 0));
+        __m128i r2 = _mm_add_epi32(_mm_set1_epi32(e2), _mm_set_epi32(3 * sx2, 2 * sx2, sx2, 0));
+        const __m128i s0 = _mm_set1_epi32(4 * sx0), s1 = _mm_set1_epi32(4 * sx1), s2 = _mm_set1_epi32(4 * sx2);
+        const __m128i t0 = _mm_set1_epi32(dx0 * SUB), t1 = _mm_set1_epi32(dx1 * SUB), t2 = _mm_set1_epi32(dx2 * SUB);
+        const __m128 dz4 = _mm_set1_ps(4 * dzdx), dzy = _mm_set1_ps(dzdy);
+        __m128 zr = _mm_add_ps(_mm_set1_ps(zrow), _mm_mul_ps(_mm_set_ps(3, 2, 1, 0), _mm_set1_ps(dzdx)));
+        const __m128i idv = _mm_set1_epi32((int32_t)id);
+        const int n = i1 - i0 + 1;
+        const __m128i last = _mm_cmpgt_epi32(_mm_set1_epi32(((n - 1) & 3) + 1), lane); /* lanes of the last step */
+        float *zb = tg->z + (size_t)(j0 - tg->oy) * stride + (size_t)(i0 - tg->ox);
+        uint32_t *ib = tg->id + (size_t)(j0 - tg->oy) * stride + (size_t)(i0 - tg->ox);
+        for (int j = j0; j <= j1; j++, zb += stride, ib += stride) {
+            __m128i a0 = r0, a1 = r1, a2 = r2;
+            __m128 z = zr;
+            for (int i = 0; i < n; i += 4) {
+                __m128i in = _mm_cmpgt_epi32(_mm_or_si128(_mm_or_si128(a0, a1), a2), minus1);
+                if (i + 4 >= n) in = _mm_and_si128(in, last);
+                if (_mm_movemask_epi8(in)) {
+                    __m128 zo = _mm_loadu_ps(zb + i);
+                    __m128i m = _mm_and_si128(in, _mm_castps_si128(_mm_cmpgt_ps(z, zo)));
+                    __m128 mz = _mm_castsi128_ps(m);
+                    _mm_storeu_ps(zb + i, _mm_or_ps(_mm_and_ps(mz, z), _mm_andnot_ps(mz, zo)));
+                    __m128i io = _mm_loadu_si128((const __m128i *)(ib + i));
+                    _mm_storeu_si128((__m128i *)(ib + i), _mm_or_si128(_mm_and_si128(m, idv), _mm_andnot_si128(m, io)));
+                }
+                a0 = _mm_add_epi32(a0, s0), a1 = _mm_add_epi32(a1, s1), a2 = _mm_add_epi32(a2, s2);
+                z = _mm_add_ps(z, dz4);
+            }
+            r0 = _mm_add_epi32(r0, t0), r1 = _mm_add_epi32(r1, t1), r2 = _mm_add_epi32(r2, t2);
+            zr = _mm_add_ps(zr, dzy);
+        }
+        return;
+#endif
+    }
     /* Edge k is opposite vertex k: from v[k+1] to v[k+2].  Top-left rule:
      * samples exactly on an edge belong to it only if it is a left edge
      * (going down, y up) or a top edge (horizontal, going left). */
@@ -597,9 +701,76 @@ static inline void norm3(float *a) {
     if (l > 0) a[0] /= l, a[1] /= l, a[2] /= l;
 }
 
+/* The common case, Blinn-Phong with vertex normals, no vertex colours, an
+ * unclipped triangle: shade()'s arithmetic with the constants folded and
+ * no per-option branches (it runs once per covered pixel). */
+static inline void shade_fast(const ctx *c, uint32_t id, float px, float py, float rgb[3], float nout[3]) {
+    const uint32_t t = id & ~BACK_BIT;
+    const uint32_t *v = c->tris + 3 * (size_t)t;
+    const uint32_t v0 = v[0], v1 = v[1], v2 = v[2];
+    const float k = 1.0f / SUB;
+    const float x0 = c->X[v0] * k, y0 = c->Y[v0] * k, x1 = c->X[v1] * k, y1 = c->Y[v1] * k;
+    const float x2 = c->X[v2] * k, y2 = c->Y[v2] * k;
+    float q0 = 1, q1 = 1, q2 = 1;
+    if (!c->ortho) q0 = c->d[v0], q1 = c->d[v1], q2 = c->d[v2];
+    float l0 = ((x2 - x1) * (py - y1) - (y2 - y1) * (px - x1)) * q0;
+    float l1 = ((x0 - x2) * (py - y2) - (y0 - y2) * (px - x2)) * q1;
+    float l2 = ((x1 - x0) * (py - y0) - (y1 - y0) * (px - x0)) * q2;
+    float sum = l0 + l1 + l2;
+    float is = sum != 0 ? 1.0f / sum : 1.0f;
+    l0 *= is, l1 *= is, l2 *= is;
+    const float *p0 = c->s->pos + 3 * (size_t)v0, *p1 = c->s->pos + 3 * (size_t)v1, *p2 = c->s->pos + 3 * (size_t)v2;
+    const float *n0 = c->s->nrm + 3 * (size_t)v0, *n1 = c->s->nrm + 3 * (size_t)v1, *n2 = c->s->nrm + 3 * (size_t)v2;
+    float po[3], no[3], P[3], N[3];
+    for (int j = 0; j < 3; j++) {
+        po[j] = l0 * p0[j] + l1 * p1[j] + l2 * p2[j];
+        no[j] = l0 * n0[j] + l1 * n1[j] + l2 * n2[j];
+    }
+    const float *M = c->mv, *NM = c->nm;
+    for (int r = 0; r < 3; r++) {
+        P[r] = M[r] * po[0] + M[3 + r] * po[1] + M[6 + r] * po[2] + M[9 + r];
+        N[r] = NM[r] * no[0] + NM[3 + r] * no[1] + NM[6 + r] * no[2];
+    }
+    float nl2 = N[0] * N[0] + N[1] * N[1] + N[2] * N[2];
+    float in = nl2 > 0 ? 1.0f / sqrtf(nl2) : 0.0f;
+    if (id & BACK_BIT) in = -in;
+    N[0] *= in, N[1] *= in, N[2] *= in;
+    nout[0] = N[0], nout[1] = N[1], nout[2] = N[2];
+    float V[3] = {0, 0, 1};
+    if (!c->ortho) {
+        float vl2 = P[0] * P[0] + P[1] * P[1] + P[2] * P[2];
+        float iv = vl2 > 0 ? -1.0f / sqrtf(vl2) : 0.0f;
+        V[0] = P[0] * iv, V[1] = P[1] * iv, V[2] = P[2] * iv;
+    }
+    float NV = N[0] * V[0] + N[1] * V[1] + N[2] * V[2];
+    if (NV < 1e-3f) { /* silhouette: bend the normal back towards the eye */
+        float b = 1e-3f - NV;
+        for (int j = 0; j < 3; j++) N[j] += b * V[j];
+        norm3(N);
+    }
+    float r0 = c->famb[0], r1 = c->famb[1], r2 = c->famb[2];
+    for (int i = 0; i < c->nl; i++) {
+        const float *Ld = c->L[i].dir;
+        float NL = N[0] * Ld[0] + N[1] * Ld[1] + N[2] * Ld[2];
+        if (NL <= 0) continue;
+        float H[3] = {Ld[0] + V[0], Ld[1] + V[1], Ld[2] + V[2]};
+        float hl2 = H[0] * H[0] + H[1] * H[1] + H[2] * H[2];
+        float NH = hl2 > 0 ? (N[0] * H[0] + N[1] * H[1] + N[2] * H[2]) / sqrtf(hl2) : 0.0f;
+        float sp = NH > c->spec_cut ? powf(NH, c->shin) * NL : 0.0f;
+        r0 += NL * c->fdiff[i][0] + sp * c->fspec[i][0];
+        r1 += NL * c->fdiff[i][1] + sp * c->fspec[i][1];
+        r2 += NL * c->fdiff[i][2] + sp * c->fspec[i][2];
+    }
+    rgb[0] = r0, rgb[1] = r1, rgb[2] = r2;
+}
+
 /* Shade triangle id at sample position (px, py); writes linear rgb and the
  * view-space normal. */
 static void shade(const ctx *c, uint32_t id, float px, float py, float rgb[3], float nout[3]) {
+    if (c->fast && (id & ~BACK_BIT) < c->ntris) {
+        shade_fast(c, id, px, py, rgb, nout);
+        return;
+    }
     int back = (id & BACK_BIT) != 0;
     uint32_t t = id & ~BACK_BIT;
     const uint32_t *v;
@@ -756,18 +927,31 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
         float tgrad = oh > 1 ? (float)row / (oh - 1) : 0.5f;
         float bg[3];
         for (int k = 0; k < 3; k++) bg[k] = c->bgt[k] + (c->bgb[k] - c->bgt[k]) * tgrad;
+        const uint8_t bg8[3] = {lin_to_srgb8(c->lut, bg[0]), lin_to_srgb8(c->lut, bg[1]), lin_to_srgb8(c->lut, bg[2])};
+        const int plain = !c->ov && !img->depth && !img->normal;
         for (int x = tx0 / S; x < tx1 / S; x++) {
             uint32_t ids[16];
             int cnt[16], first[16], nu = 0, nbg = 0, best = -1;
             float zf[16];
             float acc[3] = {0, 0, 0}, nsum[3] = {0, 0, 0}, zmax = 0;
-            if (!c->ov && !img->depth && !img->normal) {
-                /* Interior pixel: every sample on one triangle. */
+            if (plain) {
+                /* Interior pixel: every sample on one triangle (or none). */
                 const uint32_t *row0 = tg->id + (size_t)(sy0 - tg->oy) * tg->stride + (size_t)(x * S - tg->ox);
                 uint32_t id0 = row0[0];
-                int same = id0 != NO_ID;
-                for (int j = 0; j < S && same; j++)
-                    for (int i = 0; i < S; i++) same &= row0[(size_t)j * tg->stride + i] == id0;
+                int same = 1;
+                if (S == 2) {
+                    same = row0[1] == id0 && row0[tg->stride] == id0 && row0[tg->stride + 1] == id0;
+                } else {
+                    for (int j = 0; j < S && same; j++)
+                        for (int i = 0; i < S; i++) same &= row0[(size_t)j * tg->stride + i] == id0;
+                }
+                if (same && id0 == NO_ID) {
+                    size_t o = (size_t)row * ow + x;
+                    uint8_t *px = img->rgb + 3 * o;
+                    px[0] = bg8[0], px[1] = bg8[1], px[2] = bg8[2];
+                    img->alpha[o] = 0;
+                    continue;
+                }
                 if (same) {
                     float rgb[3], n[3];
                     shade(c, id0, (float)(x * S) + 0.5f, (float)sy0 + 0.5f, rgb, n);
@@ -777,6 +961,45 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
                     px[1] = lin_to_srgb8(c->lut, rgb[1]);
                     px[2] = lin_to_srgb8(c->lut, rgb[2]);
                     img->alpha[o] = 255;
+                    continue;
+                }
+                if (S == 2) { /* the default: the loop below, unrolled for four samples */
+                    const size_t st = (size_t)tg->stride;
+                    const float *zr = tg->z + (size_t)(sy0 - tg->oy) * st + (size_t)(x * S - tg->ox);
+                    const uint32_t q[4] = {row0[0], row0[1], row0[st], row0[st + 1]};
+                    const float zq[4] = {zr[0], zr[1], zr[st], zr[st + 1]};
+                    int cn[4], fs[4];
+                    uint32_t us[4];
+                    for (int k = 0; k < 4; k++) {
+                        if (q[k] == NO_ID) { nbg++; continue; }
+                        int u = 0;
+                        while (u < nu && us[u] != q[k]) u++;
+                        if (u == nu) us[nu] = q[k], cn[nu] = 0, fs[nu] = k, nu++;
+                        cn[u]++;
+                    }
+                    int b = 0;
+                    for (int u = 1; u < nu; u++)
+                        if (cn[u] > cn[b]) b = u;
+                    float brgb[3], n[3], rgb[3];
+                    shade(c, us[b], (float)(x * S + (fs[b] & 1)) + 0.5f, (float)(sy0 + (fs[b] >> 1)) + 0.5f, brgb, n);
+                    for (int k = 0; k < 3; k++) acc[k] = brgb[k] * cn[b] + bg[k] * nbg;
+                    float zb = zq[fs[b]], tol = c->ortho ? 0.004f : 0.01f * zb;
+                    for (int u = 0; u < nu; u++) {
+                        if (u == b) continue;
+                        const float *src = brgb;
+                        if (fabsf(zq[fs[u]] - zb) > tol) {
+                            shade(c, us[u], (float)(x * S + (fs[u] & 1)) + 0.5f, (float)(sy0 + (fs[u] >> 1)) + 0.5f,
+                                  rgb, n);
+                            src = rgb;
+                        }
+                        for (int k = 0; k < 3; k++) acc[k] += src[k] * cn[u];
+                    }
+                    size_t o = (size_t)row * ow + x;
+                    uint8_t *px = img->rgb + 3 * o;
+                    px[0] = lin_to_srgb8(c->lut, acc[0] * 0.25f);
+                    px[1] = lin_to_srgb8(c->lut, acc[1] * 0.25f);
+                    px[2] = lin_to_srgb8(c->lut, acc[2] * 0.25f);
+                    img->alpha[o] = (uint8_t)((255 * (4 - nbg) + 2) / 4);
                     continue;
                 }
             }
@@ -858,7 +1081,7 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
 static void tile_pass(ctx *c, int t) {
     (void)t;
     size_t n = (size_t)c->T * c->T;
-    target tg = {malloc(n * sizeof(float)), malloc(n * sizeof(uint32_t)), 0, 0, c->T};
+    target tg = {malloc((n + TILE_PAD) * sizeof(float)), malloc((n + TILE_PAD) * sizeof(uint32_t)), 0, 0, c->T, 1};
     if (!tg.z || !tg.id) {
         free(tg.z), free(tg.id);
         c->tile_nomem = 1;
@@ -868,8 +1091,8 @@ static void tile_pass(ctx *c, int t) {
         int tile = atomic_fetch_add(&c->next, 1);
         if (tile >= c->ntiles) break;
         tg.ox = (tile % c->tx) * c->T, tg.oy = (tile / c->tx) * c->T;
-        for (size_t i = 0; i < n; i++) tg.z[i] = 0.0f;
-        memset(tg.id, 0xff, n * sizeof(uint32_t));
+        for (size_t i = 0; i < n + TILE_PAD; i++) tg.z[i] = 0.0f;
+        memset(tg.id, 0xff, (n + TILE_PAD) * sizeof(uint32_t));
         raster_tile(c, &tg, tile);
         shade_tile(c, &tg, tile);
     }
@@ -878,7 +1101,7 @@ static void tile_pass(ctx *c, int t) {
 
 static void global_raster_pass(ctx *c, int t) {
     (void)t;
-    target tg = {c->gz, c->gid, 0, 0, c->W};
+    target tg = {c->gz, c->gid, 0, 0, c->W, 0};
     for (;;) {
         int tile = atomic_fetch_add(&c->next, 1);
         if (tile >= c->ntiles) break;
@@ -888,7 +1111,7 @@ static void global_raster_pass(ctx *c, int t) {
 
 static void global_shade_pass(ctx *c, int t) {
     (void)t;
-    target tg = {c->gz, c->gid, 0, 0, c->W};
+    target tg = {c->gz, c->gid, 0, 0, c->W, 0};
     for (;;) {
         int tile = atomic_fetch_add(&c->next, 1);
         if (tile >= c->ntiles) break;
@@ -981,6 +1204,7 @@ static void free_ctx(ctx *c, uint32_t *owned_tris) {
     size_t nv = c->s && c->s->nv ? c->s->nv : 1, ns = (size_t)c->W * c->H;
     free(owned_tris);
     big_free(c->X, nv * 4), big_free(c->Y, nv * 4), big_free(c->d, nv * 4), big_free(c->oc, nv);
+    big_free(c->tcode, c->ntcode);
     for (int t = 0; t < MAX_THREADS; t++) {
         free(c->t[t].count);
         free(c->t[t].fill);
@@ -1056,6 +1280,7 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
     cg_mat4 mv = cg_mat4_mul(&cam->view, &model);
     cg_mat4 mvp = cg_mat4_mul(&cam->proj, &mv);
     memcpy(c->mvp, mvp.m, sizeof c->mvp);
+    for (int k = 0; k < 16; k++) c->mvpf[k] = (float)mvp.m[k];
     memcpy(c->proj, cam->proj.m, sizeof c->proj);
     for (int col = 0; col < 4; col++)
         for (int r = 0; r < 3; r++) c->mv[col * 3 + r] = (float)mv.m[col * 4 + r];
@@ -1095,6 +1320,14 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
     for (int i = 0; i < c->nl; i++) norm3(c->L[i].dir);
     if (!opt->no_ambient && is_zero3(opt->ambient)) c->amb[0] = 0.10f, c->amb[1] = 0.10f, c->amb[2] = 0.11f;
     else memcpy(c->amb, opt->ambient, sizeof c->amb);
+    c->fast = opt->shading == CG_SHADE_BLINN_PHONG && c->use_nrm && !c->use_col;
+    {
+        float dw = c->metal > 0 ? 1.0f - c->metal : 1.0f, sc = c->ks * (c->shin + 8) * (1.0f / 8);
+        for (int k = 0; k < 3; k++) c->famb[k] = c->amb[k] * (c->albedo[k] * dw + c->f0[k] * 0.5f);
+        for (int i = 0; i < c->nl; i++)
+            for (int k = 0; k < 3; k++)
+                c->fdiff[i][k] = c->L[i].color[k] * c->albedo[k] * dw, c->fspec[i][k] = c->L[i].color[k] * sc;
+    }
     if (is_zero3(opt->bg_top) && is_zero3(opt->bg_bottom)) {
         float t[3] = {0.96f, 0.96f, 0.97f}, b[3] = {0.80f, 0.81f, 0.84f};
         for (int k = 0; k < 3; k++) c->bgt[k] = srgb_to_linear(t[k]), c->bgb[k] = srgb_to_linear(b[k]);
@@ -1153,6 +1386,9 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
         out->tris_culled_bvh = 0;
     }
     double t1 = now_ms();
+    c->ntcode = (size_t)(c->vis ? c->nvis : c->ntris) * 4 + 4;
+    c->tcode = big_alloc(c->ntcode);
+    if (!c->tcode) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
     run_parallel(c, bin_count_pass);
     int nomem = 0;
     uint32_t drawn = 0, clipped = 0;

@@ -12,7 +12,8 @@
  * (64x64 at 1 sample) in a first pass, and the tiles are rasterized and
  * shaded in parallel (a shared atomic tile counter), each into a small
  * thread-local depth / id buffer.  Edge functions are evaluated exactly in fixed point (8 bits of
- * subpixel precision, 64-bit arithmetic) with the top-left fill rule, so
+ * subpixel precision; 32-bit and four samples at a time for triangles
+ * within 64 samples, the usual case, 64-bit otherwise) with the top-left fill rule, so
  * triangles sharing an edge neither crack nor cover a sample twice.
  * Triangles whose bounding box holds no sample centre are dropped in setup
  * (small-feature culling that changes no pixel).

@@ -6,15 +6,22 @@
  * a few linear passes per step. */
 #include "cg_repair.h"
 
+#include "cg_bvh.h"
+#include "cg_distance.h"
 #include "cg_geom.h"
 #include "cg_he.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #define NONE UINT32_MAX
+
+#define CG_REPAIR_RESOLVE_MAX_FACES 100000u
+#define CG_REPAIR_RESOLVE_MAX_PAIRS 1000u
+#define CG_REPAIR_SELFINT_BUDGET 10.0 /* seconds for the cut-and-refill tries */
 
 static double now_s(void) {
     struct timespec ts;
@@ -1010,6 +1017,342 @@ static cg_result orient_outward(work *w, uint32_t *flipped_comps, cg_error *err)
     return rc;
 }
 
+/* ---- self-intersections: local removal and refill --------------------------- */
+
+/* The same split / small / fill / degenerate sequence the pipeline runs,
+ * on a mesh that just lost faces.  Counts go to a scratch log. */
+static cg_result reclose(work *w, const cg_repair_options *o, cg_error *err) {
+    cg_repair_log sl;
+    memset(&sl, 0, sizeof sl);
+    cg_repair_options so = *o;
+    cg_result rc;
+    if ((rc = refresh_wid(w, err)) != CG_OK || (rc = reset_dead(w, err)) != CG_OK) return rc;
+    if ((rc = split_nonmanifold(w, &sl, err)) != CG_OK) return rc;
+    for (int pass = 0; pass < 4; pass++) {
+        uint32_t nrm = 0;
+        if ((rc = drop_leftover_nonmanifold(w, &nrm, err)) != CG_OK) return rc;
+        if (!nrm) break;
+        if ((rc = split_nonmanifold(w, &sl, err)) != CG_OK) return rc;
+    }
+    so.keep_largest = 0;
+    if ((rc = remove_small(w, &so, &sl, err)) != CG_OK) return rc;
+    for (int pass = 0; pass < 2; pass++) {
+        cg_fill_stats st;
+        memset(&st, 0, sizeof st);
+        cg_error ferr = {0};
+        cg_fill_options fo = {0};
+        cg_result fr = o->fill_hook ? o->fill_hook(w->m, 0, &st, &ferr) : cg_fill_holes(w->m, &fo, &st, &ferr);
+        if (fr == CG_ERR_NOMEM) return cg_error_set(err, fr, "%s", ferr.msg);
+        cg_mesh_compact_offsets(w->m);
+        if (fr == CG_OK && w->m->offsets) {
+            uint32_t np;
+            if ((rc = cg_repair_triangulate(w->m, &np, err)) != CG_OK) return rc;
+        }
+        if ((rc = refresh_wid(w, err)) != CG_OK || (rc = reset_dead(w, err)) != CG_OK) return rc;
+        uint32_t before = sl.degenerate_removed + sl.needles_collapsed + sl.caps_flipped;
+        if ((rc = fix_degenerate(w, &sl, err)) != CG_OK) return rc;
+        if (sl.degenerate_removed + sl.needles_collapsed + sl.caps_flipped == before) break;
+    }
+    return CG_OK;
+}
+
+/* Fraction of the vertices of ref within tol of m's surface. */
+static double frac_within(const cg_mesh *ref, const cg_mesh *m, double tol) {
+    cg_bvh b;
+    cg_error e2 = {0};
+    if (cg_bvh_build_mesh(&b, m, NULL, &e2) != CG_OK) return 0;
+    cg_distance_options dop = {.no_samples = 1};
+    cg_distance_side sd;
+    memset(&sd, 0, sizeof sd);
+    double fr = 0;
+    if (cg_distance_one_sided(ref->pos, ref->nv, ref->corners, ref->nf, &b, tol, &dop, &sd, &e2) == CG_OK &&
+        sd.vertices)
+        fr = (double)sd.vertices_within / sd.vertices;
+    cg_bvh_free(&b);
+    return fr;
+}
+
+/* Component root of every face (edge-connected); caller frees. */
+static uint32_t *face_components(work *w, cg_error *err) {
+    emap e;
+    if (refresh_wid(w, err) != CG_OK || reset_dead(w, err) != CG_OK || emap_build(&e, w, err) != CG_OK) return NULL;
+    uint32_t *comp = xmalloc((size_t)w->m->nf * sizeof *comp);
+    if (comp) components(w, &e, comp, err);
+    emap_free(&e);
+    return comp;
+}
+
+/* Greedy vertex cover of the pair graph: faces by decreasing number of
+ * pairs, each taken when it still has an uncovered pair. */
+static int cmp_deg(const void *a, const void *b) {
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x > y ? -1 : x < y;
+}
+static cg_result pair_cover(uint32_t nf, const cg_index_list *pl, uint8_t *mark, cg_error *err) {
+    uint32_t *deg = xcalloc((size_t)nf + 1, sizeof *deg), *adj = xmalloc(2 * (size_t)pl->n * sizeof *adj);
+    uint64_t *ord = xmalloc((size_t)nf * sizeof *ord);
+    uint8_t *cov = xcalloc(pl->n, 1);
+    if (!deg || !adj || !ord || !cov) { free(deg); free(adj); free(ord); free(cov); return nomem(err, "pair cover"); }
+    for (uint32_t i = 0; i < 2 * pl->n; i++)
+        if (pl->idx[i] < nf) deg[pl->idx[i] + 1]++;
+    uint32_t no = 0;
+    for (uint32_t f = 0; f < nf; f++)
+        if (deg[f + 1]) ord[no++] = (uint64_t)deg[f + 1] << 32 | f;
+    for (uint32_t f = 0; f < nf; f++) deg[f + 1] += deg[f];
+    for (uint32_t i = 0; i < pl->n; i++) {
+        uint32_t a = pl->idx[2 * i], b = pl->idx[2 * i + 1];
+        if (a >= nf || b >= nf) continue;
+        adj[deg[a]++] = i;
+        adj[deg[b]++] = i;
+    }
+    for (uint32_t f = nf; f > 0; f--) deg[f] = deg[f - 1];
+    deg[0] = 0;
+    qsort(ord, no, sizeof *ord, cmp_deg);
+    for (uint32_t k = 0; k < no; k++) {
+        uint32_t f = (uint32_t)ord[k], need = 0;
+        for (uint32_t j = deg[f]; j < deg[f + 1]; j++) need |= !cov[adj[j]];
+        if (!need) continue;
+        mark[f] = 1;
+        for (uint32_t j = deg[f]; j < deg[f + 1]; j++) cov[adj[j]] = 1;
+    }
+    free(deg); free(adj); free(ord); free(cov);
+    return CG_OK;
+}
+
+/* Cut out the faces of the intersecting pairs, grown by `ring` vertex rings,
+ * and refill; drop_comps first removes whole components that intersect a
+ * larger one (eyes or teeth stuck through a head).  Rounds repeat on what is
+ * left with a wider ring.  Returns in *left the pairs left (UINT64_MAX when
+ * a check failed); m is changed whatever the outcome (the caller keeps a
+ * copy). */
+static cg_result selfint_local(work *w, const cg_repair_options *o, int drop_comps, cg_index_list *pl,
+                               uint64_t *left, uint32_t *removed, int *dropped, double deadline, int intra_only,
+                               cg_error *err) {
+    cg_mesh *m = w->m;
+    cg_result rc = CG_OK;
+    *left = UINT64_MAX;
+    *removed = 0;
+    int cut = 0;
+    uint32_t nf0 = m->nf;
+    for (int round = 0; round < 7 && pl->n; round++) {
+        /* a cut that has eaten a tenth of the surface will not keep the
+         * shape; and the step has a time budget */
+        if (*removed > nf0 / 10 || now_s() > deadline) { *left = UINT64_MAX; break; }
+        if (intra_only) {
+            /* only the pairs within one component (a union needs each
+             * shell free of self-intersections first) */
+            uint32_t *comp = face_components(w, err);
+            if (!comp) return nomem(err, "self-intersections");
+            uint32_t k = 0;
+            for (uint32_t i = 0; i < pl->n; i++) {
+                uint32_t a = pl->idx[2 * i], b = pl->idx[2 * i + 1];
+                if (a < m->nf && b < m->nf && comp[a] == comp[b]) { pl->idx[2 * k] = a; pl->idx[2 * k + 1] = b; k++; }
+            }
+            free(comp);
+            pl->n = k;
+            *left = k;
+            if (!k) break;
+        }
+        if ((rc = refresh_wid(w, err)) != CG_OK || (rc = reset_dead(w, err)) != CG_OK) return rc;
+        uint8_t *mark = xcalloc(m->nf, 1), *vm = xcalloc(m->nv, 1);
+        if (!mark || !vm) { free(mark); free(vm); return nomem(err, "self-intersections"); }
+        int did_comp = 0;
+        if (drop_comps && round == 0) {
+            uint32_t *comp = face_components(w, err);
+            if (!comp) { free(mark); free(vm); return nomem(err, "self-intersections"); }
+            double *area = xcalloc(m->nf, sizeof *area);
+            uint8_t *killc = xcalloc(m->nf, 1);
+            if (!area || !killc) { free(area); free(killc); free(comp); free(mark); free(vm); return nomem(err, "self-intersections"); }
+            for (uint32_t f = 0; f < m->nf; f++) area[comp[f]] += tri_area2(m->pos, m->corners + 3 * (size_t)f, NULL);
+            for (uint32_t i = 0; i < pl->n; i++) {
+                uint32_t a = pl->idx[2 * i], b = pl->idx[2 * i + 1];
+                if (a >= m->nf || b >= m->nf) continue;
+                uint32_t ca = comp[a], cb = comp[b];
+                if (ca == cb) continue;
+                killc[area[ca] < area[cb] ? ca : cb] = 1;
+            }
+            if (getenv("CG_REPAIR_DEBUG")) {
+                uint32_t inter = 0, nc = 0, nk = 0;
+                for (uint32_t i = 0; i < pl->n; i++) inter += comp[pl->idx[2 * i]] != comp[pl->idx[2 * i + 1]];
+                for (uint32_t f = 0; f < m->nf; f++) { nc += comp[f] == f; nk += comp[f] == f && killc[f]; }
+                fprintf(stderr, "components %u, pairs %u, inter-component %u, components to drop %u\n", nc, pl->n, inter, nk);
+            }
+            for (uint32_t f = 0; f < m->nf; f++)
+                if (killc[comp[f]]) { mark[f] = 1; did_comp = 1; }
+            *dropped = did_comp;
+            free(area); free(killc); free(comp);
+        }
+        if (!did_comp && cut == 0) {
+            /* first cut: a greedy cover of the pairs (faces in most pairs
+             * first), so an overlap loses one side, not both */
+            rc = pair_cover(m->nf, pl, mark, err);
+            if (rc != CG_OK) { free(mark); free(vm); return rc; }
+            cut++;
+        } else if (!did_comp) {
+            for (uint32_t i = 0; i < 2 * pl->n; i++)
+                if (pl->idx[i] < m->nf) mark[pl->idx[i]] = 1;
+            for (int r = 0; r < cut - 1; r++) {
+                for (uint32_t f = 0; f < m->nf; f++)
+                    if (mark[f])
+                        for (int k = 0; k < 3; k++) vm[w->wid[m->corners[3 * (size_t)f + k]]] = 1;
+                for (uint32_t f = 0; f < m->nf; f++)
+                    for (int k = 0; k < 3; k++)
+                        if (vm[w->wid[m->corners[3 * (size_t)f + k]]]) mark[f] = 1;
+            }
+            cut++;
+        }
+        for (uint32_t f = 0; f < m->nf; f++)
+            if (mark[f]) { w->dead[f] = 1; (*removed)++; }
+        free(mark); free(vm);
+        compact_faces(w);
+        if ((rc = reclose(w, o, err)) != CG_OK) return rc;
+        free(pl->idx);
+        pl->idx = NULL;
+        pl->n = 0;
+        cg_error serr = {0};
+        if (o->selfint->pairs(m, pl, &serr) != CG_OK) return CG_OK;
+        *left = pl->n;
+        if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "selfint_local drop=%d round %d: removed %u, nf %u, left %u\n", drop_comps, round, *removed, m->nf, pl->n);
+    }
+    return CG_OK;
+}
+
+/* Replace the components that intersect another component by their union
+ * (opt->selfint->unite).  Attributes of the new vertices and labels of the
+ * new faces come from the nearest point of the faces they replace. */
+static cg_result selfint_unite(work *w, const cg_repair_options *o, const cg_index_list *pl, uint32_t *merged,
+                               cg_error *err) {
+    cg_mesh *m = w->m;
+    *merged = 0;
+    uint32_t *comp = face_components(w, err);
+    if (!comp) return nomem(err, "union");
+    uint8_t *sel = xcalloc(m->nf, 1);
+    uint32_t *vmap = xmalloc((size_t)m->nv * sizeof *vmap);
+    uint32_t *sf = xmalloc((size_t)m->nf * sizeof *sf);
+    cg_mesh sub;
+    cg_mesh_init(&sub);
+    cg_bvh b;
+    memset(&b, 0, sizeof b);
+    cg_result rc = CG_OK;
+    if (!sel || !vmap || !sf) { rc = nomem(err, "union"); goto out; }
+    for (uint32_t i = 0; i < pl->n; i++) {
+        uint32_t a = pl->idx[2 * i], c = pl->idx[2 * i + 1];
+        if (a < m->nf && c < m->nf && comp[a] != comp[c]) sel[comp[a]] = sel[comp[c]] = 1;
+    }
+    uint32_t ns = 0, nvs = 0;
+    for (uint32_t v = 0; v < m->nv; v++) vmap[v] = NONE;
+    for (uint32_t f = 0; f < m->nf; f++)
+        if (sel[comp[f]]) {
+            sf[ns++] = f;
+            for (int k = 0; k < 3; k++) {
+                uint32_t v = w->wid[m->corners[3 * (size_t)f + k]];
+                if (vmap[v] == NONE) vmap[v] = nvs++;
+            }
+        }
+    if (!ns) goto out;
+    if ((rc = cg_mesh_alloc(&sub, nvs, 0, ns, 3 * ns, 0, err)) != CG_OK) goto out;
+    for (uint32_t v = 0; v < m->nv; v++)
+        if (vmap[v] != NONE) memcpy(sub.pos + 3 * (size_t)vmap[v], m->pos + 3 * (size_t)v, 3 * sizeof(float));
+    for (uint32_t i = 0; i < ns; i++)
+        for (int k = 0; k < 3; k++) sub.corners[3 * (size_t)i + k] = vmap[w->wid[m->corners[3 * (size_t)sf[i] + k]]];
+    cg_error uerr = {0};
+    if (o->selfint->unite(&sub, merged, &uerr) != CG_OK || !*merged) { *merged = 0; goto out; }
+    /* the replaced faces, for carrying attributes over */
+    uint32_t *st = xmalloc(3 * (size_t)ns * sizeof *st);
+    if (!st) { rc = nomem(err, "union"); goto out; }
+    for (uint32_t i = 0; i < ns; i++) memcpy(st + 3 * (size_t)i, m->corners + 3 * (size_t)sf[i], 3 * sizeof(uint32_t));
+    cg_bvh_options bo = {0};
+    rc = cg_bvh_build(&b, m->pos, m->nv, st, ns, &bo, err);
+    if (rc != CG_OK) { free(st); goto out; }
+    uint32_t nv0 = m->nv, nv1 = m->nv + sub.nv, nkeep = m->nf - ns, nf1 = nkeep + sub.nf;
+    float *pos = realloc(m->pos, 3 * (size_t)nv1 * sizeof *pos);
+    if (pos) m->pos = pos;
+    float *nrm = m->nrm ? realloc(m->nrm, 3 * (size_t)nv1 * sizeof *nrm) : NULL;
+    if (nrm) m->nrm = nrm;
+    float *uv = m->uv ? realloc(m->uv, 2 * (size_t)nv1 * sizeof *uv) : NULL;
+    if (uv) m->uv = uv;
+    float *col = m->col ? realloc(m->col, 4 * (size_t)nv1 * sizeof *col) : NULL;
+    if (col) m->col = col;
+    uint32_t *corners = xmalloc(3 * (size_t)nf1 * sizeof *corners);
+    uint32_t *grp = m->group ? xmalloc((size_t)nf1 * sizeof *grp) : NULL;
+    uint32_t *mat = m->material ? xmalloc((size_t)nf1 * sizeof *mat) : NULL;
+    if (!pos || (m->nrm && !nrm) || (m->uv && !uv) || (m->col && !col) || !corners || (m->group && !grp) ||
+        (m->material && !mat)) {
+        free(st); free(corners); free(grp); free(mat);
+        rc = nomem(err, "union");
+        goto out;
+    }
+    for (uint32_t i = 0; i < sub.nv; i++) {
+        uint32_t v = nv0 + i;
+        memcpy(m->pos + 3 * (size_t)v, sub.pos + 3 * (size_t)i, 3 * sizeof(float));
+        cg_bvh_hit h;
+        uint32_t src = st[0];
+        if (cg_bvh_closest_point(&b, sub.pos + 3 * (size_t)i, INFINITY, &h)) {
+            int k = h.bary[0] >= h.bary[1] ? (h.bary[0] >= h.bary[2] ? 0 : 2) : (h.bary[1] >= h.bary[2] ? 1 : 2);
+            src = st[3 * (size_t)h.tri + k];
+        }
+        if (m->nrm) memcpy(m->nrm + 3 * (size_t)v, m->nrm + 3 * (size_t)src, 3 * sizeof(float));
+        if (m->uv) memcpy(m->uv + 2 * (size_t)v, m->uv + 2 * (size_t)src, 2 * sizeof(float));
+        if (m->col) memcpy(m->col + 4 * (size_t)v, m->col + 4 * (size_t)src, 4 * sizeof(float));
+    }
+    uint32_t k = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        if (sel[comp[f]]) continue;
+        memcpy(corners + 3 * (size_t)k, m->corners + 3 * (size_t)f, 3 * sizeof(uint32_t));
+        if (grp) grp[k] = m->group[f];
+        if (mat) mat[k] = m->material[f];
+        k++;
+    }
+    for (uint32_t i = 0; i < sub.nf; i++, k++) {
+        const uint32_t *c = sub.corners + 3 * (size_t)i;
+        for (int q = 0; q < 3; q++) corners[3 * (size_t)k + q] = nv0 + c[q];
+        if (grp || mat) {
+            float cen[3];
+            for (int a = 0; a < 3; a++)
+                cen[a] = (sub.pos[3 * (size_t)c[0] + a] + sub.pos[3 * (size_t)c[1] + a] + sub.pos[3 * (size_t)c[2] + a]) / 3;
+            cg_bvh_hit h;
+            uint32_t f = sf[0];
+            if (cg_bvh_closest_point(&b, cen, INFINITY, &h)) f = sf[h.tri];
+            if (grp) grp[k] = m->group[f];
+            if (mat) mat[k] = m->material[f];
+        }
+    }
+    free(st);
+    free(m->corners); m->corners = corners;
+    free(m->group); m->group = grp;
+    free(m->material); m->material = mat;
+    m->nv = nv1;
+    m->nf = nf1;
+    m->ncorners = 3 * nf1;
+    uint32_t unref = 0;
+    if ((rc = remap_vertices(m, NULL, &unref, err)) != CG_OK) goto out;
+    if ((rc = refresh_wid(w, err)) != CG_OK || (rc = reset_dead(w, err)) != CG_OK) goto out;
+out:
+    cg_bvh_free(&b);
+    cg_mesh_free(&sub);
+    free(comp); free(sel); free(vmap); free(sf);
+    return rc;
+}
+
+/* Is m at least as good as ref: closed / manifold / oriented where ref was,
+ * no new degenerate faces, area and shape kept. */
+static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_mesh *m, double diag, int unite) {
+    cg_report r1;
+    cg_report_options ro = {0};
+    cg_error e2 = {0};
+    if (cg_report_compute(m, &ro, &r1, &e2) != CG_OK) return 0;
+    int ok = !((r0->closed && !r1.closed) || (r0->manifold && !r1.manifold) || (r0->oriented && !r1.oriented) ||
+               r1.area < (unite ? 0.5 : 0.95) * r0->area || r1.degenerate_faces > r0->degenerate_faces ||
+               (r0->volume > 0 && r1.volume <= 0));
+    if (unite) {
+        cg_report_free(&r1);
+        return ok && frac_within(m, ref, 0.001 * diag) >= 0.99;
+    }
+    if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "result: closed %d/%d manifold %d/%d oriented %d/%d area %g/%g degen %u/%u vol %g/%g within %g\n", r0->closed, r1.closed, r0->manifold, r1.manifold, r0->oriented, r1.oriented, r0->area, r1.area, r0->degenerate_faces, r1.degenerate_faces, r0->volume, r1.volume, frac_within(ref, m, 0.01 * diag));
+    cg_report_free(&r1);
+    return ok && frac_within(ref, m, 0.01 * diag) >= 0.99;
+}
+
 /* ---- pipeline -------------------------------------------------------------- */
 
 static void step_begin(cg_repair_log *log, int s, const char *name, double *t0) {
@@ -1288,8 +1631,114 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
         cg_result sr = o->selfint->count(m, &log->selfint_before, &serr);
         log->selfint_after = log->selfint_before;
         if (sr == CG_OK) log->selfint_checked = 1;
-        int reverted = 0;
-        if (sr == CG_OK && log->selfint_before && o->selfint->resolve) {
+        int reverted = 0, local_done = 0;
+        uint32_t local_removed = 0, local_merged = 0;
+        if (sr == CG_OK && log->selfint_before && o->selfint->pairs) {
+            /* Our own cut-and-refill first: fast, and it keeps attributes. */
+            cg_mesh keep, alt;
+            cg_mesh_init(&keep);
+            cg_mesh_init(&alt);
+            uint32_t alt_removed = 0, alt_merged = 0;
+            int mode1_dropped = 1;
+            double deadline = now_s() + CG_REPAIR_SELFINT_BUDGET;
+            cg_index_list pl0 = {0};
+            if (o->selfint->pairs(m, &pl0, &serr) != CG_OK) { free(pl0.idx); pl0.idx = NULL; }
+            cg_report r0;
+            cg_report_options ro = {0};
+            if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) goto fail;
+            if (cg_report_compute(&keep, &ro, &r0, &serr) == CG_OK) {
+                /* mode 0: union of the overlapping components, then cut
+                 * and refill; 1: drop components stuck into larger ones,
+                 * then cut; 2: cut and refill only */
+                for (int mode = o->selfint->unite ? 0 : 1; mode <= 2 && !local_done; mode++) {
+                    cg_index_list pl = {0};
+                    uint64_t left = UINT64_MAX;
+                    uint32_t nrm = 0, merged = 0;
+                    int dropped = 0;
+                    if (mode == 2 && !mode1_dropped) break; /* the same cut as mode 1 */
+                    if (now_s() > deadline) break;
+                    if (pl0.idx && (pl.idx = xmalloc(2 * (size_t)pl0.n * sizeof *pl.idx)) != NULL) {
+                        pl.n = pl0.n;
+                        memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
+                        if (mode == 0) {
+                            /* shells that intersect themselves first, then
+                             * the union of the clean shells */
+                            uint64_t ileft = 0;
+                            rc = selfint_local(&w, o, 0, &pl, &ileft, &nrm, &dropped, deadline, 1, err);
+                            if (rc == CG_OK && nrm) {
+                                free(pl.idx);
+                                pl.idx = NULL;
+                                pl.n = 0;
+                                if (o->selfint->pairs(m, &pl, &serr) != CG_OK) { free(pl.idx); pl.idx = NULL; pl.n = 0; }
+                            }
+                            if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "intra cut: %u faces, %llu intra pairs left, %u pairs\n", nrm, (unsigned long long)ileft, pl.n);
+                            if (rc == CG_OK && pl.n) rc = selfint_unite(&w, o, &pl, &merged, err);
+                            if (rc == CG_OK && merged) {
+                                free(pl.idx);
+                                pl.idx = NULL;
+                                pl.n = 0;
+                                if (o->selfint->pairs(m, &pl, &serr) != CG_OK) merged = 0;
+                                left = pl.n;
+                            }
+                            if (!merged && nrm && pl.idx) left = pl.n;
+                            if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "unite: %u unions, %llu pairs left\n", merged, (unsigned long long)left);
+                        }
+                        if (rc == CG_OK && (mode > 0 || merged || nrm) && pl.n) {
+                            uint32_t n2 = 0;
+                            rc = selfint_local(&w, o, mode == 1, &pl, &left, &n2, &dropped, deadline, 0, err);
+                            nrm += n2;
+                        }
+                        if (rc != CG_OK) { free(pl.idx); free(pl0.idx); cg_report_free(&r0); cg_mesh_free(&keep); cg_mesh_free(&alt); goto fail; }
+                        if (mode == 0 && merged) local_merged = merged;
+                        if (mode == 1) mode1_dropped = dropped;
+                    }
+                    free(pl.idx);
+                    if (left == 0 && selfint_result_ok(&keep, &r0, m, w.diag, 0)) {
+                        local_done = 1;
+                        local_removed = nrm;
+                        log->selfint_after = 0;
+                    } else {
+                        /* A union drops the shells' parts inside the solid:
+                         * their vertices are then far from the result, which
+                         * is still the right solid.  Kept as the fallback
+                         * when it invents nothing (its surface lies on the
+                         * input's) and no cut keeps the shape. */
+                        if (mode == 0 && merged && left == 0 && !alt.nf && selfint_result_ok(&keep, &r0, m, w.diag, 1)) {
+                            cg_mesh_move(&alt, m);
+                            alt_removed = nrm;
+                            alt_merged = merged;
+                        }
+                        local_merged = 0;
+                        cg_mesh_free(m);
+                        if ((rc = cg_mesh_copy(m, &keep, err)) != CG_OK) { free(pl0.idx); cg_report_free(&r0); cg_mesh_free(&keep); cg_mesh_free(&alt); goto fail; }
+                    }
+                }
+                cg_report_free(&r0);
+            }
+            free(pl0.idx);
+            if (!local_done && alt.nf) {
+                cg_mesh_move(m, &alt);
+                local_done = 1;
+                local_removed = alt_removed;
+                local_merged = alt_merged;
+                log->selfint_after = 0;
+            }
+            cg_mesh_free(&alt);
+            cg_mesh_free(&keep);
+            if (local_done && !o->no_unreferenced) {
+                uint32_t more = 0;
+                if ((rc = remap_vertices(m, NULL, &more, err)) != CG_OK) goto fail;
+                log->unreferenced_removed += more;
+                log->step[CG_STEP_UNREFERENCED].changed = log->unreferenced_removed;
+                snprintf(log->step[CG_STEP_UNREFERENCED].detail, sizeof log->step[0].detail, "%u vertices removed",
+                         log->unreferenced_removed);
+            }
+            if ((rc = refresh_wid(&w, err)) != CG_OK || (rc = reset_dead(&w, err)) != CG_OK) goto fail;
+        }
+        /* CGAL's removal costs tens of seconds on meshes with thousands of
+         * pairs and never paid off there on the corpus: capped */
+        if (sr == CG_OK && log->selfint_before && !local_done && o->selfint->resolve && m->nf <= CG_REPAIR_RESOLVE_MAX_FACES &&
+            log->selfint_before <= CG_REPAIR_RESOLVE_MAX_PAIRS) {
             /* Keep the result only when it is no worse: the resolver may
              * open a closed mesh or eat much of the surface. */
             cg_mesh keep;
@@ -1318,12 +1767,17 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
         log->step[CG_STEP_SELFINT].changed = log->selfint_before - log->selfint_after;
         if (sr != CG_OK)
             snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail, "failed: %.140s", serr.msg);
-        else
+        else {
+            char note[96];
+            if (reverted == 2) snprintf(note, sizeof note, " (resolver failed: %.70s)", serr.msg);
+            else snprintf(note, sizeof note, "%s", reverted == 1 ? " (resolution made the mesh worse: reverted)"
+                                             : !local_done ? ""
+                                             : local_merged ? (local_removed ? " (components united, cut out and refilled)" : " (components united)")
+                                             : local_removed ? " (cut out and refilled)" : "");
             snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail,
-                     "%llu intersecting face pairs, %llu left%s%.80s%s", (unsigned long long)log->selfint_before,
-                     (unsigned long long)log->selfint_after,
-                     reverted == 1 ? " (resolution made the mesh worse: reverted)" : reverted == 2 ? " (resolver failed: " : "",
-                     reverted == 2 ? serr.msg : "", reverted == 2 ? ")" : "");
+                     "%llu intersecting face pairs, %llu left%s", (unsigned long long)log->selfint_before,
+                     (unsigned long long)log->selfint_after, note);
+        }
         step_end(log, CG_STEP_SELFINT, t0);
     }
     free(w.wid);

@@ -29,7 +29,12 @@
  *                 volume about their centroid flipped
  *   fill          cg_fill_holes (or opt->fill_hook) on holes of at most
  *                 max_hole_edges edges
- *   selfint       opt->selfint hooks (the CGAL bridge): count, resolve
+ *   selfint       opt->selfint hooks (the CGAL bridge): count; then, with
+ *                 the pairs hook, unite overlapping components (unite
+ *                 hook), cut out the intersecting faces (plus a
+ *                 growing ring, or whole components stuck into larger ones)
+ *                 and refill, kept only if clean and the shape is kept;
+ *                 else resolve
  * Topology is judged on positions welded when exactly equal, as cg_report
  * does; attributes follow the vertices, so uvs/normals/colours, groups and
  * materials survive on every kept face.  The output is all triangles.
@@ -52,6 +57,18 @@ typedef struct cg_selfint_hooks {
     cg_result (*count)(const cg_mesh *m, uint64_t *pairs, cg_error *err);
     /* resolve them in place (removal / autorefinement); pairs_after = what is left */
     cg_result (*resolve)(cg_mesh *m, uint64_t *pairs_after, cg_error *err);
+    /* optional: the intersecting face pairs (pairs->idx holds 2*pairs->n
+     * face indices, malloc'ed, the caller frees).  When given, cg_repair
+     * first cuts out the faces of the pairs plus a ring around them (whole
+     * components stuck into larger ones) and refills with the hole filler,
+     * a few rounds with a wider ring; kept only when no pair is left and the
+     * result is closed/manifold where the input was, with the area and 99.5%
+     * of the vertices within 0.5% of the diagonal kept; otherwise resolve. */
+    cg_result (*pairs)(const cg_mesh *m, cg_index_list *pairs, cg_error *err);
+    /* optional: replace overlapping closed components of a manifold mesh by
+     * their union, in place, positions only (*merged = unions made).  Tried
+     * first on the components involved in intersecting pairs. */
+    cg_result (*unite)(cg_mesh *m, uint32_t *merged, cg_error *err);
 } cg_selfint_hooks;
 
 /* Alternative hole filler (e.g. the CGAL bridge's cg_cgal_fill_holes). */

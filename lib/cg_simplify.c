@@ -35,9 +35,9 @@ static void *big_alloc(size_t bytes) {
 #ifdef CG_SIMPLIFY_TIMING /* developer aid: phase times on stderr */
 #include <stdio.h>
 #include <time.h>
-static double tnow(void) {
+static double tnow(void) { /* process CPU time: the machine is shared */
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 #define TMARK(name) do { double t_ = tnow(); fprintf(stderr, "  %-10s %.3f\n", name, t_ - tlast); tlast = t_; } while (0)
@@ -517,6 +517,651 @@ static uint32_t face_target(const cg_simplify_options *o, uint32_t nf) {
     return o->max_error > 0 ? 0 : nf;
 }
 
+/* ---- lean engine ------------------------------------------------------------
+ * For triangle meshes that are manifold once welded (the common case) the
+ * collapses run on a plain triangle array with a vertex -> triangle CSR
+ * (as meshoptimizer does) instead of cg_he: a collapse rewrites the moving
+ * vertex's triangles in place, and the adjacency is rebuilt between
+ * passes.  Within a pass only unstamped vertices are examined, and their
+ * triangle lists are exact (a vertex only gains triangles by being a
+ * collapse target, which stamps it), so the link condition, boundary and
+ * flip checks read the live topology.  Same quadrics, placement, checks
+ * and seam rules as the cg_he engine, which stays for non-manifold input. */
+typedef struct lean {
+    const cg_mesh *m;
+    uint32_t nv, nt;     /* welded vertices, triangles in the arrays */
+    uint32_t *tri;       /* 3 * nt welded vertices; a dead triangle repeats one */
+    uint32_t *tc;        /* 3 * nt: attribute (mesh) vertex of each corner */
+    uint32_t *tf;        /* nt: mesh face */
+    uint32_t *off;       /* nv + 2: CSR offsets */
+    uint32_t *adj;       /* 3 * nt: triangles around each vertex */
+    uint8_t *eb;         /* 3 * nt: edge from corner k to k+1 has no twin */
+    uint32_t *vorig;     /* nv: smallest mesh vertex of the class */
+    uint32_t *vmap;      /* mesh nv: welded vertex */
+    double *pos;         /* 3 * nv, centred */
+    quad *q;
+    uint32_t *stamp;
+    uint8_t *lock;
+    float *attr;
+    uint32_t na;
+    uint32_t ne;         /* edges of the pass */
+    uint32_t *ev;        /* 2 * ne: ends */
+    uint32_t *ec;        /* ne: corner (3t + k) of ev[0] in a face where ev[0] -> ev[1] */
+    float *cost;
+    uint32_t pass;
+    double center[3], diag, attr_w2, bnd_w, limit;
+    int threads;
+} lean;
+
+static inline uint32_t lnext(uint32_t c) { return c % 3 == 2 ? c - 2 : c + 1; }
+static inline uint32_t lprev(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
+static inline int tri_dead(const uint32_t *t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }
+
+typedef struct ljob {
+    lean *L;
+    uint32_t lo, hi;
+    int bad;
+    void (*fn)(lean *, uint32_t, uint32_t, int *);
+} ljob;
+
+static void *ljob_run(void *arg) {
+    ljob *j = arg;
+    j->fn(j->L, j->lo, j->hi, &j->bad);
+    return NULL;
+}
+
+/* fn over [0, n) on two threads when it pays; returns the OR of the bad flags. */
+static int lparallel(lean *L, uint32_t n, void (*fn)(lean *, uint32_t, uint32_t, int *)) {
+    ljob a = {L, 0, n, 0, fn}, b = {L, n / 2, n, 0, fn};
+    pthread_t t;
+    if (L->threads < 2 || n < 20000 || pthread_create(&t, NULL, ljob_run, &b) != 0) {
+        fn(L, 0, n, &a.bad);
+        return a.bad;
+    }
+    a.hi = n / 2;
+    fn(L, 0, n / 2, &a.bad);
+    pthread_join(t, NULL);
+    return a.bad | b.bad;
+}
+
+/* Corner of v in triangle t. */
+static inline uint32_t corner_of(const lean *L, uint32_t t, uint32_t v) {
+    const uint32_t *x = L->tri + 3 * (size_t)t;
+    return 3 * t + (x[0] == v ? 0 : x[1] == v ? 1 : 2);
+}
+
+/* Live corner of v whose edge goes v -> w, or NONE. */
+static uint32_t find_dir(const lean *L, uint32_t v, uint32_t w) {
+    for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
+        uint32_t t = L->adj[i];
+        if (tri_dead(L->tri + 3 * (size_t)t)) continue;
+        uint32_t c = corner_of(L, t, v);
+        if (L->tri[lnext(c)] == w) return c;
+    }
+    return NONE;
+}
+
+static void lean_adjacency(lean *L) {
+    uint32_t *off = L->off, n3 = 3 * L->nt;
+    memset(off, 0, ((size_t)L->nv + 2) * sizeof *off);
+    for (uint32_t i = 0; i < n3; i++) off[L->tri[i] + 2]++;
+    for (uint32_t v = 0; v < L->nv; v++) off[v + 2] += off[v + 1];
+    for (uint32_t i = 0; i < n3; i++) L->adj[off[L->tri[i] + 1]++] = i / 3;
+}
+
+/* The live triangles around v: triangle, corner of v, and the next and
+ * previous vertices.  Returns the count, or cap + 1 when there are more. */
+typedef struct fan {
+    uint32_t n, t[64], c[64], nx[64], pv[64];
+} fan;
+
+static uint32_t fan_get(const lean *L, uint32_t v, fan *F) {
+    uint32_t n = 0;
+    for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
+        uint32_t u = L->adj[i];
+        const uint32_t *x = L->tri + 3 * (size_t)u;
+        if (tri_dead(x)) continue;
+        if (n == 64) return F->n = 65;
+        uint32_t k = x[0] == v ? 0 : x[1] == v ? 1 : 2;
+        F->t[n] = u;
+        F->c[n] = 3 * u + k;
+        F->nx[n] = x[k == 2 ? 0 : k + 1];
+        F->pv[n] = x[k == 0 ? 2 : k - 1];
+        n++;
+    }
+    return F->n = n;
+}
+
+/* Does edge v -> nx[i] have no twin (a face nx[i] -> v)? */
+static int fan_open(const fan *F, uint32_t i) {
+    for (uint32_t j = 0; j < F->n; j++)
+        if (F->pv[j] == F->nx[i]) return 0;
+    return 1;
+}
+
+static int fan_boundary(const fan *F) {
+    for (uint32_t i = 0; i < F->n; i++)
+        if (fan_open(F, i)) return 1;
+    return 0;
+}
+
+/* Boundary flags of every corner's edge; with check, also that each vertex
+ * is manifold: every directed edge once, one fan. */
+static void scan_range(lean *L, uint32_t lo, uint32_t hi, int *bad, int check) {
+    fan F;
+    for (uint32_t v = lo; v < hi && !*bad; v++) {
+        if (fan_get(L, v, &F) > 64) {
+            if (check) { *bad = 1; return; } /* huge fan: let the general engine judge it */
+            for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
+                uint32_t u = L->adj[i];
+                if (tri_dead(L->tri + 3 * (size_t)u)) continue;
+                uint32_t c = corner_of(L, u, v);
+                L->eb[c] = find_dir(L, L->tri[lnext(c)], v) == NONE;
+            }
+            continue;
+        }
+        uint32_t nb = 0, n = F.n;
+        for (uint32_t i = 0; i < n; i++) {
+            nb += L->eb[F.c[i]] = (uint8_t)fan_open(&F, i);
+            if (check)
+                for (uint32_t j = i + 1; j < n; j++)
+                    if (F.nx[j] == F.nx[i]) { *bad = 1; return; }
+        }
+        if (!check || !n) continue;
+        if (nb > 1) { *bad = 1; return; }
+        /* Walk the fan from its boundary edge (or anywhere): it must reach every triangle. */
+        uint32_t i0 = 0;
+        if (nb)
+            while (!L->eb[F.c[i0]]) i0++;
+        uint32_t i = i0, k = 0;
+        do {
+            k++;
+            uint32_t y = F.pv[i], j = 0; /* the next face around v has v -> y */
+            while (j < n && F.nx[j] != y) j++;
+            i = j;
+        } while (i < n && i != i0 && k <= n);
+        if (k != n || (nb ? i < n : i != i0)) { *bad = 1; return; }
+    }
+}
+static void scan_check(lean *L, uint32_t lo, uint32_t hi, int *bad) { scan_range(L, lo, hi, bad, 1); }
+static void scan_flags(lean *L, uint32_t lo, uint32_t hi, int *bad) { scan_range(L, lo, hi, bad, 0); }
+
+static void lquadrics_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
+    (void)bad;
+    for (uint32_t v = lo; v < hi; v++) {
+        quad *q = &L->q[v];
+        memset(q, 0, sizeof *q);
+        for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
+            uint32_t t = L->adj[i], c = corner_of(L, t, v);
+            const double *pv = L->pos + 3 * (size_t)v, *pw = L->pos + 3 * (size_t)L->tri[lnext(c)],
+                         *px = L->pos + 3 * (size_t)L->tri[lprev(c)];
+            double n[3];
+            face_normal(pv, pw, px, n);
+            double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            if (!(l > 0)) continue;
+            n[0] /= l; n[1] /= l; n[2] /= l;
+            quad_plane(q, n[0], n[1], n[2], -(n[0] * pv[0] + n[1] * pv[1] + n[2] * pv[2]), 1.0);
+            /* Edge planes: boundary edges go to both ends, seam edges to the
+             * origin in each face (as the cg_he engine). */
+            for (int s = 0; s < 2; s++) {
+                uint32_t ca = s ? lprev(c) : c; /* edge ca -> next(ca), v at one end */
+                int take = L->eb[ca];
+                if (!take && !s && L->na) { /* without attributes there are no seams */
+                    uint32_t w = L->tri[lnext(c)], o = find_dir(L, w, v);
+                    take = o != NONE && (L->tc[c] != L->tc[lnext(o)] || L->tc[lnext(c)] != L->tc[o]);
+                }
+                if (!take) continue;
+                const double *pa = L->pos + 3 * (size_t)L->tri[ca], *pb = L->pos + 3 * (size_t)L->tri[lnext(ca)];
+                double e[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+                double k[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
+                double kl = sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
+                if (!(kl > 0)) continue;
+                k[0] /= kl; k[1] /= kl; k[2] /= kl;
+                quad_plane(q, k[0], k[1], k[2], -(k[0] * pa[0] + k[1] * pa[1] + k[2] * pa[2]), L->bnd_w);
+            }
+        }
+    }
+}
+
+static double lattr_d2(const lean *L, uint32_t a, uint32_t b) {
+    if (!L->na || a == b) return 0;
+    const float *x = L->attr + (size_t)a * L->na, *y = L->attr + (size_t)b * L->na;
+    double s = 0;
+    for (uint32_t i = 0; i < L->na; i++) s += (double)(x[i] - y[i]) * (x[i] - y[i]);
+    return s;
+}
+
+/* Price edge (a, b), c1 the corner of a in a face a -> b: as edge_cost. */
+static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, double p[3], double *mean) {
+    if (L->lock[a] && L->lock[b]) return FLT_MAX;
+    quad Q = L->q[a];
+    quad_add(&Q, &L->q[b]);
+    const double *pa = L->pos + 3 * (size_t)a, *pb = L->pos + 3 * (size_t)b;
+    double mid[3] = {(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5, (pa[2] + pb[2]) * 0.5};
+    double len2 = (pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
+                  (pa[2] - pb[2]) * (pa[2] - pb[2]);
+    double err;
+    if (L->lock[a] || L->lock[b]) {
+        const double *t = L->lock[a] ? pa : pb;
+        p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
+        err = quad_eval(&Q, p);
+    } else {
+        int ok = quad_solve(&Q, mid, p);
+        if (ok) {
+            double dx = p[0] - mid[0], dy = p[1] - mid[1], dz = p[2] - mid[2];
+            ok = dx * dx + dy * dy + dz * dz <= 4 * len2;
+        }
+        if (ok) {
+            err = quad_eval(&Q, p);
+        } else {
+            double ea = quad_eval(&Q, pa), eb = quad_eval(&Q, pb), em = quad_eval(&Q, mid);
+            const double *t = ea <= eb ? (ea <= em ? pa : mid) : (eb <= em ? pb : mid);
+            err = ea <= eb ? (ea <= em ? ea : em) : (eb <= em ? eb : em);
+            p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
+        }
+    }
+    if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
+    if (L->na) {
+        double d = lattr_d2(L, L->tc[c1], L->tc[lnext(c1)]);
+        uint32_t o = find_dir(L, b, a);
+        if (o != NONE) {
+            double d2 = lattr_d2(L, L->tc[lnext(o)], L->tc[o]);
+            if (d2 > d) d = d2;
+        }
+        err += L->attr_w2 * d * Q.w;
+        if (mean) *mean += L->attr_w2 * d;
+    }
+    return err < FLT_MAX ? (float)err : FLT_MAX;
+}
+
+static void lcosts_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
+    (void)bad;
+    double p[3];
+    for (uint32_t e = lo; e < hi; e++) L->cost[e] = lean_cost(L, L->ev[2 * e], L->ev[2 * e + 1], L->ec[e], p, NULL);
+}
+
+/* Live triangles of v containing w (at most 2 in a manifold); returns the count. */
+static uint32_t shared(const lean *L, uint32_t v, uint32_t w, uint32_t t[2]) {
+    uint32_t n = 0;
+    for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
+        uint32_t u = L->adj[i];
+        const uint32_t *x = L->tri + 3 * (size_t)u;
+        if (tri_dead(x) || (x[0] != w && x[1] != w && x[2] != w)) continue;
+        if (n < 2) t[n] = u;
+        n++;
+    }
+    return n;
+}
+
+static int fan_flips_lean(const lean *L, const fan *F, uint32_t v, const double p[3], uint32_t f1, uint32_t f2) {
+    const double *pv = L->pos + 3 * (size_t)v;
+    for (uint32_t i = 0; i < F->n; i++) {
+        if (F->t[i] == f1 || F->t[i] == f2) continue;
+        const double *px = L->pos + 3 * (size_t)F->nx[i], *py = L->pos + 3 * (size_t)F->pv[i];
+        double n0[3], n1[3];
+        face_normal(pv, px, py, n0);
+        face_normal(p, px, py, n1);
+        double d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+        double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+        double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+        if (d <= 0 || d * d < 0.25 * l0 * l1) return 1; /* turned by more than 60 degrees */
+        double ex = (px[0] - p[0]) * (px[0] - p[0]) + (px[1] - p[1]) * (px[1] - p[1]) + (px[2] - p[2]) * (px[2] - p[2]);
+        double ey = (py[0] - p[0]) * (py[0] - p[0]) + (py[1] - p[1]) * (py[1] - p[1]) + (py[2] - p[2]) * (py[2] - p[2]);
+        if (l1 <= 1e-10 * ex * ey) return 1; /* sliver: near-collinear corners */
+    }
+    return 0;
+}
+
+static int fan_has(const fan *F, uint32_t w) {
+    for (uint32_t j = 0; j < F->n; j++)
+        if (F->nx[j] == w || F->pv[j] == w) return 1;
+    return 0;
+}
+
+/* Faces of F containing w. */
+static uint32_t fan_count(const fan *F, uint32_t w) {
+    uint32_t k = 0;
+    for (uint32_t j = 0; j < F->n; j++) k += F->nx[j] == w || F->pv[j] == w;
+    return k;
+}
+
+/* cg_he_collapse_ok + attr_map + fan_flips for a -> b, on the fans.  a
+ * and b are unstamped, so their fans are exact (apexes may be stale, so
+ * nothing is read from their lists). */
+static int lean_valid(const lean *L, uint32_t a, uint32_t b, const double p[3], amap *mp, fan *A, fan *B) {
+    if (L->lock[a]) return 0;
+    uint32_t ft[2], apex[2] = {NONE, NONE}, nft = 0;
+    mp->n = 0;
+    for (uint32_t i = 0; i < A->n; i++) {
+        if (A->nx[i] != b && A->pv[i] != b) continue;
+        if (nft == 2) return 0;
+        uint32_t cb = A->nx[i] == b ? lnext(A->c[i]) : lprev(A->c[i]);
+        ft[nft] = A->t[i];
+        apex[nft++] = A->nx[i] == b ? A->pv[i] : A->nx[i];
+        uint32_t f = L->tc[A->c[i]], t = L->tc[cb];
+        if (mp->n && mp->from[0] == f) {
+            if (mp->to[0] != t) return 0;
+        } else {
+            mp->from[mp->n] = f;
+            mp->to[mp->n++] = t;
+        }
+    }
+    if (!nft || (nft == 2 && apex[0] == apex[1])) return 0;
+    for (uint32_t s = 0; s < nft; s++) /* a face whose two other edges are both on the boundary */
+        if (fan_count(A, apex[s]) == 1 && fan_count(B, apex[s]) == 1) return 0;
+    int b0 = fan_boundary(A), b1 = fan_boundary(B);
+    if (b0 && b1 && nft == 2) return 0;
+    /* An end of valence 2 is a boundary ear. */
+    if (A->n + (uint32_t)b0 <= 2 || B->n + (uint32_t)b1 <= 2) return 0;
+    /* An interior apex of valence 3 would leave two faces on the same three
+     * vertices.  The link condition catches it unless its third neighbour
+     * is the other apex, i.e. unless both fans hold a face on the two
+     * apexes.  (A boundary apex of valence 2 was caught above.) */
+    if (nft == 2) {
+        int ina = 0, inb = 0;
+        for (uint32_t i = 0; i < A->n && !ina; i++)
+            ina = (A->nx[i] == apex[0] && A->pv[i] == apex[1]) || (A->nx[i] == apex[1] && A->pv[i] == apex[0]);
+        for (uint32_t i = 0; i < B->n && ina && !inb; i++)
+            inb = (B->nx[i] == apex[0] && B->pv[i] == apex[1]) || (B->nx[i] == apex[1] && B->pv[i] == apex[0]);
+        if (ina && inb) return 0;
+    }
+    /* every wedge of a must map */
+    for (uint32_t i = 0; i < A->n; i++) {
+        uint32_t x = L->tc[A->c[i]];
+        if (x != mp->from[0] && (mp->n < 2 || x != mp->from[1])) return 0;
+    }
+    /* Link condition: the common neighbours are exactly the apexes. */
+    for (uint32_t i = 0; i < A->n; i++)
+        for (int s = 0; s < 2; s++) {
+            uint32_t w = s ? A->pv[i] : A->nx[i];
+            if (w != b && w != apex[0] && w != apex[1] && fan_has(B, w)) return 0;
+        }
+    uint32_t f1 = ft[0], f2 = nft == 2 ? ft[1] : NONE;
+    return !fan_flips_lean(L, A, a, p, f1, f2) && !fan_flips_lean(L, B, b, p, f1, f2);
+}
+
+static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const amap *mp) {
+    double *p0 = L->pos + 3 * (size_t)a, *p1 = L->pos + 3 * (size_t)b;
+    if (L->na) {
+        /* Interpolate the attributes at p's parameter along b -> a. */
+        double d[3] = {p0[0] - p1[0], p0[1] - p1[1], p0[2] - p1[2]};
+        double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        double t = l2 > 0 ? ((p[0] - p1[0]) * d[0] + (p[1] - p1[1]) * d[1] + (p[2] - p1[2]) * d[2]) / l2 : 0;
+        t = t < 0 ? 0 : t > 1 ? 1 : t;
+        for (uint32_t k = 0; k < mp->n; k++) {
+            if (mp->from[k] == mp->to[k] || (k == 1 && mp->to[1] == mp->to[0])) continue;
+            float *x = L->attr + (size_t)mp->to[k] * L->na;
+            const float *y = L->attr + (size_t)mp->from[k] * L->na;
+            for (uint32_t i = 0; i < L->na; i++) x[i] += (float)t * (y[i] - x[i]);
+        }
+    }
+    for (uint32_t i = L->off[a]; i < L->off[a + 1]; i++) {
+        uint32_t u = L->adj[i];
+        if (tri_dead(L->tri + 3 * (size_t)u)) continue;
+        uint32_t c = corner_of(L, u, a);
+        L->tri[c] = b; /* the edge's own faces now repeat b: dead */
+        L->tc[c] = L->tc[c] == mp->from[0] ? mp->to[0] : mp->to[1];
+    }
+    quad_add(&L->q[b], &L->q[a]);
+    p1[0] = p[0]; p1[1] = p[1]; p1[2] = p[2];
+}
+
+/* Edges of the pass: each interior edge once (from its lower end), each
+ * boundary edge from its only face. */
+static void lean_edges(lean *L) {
+    uint32_t n = 0;
+    for (uint32_t c = 0; c < 3 * L->nt; c++) {
+        uint32_t a = L->tri[c], b = L->tri[lnext(c)];
+        if (a < b || L->eb[c]) {
+            L->ev[2 * n] = a; L->ev[2 * n + 1] = b; L->ec[n] = c;
+            n++;
+        }
+    }
+    L->ne = n;
+}
+
+/* Drop dead triangles. */
+static void lean_compact(lean *L) {
+    uint32_t n = 0;
+    for (uint32_t t = 0; t < L->nt; t++) {
+        const uint32_t *x = L->tri + 3 * (size_t)t;
+        if (tri_dead(x)) continue;
+        if (n != t) {
+            memcpy(L->tri + 3 * (size_t)n, x, 3 * sizeof *x);
+            memcpy(L->tc + 3 * (size_t)n, L->tc + 3 * (size_t)t, 3 * sizeof *x);
+            L->tf[n] = L->tf[t];
+        }
+        n++;
+    }
+    L->nt = n;
+}
+
+static void lean_free(lean *L) {
+    free(L->tri); free(L->tc); free(L->tf); free(L->off); free(L->adj); free(L->eb);
+    free(L->vorig); free(L->vmap); free(L->pos); free(L->q); free(L->stamp); free(L->lock);
+    free(L->attr); free(L->ev); free(L->ec); free(L->cost);
+}
+
+static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
+    const cg_mesh *m = L->m;
+    lean_compact(L);
+    uint32_t nf = L->nt;
+    uint32_t *remap = malloc((size_t)(m->nv + 1) * sizeof *remap);
+    uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
+    if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
+    for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
+    for (uint32_t c = 0; c < 3 * nf; c++) owner[L->tc[c]] = L->tri[c];
+    uint32_t nv = 0;
+    for (uint32_t i = 0; i < m->nv; i++) remap[i] = owner[i] != NONE ? nv++ : NONE;
+    cg_mesh_init(out);
+    cg_result r = cg_mesh_alloc(out, nv, attr_flags(m), nf, 3 * nf, 0, err);
+    if (!r && m->group && !(out->group = malloc((size_t)(nf + 1) * sizeof *out->group))) r = CG_ERR_NOMEM;
+    if (!r && m->material && !(out->material = malloc((size_t)(nf + 1) * sizeof *out->material))) r = CG_ERR_NOMEM;
+    if (r) {
+        free(remap); free(owner); cg_mesh_free(out);
+        return cg_error_set(err, r, "simplify: out of memory writing %u faces", nf);
+    }
+    uint32_t uo = 0, no = m->uv ? 2 : 0, co = no + (m->nrm ? 3 : 0);
+    for (uint32_t i = 0; i < m->nv; i++) {
+        uint32_t j = remap[i];
+        if (j == NONE) continue;
+        const double *p = L->pos + 3 * (size_t)owner[i];
+        for (int k = 0; k < 3; k++) out->pos[3 * j + k] = (float)(p[k] + L->center[k]);
+        if (!L->na) continue;
+        const float *a = L->attr + (size_t)i * L->na;
+        if (m->uv) memcpy(out->uv + 2 * (size_t)j, a + uo, 2 * sizeof(float));
+        if (m->nrm) {
+            double x = a[no], y = a[no + 1], z = a[no + 2], l = sqrt(x * x + y * y + z * z);
+            if (l > 0) { x /= l; y /= l; z /= l; }
+            out->nrm[3 * j] = (float)x; out->nrm[3 * j + 1] = (float)y; out->nrm[3 * j + 2] = (float)z;
+        }
+        if (m->col) memcpy(out->col + 4 * (size_t)j, a + co, 4 * sizeof(float));
+    }
+    for (uint32_t c = 0; c < 3 * nf; c++) out->corners[c] = remap[L->tc[c]];
+    for (uint32_t t = 0; t < nf; t++) {
+        if (out->group) out->group[t] = m->group[L->tf[t]];
+        if (out->material) out->material[t] = m->material[L->tf[t]];
+    }
+    free(remap); free(owner);
+    return copy_tables(m, out, err);
+}
+
+/* Returns CG_OK with *used = 0 when the mesh is not manifold once welded
+ * (the caller then runs the cg_he engine). */
+static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify_options *o,
+                               cg_simplify_stats *st, int *used, cg_error *err) {
+    TSTART;
+    lean L;
+    memset(&L, 0, sizeof L);
+    *used = 0;
+    if (m->offsets || m->nf > UINT32_MAX / 6) return CG_OK;
+    L.m = m;
+    L.threads = o->threads > 0 ? o->threads : 2;
+    L.diag = bbox_diag(m, L.center);
+    uint32_t nv0 = m->nv, nf0 = m->nf;
+    L.na = (m->uv ? 2 : 0) + (m->nrm ? 3 : 0) + (m->col ? 4 : 0);
+    uint32_t *remap = big_alloc((size_t)(nv0 + 1) * sizeof *remap);
+    L.vmap = big_alloc((size_t)(nv0 + 1) * sizeof *L.vmap);
+    L.vorig = big_alloc((size_t)(nv0 + 1) * sizeof *L.vorig);
+    L.tri = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tri);
+    L.tc = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tc);
+    L.tf = big_alloc((size_t)(nf0 + 1) * sizeof *L.tf);
+    L.adj = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.adj);
+    L.eb = big_alloc((size_t)3 * nf0 + 1);
+    L.ev = big_alloc((size_t)(6 * (size_t)nf0 + 2) * sizeof *L.ev);
+    L.ec = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.ec);
+    L.cost = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.cost);
+    uint32_t *keys = big_alloc((size_t)(12 * (size_t)nf0 + 4) * sizeof *keys);
+    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !L.ev || !L.ec || !L.cost ||
+        !keys)
+        goto nomem;
+    cg_weld_exact(m->pos, nv0, remap);
+    uint32_t nw = 0;
+    for (uint32_t v = 0; v < nv0; v++) {
+        if (remap[v] == v) { L.vorig[nw] = v; L.vmap[v] = nw++; }
+        else L.vmap[v] = L.vmap[remap[v]];
+    }
+    free(remap);
+    remap = NULL;
+    L.nv = nw;
+    for (uint32_t f = 0; f < nf0; f++) {
+        const uint32_t *fc = m->corners + 3 * (size_t)f;
+        uint32_t a = L.vmap[fc[0]], b = L.vmap[fc[1]], c = L.vmap[fc[2]];
+        if (a == b || b == c || a == c) continue; /* degenerate: cg_he_build skips it too */
+        uint32_t *t = L.tri + 3 * (size_t)L.nt, *tc = L.tc + 3 * (size_t)L.nt;
+        t[0] = a; t[1] = b; t[2] = c;
+        /* Without attributes, duplicate positions are not seams: corners name the weld class. */
+        for (int k = 0; k < 3; k++) tc[k] = L.na ? fc[k] : L.vorig[t[k]];
+        L.tf[L.nt++] = f;
+    }
+    L.off = malloc(((size_t)nw + 2) * sizeof *L.off);
+    L.pos = big_alloc((size_t)(3 * (size_t)nw + 1) * sizeof *L.pos);
+    L.q = big_alloc((size_t)(nw + 1) * sizeof *L.q);
+    L.stamp = calloc((size_t)nw + 1, sizeof *L.stamp);
+    L.lock = calloc((size_t)nw + 1, 1);
+    L.attr = L.na ? malloc((size_t)nv0 * L.na * sizeof *L.attr + 1) : NULL;
+    if (!L.off || !L.pos || !L.q || !L.stamp || !L.lock || (L.na && !L.attr)) goto nomem;
+    lean_adjacency(&L);
+    TMARK("lean_build");
+    if (lparallel(&L, nw, scan_check)) { /* not manifold: the cg_he engine cuts it */
+        free(keys);
+        lean_free(&L);
+        return CG_OK;
+    }
+    *used = 1;
+    TMARK("manifold");
+    for (uint32_t v = 0; v < nw; v++) {
+        const float *p = m->pos + 3 * (size_t)L.vorig[v];
+        for (int k = 0; k < 3; k++) L.pos[3 * (size_t)v + k] = p[k] - L.center[k];
+    }
+    if (L.na) {
+        for (uint32_t i = 0; i < nv0; i++) {
+            float *a = L.attr + (size_t)i * L.na;
+            if (m->uv) { memcpy(a, m->uv + 2 * (size_t)i, 2 * sizeof(float)); a += 2; }
+            if (m->nrm) { memcpy(a, m->nrm + 3 * (size_t)i, 3 * sizeof(float)); a += 3; }
+            if (m->col) memcpy(a, m->col + 4 * (size_t)i, 4 * sizeof(float));
+        }
+    }
+    if (o->flags & CG_SIMPLIFY_LOCK_BOUNDARY)
+        for (uint32_t c = 0; c < 3 * L.nt; c++)
+            if (L.eb[c]) L.lock[L.tri[c]] = L.lock[L.tri[lnext(c)]] = 1;
+    double aw = o->attribute_weight < 0 ? 0 : o->attribute_weight > 0 ? o->attribute_weight : 0.01;
+    L.attr_w2 = aw * aw * L.diag * L.diag * 0.25;
+    L.bnd_w = o->boundary_weight > 0 ? o->boundary_weight : 4.0;
+    L.limit = o->max_error > 0 ? (o->max_error * L.diag) * (o->max_error * L.diag) : DBL_MAX;
+    lparallel(&L, nw, lquadrics_range);
+    TMARK("quadrics");
+
+    uint32_t nf = L.nt, target = face_target(o, nf0);
+    uint32_t cap = 3 * nf0 + 1, *key = keys, *id = keys + cap, *tk = id + cap, *ti = tk + cap;
+    double max_cost = 0;
+    uint32_t passes = 0, collapses = 0;
+    fan fans[2];
+    while (nf > target && passes < 200) {
+        passes++;
+        L.pass = passes;
+        if (passes > 1) {
+            lean_compact(&L);
+            lean_adjacency(&L);
+            lparallel(&L, L.nv, scan_flags);
+        }
+        lean_edges(&L);
+        lparallel(&L, L.ne, lcosts_range);
+        TMARK("costs");
+        uint32_t n = 0;
+        for (uint32_t e = 0; e < L.ne; e++) {
+            float k = L.cost[e];
+            if (k < FLT_MAX) {
+                uint32_t bits;
+                memcpy(&bits, &k, sizeof bits);
+                key[n] = bits;
+                id[n++] = e;
+            }
+        }
+        if (!n) break;
+        radix_sort(key, id, tk, ti, n);
+        TMARK("sort");
+        uint32_t goal = nf - target, edge_goal = goal / 2, removed = 0, done = 0;
+        /* Many cheap collapses are blocked by their neighbours' in the
+         * same pass, so accept up to 1.5x the cost of the goal-th edge
+         * before waiting for the next pass (meshoptimizer's rule). */
+        float error_goal = edge_goal < n ? 1.5f * L.cost[id[edge_goal]] : FLT_MAX;
+        for (uint32_t i = 0; i < n && nf > target; i++) {
+            uint32_t e = id[i];
+            float k = L.cost[e];
+            if (k > error_goal && removed > goal / 6) break;
+            uint32_t a = L.ev[2 * e], b = L.ev[2 * e + 1];
+            if (L.stamp[a] == passes || L.stamp[b] == passes) continue;
+            /* the face the edge was listed from may have changed apex, not ends */
+            fan *A = &fans[0], *B = &fans[1];
+            if (fan_get(&L, a, A) > 64 || fan_get(&L, b, B) > 64) continue; /* huge valence: leave it */
+            uint32_t c1 = NONE;
+            for (uint32_t j = 0; j < A->n && c1 == NONE; j++)
+                if (A->nx[j] == b) c1 = A->c[j];
+            if (c1 == NONE) continue;
+            double p[3], mean;
+            lean_cost(&L, a, b, c1, p, &mean);
+            if (mean > L.limit) continue;
+            amap mp;
+            if (!lean_valid(&L, a, b, p, &mp, A, B)) {
+                uint32_t x = a; a = b; b = x;
+                if (!lean_valid(&L, a, b, p, &mp, B, A)) continue;
+            }
+            uint32_t tmp[2], gone = shared(&L, a, b, tmp);
+            lean_apply(&L, a, b, p, &mp);
+            L.stamp[a] = L.stamp[b] = passes;
+            nf -= gone;
+            removed += gone;
+            done++;
+            if (mean > max_cost) max_cost = mean;
+        }
+        collapses += done;
+        TMARK("collapse");
+        if (o->progress && nf0 > target)
+            o->progress(o->progress_user, (double)(nf0 - nf) / (double)(nf0 - target));
+        if (!done) break;
+    }
+    free(keys);
+    keys = NULL;
+    cg_result r = lean_write(&L, out, err);
+    TMARK("write_out");
+    if (st) {
+        st->faces_out = out->nf;
+        st->vertices_out = out->nv;
+        st->target_faces = target;
+        st->error = L.diag > 0 ? sqrt(max_cost) / L.diag : 0;
+        st->diagonal = L.diag;
+        st->collapses = collapses;
+        st->passes = passes;
+    }
+    lean_free(&L);
+    return r;
+nomem:
+    free(remap); free(keys);
+    lean_free(&L);
+    return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory for %u faces", nf0);
+}
+
 static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simplify_options *o,
                                    cg_simplify_stats *st, cg_error *err) {
     TSTART;
@@ -894,7 +1539,9 @@ cg_result cg_simplify(const cg_mesh *in, cg_mesh *out, const cg_simplify_options
     } else if (o.flags & CG_SIMPLIFY_SLOPPY) {
         r = simplify_sloppy(m, &res, &o, stats, err);
     } else {
-        r = simplify_collapse(m, &res, &o, stats, err);
+        int used = 0;
+        r = simplify_lean(m, &res, &o, stats, &used, err);
+        if (!r && !used) r = simplify_collapse(m, &res, &o, stats, err);
     }
     cg_mesh_free(&tri);
     if (r) { cg_mesh_free(&res); return r; }

@@ -7,7 +7,8 @@
  * and which of the start triangle's three rotations it takes.  Size goal:
  * start at an unused triangle with the fewest unused neighbours (a bucket
  * queue), which peels the mesh from its borders inward and leaves few
- * orphans; try the three rotations and keep the longest.  Cache goal: start
+ * orphans; of up to 16 such starts and their three rotations each, keep the
+ * strip with the most triangles per index.  Cache goal: start
  * at the next unused triangle of the vertex-cache order and only grow into
  * triangles that order places close after the ones already emitted, so the
  * strips follow the cache order. */
@@ -89,6 +90,8 @@ static uint8_t *keep_mask(const uint32_t *t, size_t ntri, uint32_t nv, size_t *n
 
 size_t cg_stripify_bound(size_t ntri) { return ntri * 6 + 8; }
 
+#define START_CANDIDATES 16
+
 /* ---- strips ----------------------------------------------------------------------- */
 
 typedef struct strip_ctx {
@@ -104,24 +107,17 @@ typedef struct strip_ctx {
     uint32_t *scratch;  /* dry-run output */
 } strip_ctx;
 
-/* Grow a strip from triangle t0 rotated by r into out (n indices in *nout);
- * return its length in triangles.  Dry runs (emit 0) mark with the trial
- * stamp, emitting marks used.  Strip sequence position q (q >= 2) makes
- * the triangle (s[q-2], s[q-1], x) for even q and (s[q-1], s[q-2], x) for
- * odd q.  When the forced next triangle is taken but the one across the
- * other new edge (p, v) of the last triangle (p, u, v) is free, a swap
- * turns the strip there for one index: p, u, v becomes p, u, p, v (the
- * triangle moves one place and has its first two indices exchanged, so its
- * winding is kept). */
-static size_t grow(strip_ctx *s, uint32_t t0, int r, int emit, uint32_t *out, size_t *nout) {
-    const uint32_t *t = s->t + 3 * (size_t)t0;
-    size_t q = 0;
-    out[q++] = t[r]; out[q++] = t[(r + 1) % 3]; out[q++] = t[(r + 2) % 3];
-    s->trial++;
-    if (emit) s->used[t0] = 1;
-    else s->stamp[t0] = s->trial;
+/* Extend the strip out[0..q) forward: return the triangles added, the new
+ * length in *nout.  Strip sequence position q (q >= 2) makes the triangle
+ * (s[q-2], s[q-1], x) for even q and (s[q-1], s[q-2], x) for odd q.  When
+ * the forced next triangle is taken but the one across the other new edge
+ * (p, v) of the last triangle (p, u, v) is free, a swap turns the strip
+ * there for one index: p, u, v becomes p, u, p, v (the triangle moves one
+ * place and has its first two indices exchanged, so its winding is kept).
+ * Dry runs (emit 0) mark with the current trial stamp, emitting marks used. */
+static size_t extend(strip_ctx *s, int emit, uint32_t *out, size_t q, size_t *nout) {
     const uint32_t *stamp = emit ? NULL : s->stamp;
-    size_t k = 1;
+    size_t k = 0;
     for (;;) {
         uint32_t u = out[q - 2], v = out[q - 1], x;
         uint32_t nt = (q & 1) ? adj_find(&s->a, s->used, stamp, s->trial, v, u, &x)
@@ -146,8 +142,22 @@ static size_t grow(strip_ctx *s, uint32_t t0, int r, int emit, uint32_t *out, si
     return k;
 }
 
+/* Grow a strip from triangle t0 rotated by r into out (n indices in *nout);
+ * return its length in triangles.  (Growing backward from t0 as well, by
+ * reversing the strip and extending it again, was measured: longer first
+ * strips, more orphans later, +0.3% indices on horse.) */
+static size_t grow(strip_ctx *s, uint32_t t0, int r, int emit, uint32_t *out, size_t *nout) {
+    const uint32_t *t = s->t + 3 * (size_t)t0;
+    size_t q = 0;
+    out[q++] = t[r]; out[q++] = t[(r + 1) % 3]; out[q++] = t[(r + 2) % 3];
+    s->trial++;
+    if (emit) s->used[t0] = 1;
+    else s->stamp[t0] = s->trial;
+    return 1 + extend(s, emit, out, q, nout);
+}
+
 /* Best rotation of t0 by dry runs: most triangles per index. */
-static int best_rotation(strip_ctx *s, uint32_t t0) {
+static int best_rotation(strip_ctx *s, uint32_t t0, double *score_out) {
     double best = -1;
     int br = 0;
     for (int r = 0; r < 3; r++) {
@@ -156,6 +166,7 @@ static int best_rotation(strip_ctx *s, uint32_t t0) {
         double score = (double)len / (double)(n + 1);
         if (score > best) { best = score; br = r; }
     }
+    if (score_out) *score_out = best;
     return br;
 }
 
@@ -223,13 +234,18 @@ size_t cg_stripify(const uint32_t *tris, size_t ntri, uint32_t nv, const cg_stri
         }
         free(ot); free(orig); free(perm);
         s.rank = rank;
-        s.window = 8; /* measured: 0.1% ACMR over the list order at ~2 indices per triangle */
+        /* measured (FIFO 16, meshopt_analyzeVertexCache): window 5 keeps the
+         * strips' ACMR within 0.3% of the list order's and under
+         * meshopt_optimizeVertexCache on every mesh tried (bunny_npm_lowres
+         * 0.663 vs 0.666, horse 0.666 vs 0.681) at 2.36-2.41 indices per
+         * triangle; 8 gave 2.14 but 0.671 vs 0.666 on bunny_npm_lowres */
+        s.window = 5;
         size_t i = 0;
         s.cursor = &i;
         for (i = 0; i < nkeep; i++) {
             uint32_t t0 = order[i];
             if (s.used[t0]) continue;
-            int r = best_rotation(&s, t0);
+            int r = best_rotation(&s, t0, NULL);
             size_t n = 0;
             grow(&s, t0, r, 1, tmp, &n);
             append_strip(out, &no, tmp, n, opt->no_restart, nstrips++);
@@ -264,7 +280,24 @@ size_t cg_stripify(const uint32_t *tris, size_t ntri, uint32_t nv, const cg_stri
                     if (!s.used[c] && cnt[c] == (uint32_t)b) { t0 = c; break; }
                 }
             if (t0 == NONE) break;
-            int r = best_rotation(&s, t0);
+            /* among up to START_CANDIDATES starts of that fewest-free-neighbours
+             * bucket, take the one whose best strip has the most triangles per
+             * index (measured on horse: 1.258 indices per triangle with 1
+             * candidate, 1.249 with 8 and 16; 16 also on bear, bunny00, homer) */
+            int b0 = (int)cnt[t0], ncand = 0;
+            uint32_t cands[START_CANDIDATES];
+            double bs;
+            int r = best_rotation(&s, t0, &bs);
+            while (ncand + 1 < START_CANDIDATES && top[b0]) {
+                uint32_t c = stk[b0][--top[b0]];
+                if (s.used[c] || cnt[c] != (uint32_t)b0) continue;
+                double sc;
+                int rc = best_rotation(&s, c, &sc);
+                cands[ncand++] = c;
+                if (sc > bs) { bs = sc; cands[ncand - 1] = t0; t0 = c; r = rc; }
+            }
+            /* the others go back, in their order */
+            for (int i = ncand; i-- > 0;) stk[b0][top[b0]++] = cands[i];
             size_t n = 0;
             grow(&s, t0, r, 1, tmp, &n);
             append_strip(out, &no, tmp, n, opt->no_restart, nstrips++);
@@ -417,28 +450,55 @@ void cg_vcache_analyze(const uint32_t *t, size_t ntri, uint32_t nv, unsigned cac
 
 #define MAX_CACHE 64
 
-/* Forsyth's score: 0.75 for the last triangle's vertices, then a linear
- * decay with the FIFO position (power 1 measured best on the scans, Forsyth
- * uses 1.5), plus 2 / sqrt(remaining valence) to finish off vertices. */
-static float vscore(int pos, uint32_t live, unsigned cs) {
+/* Forsyth-style scores, tuned for the FIFO cache that is measured (and that
+ * hardware has) rather than Forsyth's LRU.  The simulated cache is a FIFO:
+ * a hit leaves a vertex where it is, misses enter at the front.  Scores are
+ * looked up by FIFO position over a window a little longer than the cache
+ * (cache_size + cache_size / 8: vertices just pushed out are still next to
+ * the front), 0.75 for the last triangle's vertices and the three newest,
+ * then (1 - x)^0.25 decay, plus 4 / sqrt(remaining valence).  These came
+ * from a small grid search (window, decay power, last-triangle score,
+ * valence scale and power) scored with meshopt_analyzeVertexCache, FIFO 16,
+ * on horse, bun_zipper, cgal_bear, cgal_camel, and held on homer,
+ * cheburashka, fandisk, spot, bunny00 and the full dragon: 0.655-0.679
+ * ACMR, 1-4% under meshopt_optimizeVertexCache on each; the LRU model with
+ * linear decay and 2 / sqrt(valence) gave 0.693-0.711. */
+typedef struct vc_score {
+    float pos[MAX_CACHE + 4]; /* by FIFO position; unused past the window */
+    float val[64];            /* by remaining valence (clamped to 63) */
+    unsigned window;
+} vc_score;
+
+static void vc_score_init(vc_score *sc, unsigned cs) {
+    unsigned w = cs + cs / 8;
+    if (w > MAX_CACHE) w = MAX_CACHE;
+    sc->window = w;
+    for (unsigned i = 0; i < MAX_CACHE + 4; i++)
+        sc->pos[i] = i >= w ? 0.0f : i < 3 ? 0.75f : powf(1.0f - (float)(i - 3) / (float)(w - 3), 0.25f);
+    sc->val[0] = 0.0f;
+    for (unsigned l = 1; l < 64; l++) sc->val[l] = 4.0f / sqrtf((float)l);
+}
+
+static inline float vscore(const vc_score *sc, int pos, uint32_t live) {
     if (live == 0) return -1.0f;
-    float s = 0;
-    if (pos >= 0) s = pos < 3 ? 0.75f : 1.0f - (float)(pos - 3) / (float)(cs - 3);
-    return s + 2.0f / sqrtf((float)live);
+    return (pos >= 0 ? sc->pos[pos] : 0.0f) + sc->val[live < 63 ? live : 63];
 }
 
 cg_result cg_optimize_vertex_cache_perm(const uint32_t *tris, size_t ntri, uint32_t nv, unsigned cs, uint32_t *perm,
                                         cg_error *err) {
     if (!cs) cs = 16;
     if (cs < 4) cs = 4;
-    if (cs > MAX_CACHE - 3) cs = MAX_CACHE - 3;
+    if (cs > MAX_CACHE - 8) cs = MAX_CACHE - 8;
+    vc_score sc;
+    vc_score_init(&sc, cs);
+    const uint32_t w = sc.window;
     uint32_t *start = calloc((size_t)nv + 2, sizeof *start), *list = malloc((3 * ntri + 1) * sizeof *list);
     uint32_t *live = calloc((size_t)nv + 1, sizeof *live);
-    float *vs = malloc(((size_t)nv + 1) * sizeof *vs), *ts = malloc((ntri + 1) * sizeof *ts);
+    float *vs = malloc(((size_t)nv + 1) * sizeof *vs);
     int32_t *cpos = malloc(((size_t)nv + 1) * sizeof *cpos);
     uint8_t *done = calloc(ntri + 1, 1);
-    if (!start || !list || !live || !vs || !ts || !cpos || !done) {
-        free(start); free(list); free(live); free(vs); free(ts); free(cpos); free(done);
+    if (!start || !list || !live || !vs || !cpos || !done) {
+        free(start); free(list); free(live); free(vs); free(cpos); free(done);
         return cg_error_set(err, CG_ERR_NOMEM, "vertex cache: out of memory for %zu triangles", ntri);
     }
     for (size_t i = 0; i < 3 * ntri; i++) live[tris[i]]++;
@@ -448,64 +508,66 @@ cg_result cg_optimize_vertex_cache_perm(const uint32_t *tris, size_t ntri, uint3
         for (uint32_t v = 0; v < nv; v++) fill[v] = start[v];
         for (size_t i = 0; i < 3 * ntri; i++) list[fill[tris[i]]++] = (uint32_t)(i / 3);
     }
-    for (uint32_t v = 0; v < nv; v++) { cpos[v] = -1; vs[v] = vscore(-1, live[v], cs); }
-    for (size_t i = 0; i < ntri; i++) ts[i] = vs[tris[3 * i]] + vs[tris[3 * i + 1]] + vs[tris[3 * i + 2]];
-    uint32_t cache[MAX_CACHE + 3], nc = 0, ncache[MAX_CACHE + 3];
+    for (uint32_t v = 0; v < nv; v++) { cpos[v] = -1; vs[v] = vscore(&sc, -1, live[v]); }
+    uint32_t cache[MAX_CACHE + 4], nc = 0, ncache[MAX_CACHE + 4];
     size_t cursor = 0;
     uint32_t best = ntri ? 0 : NONE;
     float bests = -1;
-    for (size_t i = 0; i < ntri; i++) if (ts[i] > bests) { bests = ts[i]; best = (uint32_t)i; }
+    for (size_t i = 0; i < ntri; i++) {
+        float s = vs[tris[3 * i]] + vs[tris[3 * i + 1]] + vs[tris[3 * i + 2]];
+        if (s > bests) { bests = s; best = (uint32_t)i; }
+    }
     for (size_t emitted = 0; emitted < ntri; emitted++) {
         if (best == NONE) {
+            /* nothing live around the cache: continue in input order */
             while (cursor < ntri && done[cursor]) cursor++;
             best = (uint32_t)cursor;
         }
         uint32_t t = best;
+        const uint32_t *c = tris + 3 * (size_t)t;
         done[t] = 1;
         perm[emitted] = t;
         /* drop t from its vertices' live lists */
         for (int k = 0; k < 3; k++) {
-            uint32_t v = tris[3 * (size_t)t + k];
+            uint32_t v = c[k];
             uint32_t *l = list + start[v];
             for (uint32_t j = 0; j < live[v]; j++)
                 if (l[j] == t) { l[j] = l[live[v] - 1]; break; }
             live[v]--;
         }
-        /* new cache: t's vertices first, then the old order */
+        /* FIFO: t's vertices outside the window enter at the front, the rest keep their order */
         uint32_t m = 0;
         for (int k = 0; k < 3; k++) {
-            uint32_t v = tris[3 * (size_t)t + k];
+            uint32_t v = c[k];
+            if (cpos[v] >= 0) continue;
             int dup = 0;
             for (uint32_t j = 0; j < m; j++) dup |= ncache[j] == v;
             if (!dup) ncache[m++] = v;
         }
-        for (uint32_t j = 0; j < nc; j++) {
-            uint32_t v = cache[j];
-            if (v != tris[3 * (size_t)t] && v != tris[3 * (size_t)t + 1] && v != tris[3 * (size_t)t + 2]) ncache[m++] = v;
-        }
-        /* positions and scores; vertices pushed out get position -1 */
+        for (uint32_t j = 0; j < nc; j++) ncache[m++] = cache[j];
+        /* positions and scores; vertices pushed out of the window get position -1 */
         for (uint32_t j = 0; j < m; j++) {
             uint32_t v = ncache[j];
-            cpos[v] = j < cs ? (int32_t)j : -1;
-            vs[v] = vscore(cpos[v], live[v], cs);
+            cpos[v] = j < w ? (int32_t)j : -1;
+            vs[v] = vscore(&sc, cpos[v], live[v]);
         }
+        /* the last triangle's vertices score as the newest, wherever they sit */
+        for (int k = 0; k < 3; k++) vs[c[k]] = vscore(&sc, cpos[c[k]] >= 0 ? 0 : -1, live[c[k]]);
         best = NONE;
         bests = -1;
         for (uint32_t j = 0; j < m; j++) {
             uint32_t v = ncache[j];
             const uint32_t *l = list + start[v];
             for (uint32_t q = 0; q < live[v]; q++) {
-                uint32_t u = l[q];
-                const uint32_t *c = tris + 3 * (size_t)u;
-                float s = vs[c[0]] + vs[c[1]] + vs[c[2]];
-                ts[u] = s;
-                if (s > bests) { bests = s; best = u; }
+                const uint32_t *u = tris + 3 * (size_t)l[q];
+                float s = vs[u[0]] + vs[u[1]] + vs[u[2]];
+                if (s > bests) { bests = s; best = l[q]; }
             }
         }
-        nc = m < cs ? m : cs;
+        nc = m < w ? m : w;
         memcpy(cache, ncache, nc * sizeof *cache);
     }
-    free(start); free(list); free(live); free(vs); free(ts); free(cpos); free(done);
+    free(start); free(list); free(live); free(vs); free(cpos); free(done);
     return CG_OK;
 }
 

@@ -4,7 +4,7 @@
  *  - byte order: cg_bswap16/32/64, cg_host_le, unaligned loads/stores.
  *  - text scanning over [p, end) buffers that need NOT be NUL-terminated
  *    (inputs may be mmapped): cg_parse_i64, cg_parse_f64, cg_parse_f32,
- *    whitespace skipping, cg_line_of for error messages.
+ *    cg_text_parse_f32, whitespace skipping, cg_line_of for error messages.
  *  - cg_format_f32: shortest "%g" text that reads back bit-exactly.
  *
  * Conventions for the parsers: they read one number starting exactly at *pp
@@ -18,6 +18,9 @@
  * done exactly in double arithmetic; anything else (long mantissas, big
  * exponents, "inf", "nan", hex, a float32 double-rounding tie) falls back
  * to strtod/strtof on a NUL-terminated copy of the token (<= 127 chars).
+ * cg_text_parse_f32 gives the same floats, and also takes 17-19 digit
+ * mantissas on the fast path.  All of them share one scanner,
+ * cg__scan_decimal, which yields the exact 64-bit mantissa and exponent.
  */
 #ifndef CG_IO_INTERNAL_H
 #define CG_IO_INTERNAL_H
@@ -137,12 +140,20 @@ static inline size_t cg__slow_number(const uint8_t *p, const uint8_t *end, doubl
     return (size_t)(e - tmp);
 }
 
-/* Scan the decimal syntax [+-]digits[.digits][(e|E)[+-]digits].  Returns 1
- * with *d exact-rounded when the fast path applies, 0 when the slow path
- * must decide, -1 when there is no number at all in this syntax. */
-static inline int cg__scan_decimal(const uint8_t **pp, const uint8_t *end, double *d) {
-    static const double p10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
-                                   1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+/* A decimal number as scanned: (-1)^neg * m * 10^exp10, where m holds the
+ * first 19 significant digits exactly and lost says that a nonzero digit
+ * after those was dropped (so the true value is a little above m*10^exp10). */
+typedef struct cg__decimal {
+    uint64_t m;
+    long exp10;
+    int neg, lost;
+} cg__decimal;
+
+/* Scan the decimal syntax [+-]digits[.digits][(e|E)[+-]digits] at *pp.
+ * Returns 1 with *dec filled and *pp advanced past the number, 0 (*pp
+ * untouched) when there is no number in this syntax ("inf", "nan", hex is
+ * seen as "0" then junk, ...). */
+static inline int cg__scan_decimal(const uint8_t **pp, const uint8_t *end, cg__decimal *dec) {
     const uint8_t *p = *pp;
     int neg = 0, any = 0, digits = 0, lost = 0;
     long exp10 = 0;
@@ -164,7 +175,7 @@ static inline int cg__scan_decimal(const uint8_t **pp, const uint8_t *end, doubl
             p++; any = 1;
         }
     }
-    if (!any) return -1;
+    if (!any) return 0;
     if (p < end && (*p == 'e' || *p == 'E')) {
         const uint8_t *q = p + 1;
         int eneg = 0;
@@ -179,46 +190,90 @@ static inline int cg__scan_decimal(const uint8_t **pp, const uint8_t *end, doubl
             p = q;
         }
     }
+    dec->m = m;
+    dec->exp10 = exp10;
+    dec->neg = neg;
+    dec->lost = lost;
     *pp = p;
-    if (m == 0) { *d = neg ? -0.0 : 0.0; return 1; }
-    if (lost || m > (UINT64_C(1) << 53) || exp10 < -22 || exp10 > 22) return 0;
-    double v = (double)m;
-    v = exp10 < 0 ? v / p10[-exp10] : v * p10[exp10];
-    *d = neg ? -v : v;
     return 1;
+}
+
+/* |dec| as a double: m converted, then one multiply or divide by an exact
+ * power of ten.  Returns 2 when *mag is correctly rounded (zero, or m <=
+ * 2^53 with nothing lost: a single rounding), 1 when it is only within 2
+ * double ulps of the true value (m was rounded, or digits were lost), 0
+ * when |exp10| > 22 (no exact power of ten; *mag unset). */
+static inline int cg__decimal_mag(const cg__decimal *dec, double *mag) {
+    static const double p10[23] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11,
+                                   1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    if (dec->m == 0) { *mag = 0.0; return 2; }
+    if (dec->exp10 < -22 || dec->exp10 > 22) return 0;
+    double v = (double)dec->m;
+    *mag = dec->exp10 < 0 ? v / p10[-dec->exp10] : v * p10[dec->exp10];
+    return !dec->lost && dec->m <= (UINT64_C(1) << 53) ? 2 : 1;
 }
 
 static inline int cg_parse_f64(const uint8_t **pp, const uint8_t *end, double *out) {
     const uint8_t *p = *pp;
-    int r = cg__scan_decimal(&p, end, out);
-    if (r == 1) { *pp = p; return 1; }
+    cg__decimal dec;
+    double a;
+    if (cg__scan_decimal(&p, end, &dec) && cg__decimal_mag(&dec, &a) == 2) {
+        *out = dec.neg ? -a : a;
+        *pp = p;
+        return 1;
+    }
     size_t k = cg__slow_number(*pp, end, out, NULL);
     if (!k) return 0;
     *pp += k;
     return 1;
 }
 
-static inline int cg_parse_f32(const uint8_t **pp, const uint8_t *end, float *out) {
+/* The float parsers.  Rounding the double magnitude a again to float is
+ * wrong only when a is near a float rounding tie (low 29 bits of a's
+ * mantissa near 0x10000000), or when the float would be subnormal or
+ * overflow: those go to strtof.  When a is correctly rounded (mag 2), only
+ * an exact tie is in doubt.  near_ok also accepts a within 2 ulps (mag 1),
+ * refusing anything within 16 ulps of a tie: that makes 17-19 digit
+ * mantissas, which "%.17g" writers (libigl, numpy) produce, fast too. */
+static inline int cg__parse_f32(const uint8_t **pp, const uint8_t *end, float *out, int near_ok) {
     const uint8_t *p = *pp;
-    double d;
-    int r = cg__scan_decimal(&p, end, &d);
-    if (r == 1) {
-        /* d is the correctly rounded double; rounding it again to float is
-         * wrong only if d sits exactly on a float rounding tie, or when the
-         * float would be subnormal or overflow (then ask strtof). */
-        double a = fabs(d);
-        uint64_t bits;
-        memcpy(&bits, &d, 8);
-        if (a == 0.0 || (a >= FLT_MIN && a <= FLT_MAX && (bits & 0x1fffffffu) != 0x10000000u)) {
-            *out = (float)d;
+    cg__decimal dec;
+    double a;
+    if (cg__scan_decimal(&p, end, &dec)) {
+        if (dec.m == 0) {
+            *out = dec.neg ? -0.0f : 0.0f;
             *pp = p;
             return 1;
+        }
+        int r = cg__decimal_mag(&dec, &a);
+        if ((r == 2 || (r == 1 && near_ok)) && a >= FLT_MIN && a <= FLT_MAX) {
+            uint64_t bits;
+            memcpy(&bits, &a, 8);
+            uint32_t low = (uint32_t)(bits & 0x1fffffffu), tie = 0x10000000u;
+            if (r == 2 ? low != tie : (low + 16 - tie) > 32) {
+                float f = (float)a;
+                *out = dec.neg ? -f : f;
+                *pp = p;
+                return 1;
+            }
         }
     }
     size_t k = cg__slow_number(*pp, end, NULL, out);
     if (!k) return 0;
     *pp += k;
     return 1;
+}
+
+/* Correctly rounded: the same float as strtof. */
+static inline int cg_parse_f32(const uint8_t **pp, const uint8_t *end, float *out) {
+    return cg__parse_f32(pp, end, out, 0);
+}
+
+/* The same result as cg_parse_f32 (correctly rounded), but also fast for
+ * 17-19 digit mantissas (see cg__parse_f32).  For the text formats (OBJ,
+ * OFF), where such mantissas are common. */
+static inline int cg_text_parse_f32(const uint8_t **pp, const uint8_t *end, float *out) {
+    return cg__parse_f32(pp, end, out, 1);
 }
 
 /* Shortest of %.7g/%.8g/%.9g that reads back as exactly x (9 always does).

@@ -16,7 +16,6 @@
  */
 #include "cg_io.h"
 #include "io_internal.h"
-#include "io_obj_internal.h" /* cg_text_parse_f32 */
 
 #include <stdarg.h>
 #include <stdlib.h>

@@ -1,7 +1,7 @@
 /* bench_render - cg's rasterizer against Mesa llvmpipe (OSMesa) on the same
  * mesh, camera and per-pixel Blinn-Phong shading, in the same run.
  *
- *   bench_render [-n FRAMES] [-s WxH] [mesh.ply ...]
+ *   bench_render [-n FRAMES] [-s WxH] [-r CG_RENDER] [mesh.ply ...]
  *
  * For each mesh prints
  *   frame:   best steady-state frame time (clear + draw + finish), cg at 1x1
@@ -10,6 +10,10 @@
  *   preview: the whole job of one preview PNG from the PLY file, in process:
  *            read + vertex normals + (context, shaders, upload for GL) +
  *            one frame + PNG write (same libpng writer, same level);
+ *   cg-render: with -r, the same job done by the cg-render command itself
+ *            (a child process: exec, its allocator settings, wall and the
+ *            child's user + system CPU time), against the same llvmpipe
+ *            preview;
  * and the ratios llvmpipe / cg.  Default meshes: the bunny (~70k
  * triangles), igea (268k) and the dragon (871k) of the corpus. */
 #include "cg_geom.h"
@@ -21,7 +25,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #ifdef CG_HAVE_OSMESA
 #define GL_GLEXT_PROTOTYPES 1
@@ -95,6 +102,24 @@ static double cg_preview(const char *path, int w, int h, const char *png) {
     cg_image_free(&img);
     cg_mesh_free(&m);
     return now_ms() - t0;
+}
+
+/* The cg-render command on path, as a child: wall ms, and its CPU ms in
+ * *cpu; -1 on failure. */
+static double cgr_preview(const char *exe, const char *path, const char *png, double *cpu) {
+    double t0 = now_ms();
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        execl(exe, exe, path, "-o", png, (char *)NULL);
+        _exit(127);
+    }
+    int st = 0;
+    struct rusage ru;
+    if (wait4(pid, &st, 0, &ru) != pid || !WIFEXITED(st) || WEXITSTATUS(st) != 0) return -1;
+    double t = now_ms() - t0;
+    *cpu = ru.ru_utime.tv_sec * 1e3 + ru.ru_utime.tv_usec * 1e-3 + ru.ru_stime.tv_sec * 1e3 + ru.ru_stime.tv_usec * 1e-3;
+    return t;
 }
 
 #ifdef CG_HAVE_OSMESA
@@ -237,10 +262,11 @@ static int cmp_d(const void *a, const void *b) {
 
 int main(int argc, char **argv) {
     int frames = 5, w = 1024, h = 1024;
-    const char *files[64];
+    const char *files[64], *cgr = NULL;
     int nfiles = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "-n") && i + 1 < argc) frames = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "-r") && i + 1 < argc) cgr = argv[++i];
         else if (!strcmp(argv[i], "-s") && i + 1 < argc) {
             if (sscanf(argv[++i], "%dx%d", &w, &h) != 2) return 2;
         } else if (nfiles < 64) files[nfiles++] = argv[i];
@@ -322,6 +348,21 @@ int main(int argc, char **argv) {
         }
         printf("  preview  cg %8.1f ms (cpu %.1f)   llvmpipe %8.1f ms (cpu %.1f)   ratio %.2fx (cpu %.2fx)\n", pc, pcc,
                pg, pgc, pg / pc, pgc / pcc);
+        if (cgr && w == 1024 && h == 1024) { /* cg-render's default size */
+            char rpng[256];
+            snprintf(rpng, sizeof rpng, "/tmp/bench_render_cgr_%d.png", f);
+            double pr = 1e30, prc = 1e30;
+            for (int k = 0; k < 3; k++) {
+                double cc = 0, t = cgr_preview(cgr, files[f], rpng, &cc);
+                if (t >= 0 && t < pr) pr = t;
+                if (t >= 0 && cc < prc) prc = cc;
+            }
+            if (pr < 1e30)
+                printf("  preview  cg-render %8.1f ms (cpu %.1f)   ratio llvmpipe / cg-render %.2fx (cpu %.2fx)\n", pr,
+                       prc, pg / pr, pgc / prc);
+            else
+                printf("  preview  cg-render %s failed\n", cgr);
+        }
         printf("           pictures: %s %s\n", png, gpng);
 #else
         printf("  preview  cg %8.1f ms (cpu %.1f) (%s)\n", pc, pcc, png);

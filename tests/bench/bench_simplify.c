@@ -6,7 +6,7 @@
  * ratios; asserts nothing about speed.
  * With -n N each run is repeated N times and the fastest kept; -q skips
  * the quality measures (timing only).
- *   bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] FILE... */
+ *   bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] [-m METHOD,...] FILE... */
 #include "cg_distance.h"
 #include "cg_io.h"
 #include "cg_report.h"
@@ -112,6 +112,7 @@ int main(int argc, char **argv) {
     int nr = 0;
     uint32_t samples = 1000000;
     int reps = 1, quality = 1;
+    const char *only = NULL; /* -m a,b: comma-separated methods to run */
     const char *files[16];
     int nfiles = 0;
     for (int i = 1; i < argc; i++) {
@@ -119,11 +120,12 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "-s") && i + 1 < argc) samples = (uint32_t)atol(argv[++i]);
         else if (!strcmp(argv[i], "-n") && i + 1 < argc) reps = atoi(argv[++i]);
         else if (!strcmp(argv[i], "-q")) quality = 0;
+        else if (!strcmp(argv[i], "-m") && i + 1 < argc) only = argv[++i];
         else if (nfiles < 16) files[nfiles++] = argv[i];
     }
     if (!nr) { ratios[0] = 0.1; ratios[1] = 0.01; nr = 2; }
     if (!nfiles) {
-        fprintf(stderr, "usage: bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] FILE...\n");
+        fprintf(stderr, "usage: bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] [-m METHOD,...] FILE...\n");
         return 2;
     }
     const char *methods[] = {"cg", "meshopt", "openmesh", "cg-sloppy", "meshopt-sloppy"};
@@ -138,6 +140,14 @@ int main(int argc, char **argv) {
             row rows[5];
             int have[5] = {0};
             for (int k = 0; k < 5; k++) {
+                if (only) {
+                    size_t l = strlen(methods[k]);
+                    const char *p = only;
+                    int hit = 0;
+                    for (; p && *p; p = strchr(p, ',') ? strchr(p, ',') + 1 : NULL)
+                        if (!strncmp(p, methods[k], l) && (p[l] == ',' || !p[l])) hit = 1;
+                    if (!hit) continue;
+                }
                 cg_mesh res;
                 double s = 1e30, cs = 1e30;
                 int bad = 0;

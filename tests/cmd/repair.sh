@@ -57,6 +57,27 @@ check "-f ply names" [ -s "$T/out2/cgal_cube-shuffled.ply" -a -s "$T/out2/trimes
 expect_exit 1 "$R" --closed -o "$T/out3/" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl"
 expect_exit 2 "$R" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl"
 
+# self-intersections (bridged builds only: cg-check knows --self-intersections)
+MB=$DATA/more/broken
+if "$BIN/cg-check" --json --self-intersections "$B/cgal_cube-shuffled.off" 2>/dev/null | grep -q self_intersections &&
+   [ -d "$MB" ]; then
+  # coplanar overlapping faces of a CAD part: cut out and refilled
+  "$R" --json "$MB/admesh_conveyor_basic_reference.stl" -o "$T/conv.ply" >"$T/j.json"
+  check "conveyor: pairs found, none left" [ "$(json "$T/j.json" "j['self_intersections_before'] > 0, j['self_intersections_after']")" = "True 0" ]
+  "$BIN/cg-check" --json --self-intersections "$T/conv.ply" >"$T/c.json"
+  check "conveyor: clean closed solid" [ "$(json "$T/c.json" "j['self_intersections'], j['closed'], j['manifold'], j['volume'] > 0")" = "0 True True True" ]
+  # shells stuck into each other (chair legs): united, the rest cut and refilled
+  "$R" "$MB/trimesh_chair_model.obj" -o "$T/chair.ply" 2>"$T/err"
+  "$BIN/cg-check" --json --self-intersections "$T/chair.ply" >"$T/c.json"
+  check "chair: clean closed solid" [ "$(json "$T/c.json" "j['self_intersections'], j['closed'], j['manifold'], j['volume'] > 0")" = "0 True True True" ]
+  [ -x "$BIN/cg-distance" ] && { "$BIN/cg-distance" --json "$MB/trimesh_chair_model.obj" "$T/chair.ply" >"$T/d.json"
+    check "chair: shape kept" [ "$(json "$T/d.json" "j['fraction_a_within'] >= 0.99")" = "True" ]; }
+  # a cow with a self-intersecting fold: cut out and refilled
+  "$R" "$MB/igl_cow.off" -o "$T/cow.ply" 2>"$T/err"
+  "$BIN/cg-check" --json --self-intersections "$T/cow.ply" >"$T/c.json"
+  check "cow: no self-intersections" [ "$(json "$T/c.json" "j['self_intersections'], j['closed']")" = "0 True" ]
+fi
+
 # concurrent runs under xargs -P2 never collide
 mkdir -p "$T/px"
 printf '%s\0' "$T/in/admesh_block_nearby-bad.stl" "$T/in/cgal_cube-shuffled.off" "$T/in/sub/trimesh_multibody.stl" |

@@ -205,6 +205,44 @@ static void test_no_cracks_inside(void) {
     cg_mesh_free(&m);
 }
 
+static void test_tile_paths_agree(void) {
+    /* Without overlays small triangles take the 32-bit, four-wide path into
+     * private tiles; an (empty) overlay forces the whole-image buffers and
+     * the general 64-bit path.  Same coverage, same colours (the resolve
+     * may round one step differently). */
+    cg_mesh m;
+    make_sphere(&m, 180, 90, 1.0f);
+    REQUIRE(m.pos != NULL);
+    cg_error err = {0};
+    REQUIRE(cg_mesh_compute_normals(&m, 0, &err) == CG_OK);
+    cg_scene s;
+    cg_scene_from_mesh(&s, &m);
+    cg_lines none = {.n = 0};
+    double c[3] = {0, 0, 0}, dir[3] = {0.3, 0.5, 1}, up[3] = {0, 1, 0};
+    for (int samples = 1; samples <= 3; samples++)
+        for (int size = 48; size <= 400; size += 176) {
+            cg_camera cam = cg_camera_fit_sphere(c, 1.0, dir, up, 0, 1.25, 0);
+            cg_render_options o = {.width = size * 5 / 4, .height = size, .samples = samples};
+            cg_image a = {0}, b = {0};
+            REQUIRE(cg_render(&s, &cam, &o, &a, &err) == CG_OK);
+            s.lines = &none, s.nlines = 1;
+            REQUIRE(cg_render(&s, &cam, &o, &b, &err) == CG_OK);
+            s.lines = NULL, s.nlines = 0;
+            int n = a.width * a.height, alpha_off = 0, rgb_far = 0, covered = 0;
+            for (int i = 0; i < n; i++) {
+                alpha_off += a.alpha[i] != b.alpha[i];
+                covered += a.alpha[i] != 0;
+                for (int k = 0; k < 3; k++) rgb_far += abs((int)a.rgb[3 * i + k] - b.rgb[3 * i + k]) > 1;
+            }
+            CHECK_EQ(alpha_off, 0);
+            CHECK_EQ(rgb_far, 0);
+            CHECK(covered > n / 3);
+            cg_image_free(&a);
+            cg_image_free(&b);
+        }
+    cg_mesh_free(&m);
+}
+
 static void test_camera_fit_and_ortho(void) {
     cg_mesh m;
     make_sphere(&m, 32, 16, 2.0f);
@@ -430,6 +468,7 @@ int main(void) {
     RUN(test_interpenetrating);
     RUN(test_near_plane);
     RUN(test_no_cracks_inside);
+    RUN(test_tile_paths_agree);
     RUN(test_camera_fit_and_ortho);
     RUN(test_overlays_and_shadings);
     RUN(test_bvh_culling);

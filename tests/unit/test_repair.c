@@ -4,6 +4,7 @@
  * to the clean reference; attributes kept. */
 #include "test.h"
 
+#include "cg_bvh.h"
 #include "cg_geom.h"
 #include "cg_io.h"
 #include "cg_repair.h"
@@ -248,7 +249,7 @@ static cg_result fake_resolve(cg_mesh *m, uint64_t *after, cg_error *err) {
 static void test_hooks(void) {
     cg_mesh m;
     if (!load("broken/cgal_cube-shuffled.off", &m)) return;
-    cg_selfint_hooks h = {fake_count, fake_resolve};
+    cg_selfint_hooks h = {fake_count, fake_resolve, NULL, NULL};
     cg_repair_options o = {.selfint = &h};
     cg_repair_log lg;
     cg_error err = {0};
@@ -262,6 +263,122 @@ static void test_hooks(void) {
     cg_mesh_free(&m);
 }
 
+/* A naive self-intersection detector for the pairs hook (the real one is
+ * CGAL's): triangles not sharing a position whose edge crosses the other's
+ * interior, found through cg_bvh's pair enumeration. */
+typedef struct naive { const cg_mesh *m; uint32_t n, cap; uint32_t *idx; } naive;
+static int seg_tri(const float *p, const float *q, const float *a, const float *b, const float *c) {
+    double u[3], v[3], n[3], dp = 0, dq = 0;
+    for (int k = 0; k < 3; k++) { u[k] = (double)b[k] - a[k]; v[k] = (double)c[k] - a[k]; }
+    n[0] = u[1] * v[2] - u[2] * v[1]; n[1] = u[2] * v[0] - u[0] * v[2]; n[2] = u[0] * v[1] - u[1] * v[0];
+    for (int k = 0; k < 3; k++) { dp += n[k] * ((double)p[k] - a[k]); dq += n[k] * ((double)q[k] - a[k]); }
+    if ((dp > 0) == (dq > 0) || dp == dq) return 0;
+    double t = dp / (dp - dq), x[3];
+    for (int k = 0; k < 3; k++) x[k] = p[k] + t * ((double)q[k] - p[k]);
+    const float *t3[3] = {a, b, c};
+    int pos = 0, neg = 0;
+    for (int e = 0; e < 3; e++) {
+        const float *s0 = t3[e], *s1 = t3[(e + 1) % 3];
+        double w[3] = {(double)s1[0] - s0[0], (double)s1[1] - s0[1], (double)s1[2] - s0[2]};
+        double r[3] = {x[0] - s0[0], x[1] - s0[1], x[2] - s0[2]};
+        double cr[3] = {w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]};
+        double d = cr[0] * n[0] + cr[1] * n[1] + cr[2] * n[2];
+        pos |= d > 0; neg |= d < 0;
+    }
+    return !(pos && neg);
+}
+static int naive_pair(uint32_t ta, uint32_t tb, void *user) {
+    naive *nv = user;
+    const cg_mesh *m = nv->m;
+    const uint32_t *A = m->corners + 3 * (size_t)ta, *B = m->corners + 3 * (size_t)tb;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            if (!memcmp(m->pos + 3 * (size_t)A[i], m->pos + 3 * (size_t)B[j], 3 * sizeof(float))) return 0;
+    int hit = 0;
+    for (int e = 0; e < 3 && !hit; e++) {
+        hit |= seg_tri(m->pos + 3 * (size_t)A[e], m->pos + 3 * (size_t)A[(e + 1) % 3], m->pos + 3 * (size_t)B[0],
+                       m->pos + 3 * (size_t)B[1], m->pos + 3 * (size_t)B[2]);
+        hit |= seg_tri(m->pos + 3 * (size_t)B[e], m->pos + 3 * (size_t)B[(e + 1) % 3], m->pos + 3 * (size_t)A[0],
+                       m->pos + 3 * (size_t)A[1], m->pos + 3 * (size_t)A[2]);
+    }
+    if (!hit) return 0;
+    if (nv->n == nv->cap) {
+        nv->cap = nv->cap ? 2 * nv->cap : 64;
+        nv->idx = realloc(nv->idx, 2 * (size_t)nv->cap * sizeof *nv->idx);
+        if (!nv->idx) return 1;
+    }
+    nv->idx[2 * nv->n] = ta < tb ? ta : tb;
+    nv->idx[2 * nv->n + 1] = ta < tb ? tb : ta;
+    nv->n++;
+    return 0;
+}
+static cg_result naive_pairs(const cg_mesh *m, cg_index_list *pl, cg_error *err) {
+    cg_bvh b;
+    naive nv = {m, 0, 0, NULL};
+    pl->n = 0;
+    pl->idx = NULL;
+    if (cg_bvh_build(&b, m->pos, m->nv, m->corners, m->nf, NULL, err) != CG_OK) return err->code;
+    cg_result rc = cg_bvh_overlap_pairs(&b, NULL, 0, naive_pair, &nv, NULL, err);
+    cg_bvh_free(&b);
+    pl->n = nv.n;
+    pl->idx = nv.idx ? nv.idx : malloc(1);
+    return rc;
+}
+static cg_result naive_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
+    cg_index_list pl;
+    cg_result rc = naive_pairs(m, &pl, err);
+    *pairs = pl.n;
+    free(pl.idx);
+    return rc;
+}
+
+/* A small closed octahedron stuck halfway through a closed surface (an eye
+ * through a head): the pairs hook finds the crossing, the repair drops the
+ * piece that adds nothing to the shape, the result is clean. */
+static void test_selfint_local(void) {
+    cg_mesh m;
+    if (!load("broken/assimp_sphereWithHole.stl", &m)) return;
+    cg_error err = {0};
+    REQUIRE(cg_repair(&m, NULL, NULL, &err) == CG_OK);
+    float lo[3], hi[3];
+    cg_mesh_bbox(&m, lo, hi);
+    double diag = sqrt(((double)hi[0] - lo[0]) * (hi[0] - lo[0]) + ((double)hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                       ((double)hi[2] - lo[2]) * (hi[2] - lo[2]));
+    /* octahedron of radius 0.3% of the diagonal around the first vertex */
+    uint32_t nv0 = m.nv, nf0 = m.nf;
+    cg_mesh o;
+    cg_mesh_init(&o);
+    REQUIRE(cg_mesh_alloc(&o, nv0 + 6, 0, nf0 + 8, 3 * (nf0 + 8), 0, &err) == CG_OK);
+    memcpy(o.pos, m.pos, 3 * (size_t)nv0 * sizeof(float));
+    memcpy(o.corners, m.corners, 3 * (size_t)nf0 * sizeof(uint32_t));
+    const float *c0 = m.pos;
+    float r = (float)(0.003 * diag);
+    for (int k = 0; k < 6; k++) {
+        for (int a = 0; a < 3; a++) o.pos[3 * (nv0 + k) + a] = c0[a] + (float)0.3e-3 * (float)diag * (float)(a + 1) * 0.1f;
+        o.pos[3 * (nv0 + k) + k / 2] += k % 2 ? -r : r;
+    }
+    static const uint32_t oct[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    for (int f = 0; f < 8; f++)
+        for (int k = 0; k < 3; k++) o.corners[3 * (nf0 + f) + k] = nv0 + oct[f][k];
+    uint64_t before = 0;
+    CHECK(naive_count(&o, &before, &err) == CG_OK);
+    CHECK(before > 0);
+    cg_selfint_hooks h = {naive_count, NULL, naive_pairs, NULL};
+    cg_repair_options opt = {.selfint = &h};
+    cg_repair_log lg;
+    CHECK(cg_repair(&o, &opt, &lg, &err) == CG_OK);
+    CHECK_EQ(lg.selfint_before, before);
+    CHECK_EQ(lg.selfint_after, 0);
+    uint64_t after = 1;
+    CHECK(naive_count(&o, &after, &err) == CG_OK);
+    CHECK_EQ(after, 0);
+    CHECK(lg.after.closed && lg.after.manifold && lg.after.oriented && lg.after.volume > 0);
+    CHECK(lg.after.area > 0.99 * lg.before.area - 1e-9);
+    cg_repair_log_free(&lg);
+    cg_mesh_free(&o);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_manifold_everywhere);
     RUN(test_closed_outward);
@@ -269,5 +386,6 @@ int main(void) {
     RUN(test_attributes_kept);
     RUN(test_options_and_polygons);
     RUN(test_hooks);
+    RUN(test_selfint_local);
     return TEST_RESULT();
 }

@@ -131,7 +131,18 @@ static void test_ply_tristrips(void) {
     size_t n;
     uint32_t *t = tris_of(&m, &n), *s = malloc(cg_stripify_bound(n) * sizeof *s);
     size_t ns, k = cg_stripify(t, n, m.nv, NULL, s, &ns, &err);
-    CHECK((double)k / n <= 1.26);
+    /* issue bar: 1.25 indices per triangle or less with restarts (measured 1.248) */
+    CHECK((double)k / n <= 1.25);
+    /* FIFO 16 ACMR of the cache order (measured 0.664; meshopt_optimizeVertexCache 0.681) */
+    {
+        uint32_t *o = malloc(3 * n * sizeof *o);
+        REQUIRE(o);
+        double acmr, atvr;
+        CHECK(cg_optimize_vertex_cache(t, n, m.nv, 16, o, &err) == CG_OK);
+        cg_vcache_analyze(o, n, m.nv, 16, &acmr, &atvr);
+        CHECK(acmr < 0.675);
+        free(o);
+    }
     for (int ascii = 0; ascii < 2; ascii++) {
         char tmp[] = "/tmp/cg_strip_XXXXXX";
         int fd = mkstemp(tmp);
