@@ -748,6 +748,12 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
             CGAL::Bbox_3 bc = PMP::bbox(*c);
             for (Mesh &a : acc) {
                 if (!CGAL::do_overlap(PMP::bbox(a), bc)) continue;
+                // a union may hold collinear triangles (rounded
+                // constructions): no further corefinement on it
+                bool deg = false;
+                for (FI f : a.faces())
+                    if (PMP::is_degenerate_triangle_face(f, a)) { deg = true; break; }
+                if (deg) continue;
                 Mesh a1 = a, c1 = *c, out;
                 bool ok = false;
                 try {
@@ -755,12 +761,16 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
                 } catch (...) {
                     ok = false;
                 }
-                if (ok && CGAL::is_closed(out)) {
+                if (ok) {
+                    // rounded intersection points leave collinear slivers:
+                    // collapse them (and keep the union only if still closed)
+                    try {
+                        PMP::remove_degenerate_faces(out);
+                    } catch (...) {
+                    }
                     out.collect_garbage();
-                    bool deg = false;   // keep the next union's precondition
-                    for (FI f : out.faces())
-                        if (PMP::is_degenerate_triangle_face(f, out)) { deg = true; break; }
-                    if (deg) continue;
+                }
+                if (ok && CGAL::is_closed(out)) {
                     a = std::move(out);
                     n++;
                     done = true;

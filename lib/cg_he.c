@@ -1,5 +1,6 @@
 /* cg_he.c - half-edge build (sort directed edges by welded endpoints, pair
  * twins, walk vertex fans), queries, checks and write-back.  See cg_he.h. */
+#include "cg_alloc_internal.h"
 #include "cg_he.h"
 
 #include <stdlib.h>
@@ -26,25 +27,6 @@ void cg_he_issues_free(cg_he_issues *is) {
     memset(is, 0, sizeof *is);
 }
 
-/* malloc for the big per-half-edge arrays.  First touch of fresh memory
- * costs a page fault per 4 KiB, which on virtual machines dominates the
- * build (measured 0.5 s per 64 MiB on the development VM, 0.08 s with
- * transparent huge pages), so large blocks ask for huge pages where the
- * system offers them.  The result is free()-able like any malloc block. */
-static void *big_alloc(size_t bytes) {
-#if defined(MADV_HUGEPAGE)
-    if (bytes >= ((size_t)4 << 20)) {
-        void *p = NULL;
-        size_t huge = (size_t)2 << 20;
-        if (posix_memalign(&p, huge, (bytes + huge - 1) / huge * huge) == 0) {
-            madvise(p, (bytes + huge - 1) / huge * huge, MADV_HUGEPAGE); /* advice only: failure is fine */
-            return p;
-        }
-        return NULL;
-    }
-#endif
-    return malloc(bytes ? bytes : 1);
-}
 
 /* Growable uint32 array; *fail latches on OOM so callers check once. */
 typedef struct u32vec {
@@ -134,9 +116,9 @@ cg_result cg_he_build(cg_he *he, const cg_mesh *m, const cg_he_options *opt, cg_
 
     /* 1. Weld, and number the classes densely in order of their smallest vertex. */
     size_t nv1 = nv ? nv : 1;
-    remap = big_alloc(nv1 * sizeof *remap);
-    r.vmap = big_alloc(nv1 * sizeof *r.vmap);
-    rep = big_alloc(nv1 * sizeof *rep);
+    remap = cg_alloc_big(nv1 * sizeof *remap);
+    r.vmap = cg_alloc_big(nv1 * sizeof *r.vmap);
+    rep = cg_alloc_big(nv1 * sizeof *rep);
     if (!remap || !r.vmap || !rep) goto nomem;
     cg_weld_exact(m->pos, nv, remap);
     uint32_t nw = 0;
@@ -151,8 +133,8 @@ cg_result cg_he_build(cg_he *he, const cg_mesh *m, const cg_he_options *opt, cg_
 
     /* 2. Keep the faces without a repeated welded vertex. */
     stamp = calloc(nw ? nw : 1, sizeof *stamp);
-    kstart = big_alloc(((size_t)nf + 1) * sizeof *kstart);
-    r.face_origin = big_alloc((nf ? nf : 1) * sizeof *r.face_origin);
+    kstart = cg_alloc_big(((size_t)nf + 1) * sizeof *kstart);
+    r.face_origin = cg_alloc_big((nf ? nf : 1) * sizeof *r.face_origin);
     if (!stamp || !kstart || !r.face_origin) goto nomem;
     uint64_t K = 0;
     uint32_t nkf = 0;
@@ -187,13 +169,13 @@ cg_result cg_he_build(cg_he *he, const cg_mesh *m, const cg_he_options *opt, cg_
      * page faults, not arithmetic, dominate on large meshes.
      *   ov -> face, tv -> corner, bucket/hid -> to, mate -> prev. */
     size_t K2 = K ? 2 * (size_t)K : 1;
-    r.next = big_alloc(K2 * sizeof *r.next);
-    r.prev = big_alloc(K2 * sizeof *r.prev);
-    r.to = big_alloc(K2 * sizeof *r.to);
-    r.face = big_alloc(K2 * sizeof *r.face);
-    r.corner = big_alloc(K2 * sizeof *r.corner);
+    r.next = cg_alloc_big(K2 * sizeof *r.next);
+    r.prev = cg_alloc_big(K2 * sizeof *r.prev);
+    r.to = cg_alloc_big(K2 * sizeof *r.to);
+    r.face = cg_alloc_big(K2 * sizeof *r.face);
+    r.corner = cg_alloc_big(K2 * sizeof *r.corner);
     start = calloc((size_t)nw + 1, sizeof *start);
-    fill = big_alloc(((size_t)nw + 1) * sizeof *fill);
+    fill = cg_alloc_big(((size_t)nw + 1) * sizeof *fill);
     if (!r.next || !r.prev || !r.to || !r.face || !r.corner || !start || !fill) goto nomem;
     ov = r.face;
     tv = r.corner;
@@ -308,10 +290,10 @@ cg_result cg_he_build(cg_he *he, const cg_mesh *m, const cg_he_options *opt, cg_
     }
     uint32_t nh = 2 * ne;
     for (size_t i = 0; i < confk.n; i++) confk.a[i] = hid[confk.a[i]];
-    r.fhe = big_alloc((nkf ? nkf : 1) * sizeof *r.fhe);
+    r.fhe = cg_alloc_big((nkf ? nkf : 1) * sizeof *r.fhe);
     vcap = nw + 16;
-    r.out = big_alloc((size_t)vcap * sizeof *r.out);
-    r.vertex_origin = big_alloc((size_t)vcap * sizeof *r.vertex_origin);
+    r.out = cg_alloc_big((size_t)vcap * sizeof *r.out);
+    r.vertex_origin = cg_alloc_big((size_t)vcap * sizeof *r.vertex_origin);
     if (!r.fhe || !r.out || !r.vertex_origin) goto nomem;
     for (uint32_t f = 0; f < nkf; f++) {
         uint32_t k0 = kstart[f], n = kstart[f + 1] - k0;

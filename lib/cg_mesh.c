@@ -1,10 +1,26 @@
 /* cg_mesh.c - lifetime, validation and exact welding of cg_mesh. */
 #include "cg_mesh.h"
+#include "cg_alloc_internal.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+
+void *cg_alloc_big(size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const size_t huge = (size_t)2 << 20;
+    if (bytes >= 2 * huge) {
+        void *p = NULL;
+        size_t n = (bytes + huge - 1) & ~(huge - 1);
+        if (posix_memalign(&p, huge, n) != 0) return NULL;
+        madvise(p, n, MADV_HUGEPAGE); /* advice only: failure is harmless */
+        return p;
+    }
+#endif
+    return malloc(bytes ? bytes : 1);
+}
 
 cg_result cg_error_set(cg_error *err, cg_result code, const char *fmt, ...) {
     if (err) {
@@ -104,13 +120,13 @@ cg_result cg_mesh_alloc(cg_mesh *m, uint32_t nv, unsigned attrs, uint32_t nf,
     cg_mesh_free(m);
     m->nv = nv; m->nf = nf; m->ncorners = ncorners;
     size_t v = nv ? nv : 1;
-    m->pos = malloc(v * 3 * sizeof(float));
-    if (attrs & CG_ATTR_NORMAL) m->nrm = malloc(v * 3 * sizeof(float));
-    if (attrs & CG_ATTR_UV) m->uv = malloc(v * 2 * sizeof(float));
-    if (attrs & CG_ATTR_COLOR) m->col = malloc(v * 4 * sizeof(float));
-    m->corners = malloc((ncorners ? (size_t)ncorners : 1) * sizeof(uint32_t));
+    m->pos = cg_alloc_big(v * 3 * sizeof(float));
+    if (attrs & CG_ATTR_NORMAL) m->nrm = cg_alloc_big(v * 3 * sizeof(float));
+    if (attrs & CG_ATTR_UV) m->uv = cg_alloc_big(v * 2 * sizeof(float));
+    if (attrs & CG_ATTR_COLOR) m->col = cg_alloc_big(v * 4 * sizeof(float));
+    m->corners = cg_alloc_big((ncorners ? (size_t)ncorners : 1) * sizeof(uint32_t));
     if (force_offsets || (uint64_t)ncorners != 3ull * nf)
-        m->offsets = malloc(((size_t)nf + 1) * sizeof(uint32_t));
+        m->offsets = cg_alloc_big(((size_t)nf + 1) * sizeof(uint32_t));
     int fail = !m->pos || !m->corners || ((attrs & CG_ATTR_NORMAL) && !m->nrm) ||
                ((attrs & CG_ATTR_UV) && !m->uv) || ((attrs & CG_ATTR_COLOR) && !m->col) ||
                ((force_offsets || (uint64_t)ncorners != 3ull * nf) && !m->offsets);

@@ -1171,12 +1171,6 @@ static cg_result selfint_local(work *w, const cg_repair_options *o, int drop_com
                 if (ca == cb) continue;
                 killc[area[ca] < area[cb] ? ca : cb] = 1;
             }
-            if (getenv("CG_REPAIR_DEBUG")) {
-                uint32_t inter = 0, nc = 0, nk = 0;
-                for (uint32_t i = 0; i < pl->n; i++) inter += comp[pl->idx[2 * i]] != comp[pl->idx[2 * i + 1]];
-                for (uint32_t f = 0; f < m->nf; f++) { nc += comp[f] == f; nk += comp[f] == f && killc[f]; }
-                fprintf(stderr, "components %u, pairs %u, inter-component %u, components to drop %u\n", nc, pl->n, inter, nk);
-            }
             for (uint32_t f = 0; f < m->nf; f++)
                 if (killc[comp[f]]) { mark[f] = 1; did_comp = 1; }
             *dropped = did_comp;
@@ -1212,7 +1206,6 @@ static cg_result selfint_local(work *w, const cg_repair_options *o, int drop_com
         cg_error serr = {0};
         if (o->selfint->pairs(m, pl, &serr) != CG_OK) return CG_OK;
         *left = pl->n;
-        if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "selfint_local drop=%d round %d: removed %u, nf %u, left %u\n", drop_comps, round, *removed, m->nf, pl->n);
     }
     return CG_OK;
 }
@@ -1346,9 +1339,8 @@ static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_m
                (r0->volume > 0 && r1.volume <= 0));
     if (unite) {
         cg_report_free(&r1);
-        return ok && frac_within(m, ref, 0.001 * diag) >= 0.99;
+        return ok && frac_within(m, ref, 0.001 * diag) >= 0.99 && frac_within(ref, m, 0.01 * diag) >= 0.9;
     }
-    if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "result: closed %d/%d manifold %d/%d oriented %d/%d area %g/%g degen %u/%u vol %g/%g within %g\n", r0->closed, r1.closed, r0->manifold, r1.manifold, r0->oriented, r1.oriented, r0->area, r1.area, r0->degenerate_faces, r1.degenerate_faces, r0->volume, r1.volume, frac_within(ref, m, 0.01 * diag));
     cg_report_free(&r1);
     return ok && frac_within(ref, m, 0.01 * diag) >= 0.99;
 }
@@ -1671,8 +1663,7 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
                                 pl.n = 0;
                                 if (o->selfint->pairs(m, &pl, &serr) != CG_OK) { free(pl.idx); pl.idx = NULL; pl.n = 0; }
                             }
-                            if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "intra cut: %u faces, %llu intra pairs left, %u pairs\n", nrm, (unsigned long long)ileft, pl.n);
-                            if (rc == CG_OK && pl.n) rc = selfint_unite(&w, o, &pl, &merged, err);
+                            if (rc == CG_OK && pl.n && now_s() <= deadline) rc = selfint_unite(&w, o, &pl, &merged, err);
                             if (rc == CG_OK && merged) {
                                 free(pl.idx);
                                 pl.idx = NULL;
@@ -1681,7 +1672,6 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
                                 left = pl.n;
                             }
                             if (!merged && nrm && pl.idx) left = pl.n;
-                            if (getenv("CG_REPAIR_DEBUG")) fprintf(stderr, "unite: %u unions, %llu pairs left\n", merged, (unsigned long long)left);
                         }
                         if (rc == CG_OK && (mode > 0 || merged || nrm) && pl.n) {
                             uint32_t n2 = 0;

@@ -14,6 +14,7 @@
  *      loops);
  *   5. per-component V, E, F for the genus of the closed manifold ones.
  * Memory is O(corners); no allocation per element. */
+#include "cg_alloc_internal.h"
 #include "cg_report.h"
 
 #include <math.h>
@@ -92,19 +93,6 @@ static void *arena_take(arena *a, size_t bytes) {
     return p;
 }
 
-static void *big_alloc(size_t n) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    const size_t huge = (size_t)2 << 20;
-    if (n >= 4 * huge) {
-        void *p = NULL;
-        n = (n + huge - 1) & ~(huge - 1);
-        if (posix_memalign(&p, huge, n) != 0) return NULL;
-        madvise(p, n, MADV_HUGEPAGE); /* a hint: failure is harmless */
-        return p;
-    }
-#endif
-    return malloc(n ? n : 1);
-}
 
 /* Triangle flags. */
 enum { T_REPEAT = 1, T_ZERO = 2, T_DUP = 4 };
@@ -182,7 +170,7 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
     const size_t V = (size_t)nv + 2, T = (size_t)nt + 1, H = 3 * (size_t)nt + 1;
     size_t total = round64(V * 4) * 4 + round64(V) * 2 + round64(H * 4) * 2 + round64(H * 8) +
                    round64(T * 4) * (m->offsets ? 6 : 5) + round64(T) * 2;
-    arena ar = {big_alloc(total), 0};
+    arena ar = {cg_alloc_big(total), 0};
     uint64_t *pairs = NULL;
     vec lb = {0}, lnm = {0}, lconf = {0}, lnmv = {0}, ldeg = {0}, ldupf = {0}, ldupv = {0}, lunref = {0};
     if (!ar.base) goto nomem;

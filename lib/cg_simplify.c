@@ -534,7 +534,8 @@ typedef struct lean {
     uint32_t *tc;        /* 3 * nt: attribute (mesh) vertex of each corner */
     uint32_t *tf;        /* nt: mesh face */
     uint32_t *off;       /* nv + 2: CSR offsets */
-    uint32_t *adj;       /* 3 * nt: triangles around each vertex */
+    uint32_t *adj;       /* 3 per corner, by vertex: next vertex, previous vertex, corner */
+    uint32_t *remap;     /* nv: where a vertex went in this pass (itself if not) */
     uint8_t *eb;         /* 3 * nt: edge from corner k to k+1 has no twin */
     uint32_t *vorig;     /* nv: smallest mesh vertex of the class */
     uint32_t *vmap;      /* mesh nv: welded vertex */
@@ -545,8 +546,7 @@ typedef struct lean {
     float *attr;
     uint32_t na;
     uint32_t ne;         /* edges of the pass */
-    uint32_t *ev;        /* 2 * ne: ends */
-    uint32_t *ec;        /* ne: corner (3t + k) of ev[0] in a face where ev[0] -> ev[1] */
+    uint32_t *ec;        /* ne: corner (3t + k) of one end, in a face where it leads to the other */
     float *cost;
     uint32_t pass;
     double center[3], diag, attr_w2, bnd_w, limit;
@@ -593,10 +593,9 @@ static inline uint32_t corner_of(const lean *L, uint32_t t, uint32_t v) {
 /* Live corner of v whose edge goes v -> w, or NONE. */
 static uint32_t find_dir(const lean *L, uint32_t v, uint32_t w) {
     for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-        uint32_t t = L->adj[i];
-        if (tri_dead(L->tri + 3 * (size_t)t)) continue;
-        uint32_t c = corner_of(L, t, v);
-        if (L->tri[lnext(c)] == w) return c;
+        const uint32_t *e = L->adj + 3 * (size_t)i;
+        uint32_t x = L->remap[e[0]], y = L->remap[e[1]];
+        if (x == w && x != y && y != v) return e[2];
     }
     return NONE;
 }
@@ -606,7 +605,10 @@ static void lean_adjacency(lean *L) {
     memset(off, 0, ((size_t)L->nv + 2) * sizeof *off);
     for (uint32_t i = 0; i < n3; i++) off[L->tri[i] + 2]++;
     for (uint32_t v = 0; v < L->nv; v++) off[v + 2] += off[v + 1];
-    for (uint32_t i = 0; i < n3; i++) L->adj[off[L->tri[i] + 1]++] = i / 3;
+    for (uint32_t i = 0; i < n3; i++) {
+        uint32_t *e = L->adj + 3 * (size_t)off[L->tri[i] + 1]++;
+        e[0] = L->tri[lnext(i)]; e[1] = L->tri[lprev(i)]; e[2] = i;
+    }
 }
 
 /* The live triangles around v: triangle, corner of v, and the next and
@@ -618,15 +620,14 @@ typedef struct fan {
 static uint32_t fan_get(const lean *L, uint32_t v, fan *F) {
     uint32_t n = 0;
     for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-        uint32_t u = L->adj[i];
-        const uint32_t *x = L->tri + 3 * (size_t)u;
-        if (tri_dead(x)) continue;
+        const uint32_t *e = L->adj + 3 * (size_t)i;
+        uint32_t x = L->remap[e[0]], y = L->remap[e[1]];
+        if (x == y || x == v || y == v) continue; /* collapsed in this pass */
         if (n == 64) return F->n = 65;
-        uint32_t k = x[0] == v ? 0 : x[1] == v ? 1 : 2;
-        F->t[n] = u;
-        F->c[n] = 3 * u + k;
-        F->nx[n] = x[k == 2 ? 0 : k + 1];
-        F->pv[n] = x[k == 0 ? 2 : k - 1];
+        F->t[n] = e[2] / 3;
+        F->c[n] = e[2];
+        F->nx[n] = x;
+        F->pv[n] = y;
         n++;
     }
     return F->n = n;
@@ -653,9 +654,7 @@ static void scan_range(lean *L, uint32_t lo, uint32_t hi, int *bad, int check) {
         if (fan_get(L, v, &F) > 64) {
             if (check) { *bad = 1; return; } /* huge fan: let the general engine judge it */
             for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-                uint32_t u = L->adj[i];
-                if (tri_dead(L->tri + 3 * (size_t)u)) continue;
-                uint32_t c = corner_of(L, u, v);
+                uint32_t c = L->adj[3 * (size_t)i + 2];
                 L->eb[c] = find_dir(L, L->tri[lnext(c)], v) == NONE;
             }
             continue;
@@ -692,7 +691,7 @@ static void lquadrics_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
         quad *q = &L->q[v];
         memset(q, 0, sizeof *q);
         for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-            uint32_t t = L->adj[i], c = corner_of(L, t, v);
+            uint32_t c = L->adj[3 * (size_t)i + 2];
             const double *pv = L->pos + 3 * (size_t)v, *pw = L->pos + 3 * (size_t)L->tri[lnext(c)],
                          *px = L->pos + 3 * (size_t)L->tri[lprev(c)];
             double n[3];
@@ -732,7 +731,7 @@ static double lattr_d2(const lean *L, uint32_t a, uint32_t b) {
 }
 
 /* Price edge (a, b), c1 the corner of a in a face a -> b: as edge_cost. */
-static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, double p[3], double *mean) {
+static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, uint32_t c2, double p[3], double *mean) {
     if (L->lock[a] && L->lock[b]) return FLT_MAX;
     quad Q = L->q[a];
     quad_add(&Q, &L->q[b]);
@@ -763,7 +762,7 @@ static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, doubl
     if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
     if (L->na) {
         double d = lattr_d2(L, L->tc[c1], L->tc[lnext(c1)]);
-        uint32_t o = find_dir(L, b, a);
+        uint32_t o = c2 == NONE - 1 ? find_dir(L, b, a) : c2; /* NONE - 1: look it up */
         if (o != NONE) {
             double d2 = lattr_d2(L, L->tc[lnext(o)], L->tc[o]);
             if (d2 > d) d = d2;
@@ -777,20 +776,8 @@ static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, doubl
 static void lcosts_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
     (void)bad;
     double p[3];
-    for (uint32_t e = lo; e < hi; e++) L->cost[e] = lean_cost(L, L->ev[2 * e], L->ev[2 * e + 1], L->ec[e], p, NULL);
-}
-
-/* Live triangles of v containing w (at most 2 in a manifold); returns the count. */
-static uint32_t shared(const lean *L, uint32_t v, uint32_t w, uint32_t t[2]) {
-    uint32_t n = 0;
-    for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-        uint32_t u = L->adj[i];
-        const uint32_t *x = L->tri + 3 * (size_t)u;
-        if (tri_dead(x) || (x[0] != w && x[1] != w && x[2] != w)) continue;
-        if (n < 2) t[n] = u;
-        n++;
-    }
-    return n;
+    for (uint32_t e = lo; e < hi; e++)
+        L->cost[e] = lean_cost(L, L->tri[L->ec[e]], L->tri[lnext(L->ec[e])], L->ec[e], NONE - 1, p, NULL);
 }
 
 static int fan_flips_lean(const lean *L, const fan *F, uint32_t v, const double p[3], uint32_t f1, uint32_t f2) {
@@ -838,6 +825,7 @@ static int lean_valid(const lean *L, uint32_t a, uint32_t b, const double p[3], 
         uint32_t cb = A->nx[i] == b ? lnext(A->c[i]) : lprev(A->c[i]);
         ft[nft] = A->t[i];
         apex[nft++] = A->nx[i] == b ? A->pv[i] : A->nx[i];
+        if (!L->na) continue; /* no attributes: every corner of a vertex names its class */
         uint32_t f = L->tc[A->c[i]], t = L->tc[cb];
         if (mp->n && mp->from[0] == f) {
             if (mp->to[0] != t) return 0;
@@ -866,7 +854,7 @@ static int lean_valid(const lean *L, uint32_t a, uint32_t b, const double p[3], 
         if (ina && inb) return 0;
     }
     /* every wedge of a must map */
-    for (uint32_t i = 0; i < A->n; i++) {
+    for (uint32_t i = 0; i < A->n && L->na; i++) {
         uint32_t x = L->tc[A->c[i]];
         if (x != mp->from[0] && (mp->n < 2 || x != mp->from[1])) return 0;
     }
@@ -880,7 +868,7 @@ static int lean_valid(const lean *L, uint32_t a, uint32_t b, const double p[3], 
     return !fan_flips_lean(L, A, a, p, f1, f2) && !fan_flips_lean(L, B, b, p, f1, f2);
 }
 
-static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const amap *mp) {
+static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const amap *mp, const fan *A) {
     double *p0 = L->pos + 3 * (size_t)a, *p1 = L->pos + 3 * (size_t)b;
     if (L->na) {
         /* Interpolate the attributes at p's parameter along b -> a. */
@@ -895,13 +883,11 @@ static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const
             for (uint32_t i = 0; i < L->na; i++) x[i] += (float)t * (y[i] - x[i]);
         }
     }
-    for (uint32_t i = L->off[a]; i < L->off[a + 1]; i++) {
-        uint32_t u = L->adj[i];
-        if (tri_dead(L->tri + 3 * (size_t)u)) continue;
-        uint32_t c = corner_of(L, u, a);
-        L->tri[c] = b; /* the edge's own faces now repeat b: dead */
-        L->tc[c] = L->tc[c] == mp->from[0] ? mp->to[0] : mp->to[1];
+    for (uint32_t i = 0; i < A->n && L->na; i++) {
+        uint32_t *x = &L->tc[A->c[i]];
+        *x = *x == mp->from[0] ? mp->to[0] : mp->to[1];
     }
+    L->remap[a] = b; /* the triangles follow at the end of the pass */
     quad_add(&L->q[b], &L->q[a]);
     p1[0] = p[0]; p1[1] = p[1]; p1[2] = p[2];
 }
@@ -913,7 +899,7 @@ static void lean_edges(lean *L) {
     for (uint32_t c = 0; c < 3 * L->nt; c++) {
         uint32_t a = L->tri[c], b = L->tri[lnext(c)];
         if (a < b || L->eb[c]) {
-            L->ev[2 * n] = a; L->ev[2 * n + 1] = b; L->ec[n] = c;
+            L->ec[n] = c;
             n++;
         }
     }
@@ -922,13 +908,15 @@ static void lean_edges(lean *L) {
 
 /* Drop dead triangles. */
 static void lean_compact(lean *L) {
+    for (uint32_t i = 0; i < 3 * L->nt; i++) L->tri[i] = L->remap[L->tri[i]];
+    for (uint32_t v = 0; v < L->nv; v++) L->remap[v] = v;
     uint32_t n = 0;
     for (uint32_t t = 0; t < L->nt; t++) {
         const uint32_t *x = L->tri + 3 * (size_t)t;
         if (tri_dead(x)) continue;
         if (n != t) {
             memcpy(L->tri + 3 * (size_t)n, x, 3 * sizeof *x);
-            memcpy(L->tc + 3 * (size_t)n, L->tc + 3 * (size_t)t, 3 * sizeof *x);
+            if (L->na) memcpy(L->tc + 3 * (size_t)n, L->tc + 3 * (size_t)t, 3 * sizeof *x);
             L->tf[n] = L->tf[t];
         }
         n++;
@@ -939,13 +927,15 @@ static void lean_compact(lean *L) {
 static void lean_free(lean *L) {
     free(L->tri); free(L->tc); free(L->tf); free(L->off); free(L->adj); free(L->eb);
     free(L->vorig); free(L->vmap); free(L->pos); free(L->q); free(L->stamp); free(L->lock);
-    free(L->attr); free(L->ev); free(L->ec); free(L->cost);
+    free(L->attr); free(L->ec); free(L->cost); free(L->remap);
 }
 
 static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
     const cg_mesh *m = L->m;
     lean_compact(L);
     uint32_t nf = L->nt;
+    if (!L->na) /* corners were not followed: each names its class's vertex */
+        for (uint32_t c = 0; c < 3 * nf; c++) L->tc[c] = L->vorig[L->tri[c]];
     uint32_t *remap = malloc((size_t)(m->nv + 1) * sizeof *remap);
     uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
     if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
@@ -1006,13 +996,12 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
     L.tri = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tri);
     L.tc = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tc);
     L.tf = big_alloc((size_t)(nf0 + 1) * sizeof *L.tf);
-    L.adj = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.adj);
+    L.adj = big_alloc((size_t)(9 * (size_t)nf0 + 1) * sizeof *L.adj);
     L.eb = big_alloc((size_t)3 * nf0 + 1);
-    L.ev = big_alloc((size_t)(6 * (size_t)nf0 + 2) * sizeof *L.ev);
     L.ec = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.ec);
     L.cost = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.cost);
     uint32_t *keys = big_alloc((size_t)(12 * (size_t)nf0 + 4) * sizeof *keys);
-    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !L.ev || !L.ec || !L.cost ||
+    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !L.ec || !L.cost ||
         !keys)
         goto nomem;
     cg_weld_exact(m->pos, nv0, remap);
@@ -1030,17 +1019,20 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         if (a == b || b == c || a == c) continue; /* degenerate: cg_he_build skips it too */
         uint32_t *t = L.tri + 3 * (size_t)L.nt, *tc = L.tc + 3 * (size_t)L.nt;
         t[0] = a; t[1] = b; t[2] = c;
-        /* Without attributes, duplicate positions are not seams: corners name the weld class. */
-        for (int k = 0; k < 3; k++) tc[k] = L.na ? fc[k] : L.vorig[t[k]];
+        /* Without attributes, duplicate positions are not seams: corners
+         * name the weld class, filled in when writing. */
+        if (L.na) { tc[0] = fc[0]; tc[1] = fc[1]; tc[2] = fc[2]; }
         L.tf[L.nt++] = f;
     }
     L.off = malloc(((size_t)nw + 2) * sizeof *L.off);
+    L.remap = big_alloc(((size_t)nw + 1) * sizeof *L.remap);
     L.pos = big_alloc((size_t)(3 * (size_t)nw + 1) * sizeof *L.pos);
     L.q = big_alloc((size_t)(nw + 1) * sizeof *L.q);
     L.stamp = calloc((size_t)nw + 1, sizeof *L.stamp);
     L.lock = calloc((size_t)nw + 1, 1);
     L.attr = L.na ? malloc((size_t)nv0 * L.na * sizeof *L.attr + 1) : NULL;
-    if (!L.off || !L.pos || !L.q || !L.stamp || !L.lock || (L.na && !L.attr)) goto nomem;
+    if (!L.off || !L.remap || !L.pos || !L.q || !L.stamp || !L.lock || (L.na && !L.attr)) goto nomem;
+    for (uint32_t v = 0; v < nw; v++) L.remap[v] = v;
     lean_adjacency(&L);
     TMARK("lean_build");
     if (lparallel(&L, nw, scan_check)) { /* not manifold: the cg_he engine cuts it */
@@ -1110,7 +1102,8 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
             uint32_t e = id[i];
             float k = L.cost[e];
             if (k > error_goal && removed > goal / 6) break;
-            uint32_t a = L.ev[2 * e], b = L.ev[2 * e + 1];
+            /* the pass does not rewrite tri: an edge's ends are still there */
+            uint32_t a = L.tri[L.ec[e]], b = L.tri[lnext(L.ec[e])];
             if (L.stamp[a] == passes || L.stamp[b] == passes) continue;
             /* the face the edge was listed from may have changed apex, not ends */
             fan *A = &fans[0], *B = &fans[1];
@@ -1120,15 +1113,19 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
                 if (A->nx[j] == b) c1 = A->c[j];
             if (c1 == NONE) continue;
             double p[3], mean;
-            lean_cost(&L, a, b, c1, p, &mean);
+            uint32_t c2 = NONE;
+            for (uint32_t j = 0; j < B->n && c2 == NONE && L.na; j++)
+                if (B->nx[j] == a) c2 = B->c[j];
+            lean_cost(&L, a, b, c1, c2, p, &mean);
             if (mean > L.limit) continue;
             amap mp;
             if (!lean_valid(&L, a, b, p, &mp, A, B)) {
                 uint32_t x = a; a = b; b = x;
-                if (!lean_valid(&L, a, b, p, &mp, B, A)) continue;
+                fan *X = A; A = B; B = X;
+                if (!lean_valid(&L, a, b, p, &mp, A, B)) continue;
             }
-            uint32_t tmp[2], gone = shared(&L, a, b, tmp);
-            lean_apply(&L, a, b, p, &mp);
+            uint32_t gone = fan_count(A, b);
+            lean_apply(&L, a, b, p, &mp, A);
             L.stamp[a] = L.stamp[b] = passes;
             nf -= gone;
             removed += gone;

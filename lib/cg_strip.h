@@ -57,7 +57,8 @@ size_t cg_unstripify(const uint32_t *strip, size_t n, uint32_t *out);
 size_t cg_unfanify(const uint32_t *fan, size_t n, uint32_t *out);
 
 /* Reorder triangles for a FIFO post-transform cache (Forsyth's linear-speed
- * algorithm: vertex scores from cache position and remaining valence).
+ * algorithm: vertex scores from cache position and remaining valence, with
+ * the cache simulated as the FIFO it is and scores tuned for it).
  * out may equal tris.  Fails only on out of memory. */
 cg_result cg_optimize_vertex_cache(const uint32_t *tris, size_t ntri, uint32_t nv, unsigned cache_size,
                                    uint32_t *out, cg_error *err);

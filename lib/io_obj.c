@@ -36,6 +36,7 @@
  * duplicates, unreferenced vertices), so OBJ -> mesh -> OBJ -> mesh gives the
  * identical mesh.  Numbers are the shortest text that reads back exactly.
  */
+#include "cg_alloc_internal.h"
 #include "cg_io.h"
 #include "io_internal.h"
 #include "io_obj_internal.h"
@@ -54,23 +55,6 @@
 
 /* ---- allocation --------------------------------------------------------------- */
 
-/* malloc for big output arrays.  Page faults dominate once parsing is fast
- * (each fresh 4 KiB page traps), so big blocks ask for transparent huge
- * pages where the kernel offers them.  free() releases either kind. */
-static void *big_alloc(size_t bytes) {
-#if defined(MADV_HUGEPAGE)
-    if (bytes >= ((size_t)4 << 20)) {
-        void *p = NULL;
-        size_t align = (size_t)2 << 20;
-        if (posix_memalign(&p, align, bytes) == 0) {
-            madvise(p, (bytes + align - 1) & ~(align - 1), MADV_HUGEPAGE);
-            return p;
-        }
-        return NULL;
-    }
-#endif
-    return malloc(bytes ? bytes : 1);
-}
 
 /* ---- small growable arrays ------------------------------------------------ */
 
@@ -82,7 +66,7 @@ typedef struct u32vec {
 static int u32_grow(u32vec *v, size_t need) {
     size_t cap = v->cap ? v->cap : 64;
     while (cap < need) cap *= 2;
-    uint32_t *a = v->a ? realloc(v->a, cap * sizeof *a) : big_alloc(cap * sizeof *a);
+    uint32_t *a = v->a ? realloc(v->a, cap * sizeof *a) : cg_alloc_big(cap * sizeof *a);
     if (!a) return 0;
     v->a = a;
     v->cap = cap;
@@ -703,9 +687,9 @@ cg_result cg_read_obj_threads(const uint8_t *buf, size_t n, const char *src, cg_
         rc = cg_error_set(err, CG_ERR_PARSE, "%s: line 1: too many vertices for a cg_mesh", src);
         goto done;
     }
-    x.pos = big_alloc((x.tv ? x.tv : 1) * 3 * sizeof(float));
-    x.uv = big_alloc((x.tvt ? x.tvt : 1) * 2 * sizeof(float));
-    x.nrm = big_alloc((x.tvn ? x.tvn : 1) * 3 * sizeof(float));
+    x.pos = cg_alloc_big((x.tv ? x.tv : 1) * 3 * sizeof(float));
+    x.uv = cg_alloc_big((x.tvt ? x.tvt : 1) * 2 * sizeof(float));
+    x.nrm = cg_alloc_big((x.tvn ? x.tvn : 1) * 3 * sizeof(float));
     if (!x.pos || !x.uv || !x.nrm) {
         rc = cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory for %zu vertices", src, x.tv);
         goto done;
@@ -761,7 +745,7 @@ static cg_result build_mesh(obj_ctx *x, obj_chunk *ch, unsigned nch, cg_mesh *m,
         return cg_error_set(err, CG_ERR_PARSE, "%s: line 1: too many faces for a cg_mesh", x->src);
     m->nf = (uint32_t)nf;
     m->ncorners = (uint32_t)nc;
-    m->corners = big_alloc((nc ? nc : 1) * sizeof(uint32_t));
+    m->corners = cg_alloc_big((nc ? nc : 1) * sizeof(uint32_t));
     if (!m->corners) goto oom;
     if (!tri) {
         if (!(m->offsets = malloc((nf + 1) * sizeof(uint32_t)))) goto oom;
@@ -877,9 +861,9 @@ static cg_result build_mesh(obj_ctx *x, obj_chunk *ch, unsigned nch, cg_mesh *m,
         return cg_error_set(err, CG_ERR_PARSE, "%s: line 1: too many vertices for a cg_mesh", x->src);
     }
     m->nv = (uint32_t)nv;
-    m->pos = big_alloc(nv * 3 * sizeof(float));
-    if (has_t) m->uv = big_alloc(nv * 2 * sizeof(float));
-    if (has_n) m->nrm = big_alloc(nv * 3 * sizeof(float));
+    m->pos = cg_alloc_big(nv * 3 * sizeof(float));
+    if (has_t) m->uv = cg_alloc_big(nv * 2 * sizeof(float));
+    if (has_n) m->nrm = cg_alloc_big(nv * 3 * sizeof(float));
     if (has_col) m->col = malloc(nv * 4 * sizeof(float));
     if (!m->pos || (has_t && !m->uv) || (has_n && !m->nrm) || (has_col && !m->col)) {
         free(kv); free(kt); free(kn); free(vcol);

@@ -15,7 +15,10 @@
  *            child's user + system CPU time), against the same llvmpipe
  *            preview;
  * and the ratios llvmpipe / cg.  Default meshes: the bunny (~70k
- * triangles), igea (268k) and the dragon (871k) of the corpus. */
+ * triangles), igea (268k) and the dragon (871k) of the corpus.
+ * CG_BENCH_HUGE=1 runs the whole bench with cg-render's allocator
+ * settings (transparent huge pages): first-touch page faults dominate
+ * llvmpipe's preview on some virtual machines. */
 #include "cg_geom.h"
 #include "cg_io.h"
 #include "cg_png.h"
@@ -261,6 +264,18 @@ static int cmp_d(const void *a, const void *b) {
 }
 
 int main(int argc, char **argv) {
+#ifdef __linux__
+    /* CG_BENCH_HUGE=1: run under the allocator settings cg-render gives
+     * itself (see its main), so the in-process previews, cg's and
+     * llvmpipe's alike, get huge pages too.  Off by default: llvmpipe is
+     * measured as an application would run it (the -r row measures the
+     * command as shipped). */
+    if (getenv("CG_BENCH_HUGE") && !getenv("GLIBC_TUNABLES")) {
+        setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432", 1);
+        execv("/proc/self/exe", argv);
+        unsetenv("GLIBC_TUNABLES");
+    }
+#endif
     int frames = 5, w = 1024, h = 1024;
     const char *files[64], *cgr = NULL;
     int nfiles = 0;

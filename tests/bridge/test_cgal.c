@@ -325,6 +325,45 @@ static void test_horse_timing(void) {
     cg_mesh_free(&m);
 }
 
+/* Two overlapping balls in one mesh: their union is one closed shell
+ * without self-intersections, its volume between the larger ball's and the
+ * sum of both. */
+static void test_union(void) {
+    cg_mesh a, b;
+    if (!load("csg/ballA.off", &a)) return;
+    if (!load("csg/ballB.off", &b)) { cg_mesh_free(&a); return; }
+    cg_error err = {0};
+    cg_mesh m;
+    cg_mesh_init(&m);
+    REQUIRE(cg_mesh_alloc(&m, a.nv + b.nv, 0, a.nf + b.nf, 3 * (a.nf + b.nf), 0, &err) == CG_OK);
+    REQUIRE(cg_mesh_is_triangles(&a) && cg_mesh_is_triangles(&b));
+    memcpy(m.pos, a.pos, 3 * (size_t)a.nv * sizeof(float));
+    memcpy(m.pos + 3 * (size_t)a.nv, b.pos, 3 * (size_t)b.nv * sizeof(float));
+    memcpy(m.corners, a.corners, 3 * (size_t)a.nf * sizeof(uint32_t));
+    for (uint32_t i = 0; i < 3 * b.nf; i++) m.corners[3 * (size_t)a.nf + i] = a.nv + b.corners[i];
+    double va = fabs(volume_of(&a)), vb = fabs(volume_of(&b));
+    int64_t before = count_si(&m);
+    fprintf(stderr, "   balls: %lld intersecting pairs, volumes %.6g %.6g\n", (long long)before, va, vb);
+    uint32_t merged = 0;
+    CHECK(cg_cgal_union_components(&m, &merged, &err) == CG_OK);
+    if (before > 0) {
+        CHECK_EQ(merged, 1);
+        CHECK_EQ(count_si(&m), 0);
+        cg_report r;
+        cg_report_options ro = {0};
+        if (cg_report_compute(&m, &ro, &r, &err) == CG_OK) {
+            CHECK(r.closed && r.manifold && r.oriented);
+            CHECK_EQ(r.components, 1);
+            CHECK(r.volume > (va > vb ? va : vb) && r.volume < va + vb);
+            cg_report_free(&r);
+        }
+    }
+    CHECK(cg_cgal_union_components(NULL, &merged, &err) == CG_ERR_INVALID);
+    cg_mesh_free(&m);
+    cg_mesh_free(&a);
+    cg_mesh_free(&b);
+}
+
 int main(void) {
     RUN(test_small);
     RUN(test_counts);
@@ -333,6 +372,7 @@ int main(void) {
     RUN(test_fill_shark);
     RUN(test_attributes);
     RUN(test_pipeline);
+    RUN(test_union);
     RUN(test_horse_timing);
     return TEST_RESULT();
 }
