@@ -11,5 +11,8 @@
 #include <stddef.h>
 
 void *cg_alloc_big(size_t bytes);
+/* The same advice for a block that already exists (e.g. after realloc):
+ * the whole 4 KiB pages inside [p, p+bytes), when bytes >= 4 MiB. */
+void cg_hint_huge(void *p, size_t bytes);
 
 #endif

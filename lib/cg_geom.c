@@ -1,4 +1,5 @@
 /* cg_geom.c - normals, bbox, area, volume and transforms over plain arrays. */
+#include "cg_alloc_internal.h"
 #include "cg_geom.h"
 
 #include <math.h>
@@ -63,16 +64,6 @@ void cg_face_normals(const float *pos, const uint32_t *corners, const uint32_t *
     }
 }
 
-/* Huge-page hint for a big fresh array: first-touch faults of 4 KiB pages
- * cost more than the normals themselves on some virtual machines. */
-static void hint_huge(void *p, size_t n) {
-#if defined(MADV_HUGEPAGE)
-    uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095, b = ((uintptr_t)p + n) & ~(uintptr_t)4095;
-    if (n >= (4u << 20) && b > a) madvise((void *)a, b - a, MADV_HUGEPAGE);
-#else
-    (void)p, (void)n;
-#endif
-}
 
 /* atan2(y, x) for y >= 0 in float, within ~2e-7 rad: reduce to [0, 1],
  * then by pi/6 to |t| <= tan(pi/12), where five Taylor terms suffice. */
@@ -188,7 +179,7 @@ static int normals_triangles(const float *pos, uint32_t nv, const uint32_t *corn
     size_t na = (size_t)(nv ? nv : 1) * 3;
     float *acc = calloc(na * nt, sizeof *acc);
     if (!acc) return 0;
-    hint_huge(acc, na * nt * sizeof *acc);
+    cg_hint_huge(acc, na * nt * sizeof *acc);
     nrm_job jb[2];
     for (int t = 0; t < nt; t++)
         jb[t] = (nrm_job){pos, corners, remap, (uint32_t)((uint64_t)nf * t / nt), (uint32_t)((uint64_t)nf * (t + 1) / nt),
@@ -319,7 +310,7 @@ cg_result cg_mesh_compute_normals(cg_mesh *m, unsigned flags, cg_error *err) {
         size_t n = (m->nv ? (size_t)m->nv : 1) * 3 * sizeof(float);
         m->nrm = malloc(n);
         if (!m->nrm) return cg_error_set(err, CG_ERR_NOMEM, "out of memory for normals of %u vertices", m->nv);
-        hint_huge(m->nrm, n);
+        cg_hint_huge(m->nrm, n);
     }
     return cg_vertex_normals_angle_weighted(m->pos, m->nv, m->corners, m->offsets, m->nf, flags, m->nrm, err);
 }

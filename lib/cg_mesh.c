@@ -22,6 +22,15 @@ void *cg_alloc_big(size_t bytes) {
     return malloc(bytes ? bytes : 1);
 }
 
+void cg_hint_huge(void *p, size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095, b = ((uintptr_t)p + bytes) & ~(uintptr_t)4095;
+    if (p && bytes >= ((size_t)4 << 20) && b > a) madvise((void *)a, b - a, MADV_HUGEPAGE);
+#else
+    (void)p, (void)bytes;
+#endif
+}
+
 cg_result cg_error_set(cg_error *err, cg_result code, const char *fmt, ...) {
     if (err) {
         va_list ap;

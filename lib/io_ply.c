@@ -18,6 +18,7 @@
  * Attributes: nx ny nz, s t, red green blue alpha (uchar when every colour
  * is exactly k/255, float otherwise, so colours always round-trip).
  */
+#include "cg_alloc_internal.h"
 #include "cg_io.h"
 #include "io_internal.h"
 
@@ -345,17 +346,6 @@ static cg_result check_counts(ply_reader *r, const uint8_t *data) {
 
 /* ---- face accumulation --------------------------------------------------------- */
 
-/* Allocation hint for the big output arrays: transparent huge pages
- * (first-touch faults of 4 KiB pages dominate reading big meshes on some
- * virtual machines).  Advisory only; the memory stays malloc's. */
-static void hint_huge(void *p, size_t n) {
-#if defined(MADV_HUGEPAGE)
-    uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095, b = ((uintptr_t)p + n) & ~(uintptr_t)4095;
-    if (p && n >= (4u << 20) && b > a) madvise((void *)a, b - a, MADV_HUGEPAGE);
-#else
-    (void)p, (void)n;
-#endif
-}
 
 static cg_result reserve_corners(ply_reader *r, size_t extra) {
     if (extra > UINT32_MAX || r->ncorners + extra > UINT32_MAX)
@@ -365,7 +355,7 @@ static cg_result reserve_corners(ply_reader *r, size_t extra) {
     while (cap < r->ncorners + extra) cap *= 2;
     uint32_t *c = realloc(r->corners, cap * sizeof *c);
     if (!c) return nomem(r);
-    hint_huge(c, cap * sizeof *c);
+    cg_hint_huge(c, cap * sizeof *c);
     r->corners = c;
     r->cap_corners = cap;
     return CG_OK;
@@ -510,10 +500,10 @@ static cg_result alloc_vertices(ply_reader *r, uint32_t nv) {
     if (!r->pos || ((r->attrs & CG_ATTR_NORMAL) && !r->nrm) || ((r->attrs & CG_ATTR_UV) && !r->uv) ||
         ((r->attrs & CG_ATTR_COLOR) && !r->col))
         return nomem(r);
-    hint_huge(r->pos, v * 3 * sizeof(float));
-    hint_huge(r->nrm, v * 3 * sizeof(float));
-    hint_huge(r->uv, v * 2 * sizeof(float));
-    hint_huge(r->col, v * 4 * sizeof(float));
+    cg_hint_huge(r->pos, v * 3 * sizeof(float));
+    cg_hint_huge(r->nrm, v * 3 * sizeof(float));
+    cg_hint_huge(r->uv, v * 2 * sizeof(float));
+    cg_hint_huge(r->col, v * 4 * sizeof(float));
     if (r->col)
         for (size_t i = 0; i < nv; i++) r->col[4 * i + 3] = 1.0f; /* alpha when absent */
     return CG_OK;
