@@ -225,7 +225,7 @@ uint32_t cg_weld_exact(const float *pos, uint32_t nv, uint32_t *remap) {
     if (nv == 0) return 0;
     size_t cap = 1;
     while (cap < (size_t)nv * 2) cap <<= 1;
-    uint32_t *table = malloc(cap * sizeof *table);
+    uint32_t *table = cg_alloc_big(cap * sizeof *table);
     if (!table) {
         /* Quadratic fallback would be too slow; identity keeps callers sound. */
         for (uint32_t v = 0; v < nv; v++) remap[v] = v;

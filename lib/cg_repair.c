@@ -1637,7 +1637,7 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
             if (o->selfint->pairs(m, &pl0, &serr) != CG_OK) { free(pl0.idx); pl0.idx = NULL; }
             cg_report r0;
             cg_report_options ro = {0};
-            if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) goto fail;
+            if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) { free(pl0.idx); goto fail; }
             if (cg_report_compute(&keep, &ro, &r0, &serr) == CG_OK) {
                 /* mode 0: union of the overlapping components, then cut
                  * and refill; 1: drop components stuck into larger ones,
@@ -1662,6 +1662,10 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
                                 pl.idx = NULL;
                                 pl.n = 0;
                                 if (o->selfint->pairs(m, &pl, &serr) != CG_OK) { free(pl.idx); pl.idx = NULL; pl.n = 0; }
+                            } else if (rc == CG_OK) {
+                                /* nothing cut: the filter above left only the intra pairs */
+                                pl.n = pl0.n;
+                                memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
                             }
                             if (rc == CG_OK && pl.n && now_s() <= deadline) rc = selfint_unite(&w, o, &pl, &merged, err);
                             if (rc == CG_OK && merged) {

@@ -1,5 +1,6 @@
-/* cg_simplify.c - quadric edge collapse in passes over cg_he, and grid
- * vertex clustering.  See cg_simplify.h for the contract; the references
+/* cg_simplify.c - quadric edge collapse in passes (a lean triangle engine,
+ * cg_he for non-manifold input) and grid vertex clustering.  See
+ * cg_simplify.h for the contract; the references
  * are Garland & Heckbert, "Surface Simplification Using Quadric Error
  * Metrics", SIGGRAPH 1997, and meshoptimizer's simplifier (pass structure,
  * sloppy clustering). */
@@ -312,7 +313,7 @@ static int fan_flips(const ctx *c, uint32_t v, const double p[3], uint32_t f1, u
             double d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
             double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
             double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-            if (d <= 0 || d * d < 0.25 * l0 * l1) return 1; /* turned by more than 60 degrees */ /* turned by more than ~75 degrees */
+            if (d <= 0 || d * d < 0.25 * l0 * l1) return 1; /* turned by more than 60 degrees */
             double ex = (px[0] - p[0]) * (px[0] - p[0]) + (px[1] - p[1]) * (px[1] - p[1]) + (px[2] - p[2]) * (px[2] - p[2]);
             double ey = (py[0] - p[0]) * (py[0] - p[0]) + (py[1] - p[1]) * (py[1] - p[1]) + (py[2] - p[2]) * (py[2] - p[2]);
             if (l1 <= 1e-10 * ex * ey) return 1; /* sliver: near-collinear corners */
@@ -362,11 +363,14 @@ static void collapse_apply(ctx *c, uint32_t h, const double p[3], const amap *mp
     cg_he_collapse(he, h);
 }
 
-/* ---- radix sort of (cost, edge) ------------------------------------------- */
+/* ---- radix sort of (cost, edge) -------------------------------------------
+ * Two 11-bit passes over the top 22 bits of the (positive) float costs:
+ * the order is exact to 2^-13 relative, finer than the pass rule needs,
+ * and the result lands back in key/id. */
 static void radix_sort(uint32_t *key, uint32_t *id, uint32_t *tk, uint32_t *ti, uint32_t n) {
     enum { B = 11, NB = 1 << B };
-    static const int shifts[3] = {0, 11, 22};
-    for (int pass = 0; pass < 3; pass++) {
+    static const int shifts[2] = {10, 21};
+    for (int pass = 0; pass < 2; pass++) {
         uint32_t hist[NB] = {0};
         int s = shifts[pass];
         for (uint32_t i = 0; i < n; i++) hist[(key[i] >> s) & (NB - 1)]++;
@@ -380,9 +384,6 @@ static void radix_sort(uint32_t *key, uint32_t *id, uint32_t *tk, uint32_t *ti, 
         uint32_t *x = key; key = tk; tk = x;
         x = id; id = ti; ti = x;
     }
-    /* three passes: the result is in the temporaries; copy back */
-    memcpy(tk, key, (size_t)n * sizeof *key);
-    memcpy(ti, id, (size_t)n * sizeof *id);
 }
 
 /* ---- input preparation ---------------------------------------------------- */
@@ -1087,7 +1088,7 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
                 uint32_t bits;
                 memcpy(&bits, &k, sizeof bits);
                 key[n] = bits;
-                id[n++] = e;
+                id[n++] = L.ec[e]; /* the corner names the edge: fewer scattered reads below */
             }
         }
         if (!n) break;
@@ -1097,13 +1098,15 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         /* Many cheap collapses are blocked by their neighbours' in the
          * same pass, so accept up to 1.5x the cost of the goal-th edge
          * before waiting for the next pass (meshoptimizer's rule). */
-        float error_goal = edge_goal < n ? 1.5f * L.cost[id[edge_goal]] : FLT_MAX;
+        float error_goal = FLT_MAX;
+        if (edge_goal < n) memcpy(&error_goal, &key[edge_goal], sizeof error_goal);
+        if (error_goal < FLT_MAX / 2) error_goal *= 1.5f;
         for (uint32_t i = 0; i < n && nf > target; i++) {
-            uint32_t e = id[i];
-            float k = L.cost[e];
+            float k;
+            memcpy(&k, &key[i], sizeof k);
             if (k > error_goal && removed > goal / 6) break;
             /* the pass does not rewrite tri: an edge's ends are still there */
-            uint32_t a = L.tri[L.ec[e]], b = L.tri[lnext(L.ec[e])];
+            uint32_t a = L.tri[id[i]], b = L.tri[lnext(id[i])];
             if (L.stamp[a] == passes || L.stamp[b] == passes) continue;
             /* the face the edge was listed from may have changed apex, not ends */
             fan *A = &fans[0], *B = &fans[1];
@@ -1384,18 +1387,36 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
         double cell = o->max_error * diag;
         best = cell > 0 ? (uint32_t)fmin(1024, ceil(extent / cell)) : 1024;
         if (best < 1) best = 1;
+        sloppy_count(&s, best, extent);
     } else {
-        while (lo <= hi_g) {
-            uint32_t mid = lo + (hi_g - lo) / 2;
-            if (sloppy_count(&s, mid, extent) <= target) { best = mid; lo = mid + 1; }
-            else hi_g = mid - 1;
+        /* The count grows about as the grid squared: guess from the last
+         * count (meshoptimizer's interpolation search), bisect when the
+         * guess leaves the bracket, stop within 2% under the target. */
+        uint32_t g = 32, last = 0;
+        for (int it = 0; it < 16 && lo <= hi_g; it++) {
+            uint32_t n = sloppy_count(&s, g, extent);
+            last = g;
+            if (n <= target) {
+                best = g;
+                lo = g + 1;
+                if (n >= target - target / 50) break;
+            } else {
+                hi_g = g - 1;
+            }
+            if (lo > hi_g) break;
+            double guess = n ? g * sqrt((double)target / n) : 2.0 * g;
+            g = guess >= lo && guess <= hi_g ? (uint32_t)guess : lo + (hi_g - lo) / 2;
+            if (g < lo || g > hi_g || g == last) g = lo + (hi_g - lo) / 2;
         }
+        if (last != best) sloppy_count(&s, best, extent); /* vid must hold best's cells */
     }
-    sloppy_count(&s, best, extent);
 
     /* Cells: hash the ids to dense indices. */
-    uint32_t cap = 1;
-    while (cap < 2 * m->nv + 2) cap <<= 1;
+    /* Sized for the cells the target suggests, grown when that is short:
+     * fresh memory is slow to touch. */
+    uint32_t cap = 1, want = target < m->nv / 2 ? 2 * target + 1024 : m->nv;
+    if (want > m->nv) want = m->nv;
+    while (cap < 2 * want + 2) cap <<= 1;
     uint32_t *tab = malloc((size_t)cap * 2 * sizeof *tab); /* (id, cell) pairs */
     uint32_t *cell = malloc((size_t)(m->nv + 1) * sizeof *cell);
     quad *cq = NULL;
@@ -1403,12 +1424,23 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
     uint32_t *rep = NULL, *tri = NULL;
     cg_result r = CG_OK;
     if (!tab || !cell) goto nomem;
+    uint32_t nc;
+restart:
     memset(tab, 0xff, (size_t)cap * 2 * sizeof *tab);
-    uint32_t nc = 0;
+    nc = 0;
     for (uint32_t v = 0; v < m->nv; v++) {
         uint32_t id = s.vid[v], k = hash32(id) & (cap - 1);
         while (tab[2 * k] != NONE && tab[2 * k] != id) k = (k + 1) & (cap - 1);
-        if (tab[2 * k] == NONE) { tab[2 * k] = id; tab[2 * k + 1] = nc++; }
+        if (tab[2 * k] == NONE) {
+            if (2 * (nc + 1) > cap) { /* more cells than guessed */
+                free(tab);
+                cap <<= 1;
+                if (!(tab = malloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
+                goto restart;
+            }
+            tab[2 * k] = id;
+            tab[2 * k + 1] = nc++;
+        }
         cell[v] = tab[2 * k + 1];
     }
     cq = calloc((size_t)nc + 1, sizeof *cq);
@@ -1442,6 +1474,11 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
         if (a != b && b != c && a != c) { tri[3 * nt] = a; tri[3 * nt + 1] = b; tri[3 * nt + 2] = c; nt++; }
     }
     /* Drop repeated triangles (same three cells, either winding). */
+    if (cap < 2 * (size_t)nt + 2) {
+        while (cap < 2 * (size_t)nt + 2) cap <<= 1;
+        free(tab);
+        if (!(tab = malloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
+    }
     memset(tab, 0xff, (size_t)cap * 2 * sizeof *tab);
     uint32_t kept = 0;
     for (uint32_t t = 0; t < nt; t++) {

@@ -1,25 +1,27 @@
 /* cg_simplify.h - mesh simplification: quadric edge collapse and vertex
  * clustering.
  *
- * cg_simplify (default): Garland & Heckbert 1997 quadric error metrics over
- * cg_he, with optimal vertex placement (the 3x3 quadric system; endpoints
- * or the midpoint when it is ill-conditioned).  Collapses run in passes
- * (as meshoptimizer does): every pass prices all edges, sorts them and
+ * cg_simplify (default): Garland & Heckbert 1997 quadric error metrics
+ * with optimal vertex placement (the 3x3 quadric system; endpoints or the
+ * midpoint when it is ill-conditioned).  Collapses run in passes (as
+ * meshoptimizer does): every pass prices all edges, sorts them and
  * collapses the cheapest independent ones, so no priority queue is kept.
- * Each collapse is checked by the link condition (cg_he_collapse_ok), so a
- * manifold input stays manifold; a collapse that would flip or fold a face
- * (normal turning by more than ~80 degrees) or make one degenerate is
- * refused.  Boundaries get edge-plane quadrics (or are locked with
- * lock_boundary).  Attribute seams (split vertices, see cg_mesh.h) are kept:
- * a seam vertex only collapses along the seam, onto the next seam vertex,
- * so both sides stay stitched; uvs, normals and colours are interpolated at
- * the new position.  Attribute differences across an edge add to its cost
- * (attribute_weight).  Triangles only: polygons are fan-triangulated first.
- * Non-manifold input is cut (cg_he split_nonmanifold) and the cut vertices
- * are locked.
+ * Each collapse is checked by the link condition, so a manifold input
+ * stays manifold; a collapse that would flip or fold a face (normal
+ * turning by more than 60 degrees) or make one degenerate is refused.
+ * Boundaries get edge-plane quadrics (or are locked with lock_boundary).
+ * Attribute seams (split vertices, see cg_mesh.h) are kept: a seam vertex
+ * only collapses along the seam, onto the next seam vertex, so both sides
+ * stay stitched; uvs, normals and colours are interpolated at the new
+ * position.  Attribute differences across an edge add to its cost
+ * (attribute_weight).  Triangles only: polygons are fan-triangulated
+ * first.  Meshes that are manifold once welded run on a lean triangle
+ * array with a vertex -> triangle adjacency; others go through cg_he,
+ * which cuts the non-manifold edges and vertices (cg_he split_nonmanifold)
+ * and locks the cut vertices (same rules, slower).
  *
  * CG_SIMPLIFY_SLOPPY: vertex clustering on a uniform grid (Rossignac &
- * Borrel 1993; meshopt_simplifySloppy), the grid found by binary search on
+ * Borrel 1993; meshopt_simplifySloppy), the grid found by interpolation search on
  * the face target, one quadric-optimal vertex per cell.  Much faster, no
  * manifold guarantee, attributes of one vertex per cell, seams not kept.
  *

@@ -20,6 +20,7 @@
  * from the winding; polygons fan-triangulated; faces of fewer than 3
  * corners (points, segments) have no STL form and are skipped.
  */
+#include "cg_alloc_internal.h"
 #include "cg_io.h"
 #include "io_internal.h"
 
@@ -53,7 +54,7 @@ static int contains_word(const uint8_t *buf, size_t n, const char *w) {
 /* Weld raw (3 floats per corner) positions into out.  Frees raw. */
 static cg_result weld_into(float *raw, uint32_t ncorners, uint32_t *offsets, uint32_t nf, const char *src,
                            cg_mesh *out, cg_error *err) {
-    uint32_t *remap = malloc((ncorners ? ncorners : 1) * sizeof *remap);
+    uint32_t *remap = cg_alloc_big((ncorners ? ncorners : 1) * sizeof *remap);
     if (!remap) {
         free(raw); free(offsets);
         return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory welding %u corners", src_name(src), ncorners);
@@ -61,7 +62,7 @@ static cg_result weld_into(float *raw, uint32_t ncorners, uint32_t *offsets, uin
     for (size_t i = 0; i < 3 * (size_t)ncorners; i++)
         if (raw[i] == 0.0f) raw[i] = 0.0f; /* -0 -> +0: equal positions get equal bits */
     uint32_t nv = cg_weld_exact(raw, ncorners, remap);
-    float *pos = malloc((nv ? nv : 1) * 3 * sizeof *pos);
+    float *pos = cg_alloc_big((nv ? nv : 1) * 3 * sizeof *pos);
     if (!pos) {
         free(raw); free(offsets); free(remap);
         return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory for %u vertices", src_name(src), nv);
@@ -98,7 +99,7 @@ static cg_result read_binary(const uint8_t *buf, size_t n, const char *src, cg_m
                             src_name(src), nt, (uint64_t)nt * 50 + 84, n);
     if (nt > UINT32_MAX / 3)
         return cg_error_set(err, CG_ERR_PARSE, "%s: byte 80: %u facets is more than cg can index", src_name(src), nt);
-    float *raw = malloc(((size_t)nt * 9 + 1) * sizeof *raw);
+    float *raw = cg_alloc_big(((size_t)nt * 9 + 1) * sizeof *raw);
     if (!raw) return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory for %u facets", src_name(src), nt);
     const uint8_t *p = buf + 84;
     for (size_t t = 0; t < nt; t++, p += 50) {

@@ -300,6 +300,59 @@ static void test_corpus(void) {
     }
 }
 
+/* Non-manifold input (a fin on a torus edge, and two tori sharing one
+ * vertex) goes to the cg_he engine, which cuts it; manifold input takes
+ * the lean engine.  Both must reach the target and give a valid mesh, and
+ * the manifold parts must stay manifold. */
+static void test_nonmanifold(void) {
+    cg_mesh m, out;
+    torus(&m, 40, 20, 0);
+    cg_mesh_init(&out);
+    /* a fin: a third face on the edge (0, 1) */
+    cg_mesh fin;
+    cg_mesh_init(&fin);
+    REQUIRE(cg_mesh_alloc(&fin, m.nv + 1, 0, m.nf + 1, m.ncorners + 3, 0, NULL) == CG_OK);
+    memcpy(fin.pos, m.pos, 3 * sizeof(float) * m.nv);
+    memcpy(fin.corners, m.corners, sizeof(uint32_t) * m.ncorners);
+    fin.pos[3 * m.nv] = 2; fin.pos[3 * m.nv + 1] = 0; fin.pos[3 * m.nv + 2] = 0.5f;
+    fin.corners[m.ncorners] = 0; fin.corners[m.ncorners + 1] = 1; fin.corners[m.ncorners + 2] = m.nv;
+    /* two tori sharing a vertex: copy the torus, shifted so its vertex 0 lands on vertex 0 */
+    cg_mesh bow;
+    cg_mesh_init(&bow);
+    REQUIRE(cg_mesh_alloc(&bow, 2 * m.nv, 0, 2 * m.nf, 2 * m.ncorners, 0, NULL) == CG_OK);
+    for (uint32_t v = 0; v < m.nv; v++)
+        for (int k = 0; k < 3; k++) {
+            bow.pos[3 * v + k] = m.pos[3 * v + k];
+            bow.pos[3 * (m.nv + v) + k] = 2 * m.pos[k] - m.pos[3 * v + k]; /* point mirror through vertex 0 */
+        }
+    for (uint32_t i = 0; i < m.ncorners; i++) {
+        bow.corners[i] = m.corners[i];
+        bow.corners[m.ncorners + i] = m.corners[i] + m.nv;
+    }
+    const cg_mesh *cases[3] = {&m, &fin, &bow};
+    for (int i = 0; i < 3; i++) {
+        cg_simplify_options o = {0};
+        o.ratio = 0.25;
+        cg_simplify_stats st;
+        cg_error err;
+        REQUIRE(cg_simplify(cases[i], &out, &o, &st, &err) == CG_OK);
+        CHECK(cg_mesh_validate(&out, &err) == CG_OK);
+        uint32_t want = (uint32_t)(0.25 * cases[i]->nf + 0.5);
+        CHECK(out.nf <= want + want / 100 + 1);
+        CHECK(out.nf > want / 2);
+        cg_report r;
+        report(&out, &r);
+        CHECK_EQ(r.degenerate_faces, 0);
+        if (i == 0) CHECK(r.manifold && r.closed && r.oriented);
+        fprintf(stderr, "   case %d: %u -> %u faces, manifold %d\n", i, cases[i]->nf, out.nf, r.manifold);
+        cg_report_free(&r);
+    }
+    cg_mesh_free(&bow);
+    cg_mesh_free(&fin);
+    cg_mesh_free(&out);
+    cg_mesh_free(&m);
+}
+
 static void test_bad_options(void) {
     cg_mesh m, out;
     torus(&m, 8, 6, 0);
@@ -322,6 +375,7 @@ int main(void) {
     RUN(test_seams);
     RUN(test_boundary);
     RUN(test_sloppy);
+    RUN(test_nonmanifold);
     RUN(test_bad_options);
     RUN(test_corpus);
     return TEST_RESULT();
