@@ -30,11 +30,19 @@
  *   fill          cg_fill_holes (or opt->fill_hook) on holes of at most
  *                 max_hole_edges edges
  *   selfint       opt->selfint hooks (the CGAL bridge): count; then, with
- *                 the pairs hook, unite overlapping components (unite
- *                 hook), cut out the intersecting faces (plus a
- *                 growing ring, or whole components stuck into larger ones)
- *                 and refill, kept only if clean and the shape is kept;
- *                 else resolve
+ *                 the pairs hook, three tries, the first clean one kept:
+ *                 (0) cut out the faces of pairs within a shell and refill
+ *                 (cg_fill_holes), unite the overlapping shells (unite
+ *                 hook), cut and refill what is left; (1) drop components
+ *                 stuck into larger ones, then cut; (2) cut only.  A cut
+ *                 is a greedy cover of the pairs, then all their faces,
+ *                 then growing vertex rings; at most 7 rounds, a tenth of
+ *                 the faces and 10 s.  Clean = no pair left, closed /
+ *                 manifold / oriented where it was, 95% of the area and
+ *                 99% of the vertices within 1% of the diagonal kept (a
+ *                 union, which drops the shells' inner parts: its surface
+ *                 on the input's and 90% of the vertices).  Else resolve
+ *                 (meshes up to 100k faces and 1000 pairs)
  * Topology is judged on positions welded when exactly equal, as cg_report
  * does; attributes follow the vertices, so uvs/normals/colours, groups and
  * materials survive on every kept face.  The output is all triangles.
