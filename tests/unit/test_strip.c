@@ -85,7 +85,7 @@ static int walk(const char *dir) {
         char p[2048];
         snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
         DIR *sub = opendir(p);
-        if (sub) { closedir(sub); if (strcmp(e->d_name, "large")) count += walk(p); continue; }
+        if (sub) { closedir(sub); count += walk(p); continue; }
         const char *x = strrchr(e->d_name, '.');
         if (!x || !(strcasecmp(x, ".ply") == 0 || strcasecmp(x, ".obj") == 0 || strcasecmp(x, ".off") == 0 ||
                     strcasecmp(x, ".stl") == 0))
