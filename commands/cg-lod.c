@@ -3,6 +3,7 @@
  * one closer to the original (sampled Hausdorff distance) is kept. */
 #include "cli.h"
 #include "cg_distance.h"
+#include "cg_report.h"
 #include "cg_simplify.h"
 
 #include <errno.h>
@@ -10,6 +11,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 static const char usage[] =
     "Usage: cg-lod [options] FILE -o DIR\n"
@@ -19,7 +22,8 @@ static const char usage[] =
     "  --sloppy-below R       use grid clustering for levels under ratio R (default 0)\n"
     "  --lock-boundary        never move boundary vertices\n"
     "  --samples N            distance samples per side when comparing (default 100000)\n"
-    "  --preview              render the chain side by side (not available yet)\n"
+    "  --preview              render the chain side by side into DIR/preview.png\n"
+    "                         (runs cg-render --grid on the levels)\n"
     "Each level is made from the original and from the previous level; the one\n"
     "with the lower Hausdorff distance to the original is kept.  The manifest\n"
     "lists file, faces, error and the screen size (bounding-box diagonal in\n"
@@ -77,6 +81,42 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     return 2;
 }
 
+/* The contact sheet is cg-render's job: run the one installed beside us
+ * (or on PATH) over the level files. */
+static int render_preview(const cli *c, const char *dir, const char *ext, int nlevels) {
+    char self[4096], tool[4096], out[4096];
+    ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    const char *slash = NULL;
+    if (n > 0) { self[n] = 0; slash = strrchr(self, '/'); }
+    if (slash) snprintf(tool, sizeof tool, "%.*s/cg-render", (int)(slash - self), self);
+    else snprintf(tool, sizeof tool, "cg-render");
+    if (access(tool, X_OK) != 0) snprintf(tool, sizeof tool, "cg-render");
+    snprintf(out, sizeof out, "%s/preview.png", dir);
+    char *argv[80], files[64][4096];
+    int k = 0;
+    argv[k++] = tool; argv[k++] = "--grid"; argv[k++] = "-q";
+    for (int i = 0; i < nlevels && i < 64; i++) {
+        snprintf(files[i], sizeof files[i], "%s/lod%d.%s", dir, i, ext);
+        argv[k++] = files[i];
+    }
+    argv[k++] = "-o"; argv[k++] = out; argv[k] = NULL;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) { cli_error(c, "--preview: cannot start cg-render: %s", strerror(errno)); return CG_EXIT_OUTPUT; }
+    if (pid == 0) {
+        execvp(tool, argv);
+        fprintf(stderr, "%s: --preview: cannot run %s: %s\n", c->prog, tool, strerror(errno));
+        _exit(127);
+    }
+    int st;
+    if (waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) {
+        cli_error(c, "--preview: cg-render failed; the levels are written");
+        return CG_EXIT_OUTPUT;
+    }
+    if (!c->quiet) fprintf(stderr, "%s: preview %s\n", c->prog, out);
+    return CG_EXIT_OK;
+}
+
 static double distance_to(const cg_mesh *orig, const cg_mesh *m, const args *a) {
     cg_distance_options o = {0};
     o.samples = a->samples ? (uint32_t)a->samples : 100000;
@@ -95,7 +135,6 @@ int main(int argc, char **argv) {
     if (!a.n) { memcpy(a.v, defaults, sizeof defaults); a.n = 5; }
     if (c.ninputs != 1) cli_usage_error(&c, "expected one input file");
     if (!c.output || !strcmp(c.output, "-")) cli_usage_error(&c, "-o DIR is required");
-    if (a.preview) cli_usage_error(&c, "--preview is not available yet (needs cg-render integration)");
     if (mkdir(c.output, 0777) != 0 && errno != EEXIST) {
         cli_error(&c, "%s: cannot create directory: %s", c.output, strerror(errno));
         return CG_EXIT_OUTPUT;
@@ -106,10 +145,15 @@ int main(int argc, char **argv) {
     cli_read(&c, c.inputs[0], &orig);
     cg_mesh_init(&prev);
     char path[4096];
-    snprintf(path, sizeof path, "%s/manifest.json", c.output);
-    FILE *mf = fopen(path, "w");
-    if (!mf) { cli_error(&c, "%s: cannot write: %s", path, strerror(errno)); return CG_EXIT_OUTPUT; }
-    fprintf(mf, "{\n  \"schema\": \"cg.lod/1\",\n  \"source\": \"%s\",\n  \"levels\": [\n", c.inputs[0]);
+    /* the manifest is written beside and renamed into place at the end */
+    char manifest[4096], tmp[4096];
+    snprintf(manifest, sizeof manifest, "%s/manifest.json", c.output);
+    snprintf(tmp, sizeof tmp, "%s/.manifest.json.%ld", c.output, (long)getpid());
+    FILE *mf = fopen(tmp, "w");
+    if (!mf) { cli_error(&c, "%s: cannot write: %s", tmp, strerror(errno)); return CG_EXIT_OUTPUT; }
+    fputs("{\n  \"schema\": \"cg.lod/1\",\n  \"source\": ", mf);
+    cg_json_string(mf, c.inputs[0]);
+    fputs(",\n  \"levels\": [\n", mf);
     int status = CG_EXIT_OK;
     uint32_t tri = 0;
     for (uint32_t f = 0; f < orig.nf; f++) tri += cg_mesh_face_size(&orig, f) >= 3 ? cg_mesh_face_size(&orig, f) - 2 : 0;
@@ -126,6 +170,8 @@ int main(int argc, char **argv) {
         cg_error err = {0};
         if (cg_simplify(&orig, &from_orig, &o, &s1, &err) != CG_OK) {
             cli_error(&c, "%s: level %d: %s", c.inputs[0], i, err.msg);
+            fclose(mf);
+            unlink(tmp);
             return CG_EXIT_INPUT;
         }
         double e1 = (a.errors || a.v[i] < 1) ? distance_to(&orig, &from_orig, &a) : 0, e2 = INFINITY;
@@ -159,8 +205,13 @@ int main(int argc, char **argv) {
         cg_mesh_free(&from_prev);
     }
     fprintf(mf, "  ]\n}\n");
-    if (fclose(mf) != 0) { cli_error(&c, "%s/manifest.json: write failed", c.output); status = CG_EXIT_OUTPUT; }
+    if (fclose(mf) != 0 || status != CG_EXIT_OK || rename(tmp, manifest) != 0) {
+        if (status == CG_EXIT_OK) cli_error(&c, "%s: write failed: %s", manifest, strerror(errno));
+        status = CG_EXIT_OUTPUT;
+        unlink(tmp);
+    }
     cg_mesh_free(&prev);
     cg_mesh_free(&orig);
+    if (status == CG_EXIT_OK && a.preview) status = render_preview(&c, c.output, ext, a.n);
     return status;
 }

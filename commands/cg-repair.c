@@ -352,7 +352,9 @@ static void child_run(cli *c, opts *o, const char *in, const char *out, int fd) 
         fclose(f);
         _exit(CG_EXIT_OUTPUT);
     }
-    if (cg_read_file(in, c->in_format, &m, &err) != CG_OK) {
+    /* "any mesh": NaN/Inf positions are read, then the pipeline drops their faces */
+    cg_read_options ropt = {.allow_nonfinite = 1};
+    if (cg_read_file_opts(in, c->in_format, &ropt, &m, &err) != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
         fclose(f);
         _exit(CG_EXIT_INPUT);

@@ -141,8 +141,25 @@ void cg_file_release(uint8_t *data, size_t size, int mapped) {
     else free(data);
 }
 
+/* The driver's reader with options; strict drivers outside the four fall
+ * back to their plain read. */
+static cg_result read_with(const cg_format *f, const uint8_t *buf, size_t n, const char *src,
+                           const cg_read_options *opt, cg_mesh *out, cg_error *err) {
+    if (!opt || !opt->allow_nonfinite) return f->read(buf, n, src, out, err);
+    if (f->read == cg_read_obj) return cg_read_obj_opts(buf, n, src, opt, out, err);
+    if (f->read == cg_read_ply) return cg_read_ply_opts(buf, n, src, opt, out, err);
+    if (f->read == cg_read_stl) return cg_read_stl_opts(buf, n, src, opt, out, err);
+    if (f->read == cg_read_off) return cg_read_off_opts(buf, n, src, opt, out, err);
+    return f->read(buf, n, src, out, err);
+}
+
 cg_result cg_read_memory(const uint8_t *buf, size_t n, const char *src, const char *format,
                          cg_mesh *out, cg_error *err) {
+    return cg_read_memory_opts(buf, n, src, format, NULL, out, err);
+}
+
+cg_result cg_read_memory_opts(const uint8_t *buf, size_t n, const char *src, const char *format,
+                              const cg_read_options *opt, cg_mesh *out, cg_error *err) {
     const cg_format *f = NULL;
     cg_mesh_init(out);
     if (format) {
@@ -161,7 +178,7 @@ cg_result cg_read_memory(const uint8_t *buf, size_t n, const char *src, const ch
             return cg_error_set(err, CG_ERR_PARSE, "%s: byte 0: not a mesh format cg can read (OBJ, PLY, STL, OFF)",
                                 src);
     }
-    cg_result r = f->read(buf, n, src, out, err);
+    cg_result r = read_with(f, buf, n, src, opt, out, err);
     if (r != CG_OK) {
         cg_mesh_free(out);
         return r;
@@ -179,6 +196,11 @@ cg_result cg_read_memory(const uint8_t *buf, size_t n, const char *src, const ch
 }
 
 cg_result cg_read_file(const char *path, const char *format, cg_mesh *out, cg_error *err) {
+    return cg_read_file_opts(path, format, NULL, out, err);
+}
+
+cg_result cg_read_file_opts(const char *path, const char *format, const cg_read_options *opt, cg_mesh *out,
+                            cg_error *err) {
     uint8_t *data;
     size_t size;
     int mapped;
@@ -186,7 +208,7 @@ cg_result cg_read_file(const char *path, const char *format, cg_mesh *out, cg_er
     cg_mesh_init(out);
     cg_result r = cg_file_load(path, &data, &size, &mapped, err);
     if (r != CG_OK) return r;
-    r = cg_read_memory(data, size, name, format, out, err);
+    r = cg_read_memory_opts(data, size, name, format, opt, out, err);
     cg_file_release(data, size, mapped);
     return r;
 }

@@ -36,6 +36,14 @@ typedef struct cg_write_options {
     const char *comment; /* header comment where the format has one */
 } cg_write_options;
 
+/* Zeroed options mean defaults: the strict reader every cg_read_* is. */
+typedef struct cg_read_options {
+    /* Accept NaN/Inf vertex POSITIONS instead of failing (normals, uvs and
+     * colours stay strict).  For repair tools that then drop the faces that
+     * use such vertices; everything else wants the default. */
+    int allow_nonfinite;
+} cg_read_options;
+
 typedef struct cg_format {
     const char *name;        /* "ply", "obj", "stl", "off", ... */
     const char *extensions;  /* space separated, lower case, no dot */
@@ -65,6 +73,11 @@ void cg_file_release(uint8_t *data, size_t size, int mapped);
 cg_result cg_read_file(const char *path, const char *format, cg_mesh *out, cg_error *err);
 cg_result cg_read_memory(const uint8_t *buf, size_t n, const char *src, const char *format,
                          cg_mesh *out, cg_error *err);
+/* The same with reader options (opt NULL = defaults = the calls above). */
+cg_result cg_read_file_opts(const char *path, const char *format, const cg_read_options *opt, cg_mesh *out,
+                            cg_error *err);
+cg_result cg_read_memory_opts(const uint8_t *buf, size_t n, const char *src, const char *format,
+                              const cg_read_options *opt, cg_mesh *out, cg_error *err);
 
 /* Write to path ("-" = stdout).  format NULL = from the extension; for
  * stdout (or an unknown extension) the default is binary little-endian PLY,
@@ -84,6 +97,15 @@ cg_result cg_write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
 cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_stl(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_off(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+/* Drivers with reader options (opt NULL = defaults = cg_read_obj etc.). */
+cg_result cg_read_obj_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err);
+cg_result cg_read_ply_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err);
+cg_result cg_read_stl_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err);
+cg_result cg_read_off_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err);
 int cg_probe_obj(const uint8_t *buf, size_t n, size_t total);
 int cg_probe_ply(const uint8_t *buf, size_t n, size_t total);
 int cg_probe_stl(const uint8_t *buf, size_t n, size_t total);

@@ -484,7 +484,7 @@ static int inside_out(const cg_report *r) {
     return r->faces && r->closed && r->oriented && r->volume < 0;
 }
 
-static void json_string(FILE *f, const char *s) {
+void cg_json_string(FILE *f, const char *s) {
     if (!s) { fputs("null", f); return; }
     fputc('"', f);
     for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
@@ -515,7 +515,7 @@ static void json_list(FILE *f, const char *key, const cg_index_list *l, int pair
 
 void cg_report_print_json(const cg_report *r, const char *source, FILE *f) {
     fprintf(f, "{\n  \"schema\": \"%s\",\n  \"source\": ", CG_REPORT_SCHEMA);
-    json_string(f, source);
+    cg_json_string(f, source);
     fprintf(f, ",\n  \"vertices\": %u,\n  \"welded_vertices\": %u,\n  \"faces\": %u,\n  \"triangles\": %u,\n"
                "  \"corners\": %llu,\n  \"edges\": %llu,\n",
             r->vertices, r->welded_vertices, r->faces, r->triangles, (unsigned long long)r->corners,

@@ -121,6 +121,9 @@ int cg_report_has_defects(const cg_report *r);
  * source is the file name shown; lists are included when r has them. */
 void cg_report_print_json(const cg_report *r, const char *source, FILE *f);
 void cg_report_print_text(const cg_report *r, const char *source, int defects_only, FILE *f);
+/* Print s as a JSON string literal (escaped, quoted); NULL prints null.
+ * Shared by every command that writes JSON. */
+void cg_json_string(FILE *f, const char *s);
 
 #ifdef __cplusplus
 }

@@ -190,6 +190,7 @@ struct obj_ctx {
     const uint8_t *buf;
     size_t n;
     const char *src;
+    int allow_nonfinite; /* cg_read_options: NaN/Inf positions accepted */
     size_t tv, tvt, tvn; /* totals */
     float *pos, *uv, *nrm;
 };
@@ -241,9 +242,10 @@ static void *count_chunk(void *arg) {
     return NULL;
 }
 
-/* Parse up to max numbers on the rest of the statement into vals. */
+/* Parse up to max numbers on the rest of the statement into vals; the
+ * first `lenient` of them may be NaN/Inf. */
 static int parse_floats(obj_chunk *c, const uint8_t **pp, const uint8_t *e, unsigned long *line, float *vals,
-                        int max, const char *what) {
+                        int max, int lenient, const char *what) {
     const uint8_t *p = *pp;
     int k = 0;
     for (;;) {
@@ -260,7 +262,7 @@ static int parse_floats(obj_chunk *c, const uint8_t **pp, const uint8_t *e, unsi
             chunk_fail(c, *line, CG_ERR_PARSE, "malformed number '%s' in %s", t, what);
             return -1;
         }
-        if (!cg_finite_f32(vals[k])) {
+        if (k >= lenient && !cg_finite_f32(vals[k])) {
             char t[32];
             token_text(t, sizeof t, p, e);
             chunk_fail(c, *line, CG_ERR_PARSE, "%s has a non-finite number '%s' (NaN/Inf not allowed)", what, t);
@@ -368,7 +370,7 @@ static void *parse_chunk(void *arg) {
             int kind = classify(p, k);
             float vals[8];
             if (kind == L_V) {
-                int nf = parse_floats(c, &k, e, &line, vals, 7, "vertex");
+                int nf = parse_floats(c, &k, e, &line, vals, 7, x->allow_nonfinite ? 3 : 0, "vertex");
                 if (nf < 0) return NULL;
                 if (nf != 3 && nf != 4 && nf != 6) {
                     chunk_fail(c, line, CG_ERR_PARSE,
@@ -395,7 +397,7 @@ static void *parse_chunk(void *arg) {
                 }
                 lv++;
             } else if (kind == L_VT) {
-                int nf = parse_floats(c, &k, e, &line, vals, 3, "texture coordinate");
+                int nf = parse_floats(c, &k, e, &line, vals, 3, 0, "texture coordinate");
                 if (nf < 0) return NULL;
                 if (nf < 1) {
                     chunk_fail(c, line, CG_ERR_PARSE, "texture coordinate has no numbers");
@@ -406,7 +408,7 @@ static void *parse_chunk(void *arg) {
                 dst[1] = nf > 1 ? vals[1] : 0.0f;
                 lvt++;
             } else if (kind == L_VN) {
-                int nf = parse_floats(c, &k, e, &line, vals, 3, "normal");
+                int nf = parse_floats(c, &k, e, &line, vals, 3, 0, "normal");
                 if (nf < 0) return NULL;
                 if (nf != 3) {
                     chunk_fail(c, line, CG_ERR_PARSE, "normal has %d numbers (expected 3)", nf);
@@ -626,8 +628,8 @@ static void run_chunks(obj_chunk *ch, unsigned nch, void *(*fn)(void *)) {
 
 static cg_result build_mesh(obj_ctx *x, obj_chunk *ch, unsigned nch, cg_mesh *m, cg_error *err);
 
-cg_result cg_read_obj_threads(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err,
-                              unsigned nthreads) {
+static cg_result read_obj(const uint8_t *buf, size_t n, const char *src, int allow_nonfinite, cg_mesh *out,
+                          cg_error *err, unsigned nthreads) {
     obj_ctx x;
     obj_chunk ch[OBJ_MAX_THREADS];
     cg_mesh m;
@@ -641,6 +643,7 @@ cg_result cg_read_obj_threads(const uint8_t *buf, size_t n, const char *src, cg_
     x.buf = buf;
     x.n = n;
     x.src = src;
+    x.allow_nonfinite = allow_nonfinite;
 
     unsigned nch = nthreads;
     if (nch == 0) {
@@ -721,8 +724,18 @@ done:
     return rc;
 }
 
+cg_result cg_read_obj_threads(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err,
+                              unsigned nthreads) {
+    return read_obj(buf, n, src, 0, out, err, nthreads);
+}
+
 cg_result cg_read_obj(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
-    return cg_read_obj_threads(buf, n, src, out, err, 0);
+    return read_obj(buf, n, src, 0, out, err, 0);
+}
+
+cg_result cg_read_obj_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err) {
+    return read_obj(buf, n, src, opt && opt->allow_nonfinite, out, err, 0);
 }
 
 static cg_result build_mesh(obj_ctx *x, obj_chunk *ch, unsigned nch, cg_mesh *m, cg_error *err) {

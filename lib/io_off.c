@@ -26,6 +26,7 @@ typedef struct off_lex {
     unsigned long line;
     const char *src;
     cg_error *err;
+    int allow_nonfinite; /* cg_read_options: NaN/Inf positions accepted */
 } off_lex;
 
 static cg_result off_fail(off_lex *L, cg_result rc, const char *fmt, ...)
@@ -86,8 +87,9 @@ static void off_token(char *out, size_t cap, const uint8_t *p, const uint8_t *e)
     out[k] = 0;
 }
 
-/* Next number as a float, after whitespace, newlines and comments. */
-static cg_result off_float(off_lex *L, float *out, const char *what, uint32_t i) {
+/* Next number as a float, after whitespace, newlines and comments; a
+ * position coordinate (is_pos) may be NaN/Inf when the options allow it. */
+static cg_result off_float(off_lex *L, float *out, const char *what, uint32_t i, int is_pos) {
     off_skip(L);
     if (L->p >= L->e) return off_fail(L, CG_ERR_PARSE, "unexpected end of file in %s %u", what, i);
     const uint8_t *q = L->p;
@@ -96,7 +98,7 @@ static cg_result off_float(off_lex *L, float *out, const char *what, uint32_t i)
         off_token(t, sizeof t, L->p, L->e);
         return off_fail(L, CG_ERR_PARSE, "malformed number '%s' in %s %u", t, what, i);
     }
-    if (!cg_finite_f32(*out)) {
+    if (!(is_pos && L->allow_nonfinite) && !cg_finite_f32(*out)) {
         char t[32];
         off_token(t, sizeof t, L->p, L->e);
         return off_fail(L, CG_ERR_PARSE, "%s %u has a non-finite number '%s' (NaN/Inf not allowed)", what, i, t);
@@ -162,8 +164,13 @@ int cg_probe_off(const uint8_t *buf, size_t n, size_t total) {
 }
 
 cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
+    return cg_read_off_opts(buf, n, src, NULL, out, err);
+}
+
+cg_result cg_read_off_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err) {
     if (!buf) buf = (const uint8_t *)"", n = 0;
-    off_lex L = {buf, buf + n, 1, src ? src : "<off>", err};
+    off_lex L = {buf, buf + n, 1, src ? src : "<off>", err, opt && opt->allow_nonfinite};
     cg_mesh m;
     cg_result rc;
     cg_mesh_init(&m);
@@ -211,10 +218,10 @@ cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *ou
     for (uint32_t v = 0; v < nv; v++) {
         float *p = m.pos + 3 * (size_t)v;
         for (int j = 0; j < 3; j++)
-            if ((rc = off_float(&L, &p[j], "vertex", v)) != CG_OK) goto fail;
+            if ((rc = off_float(&L, &p[j], "vertex", v, 1)) != CG_OK) goto fail;
         if (flags & OFF_N)
             for (int j = 0; j < 3; j++)
-                if ((rc = off_float(&L, &m.nrm[3 * (size_t)v + j], "vertex normal", v)) != CG_OK) goto fail;
+                if ((rc = off_float(&L, &m.nrm[3 * (size_t)v + j], "vertex normal", v, 0)) != CG_OK) goto fail;
         if (flags & OFF_C) {
             /* the rest of this line: r g b [a] [s t] */
             float vals[6];
@@ -225,7 +232,7 @@ cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *ou
                     goto fail;
                 }
                 const uint8_t *t0 = L.p;
-                if ((rc = off_float(&L, &vals[k], "vertex colour", v)) != CG_OK) goto fail;
+                if ((rc = off_float(&L, &vals[k], "vertex colour", v, 0)) != CG_OK) goto fail;
                 isint[k] = 1;
                 for (const uint8_t *s = t0; s < L.p; s++)
                     if (*s == '.' || *s == 'e' || *s == 'E') isint[k] = 0;
@@ -255,7 +262,7 @@ cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *ou
             }
         } else if (flags & OFF_ST) {
             for (int j = 0; j < 2; j++)
-                if ((rc = off_float(&L, &m.uv[2 * (size_t)v + j], "vertex texture coordinate", v)) != CG_OK)
+                if ((rc = off_float(&L, &m.uv[2 * (size_t)v + j], "vertex texture coordinate", v, 0)) != CG_OK)
                     goto fail;
         }
     }

@@ -63,6 +63,7 @@ typedef struct ply_reader {
     const char *src;
     cg_error *err;
     int format, swap;
+    int allow_nonfinite; /* cg_read_options: NaN/Inf positions accepted */
     ply_elem *elems;
     uint32_t nelems, cap_elems;
     ply_prop *props;
@@ -510,6 +511,7 @@ static cg_result alloc_vertices(ply_reader *r, uint32_t nv) {
 }
 
 static cg_result check_finite(ply_reader *r, const uint8_t *base, size_t stride, size_t first, size_t n) {
+    if (r->allow_nonfinite) return CG_OK;
     for (size_t i = first; i < first + n; i++) {
         const float *p = r->pos + 3 * i;
         if (!cg_finite_f32(p[0]) || !cg_finite_f32(p[1]) || !cg_finite_f32(p[2])) {
@@ -854,7 +856,7 @@ static cg_result read_ascii(ply_reader *r, const uint8_t *p) {
             if (p < end && *p != '\n')
                 return fail_line(r, p, "%s %" PRIu64 " has more values than the %u properties declared", e->name, i,
                                  e->nprops);
-            if (e->kind == E_VERTEX) {
+            if (e->kind == E_VERTEX && !r->allow_nonfinite) {
                 const float *v = r->pos + 3 * (size_t)i;
                 if (!cg_finite_f32(v[0]) || !cg_finite_f32(v[1]) || !cg_finite_f32(v[2]))
                     return fail_line(r, rec, "vertex %" PRIu64 " has a non-finite coordinate (%g %g %g)", i,
@@ -876,8 +878,14 @@ static void reader_free(ply_reader *r) {
 }
 
 cg_result cg_read_ply(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
+    return cg_read_ply_opts(buf, n, src, NULL, out, err);
+}
+
+cg_result cg_read_ply_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err) {
     ply_reader r;
     memset(&r, 0, sizeof r);
+    r.allow_nonfinite = opt && opt->allow_nonfinite;
     r.buf = buf;
     r.end = buf + n;
     r.src = src;

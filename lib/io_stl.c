@@ -91,7 +91,8 @@ static cg_result weld_into(float *raw, uint32_t ncorners, uint32_t *offsets, uin
     return rc;
 }
 
-static cg_result read_binary(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
+static cg_result read_binary(const uint8_t *buf, size_t n, const char *src, int allow_nonfinite, cg_mesh *out,
+                             cg_error *err) {
     uint32_t nt = cg_load_u32le(buf + 80);
     if ((uint64_t)nt * 50 + 84 > n)
         return cg_error_set(err, CG_ERR_PARSE,
@@ -107,7 +108,7 @@ static cg_result read_binary(const uint8_t *buf, size_t n, const char *src, cg_m
         if (cg_host_le()) memcpy(q, p + 12, 36);
         else for (int k = 0; k < 9; k++) q[k] = cg_load_f32le(p + 12 + 4 * k);
     }
-    for (size_t t = 0; t < nt; t++) {
+    for (size_t t = 0; t < nt && !allow_nonfinite; t++) {
         const float *q = raw + 9 * t;
         for (int k = 0; k < 9; k++)
             if (!cg_finite_f32(q[k])) {
@@ -138,7 +139,8 @@ static int fvec_push3(fvec *a, const float *x) {
 
 static int kw(const uint8_t *w, size_t n, const char *s) { return strlen(s) == n && strncasecmp((const char *)w, s, n) == 0; }
 
-static cg_result read_ascii(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
+static cg_result read_ascii(const uint8_t *buf, size_t n, const char *src, int allow_nonfinite, cg_mesh *out,
+                            cg_error *err) {
     const uint8_t *p = buf, *end = buf + n;
     fvec raw = {0};
     uint32_t *offsets = NULL;          /* only once a polygon facet shows up */
@@ -186,7 +188,7 @@ static cg_result read_ascii(const uint8_t *buf, size_t n, const char *src, cg_me
                     what = whatbuf;
                     goto fail;
                 }
-                if (!cg_finite_f32(x[k])) {
+                if (!allow_nonfinite && !cg_finite_f32(x[k])) {
                     snprintf(whatbuf, sizeof whatbuf, "non-finite vertex coordinate \"%.*s\"", (int)(q - t), (const char *)t);
                     what = whatbuf;
                     goto fail;
@@ -243,21 +245,27 @@ nomem:
 }
 
 cg_result cg_read_stl(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
+    return cg_read_stl_opts(buf, n, src, NULL, out, err);
+}
+
+cg_result cg_read_stl_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err) {
+    int lax = opt && opt->allow_nonfinite;
     cg_mesh_free(out);
     if (!buf || n == 0) return cg_error_set(err, CG_ERR_PARSE, "%s: byte 0: empty input", src_name(src));
-    if (is_binary_size(buf, n)) return read_binary(buf, n, src, out, err);
+    if (is_binary_size(buf, n)) return read_binary(buf, n, src, lax, out, err);
     if (starts_with_solid(buf, n)) {
         /* A binary file with trailing bytes can still start with "solid":
          * only NUL-free text that mentions facets or ends its solid is ascii. */
         size_t head = n < 4096 ? n : 4096;
         int text = memchr(buf, 0, head < 84 ? head : 84) == NULL &&
                    (contains_word(buf, head, "facet") || contains_word(buf, head, "endsolid"));
-        if (text || n < 84 || (uint64_t)cg_load_u32le(buf + 80) * 50 + 84 > n) return read_ascii(buf, n, src, out, err);
+        if (text || n < 84 || (uint64_t)cg_load_u32le(buf + 80) * 50 + 84 > n) return read_ascii(buf, n, src, lax, out, err);
     }
     if (n < 84)
         return cg_error_set(err, CG_ERR_PARSE, "%s: byte %zu: not an STL file (no \"solid\", and shorter than the 84-byte binary header)",
                             src_name(src), n);
-    return read_binary(buf, n, src, out, err); /* reports a truncated body */
+    return read_binary(buf, n, src, lax, out, err); /* reports a truncated body */
 }
 
 int cg_probe_stl(const uint8_t *buf, size_t n, size_t total) {

@@ -37,6 +37,11 @@ if [ -f "$BUN" ]; then
   expect_exit 0 "$BIN/cg-lod" "$BUN" --error-steps 0.001,0.004 -o "$T/lode" --samples 20000
   check "error-steps manifest" test "$(json "$T/lode/manifest.json" "j['levels'][1]['faces'] < j['levels'][0]['faces']")" = True
 fi
+# --preview renders the chain side by side through cg-render; no temporary left
+expect_exit 0 "$BIN/cg-lod" "$LOCAL/bunny_lowres.obj" --levels 1,0.3,0.1 --preview -o "$T/lodp" --samples 5000
+check "preview written" test -s "$T/lodp/preview.png"
+check "preview is a PNG" test "$(head -c 4 "$T/lodp/preview.png" | tail -c 3)" = PNG
+check "no temporary manifest" test -z "$(ls -A "$T/lodp" | grep '^\.')"
 
 SPOT=$DATA/scans/spot_triangulated.obj
 if [ -f "$SPOT" ]; then
