@@ -6,6 +6,7 @@
 #include "cg_report.h"
 
 #include <dirent.h>
+#include <math.h>
 #include <errno.h>
 #include <poll.h>
 #include <signal.h>
@@ -144,18 +145,26 @@ static void json_str(FILE *f, const char *s) {
     fputc('"', f);
 }
 
+/* A number, or null when it is not finite (NaN/Inf inputs): JSON has no NaN. */
+static void json_num(FILE *f, const char *key, double x) {
+    if (isfinite(x)) fprintf(f, ",\"%s\":%.9g", key, x);
+    else fprintf(f, ",\"%s\":null", key);
+}
+
 static void json_report(FILE *f, const cg_report *r) {
     fprintf(f,
             "{\"vertices\":%u,\"faces\":%u,\"triangles\":%u,\"boundary_edges\":%llu,\"boundary_loops\":%llu,"
             "\"nonmanifold_edges\":%llu,\"nonmanifold_vertices\":%llu,\"orientation_conflicts\":%llu,"
             "\"degenerate_faces\":%u,\"duplicate_faces\":%u,\"unreferenced_vertices\":%u,\"components\":%u,"
-            "\"closed_components\":%u,\"closed\":%s,\"oriented\":%s,\"manifold\":%s,\"area\":%.9g,\"volume\":%.9g}",
+            "\"closed_components\":%u,\"closed\":%s,\"oriented\":%s,\"manifold\":%s",
             r->vertices, r->faces, r->triangles, (unsigned long long)r->boundary_edges,
             (unsigned long long)r->boundary_loops, (unsigned long long)r->nonmanifold_edges,
             (unsigned long long)r->nonmanifold_vertices, (unsigned long long)r->orientation_conflicts,
             r->degenerate_faces, r->duplicate_faces, r->unreferenced_vertices, r->components, r->closed_components,
-            r->closed ? "true" : "false", r->oriented ? "true" : "false", r->manifold ? "true" : "false", r->area,
-            r->volume);
+            r->closed ? "true" : "false", r->oriented ? "true" : "false", r->manifold ? "true" : "false");
+    json_num(f, "area", r->area);
+    json_num(f, "volume", r->volume);
+    fputc('}', f);
 }
 
 static int repaired_ok(const cg_report *r) {
@@ -163,7 +172,7 @@ static int repaired_ok(const cg_report *r) {
 }
 
 static const char *result_word(const cg_repair_log *lg) {
-    return repaired_ok(&lg->after) ? "ok" : "open";
+    return repaired_ok(&lg->after) ? "ok" : lg->after.faces ? "open" : "empty"; /* empty: no finite face, say */
 }
 
 /* One JSON object, one line. */
@@ -177,7 +186,8 @@ static void json_line(FILE *f, const char *file, const char *output, const char 
     if (error) { fputs(",\"error\":", f); json_str(f, error); }
     fprintf(f, ",\"seconds\":%.4f", secs);
     if (lg) {
-        fprintf(f, ",\"area_kept\":%.6g", lg->area_before > 0 ? lg->area_after / lg->area_before : 1.0);
+        json_num(f, "area_kept", lg->area_before > 0 && isfinite(lg->area_before) ? lg->area_after / lg->area_before
+                                 : isfinite(lg->area_before) ? 1.0 : NAN);
         fputs(",\"before\":", f);
         json_report(f, &lg->before);
         fputs(",\"after\":", f);
@@ -245,9 +255,16 @@ static int single(cli *c, opts *o) {
     const char *name = strcmp(in, "-") ? in : "<stdin>";
     const char *out = c->output ? c->output : "-";
     cg_mesh m;
-    cli_read(c, in, &m);
     cg_repair_log lg;
     cg_error err = {0};
+    if (!strcmp(in, "-") && isatty(0)) cli_usage_error(c, "no input file given and stdin is a terminal");
+    /* as cli_read, but "any mesh": NaN/Inf positions are read, then the
+     * pipeline drops the faces that use them */
+    cg_read_options ropt = {.allow_nonfinite = 1};
+    if (cg_read_file_opts(in, c->in_format, &ropt, &m, &err) != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        return CG_EXIT_INPUT;
+    }
     if (cg_repair(&m, &o->ro, &lg, &err) != CG_OK) {
         cli_error(c, "%s: %s", name, err.msg);
         cg_mesh_free(&m);
@@ -260,7 +277,8 @@ static int single(cli *c, opts *o) {
                            result_word(&lg), NULL, &lg, lg.seconds);
     int ok = repaired_ok(&lg.after);
     if (!ok && !c->quiet && !o->report && !c->json)
-        fprintf(stderr, "%s: %s: result is %s%s%s\n", c->prog, name, lg.after.closed ? "closed" : "open",
+        fprintf(stderr, "%s: %s: result is %s%s%s\n", c->prog, name,
+                !lg.after.faces ? "empty" : lg.after.closed ? "closed" : "open",
                 lg.after.manifold ? "" : ", non-manifold", lg.after.oriented ? "" : ", not oriented");
     cg_repair_log_free(&lg);
     cg_mesh_free(&m);

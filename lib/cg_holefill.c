@@ -639,6 +639,23 @@ static void outbuf_free(outbuf *o) {
 
 /* ---- one hole ------------------------------------------------------------ */
 
+/* Total area of the patch triangles; NaN if any position is not finite. */
+static double patch_area(const patch *P) {
+    double a = 0;
+    for (uint32_t t = 0; t < P->nt; t++) {
+        const uint32_t *T = P->t + 3 * t;
+        double cr[3];
+        tri_cross(P->p + 3 * T[0], P->p + 3 * T[1], P->p + 3 * T[2], cr);
+        a += 0.5 * len3(cr);
+    }
+    return a;
+}
+
+/* A refined and faired patch may have at most this many times the area of
+ * the plain triangulation of its loop: more means the fairing ran wild
+ * (a twisted or nearly degenerate loop), and the plain one is used. */
+#define MAX_PATCH_AREA_RATIO 3.0
+
 typedef struct ctx {
     const cg_mesh *m;
     const cg_he *he;
@@ -685,6 +702,7 @@ static int fill_loop(ctx *C, const uint32_t *hs, uint32_t n) {
     Q.en = malloc(3 * (size_t)n * sizeof *Q.en);
     Q.has = malloc(n);
     double *ext = NULL;
+    uint32_t *flat = NULL;
     csr G = {NULL, NULL, NULL, NULL};
     if (!lv || !mv || !Q.idx || !Q.en || !Q.has) goto done;
 
@@ -755,6 +773,11 @@ static int fill_loop(ctx *C, const uint32_t *hs, uint32_t n) {
         rc = 0;
         goto done;
     }
+    /* the plain triangulation, kept to fall back to */
+    double flat_area = patch_area(P);
+    flat = malloc(3 * (size_t)P->nt * sizeof *flat);
+    if (!flat) goto done;
+    memcpy(flat, P->t, 3 * (size_t)P->nt * sizeof *flat);
     if (!C->opt->no_refine) {
         if (refine(P) < 0) goto done;
     }
@@ -859,6 +882,15 @@ static int fill_loop(ctx *C, const uint32_t *hs, uint32_t n) {
         if (!ok) goto done;
         if (fair(P, &G, nv + next, ext) < 0) goto done;
     }
+    if (nv > n) {
+        double a = patch_area(P);
+        if (!(a <= MAX_PATCH_AREA_RATIO * flat_area) && isfinite(flat_area)) {
+            /* the triangles of the plain fill use loop vertices only */
+            memcpy(P->t, flat, 3 * (size_t)(n - 2) * sizeof *flat);
+            P->nt = n - 2;
+            P->nv = nv = n;
+        }
+    }
 
     /* Append to the output: new vertices, then faces in mesh vertex ids. */
     {
@@ -930,7 +962,7 @@ static int fill_loop(ctx *C, const uint32_t *hs, uint32_t n) {
     rc = 1;
 done:
     for (uint32_t i = 0; i < n && lv; i++) C->loop_pos[lv[i]] = NONE;
-    free(lv), free(mv), free(Q.idx), free(Q.en), free(Q.has), free(ext);
+    free(lv), free(mv), free(Q.idx), free(Q.en), free(Q.has), free(ext), free(flat);
     csr_free(&G);
     return rc;
 }

@@ -1389,7 +1389,12 @@ static double mesh_diag(const cg_mesh *m) {
     return d > 0 && isfinite(d) ? d : 1.0;
 }
 
-cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *logp, cg_error *err) {
+/* For the retry in cg_repair, which only pays off when cheap and with
+ * fewer pairs: give_up_at nonzero = leave self-intersections alone when
+ * there are at least that many; budget = seconds for the cut-and-refill
+ * tries (0 = CG_REPAIR_SELFINT_BUDGET). */
+static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *logp, uint64_t give_up_at,
+                             double budget, cg_error *err) {
     cg_repair_options o0;
     memset(&o0, 0, sizeof o0);
     const cg_repair_options *o = opt ? opt : &o0;
@@ -1623,6 +1628,8 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
         cg_result sr = o->selfint->count(m, &log->selfint_before, &serr);
         log->selfint_after = log->selfint_before;
         if (sr == CG_OK) log->selfint_checked = 1;
+        if (sr == CG_OK && give_up_at && log->selfint_before >= give_up_at)
+            sr = cg_error_set(&serr, CG_ERR_UNSUPPORTED, "not resolved: no fewer pairs than with the holes filled");
         int reverted = 0, local_done = 0;
         uint32_t local_removed = 0, local_merged = 0;
         if (sr == CG_OK && log->selfint_before && o->selfint->pairs) {
@@ -1632,7 +1639,7 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
             cg_mesh_init(&alt);
             uint32_t alt_removed = 0, alt_merged = 0;
             int mode1_dropped = 1;
-            double deadline = now_s() + CG_REPAIR_SELFINT_BUDGET;
+            double deadline = now_s() + (budget > 0 ? budget : CG_REPAIR_SELFINT_BUDGET);
             cg_index_list pl0 = {0};
             if (o->selfint->pairs(m, &pl0, &serr) != CG_OK) { free(pl0.idx); pl0.idx = NULL; }
             cg_report r0;
@@ -1795,4 +1802,85 @@ fail:
     free(w.dead);
     if (!o->no_report) cg_report_free(&log->before);
     return rc;
+}
+
+/* The report of m, or of the log when it has one. */
+static cg_result final_report(const cg_mesh *m, const cg_repair_log *log, cg_report *r, int *own, cg_error *err) {
+    *own = 0;
+    if (log->have_reports) {
+        *r = log->after;
+        return CG_OK;
+    }
+    cg_report_options ro = {0};
+    cg_result rc = cg_report_compute(m, &ro, r, err);
+    if (rc == CG_OK) *own = 1;
+    return rc;
+}
+
+/* The pipeline, and when its hole filling left self-intersections that the
+ * cut could not resolve (the patches of a wide opening run through the
+ * surface: beetle.obj), once more with the filling left to the
+ * self-intersection step, which cuts the crossing faces out and refills
+ * what is open then.  The second result is kept only when it is free of
+ * intersections and no worse otherwise. */
+cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *logp, cg_error *err) {
+    cg_repair_options o0;
+    memset(&o0, 0, sizeof o0);
+    const cg_repair_options *o = opt ? opt : &o0;
+    if (o->no_fill || o->no_selfint || !o->selfint || !o->selfint->count) return repair_once(m, o, logp, 0, 0, err);
+    cg_repair_log lg;
+    cg_repair_log *log = logp ? logp : &lg;
+    cg_mesh orig;
+    cg_mesh_init(&orig);
+    double tstart = now_s();
+    cg_result rc = cg_mesh_copy(&orig, m, err);
+    if (rc != CG_OK) return rc;
+    rc = repair_once(m, o, log, 0, 0, err);
+    if (rc != CG_OK || !log->selfint_checked || log->selfint_after == 0 || !log->fill.faces_added) {
+        cg_mesh_free(&orig);
+        if (rc == CG_OK && log == &lg) cg_repair_log_free(&lg);
+        return rc;
+    }
+    /* our cut and refill only, within a fraction of the first run's time
+     * (where it pays off it takes a fraction of a second) */
+    cg_repair_options o2 = *o;
+    cg_selfint_hooks h2 = *o->selfint;
+    h2.resolve = NULL;
+    o2.selfint = &h2;
+    o2.no_fill = 1;
+    double budget = 0.25 * log->seconds;
+    budget = budget < 0.5 ? 0.5 : budget > 2.0 ? 2.0 : budget;
+    cg_repair_log l2;
+    cg_error e2 = {0};
+    uint64_t first_left = log->selfint_after;
+    int better = 0;
+    if (repair_once(&orig, &o2, &l2, first_left, budget, &e2) == CG_OK) {
+        cg_report r1, r2;
+        int own1 = 0, own2 = 0;
+        if (l2.selfint_checked && l2.selfint_after == 0 && final_report(m, log, &r1, &own1, &e2) == CG_OK) {
+            if (final_report(&orig, &l2, &r2, &own2, &e2) == CG_OK) {
+                better = (r2.closed || !r1.closed) && (r2.manifold || !r1.manifold) && (r2.oriented || !r1.oriented) &&
+                         (r2.volume > 0 || !(r1.volume > 0)) && r2.closed_components >= r1.closed_components &&
+                         l2.area_after >= 0.9 * l2.area_before;
+                if (own2) cg_report_free(&r2);
+            }
+            if (own1) cg_report_free(&r1);
+        }
+        if (better) {
+            cg_repair_log_free(log);
+            *log = l2;
+            cg_mesh_free(m);
+            cg_mesh_move(m, &orig);
+            log->step[CG_STEP_FILL].ran = 1;
+            snprintf(log->step[CG_STEP_FILL].detail, sizeof log->step[0].detail,
+                     "left to the self-intersection step (filling first left %llu intersecting pairs)",
+                     (unsigned long long)first_left);
+        } else {
+            cg_repair_log_free(&l2);
+        }
+    }
+    log->seconds = now_s() - tstart; /* both runs */
+    cg_mesh_free(&orig);
+    if (log == &lg) cg_repair_log_free(&lg);
+    return CG_OK;
 }

@@ -99,6 +99,37 @@ static int quad_solve(const quad *q, const double m[3], double p[3]) {
     return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
 }
 
+/* Place the collapse of (pa, pb) under the summed quadric Q: at the locked
+ * end when one is locked, else at the quadric's minimum if it is solvable
+ * and within twice the edge length of the midpoint, else at the best of
+ * the ends and the midpoint.  Writes p, returns the quadric error there. */
+static double quad_place(const quad *Q, const double *pa, const double *pb, int lock_a, int lock_b, double p[3]) {
+    double mid[3] = {(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5, (pa[2] + pb[2]) * 0.5};
+    double len2 = (pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
+                  (pa[2] - pb[2]) * (pa[2] - pb[2]);
+    double err;
+    if (lock_a || lock_b) {
+        const double *t = lock_a ? pa : pb;
+        p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
+        err = quad_eval(Q, p);
+    } else {
+        int ok = quad_solve(Q, mid, p);
+        if (ok) {
+            double dx = p[0] - mid[0], dy = p[1] - mid[1], dz = p[2] - mid[2];
+            ok = dx * dx + dy * dy + dz * dz <= 4 * len2;
+        }
+        if (ok) {
+            err = quad_eval(Q, p);
+        } else {
+            double ea = quad_eval(Q, pa), eb = quad_eval(Q, pb), em = quad_eval(Q, mid);
+            const double *t = ea <= eb ? (ea <= em ? pa : mid) : (eb <= em ? pb : mid);
+            err = ea <= eb ? (ea <= em ? ea : em) : (eb <= em ? eb : em);
+            p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
+        }
+    }
+    return err;
+}
+
 /* ---- working state ---------------------------------------------------------- */
 typedef struct ctx {
     const cg_mesh *m;  /* triangulated input */
@@ -118,13 +149,17 @@ typedef struct ctx {
     int threads;
 } ctx;
 
-static double attr_d2(const ctx *c, uint32_t a, uint32_t b) {
-    if (!c->na || a == b) return 0;
-    const float *x = c->attr + (size_t)a * c->na, *y = c->attr + (size_t)b * c->na;
+/* Squared distance between attribute vertices a and b (na floats each);
+ * shared by both engines. */
+static inline double attr_dist2(const float *attr, uint32_t na, uint32_t a, uint32_t b) {
+    if (!na || a == b) return 0;
+    const float *x = attr + (size_t)a * na, *y = attr + (size_t)b * na;
     double s = 0;
-    for (uint32_t i = 0; i < c->na; i++) s += (double)(x[i] - y[i]) * (x[i] - y[i]);
+    for (uint32_t i = 0; i < na; i++) s += (double)(x[i] - y[i]) * (x[i] - y[i]);
     return s;
 }
+
+static double attr_d2(const ctx *c, uint32_t a, uint32_t b) { return attr_dist2(c->attr, c->na, a, b); }
 
 static inline uint32_t origin(const cg_he *he, uint32_t h) { return he->to[h ^ 1u]; }
 
@@ -136,30 +171,7 @@ static float edge_cost(const ctx *c, uint32_t e, double p[3], double *mean) {
     if (he->next[h] == NONE || (c->lock[a] && c->lock[b])) return FLT_MAX;
     quad Q = c->q[a];
     quad_add(&Q, &c->q[b]);
-    const double *pa = c->pos + 3 * (size_t)a, *pb = c->pos + 3 * (size_t)b;
-    double mid[3] = {(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5, (pa[2] + pb[2]) * 0.5};
-    double len2 = (pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
-                  (pa[2] - pb[2]) * (pa[2] - pb[2]);
-    double err;
-    if (c->lock[a] || c->lock[b]) {
-        const double *t = c->lock[a] ? pa : pb;
-        p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
-        err = quad_eval(&Q, p);
-    } else {
-        int ok = quad_solve(&Q, mid, p);
-        if (ok) {
-            double dx = p[0] - mid[0], dy = p[1] - mid[1], dz = p[2] - mid[2];
-            ok = dx * dx + dy * dy + dz * dz <= 4 * len2;
-        }
-        if (ok) {
-            err = quad_eval(&Q, p);
-        } else {
-            double ea = quad_eval(&Q, pa), eb = quad_eval(&Q, pb), em = quad_eval(&Q, mid);
-            const double *t = ea <= eb ? (ea <= em ? pa : mid) : (eb <= em ? pb : mid);
-            err = ea <= eb ? (ea <= em ? ea : em) : (eb <= em ? eb : em);
-            p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
-        }
-    }
+    double err = quad_place(&Q, c->pos + 3 * (size_t)a, c->pos + 3 * (size_t)b, c->lock[a], c->lock[b], p);
     /* Order by the plain sum (Garland-Heckbert); report the mean per plane. */
     if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
     if (c->na) {
@@ -220,6 +232,27 @@ static void face_normal(const double *p0, const double *p1, const double *p2, do
     n[2] = u[0] * v[1] - u[1] * v[0];
 }
 
+/* Add the plane of a face with normal n (any length) through pv, weight 1;
+ * normalises n in place.  0, adding nothing, for a degenerate face. */
+static int quad_face_plane(quad *q, double n[3], const double *pv) {
+    double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(l > 0)) return 0;
+    n[0] /= l; n[1] /= l; n[2] /= l;
+    quad_plane(q, n[0], n[1], n[2], -(n[0] * pv[0] + n[1] * pv[1] + n[2] * pv[2]), 1.0);
+    return 1;
+}
+
+/* Add, with weight w, the plane through edge pa -> pb perpendicular to its
+ * face (normal n): the boundary / seam constraint. */
+static void quad_edge_plane(quad *q, const double *pa, const double *pb, const double n[3], double w) {
+    double e[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+    double k[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
+    double l = sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
+    if (!(l > 0)) return;
+    k[0] /= l; k[1] /= l; k[2] /= l;
+    quad_plane(q, k[0], k[1], k[2], -(k[0] * pa[0] + k[1] * pa[1] + k[2] * pa[2]), w);
+}
+
 /* Vertex quadrics: face planes plus, on boundary and seam
  * edges, a plane through the edge perpendicular to its face.  Each vertex
  * sums its own fan, so the two threads never write the same quadric. */
@@ -237,25 +270,15 @@ static void quadrics_range(ctx *c, uint32_t lo, uint32_t hi) {
             if (he->face[g] != NONE) {
                 double n[3];
                 face_normal(pv, pw, c->pos + 3 * (size_t)he->to[he->next[g]], n);
-                double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-                if (l > 0) {
-                    n[0] /= l; n[1] /= l; n[2] /= l;
-                    quad_plane(q, n[0], n[1], n[2], -(n[0] * pv[0] + n[1] * pv[1] + n[2] * pv[2]), 1.0);
-                }
+                quad_face_plane(q, n, pv);
             }
             uint32_t fg = he->face[g] != NONE ? g : g ^ 1u; /* the side that has a face */
             if (he->face[fg] != NONE && (he->face[g] == NONE || he->face[g ^ 1u] == NONE || is_seam(c, g))) {
                 uint32_t a = origin(he, fg), b = he->to[fg], o = he->to[he->next[fg]];
                 const double *pa = c->pos + 3 * (size_t)a, *pb = c->pos + 3 * (size_t)b;
-                double n[3], e[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+                double n[3];
                 face_normal(pa, pb, c->pos + 3 * (size_t)o, n);
-                double k[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
-                double l = sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
-                if (l > 0) {
-                    k[0] /= l; k[1] /= l; k[2] /= l;
-                    quad_plane(q, k[0], k[1], k[2], -(k[0] * pa[0] + k[1] * pa[1] + k[2] * pa[2]),
-                               c->bnd_w);
-                }
+                quad_edge_plane(q, pa, pb, n, c->bnd_w);
             }
             g = he->next[g ^ 1u];
         } while (g != g0);
@@ -266,6 +289,22 @@ static void quadrics_range(ctx *c, uint32_t lo, uint32_t hi) {
 typedef struct amap {
     uint32_t n, from[2], to[2];
 } amap;
+
+/* Interpolate the attributes of mp's targets toward their sources at p's
+ * parameter along p1 -> p0 (the collapse of p0 onto p1 placed at p). */
+static void attr_blend(float *attr, uint32_t na, const double *p0, const double *p1, const double p[3],
+                       const amap *mp) {
+    double d[3] = {p0[0] - p1[0], p0[1] - p1[1], p0[2] - p1[2]};
+    double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    double t = l2 > 0 ? ((p[0] - p1[0]) * d[0] + (p[1] - p1[1]) * d[1] + (p[2] - p1[2]) * d[2]) / l2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    for (uint32_t k = 0; k < mp->n; k++) {
+        if (mp->from[k] == mp->to[k] || (k == 1 && mp->to[1] == mp->to[0])) continue;
+        float *x = attr + (size_t)mp->to[k] * na;
+        const float *y = attr + (size_t)mp->from[k] * na;
+        for (uint32_t i = 0; i < na; i++) x[i] += (float)t * (y[i] - x[i]);
+    }
+}
 
 /* Attribute vertices of v0 = origin(h) map to v1's through the edge's
  * faces; every wedge of v0 must be one of them, else a seam would tear. */
@@ -297,6 +336,22 @@ static int attr_map(const ctx *c, uint32_t h, amap *mp) {
     return 1;
 }
 
+/* Would moving corner pv of face (pv, px, py) to p flip, fold or flatten
+ * it?  Shared by both engines' fan checks. */
+static int face_flips(const double *pv, const double *px, const double *py, const double p[3]) {
+    double n0[3], n1[3];
+    face_normal(pv, px, py, n0);
+    face_normal(p, px, py, n1);
+    double d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+    double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+    double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+    if (d <= 0 || d * d < 0.25 * l0 * l1) return 1; /* turned by more than 60 degrees */
+    double ex = (px[0] - p[0]) * (px[0] - p[0]) + (px[1] - p[1]) * (px[1] - p[1]) + (px[2] - p[2]) * (px[2] - p[2]);
+    double ey = (py[0] - p[0]) * (py[0] - p[0]) + (py[1] - p[1]) * (py[1] - p[1]) + (py[2] - p[2]) * (py[2] - p[2]);
+    if (l1 <= 1e-10 * ex * ey) return 1; /* sliver: near-collinear corners */
+    return 0;
+}
+
 /* Would moving v to p flip, fold or flatten one of its faces other than
  * the two (f1, f2) that the collapse deletes? */
 static int fan_flips(const ctx *c, uint32_t v, const double p[3], uint32_t f1, uint32_t f2) {
@@ -307,16 +362,7 @@ static int fan_flips(const ctx *c, uint32_t v, const double p[3], uint32_t f1, u
         uint32_t f = he->face[g];
         if (f != NONE && f != f1 && f != f2) {
             const double *px = c->pos + 3 * (size_t)he->to[g], *py = c->pos + 3 * (size_t)he->to[he->next[g]];
-            double n0[3], n1[3];
-            face_normal(pv, px, py, n0);
-            face_normal(p, px, py, n1);
-            double d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-            double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-            double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-            if (d <= 0 || d * d < 0.25 * l0 * l1) return 1; /* turned by more than 60 degrees */
-            double ex = (px[0] - p[0]) * (px[0] - p[0]) + (px[1] - p[1]) * (px[1] - p[1]) + (px[2] - p[2]) * (px[2] - p[2]);
-            double ey = (py[0] - p[0]) * (py[0] - p[0]) + (py[1] - p[1]) * (py[1] - p[1]) + (py[2] - p[2]) * (py[2] - p[2]);
-            if (l1 <= 1e-10 * ex * ey) return 1; /* sliver: near-collinear corners */
+            if (face_flips(pv, px, py, p)) return 1;
         }
         g = he->next[g ^ 1u];
     } while (g != g0);
@@ -347,16 +393,7 @@ static void collapse_apply(ctx *c, uint32_t h, const double p[3], const amap *mp
     double *p0 = c->pos + 3 * (size_t)v0, *p1 = c->pos + 3 * (size_t)v1;
     if (c->na) {
         /* Interpolate the attributes at p's parameter along v1 -> v0. */
-        double d[3] = {p0[0] - p1[0], p0[1] - p1[1], p0[2] - p1[2]};
-        double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        double t = l2 > 0 ? ((p[0] - p1[0]) * d[0] + (p[1] - p1[1]) * d[1] + (p[2] - p1[2]) * d[2]) / l2 : 0;
-        t = t < 0 ? 0 : t > 1 ? 1 : t;
-        for (uint32_t k = 0; k < mp->n; k++) {
-            if (mp->from[k] == mp->to[k] || (k == 1 && mp->to[1] == mp->to[0])) continue;
-            float *x = c->attr + (size_t)mp->to[k] * c->na;
-            const float *y = c->attr + (size_t)mp->from[k] * c->na;
-            for (uint32_t i = 0; i < c->na; i++) x[i] += (float)t * (y[i] - x[i]);
-        }
+        attr_blend(c->attr, c->na, p0, p1, p, mp);
     }
     quad_add(&c->q[v1], &c->q[v0]);
     p1[0] = p[0]; p1[1] = p[1]; p1[2] = p[2];
@@ -510,6 +547,46 @@ static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
     }
     free(remap); free(owner);
     return copy_tables(m, out, err);
+}
+
+/* Cost weights shared by both engines: attribute term (weight^2 * diag^2 / 4),
+ * boundary / seam plane weight, and the absolute squared error limit. */
+static void collapse_weights(const cg_simplify_options *o, double diag, double *attr_w2, double *bnd_w,
+                             double *limit) {
+    double aw = o->attribute_weight < 0 ? 0 : o->attribute_weight > 0 ? o->attribute_weight : 0.01;
+    *attr_w2 = aw * aw * diag * diag * 0.25;
+    *bnd_w = o->boundary_weight > 0 ? o->boundary_weight : 4.0;
+    *limit = o->max_error > 0 ? (o->max_error * diag) * (o->max_error * diag) : DBL_MAX;
+}
+
+/* Sort keys for the finite costs among cost[0, ne): the float's bits (as
+ * costs are >= 0 they sort as integers) and the edge's name, names[e] or e
+ * when names is NULL.  Returns how many. */
+static uint32_t cost_keys(const float *cost, uint32_t ne, const uint32_t *names, uint32_t *key, uint32_t *id) {
+    uint32_t n = 0;
+    for (uint32_t e = 0; e < ne; e++) {
+        float k = cost[e];
+        if (k < FLT_MAX) {
+            uint32_t bits;
+            memcpy(&bits, &k, sizeof bits);
+            key[n] = bits;
+            id[n++] = names ? names[e] : e;
+        }
+    }
+    return n;
+}
+
+/* Fill st (when given) at the end of either engine. */
+static void collapse_stats(cg_simplify_stats *st, const cg_mesh *out, uint32_t target, double max_cost, double diag,
+                           uint32_t collapses, uint32_t passes) {
+    if (!st) return;
+    st->faces_out = out->nf;
+    st->vertices_out = out->nv;
+    st->target_faces = target;
+    st->error = diag > 0 ? sqrt(max_cost) / diag : 0;
+    st->diagonal = diag;
+    st->collapses = collapses;
+    st->passes = passes;
 }
 
 static uint32_t face_target(const cg_simplify_options *o, uint32_t nf) {
@@ -697,10 +774,7 @@ static void lquadrics_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
                          *px = L->pos + 3 * (size_t)L->tri[lprev(c)];
             double n[3];
             face_normal(pv, pw, px, n);
-            double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            if (!(l > 0)) continue;
-            n[0] /= l; n[1] /= l; n[2] /= l;
-            quad_plane(q, n[0], n[1], n[2], -(n[0] * pv[0] + n[1] * pv[1] + n[2] * pv[2]), 1.0);
+            if (!quad_face_plane(q, n, pv)) continue;
             /* Edge planes: boundary edges go to both ends, seam edges to the
              * origin in each face (as the cg_he engine). */
             for (int s = 0; s < 2; s++) {
@@ -712,54 +786,20 @@ static void lquadrics_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
                 }
                 if (!take) continue;
                 const double *pa = L->pos + 3 * (size_t)L->tri[ca], *pb = L->pos + 3 * (size_t)L->tri[lnext(ca)];
-                double e[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
-                double k[3] = {e[1] * n[2] - e[2] * n[1], e[2] * n[0] - e[0] * n[2], e[0] * n[1] - e[1] * n[0]};
-                double kl = sqrt(k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
-                if (!(kl > 0)) continue;
-                k[0] /= kl; k[1] /= kl; k[2] /= kl;
-                quad_plane(q, k[0], k[1], k[2], -(k[0] * pa[0] + k[1] * pa[1] + k[2] * pa[2]), L->bnd_w);
+                quad_edge_plane(q, pa, pb, n, L->bnd_w);
             }
         }
     }
 }
 
-static double lattr_d2(const lean *L, uint32_t a, uint32_t b) {
-    if (!L->na || a == b) return 0;
-    const float *x = L->attr + (size_t)a * L->na, *y = L->attr + (size_t)b * L->na;
-    double s = 0;
-    for (uint32_t i = 0; i < L->na; i++) s += (double)(x[i] - y[i]) * (x[i] - y[i]);
-    return s;
-}
+static double lattr_d2(const lean *L, uint32_t a, uint32_t b) { return attr_dist2(L->attr, L->na, a, b); }
 
 /* Price edge (a, b), c1 the corner of a in a face a -> b: as edge_cost. */
 static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, uint32_t c2, double p[3], double *mean) {
     if (L->lock[a] && L->lock[b]) return FLT_MAX;
     quad Q = L->q[a];
     quad_add(&Q, &L->q[b]);
-    const double *pa = L->pos + 3 * (size_t)a, *pb = L->pos + 3 * (size_t)b;
-    double mid[3] = {(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5, (pa[2] + pb[2]) * 0.5};
-    double len2 = (pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
-                  (pa[2] - pb[2]) * (pa[2] - pb[2]);
-    double err;
-    if (L->lock[a] || L->lock[b]) {
-        const double *t = L->lock[a] ? pa : pb;
-        p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
-        err = quad_eval(&Q, p);
-    } else {
-        int ok = quad_solve(&Q, mid, p);
-        if (ok) {
-            double dx = p[0] - mid[0], dy = p[1] - mid[1], dz = p[2] - mid[2];
-            ok = dx * dx + dy * dy + dz * dz <= 4 * len2;
-        }
-        if (ok) {
-            err = quad_eval(&Q, p);
-        } else {
-            double ea = quad_eval(&Q, pa), eb = quad_eval(&Q, pb), em = quad_eval(&Q, mid);
-            const double *t = ea <= eb ? (ea <= em ? pa : mid) : (eb <= em ? pb : mid);
-            err = ea <= eb ? (ea <= em ? ea : em) : (eb <= em ? eb : em);
-            p[0] = t[0]; p[1] = t[1]; p[2] = t[2];
-        }
-    }
+    double err = quad_place(&Q, L->pos + 3 * (size_t)a, L->pos + 3 * (size_t)b, L->lock[a], L->lock[b], p);
     if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
     if (L->na) {
         double d = lattr_d2(L, L->tc[c1], L->tc[lnext(c1)]);
@@ -786,16 +826,7 @@ static int fan_flips_lean(const lean *L, const fan *F, uint32_t v, const double 
     for (uint32_t i = 0; i < F->n; i++) {
         if (F->t[i] == f1 || F->t[i] == f2) continue;
         const double *px = L->pos + 3 * (size_t)F->nx[i], *py = L->pos + 3 * (size_t)F->pv[i];
-        double n0[3], n1[3];
-        face_normal(pv, px, py, n0);
-        face_normal(p, px, py, n1);
-        double d = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-        double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-        double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
-        if (d <= 0 || d * d < 0.25 * l0 * l1) return 1; /* turned by more than 60 degrees */
-        double ex = (px[0] - p[0]) * (px[0] - p[0]) + (px[1] - p[1]) * (px[1] - p[1]) + (px[2] - p[2]) * (px[2] - p[2]);
-        double ey = (py[0] - p[0]) * (py[0] - p[0]) + (py[1] - p[1]) * (py[1] - p[1]) + (py[2] - p[2]) * (py[2] - p[2]);
-        if (l1 <= 1e-10 * ex * ey) return 1; /* sliver: near-collinear corners */
+        if (face_flips(pv, px, py, p)) return 1;
     }
     return 0;
 }
@@ -873,16 +904,7 @@ static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const
     double *p0 = L->pos + 3 * (size_t)a, *p1 = L->pos + 3 * (size_t)b;
     if (L->na) {
         /* Interpolate the attributes at p's parameter along b -> a. */
-        double d[3] = {p0[0] - p1[0], p0[1] - p1[1], p0[2] - p1[2]};
-        double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        double t = l2 > 0 ? ((p[0] - p1[0]) * d[0] + (p[1] - p1[1]) * d[1] + (p[2] - p1[2]) * d[2]) / l2 : 0;
-        t = t < 0 ? 0 : t > 1 ? 1 : t;
-        for (uint32_t k = 0; k < mp->n; k++) {
-            if (mp->from[k] == mp->to[k] || (k == 1 && mp->to[1] == mp->to[0])) continue;
-            float *x = L->attr + (size_t)mp->to[k] * L->na;
-            const float *y = L->attr + (size_t)mp->from[k] * L->na;
-            for (uint32_t i = 0; i < L->na; i++) x[i] += (float)t * (y[i] - x[i]);
-        }
+        attr_blend(L->attr, L->na, p0, p1, p, mp);
     }
     for (uint32_t i = 0; i < A->n && L->na; i++) {
         uint32_t *x = &L->tc[A->c[i]];
@@ -1058,10 +1080,7 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
     if (o->flags & CG_SIMPLIFY_LOCK_BOUNDARY)
         for (uint32_t c = 0; c < 3 * L.nt; c++)
             if (L.eb[c]) L.lock[L.tri[c]] = L.lock[L.tri[lnext(c)]] = 1;
-    double aw = o->attribute_weight < 0 ? 0 : o->attribute_weight > 0 ? o->attribute_weight : 0.01;
-    L.attr_w2 = aw * aw * L.diag * L.diag * 0.25;
-    L.bnd_w = o->boundary_weight > 0 ? o->boundary_weight : 4.0;
-    L.limit = o->max_error > 0 ? (o->max_error * L.diag) * (o->max_error * L.diag) : DBL_MAX;
+    collapse_weights(o, L.diag, &L.attr_w2, &L.bnd_w, &L.limit);
     lparallel(&L, nw, lquadrics_range);
     TMARK("quadrics");
 
@@ -1081,16 +1100,8 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         lean_edges(&L);
         lparallel(&L, L.ne, lcosts_range);
         TMARK("costs");
-        uint32_t n = 0;
-        for (uint32_t e = 0; e < L.ne; e++) {
-            float k = L.cost[e];
-            if (k < FLT_MAX) {
-                uint32_t bits;
-                memcpy(&bits, &k, sizeof bits);
-                key[n] = bits;
-                id[n++] = L.ec[e]; /* the corner names the edge: fewer scattered reads below */
-            }
-        }
+        /* the corner names the edge: fewer scattered reads below */
+        uint32_t n = cost_keys(L.cost, L.ne, L.ec, key, id);
         if (!n) break;
         radix_sort(key, id, tk, ti, n);
         TMARK("sort");
@@ -1145,15 +1156,7 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
     keys = NULL;
     cg_result r = lean_write(&L, out, err);
     TMARK("write_out");
-    if (st) {
-        st->faces_out = out->nf;
-        st->vertices_out = out->nv;
-        st->target_faces = target;
-        st->error = L.diag > 0 ? sqrt(max_cost) / L.diag : 0;
-        st->diagonal = L.diag;
-        st->collapses = collapses;
-        st->passes = passes;
-    }
+    collapse_stats(st, out, target, max_cost, L.diag, collapses, passes);
     lean_free(&L);
     return r;
 nomem:
@@ -1217,10 +1220,7 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
     if (o->flags & CG_SIMPLIFY_LOCK_BOUNDARY)
         for (uint32_t v = 0; v < nv; v++)
             if (he->out[v] != NONE && he->face[he->out[v]] == NONE) c.lock[v] = 1;
-    double aw = o->attribute_weight < 0 ? 0 : o->attribute_weight > 0 ? o->attribute_weight : 0.01;
-    c.attr_w2 = aw * aw * c.diag * c.diag * 0.25;
-    c.bnd_w = o->boundary_weight > 0 ? o->boundary_weight : 4.0;
-    c.limit = o->max_error > 0 ? (o->max_error * c.diag) * (o->max_error * c.diag) : DBL_MAX;
+    collapse_weights(o, c.diag, &c.attr_w2, &c.bnd_w, &c.limit);
     TMARK("setup");
     parallel(&c, nv, quadrics_range);
     TMARK("quadrics");
@@ -1233,16 +1233,7 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
         passes++;
         parallel(&c, he->ne, costs_range);
         TMARK("costs");
-        uint32_t n = 0;
-        for (uint32_t e = 0; e < he->ne; e++) {
-            float k = c.cost[e];
-            if (k < FLT_MAX) {
-                uint32_t bits;
-                memcpy(&bits, &k, sizeof bits);
-                key[n] = bits;
-                id[n++] = e;
-            }
-        }
+        uint32_t n = cost_keys(c.cost, he->ne, NULL, key, id);
         if (!n) break;
         radix_sort(key, id, tk, ti, n);
         TMARK("sort");
@@ -1282,15 +1273,7 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
     free(keys);
     r = write_out(&c, out, err);
     TMARK("write_out");
-    if (st) {
-        st->faces_out = out->nf;
-        st->vertices_out = out->nv;
-        st->target_faces = target;
-        st->error = c.diag > 0 ? sqrt(max_cost) / c.diag : 0;
-        st->diagonal = c.diag;
-        st->collapses = collapses;
-        st->passes = passes;
-    }
+    collapse_stats(st, out, target, max_cost, c.diag, collapses, passes);
     ctx_free(&c);
     return r;
 }

@@ -21,7 +21,17 @@ check "stdout is PLY" [ "$(head -c 3 "$T/pipe.ply")" = "ply" ]
 expect_exit 1 "$R" --closed "$B/trimesh_soup.stl" -o "$T/soup.ply"
 check "output written despite --closed" [ -s "$T/soup.ply" ]
 expect_exit 0 "$R" "$B/trimesh_soup.stl" -o "$T/soup2.ply"
-expect_exit 3 "$R" "$B/draco_inf_nan.obj" -o "$T/nan.ply"
+# NaN/Inf coordinates: read anyway (cg-repair only), their faces dropped;
+# here every vertex is non-finite, so nothing is left, and --closed says so
+"$R" --json "$B/draco_inf_nan.obj" -o "$T/nan.ply" >"$T/j.json"; rc=$?
+check "inf/nan: read and repaired" [ $rc = 0 ]
+check "inf/nan: faces dropped, valid JSON" [ "$(json "$T/j.json" "j['steps'][0]['detail'].split(',')[1].strip().split()[0], j['before']['area'], j['after']['faces']")" = "1 None 0" ]
+check "inf/nan: result empty" [ "$(json "$T/j.json" "j['result']")" = "empty" ]
+expect_exit 1 "$R" --closed "$B/draco_inf_nan.obj" -o "$T/nan.ply"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv nan 0 inf\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 1 2 5\n' >"$T/tetnan.obj"
+expect_exit 0 "$R" --closed "$T/tetnan.obj" -o "$T/tetnan.ply"
+[ -x "$BIN/cg-check" ] && expect_exit 0 "$BIN/cg-check" "$T/tetnan.ply"
+[ -x "$BIN/cg-check" ] && expect_exit 3 "$BIN/cg-check" "$T/tetnan.obj"
 expect_exit 2 "$R" --max-hole x "$B/trimesh_soup.stl"
 
 # --report on stderr, --json on stdout
@@ -72,6 +82,11 @@ if "$BIN/cg-check" --json --self-intersections "$B/cgal_cube-shuffled.off" 2>/de
   check "chair: clean closed solid" [ "$(json "$T/c.json" "j['self_intersections'], j['closed'], j['manifold'], j['volume'] > 0")" = "0 True True True" ]
   [ -x "$BIN/cg-distance" ] && { "$BIN/cg-distance" --json "$MB/trimesh_chair_model.obj" "$T/chair.ply" >"$T/d.json"
     check "chair: shape kept" [ "$(json "$T/d.json" "j['fraction_a_within'] >= 0.99")" = "True" ]; }
+  # beetle: patches over its wide openings cross the surface; filled by the
+  # self-intersection step instead, the result is a clean solid
+  "$R" "$B/beetle.obj" -o "$T/beetle.ply" 2>"$T/err"
+  "$BIN/cg-check" --json --self-intersections "$T/beetle.ply" >"$T/c.json"
+  check "beetle: clean closed solid" [ "$(json "$T/c.json" "j['self_intersections'], j['closed'], j['manifold'], j['volume'] > 0")" = "0 True True True" ]
   # a cow with a self-intersecting fold: cut out and refilled
   "$R" "$MB/igl_cow.off" -o "$T/cow.ply" 2>"$T/err"
   "$BIN/cg-check" --json --self-intersections "$T/cow.ply" >"$T/c.json"

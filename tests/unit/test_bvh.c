@@ -4,20 +4,9 @@
 #include "cg_bvh.h"
 #include "cg_io.h"
 
+#include "test_geom_util.h"
+
 #include <stdint.h>
-#include <time.h>
-
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static double cpu(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static uint64_t rng_state = 12345;
 static double rnd(void) { /* xorshift64*, deterministic */

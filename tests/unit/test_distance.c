@@ -5,18 +5,7 @@
 #include "cg_distance.h"
 #include "cg_io.h"
 
-#include <time.h>
-
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-static double cpu(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
+#include "test_geom_util.h"
 
 /* Geodesic-free UV sphere of radius r around c, closed and outward. */
 static void make_sphere(cg_mesh *m, double r, const double c[3], uint32_t rings, uint32_t segs) {

@@ -399,11 +399,47 @@ static void test_big_hole(void) {
     cg_mesh_free(&m);
 }
 
+/* Refined and faired patches never take more than 3 times the area of the
+ * plain triangulation of their loop (else the plain one is kept), and
+ * ordinary holes are still refined. */
+static void area_bound(const char *rel) {
+    const char *p = t_data(rel);
+    if (!p) {
+        fprintf(stderr, "   %s absent: skipped\n", rel);
+        return;
+    }
+    cg_mesh a, b;
+    cg_error err;
+    cg_fill_stats sa, sb;
+    cg_mesh_init(&a);
+    cg_mesh_init(&b);
+    REQUIRE(cg_read_file(p, NULL, &a, &err) == CG_OK);
+    REQUIRE(cg_mesh_copy(&b, &a, &err) == CG_OK);
+    double area0 = cg_mesh_area(&a);
+    cg_fill_options plain = {.no_refine = 1, .no_fair = 1};
+    REQUIRE(cg_fill_holes(&a, &plain, &sa, &err) == CG_OK);
+    REQUIRE(cg_fill_holes(&b, NULL, &sb, &err) == CG_OK);
+    double added_plain = cg_mesh_area(&a) - area0, added = cg_mesh_area(&b) - area0;
+    fprintf(stderr, "   %s: patch area %.4g, plain %.4g\n", rel, added, added_plain);
+    CHECK_EQ(sa.filled, sb.filled);
+    CHECK(added <= 3.0 * added_plain + 1e-9 * area0);
+    CHECK(sb.vertices_added > 0);
+    cg_mesh_free(&a);
+    cg_mesh_free(&b);
+}
+
+static void test_area_bound(void) {
+    area_bound("scans/stanford_bunny_bun_zipper.ply");
+    area_bound("broken/cgal_mech-holes-shark.off");
+    area_bound("broken/cgal_elephant-with-holes.off");
+}
+
 int main(void) {
     RUN(test_cube);
     RUN(test_sphere_cap);
     RUN(test_corpus);
     RUN(test_big_hole);
     RUN(test_punched);
+    RUN(test_area_bound);
     return TEST_RESULT();
 }

@@ -2,6 +2,7 @@
 #include "cg_io.h"
 #include "test.h"
 
+#include <math.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <dirent.h>
@@ -124,6 +125,77 @@ static void test_validate_copy(void) {
     cg_mesh_free(&c);
 }
 
+/* Reads one buffer strictly (must fail) and with allow_nonfinite (must give
+ * 4 vertices, the NaN/Inf ones kept as read, 2 faces). */
+static void check_nonfinite(const char *fmt, const uint8_t *buf, size_t n, int bad_vertex) {
+    cg_mesh m;
+    cg_error err = {0};
+    cg_mesh_init(&m);
+    cg_read_options strict = {0}, lax = {.allow_nonfinite = 1};
+    CHECK(cg_read_memory(buf, n, fmt, fmt, &m, &err) == CG_ERR_PARSE);
+    CHECK(strstr(err.msg, "non-finite") != NULL);
+    CHECK_EQ(m.nv, 0);
+    CHECK(cg_read_memory_opts(buf, n, fmt, fmt, &strict, &m, &err) == CG_ERR_PARSE);
+    CHECK(cg_read_memory_opts(buf, n, fmt, fmt, NULL, &m, &err) == CG_ERR_PARSE);
+    REQUIRE(cg_read_memory_opts(buf, n, fmt, fmt, &lax, &m, &err) == CG_OK);
+    CHECK_EQ(m.nv, 4);
+    CHECK_EQ(m.nf, 2);
+    int nonfinite = 0;
+    for (uint32_t v = 0; v < m.nv; v++)
+        for (int k = 0; k < 3; k++) nonfinite += !isfinite(m.pos[3 * v + k]);
+    CHECK(nonfinite > 0);
+    if (bad_vertex >= 0) CHECK(isnan(m.pos[3 * bad_vertex + 1]) && isinf(m.pos[3 * bad_vertex + 2]));
+    cg_mesh_free(&m);
+}
+
+static void test_nonfinite(void) {
+    static const char obj[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 nan inf\nf 1 2 3\nf 2 4 3\n";
+    check_nonfinite("obj", (const uint8_t *)obj, sizeof obj - 1, 3);
+    static const char off[] = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 nan inf\n3 0 1 2\n3 1 3 2\n";
+    check_nonfinite("off", (const uint8_t *)off, sizeof off - 1, 3);
+    static const char ply[] = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                              "property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+                              "0 0 0\n1 0 0\n0 1 0\n1 nan inf\n3 0 1 2\n3 1 3 2\n";
+    check_nonfinite("ply", (const uint8_t *)ply, sizeof ply - 1, 3);
+    static const char stl[] = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+                              "endloop\nendfacet\nfacet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 nan inf\n"
+                              "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+    check_nonfinite("stl", (const uint8_t *)stl, sizeof stl - 1, -1);
+    /* binary PLY and STL take the other code paths: write strict-readable
+     * meshes, poke a NaN in, read back */
+    cg_mesh t = triangle();
+    const char *fmts[] = {"ply", "stl"};
+    for (int i = 0; i < 2; i++) {
+        char *buf = NULL;
+        size_t n = 0;
+        FILE *f = open_memstream(&buf, &n);
+        REQUIRE(f);
+        cg_error err = {0};
+        CHECK(cg_write_stream(&t, f, fmts[i], NULL, &err) == CG_OK);
+        fclose(f);
+        /* the last 4-byte float of the first vertex's x in both layouts */
+        float nanv = NAN;
+        size_t at = i == 0 ? (size_t)(strstr(buf, "end_header\n") - buf) + 11 : 84 + 12;
+        memcpy(buf + at, &nanv, 4);
+        cg_mesh m;
+        cg_mesh_init(&m);
+        cg_read_options lax = {.allow_nonfinite = 1};
+        CHECK(cg_read_memory((const uint8_t *)buf, n, fmts[i], fmts[i], &m, &err) == CG_ERR_PARSE);
+        CHECK(cg_read_memory_opts((const uint8_t *)buf, n, fmts[i], fmts[i], &lax, &m, &err) == CG_OK);
+        CHECK_EQ(m.nf, 1);
+        cg_mesh_free(&m);
+        free(buf);
+    }
+    cg_mesh_free(&t);
+    /* normals stay strict even in lax mode */
+    static const char objn[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 nan 1\nf 1//1 2//1 3//1\n";
+    cg_mesh m;
+    cg_error err = {0};
+    cg_read_options lax = {.allow_nonfinite = 1};
+    cg_mesh_init(&m);
+    CHECK(cg_read_memory_opts((const uint8_t *)objn, sizeof objn - 1, "obj", "obj", &lax, &m, &err) == CG_ERR_PARSE);
+}
+
 int main(void) {
     RUN(test_table);
     RUN(test_probe);
@@ -131,5 +203,6 @@ int main(void) {
     RUN(test_read_errors);
     RUN(test_weld);
     RUN(test_validate_copy);
+    RUN(test_nonfinite);
     return TEST_RESULT();
 }
