@@ -134,16 +134,6 @@ static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cga
 
 /* ---- reporting ------------------------------------------------------------- */
 
-static void json_str(FILE *f, const char *s) {
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char ch = (unsigned char)*s;
-        if (ch == '"' || ch == '\\') fprintf(f, "\\%c", ch);
-        else if (ch < 0x20) fprintf(f, "\\u%04x", ch);
-        else fputc(ch, f);
-    }
-    fputc('"', f);
-}
 
 /* A number, or null when it is not finite (NaN/Inf inputs): JSON has no NaN. */
 static void json_num(FILE *f, const char *key, double x) {
@@ -179,11 +169,11 @@ static const char *result_word(const cg_repair_log *lg) {
 static void json_line(FILE *f, const char *file, const char *output, const char *result, const char *error,
                       const cg_repair_log *lg, double secs) {
     fputs("{\"file\":", f);
-    json_str(f, file);
+    cg_json_string(f, file);
     fputs(",\"output\":", f);
-    if (output) json_str(f, output); else fputs("null", f);
+    if (output) cg_json_string(f, output); else fputs("null", f);
     fprintf(f, ",\"result\":\"%s\"", result);
-    if (error) { fputs(",\"error\":", f); json_str(f, error); }
+    if (error) { fputs(",\"error\":", f); cg_json_string(f, error); }
     fprintf(f, ",\"seconds\":%.4f", secs);
     if (lg) {
         json_num(f, "area_kept", lg->area_before > 0 && isfinite(lg->area_before) ? lg->area_after / lg->area_before
@@ -198,7 +188,7 @@ static void json_line(FILE *f, const char *file, const char *output, const char 
             const cg_repair_step *st = &lg->step[s];
             fprintf(f, "%s{\"name\":\"%s\",\"ran\":%s,\"changed\":%llu,\"seconds\":%.4f,\"detail\":", first ? "" : ",",
                     st->name, st->ran ? "true" : "false", (unsigned long long)st->changed, st->seconds);
-            json_str(f, st->detail);
+            cg_json_string(f, st->detail);
             fputc('}', f);
             first = 0;
         }
