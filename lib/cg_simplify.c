@@ -589,6 +589,12 @@ static void collapse_stats(cg_simplify_stats *st, const cg_mesh *out, uint32_t t
     st->passes = passes;
 }
 
+/* Tell o->progress (if any) how far from nf_in faces toward target nf is. */
+static void report_progress(const cg_simplify_options *o, uint32_t nf_in, uint32_t nf, uint32_t target) {
+    if (o->progress && nf_in > target)
+        o->progress(o->progress_user, (double)(nf_in - nf) / (double)(nf_in - target));
+}
+
 static uint32_t face_target(const cg_simplify_options *o, uint32_t nf) {
     if (o->target_faces) return o->target_faces < nf ? o->target_faces : nf;
     if (o->ratio > 0 && o->ratio < 1) return (uint32_t)floor(o->ratio * nf + 0.5);
@@ -1148,8 +1154,7 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         }
         collapses += done;
         TMARK("collapse");
-        if (o->progress && nf0 > target)
-            o->progress(o->progress_user, (double)(nf0 - nf) / (double)(nf0 - target));
+        report_progress(o, nf0, nf, target);
         if (!done) break;
     }
     free(keys);
@@ -1266,8 +1271,7 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
         }
         collapses += done;
         TMARK("collapse");
-        if (o->progress && nf_in > target)
-            o->progress(o->progress_user, (double)(nf_in - nf) / (double)(nf_in - target));
+        report_progress(o, nf_in, nf, target);
         if (!done) break;
     }
     free(keys);

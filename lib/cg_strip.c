@@ -319,15 +319,15 @@ size_t cg_stripify(const uint32_t *tris, size_t ntri, uint32_t nv, const cg_stri
             }
         }
     }
+    if (nstrips_out) *nstrips_out = nstrips;
+done:
     free(keep); adj_free(&s.a); free(s.used); free(s.stamp); free(s.scratch); free(tmp); free(order); free(rank);
     free(bucket); free(cnt);
-    if (nstrips_out) *nstrips_out = nstrips;
     return no;
 oom:
-    free(keep); adj_free(&s.a); free(s.used); free(s.stamp); free(s.scratch); free(tmp); free(order); free(rank);
-    free(bucket); free(cnt);
     cg_error_set(err, CG_ERR_NOMEM, "stripify: out of memory for %zu triangles", ntri);
-    return 0;
+    no = 0;
+    goto done;
 }
 
 size_t cg_unstripify(const uint32_t *s, size_t n, uint32_t *out) {
@@ -401,13 +401,14 @@ size_t cg_fanify(const uint32_t *tris, size_t ntri, uint32_t nv, uint32_t *out, 
         for (size_t j = nb; j-- > 0;) out[no++] = bw[j];
         for (size_t j = 0; j < nf; j++) out[no++] = fw[j];
     }
-    free(keep); adj_free(&a); free(used); free(fw); free(bw);
     if (nfans_out) *nfans_out = nfans;
+done:
+    free(keep); adj_free(&a); free(used); free(fw); free(bw);
     return no;
 oom:
-    free(keep); adj_free(&a); free(used); free(fw); free(bw);
     cg_error_set(err, CG_ERR_NOMEM, "fanify: out of memory for %zu triangles", ntri);
-    return 0;
+    no = 0;
+    goto done;
 }
 
 size_t cg_unfanify(const uint32_t *f, size_t n, uint32_t *out) {
