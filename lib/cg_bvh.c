@@ -339,32 +339,10 @@ cg_result cg_bvh_build(cg_bvh *b, const float *pos, uint32_t nv, const uint32_t 
 
 cg_result cg_bvh_build_mesh(cg_bvh *b, const cg_mesh *m, const cg_bvh_options *opt, cg_error *err) {
     memset(b, 0, sizeof *b);
-    uint64_t nt = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        if (k >= 3) nt += k - 2;
-    }
-    if (nt > UINT32_MAX / 3)
-        return cg_error_set(err, CG_ERR_INVALID, "bvh: %llu triangles are too many", (unsigned long long)nt);
-    uint32_t *tris = malloc((size_t)(nt ? nt : 1) * 3 * sizeof(uint32_t));
-    uint32_t *face_of = malloc((size_t)(nt ? nt : 1) * sizeof(uint32_t));
-    if (!tris || !face_of) {
-        free(tris);
-        free(face_of);
-        return cg_error_set(err, CG_ERR_NOMEM, "bvh: out of memory for %llu triangles", (unsigned long long)nt);
-    }
-    size_t t = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        const uint32_t *c = cg_mesh_face(m, f);
-        for (uint32_t i = 1; i + 1 < k; i++, t++) {
-            tris[3 * t] = c[0];
-            tris[3 * t + 1] = c[i];
-            tris[3 * t + 2] = c[i + 1];
-            face_of[t] = f;
-        }
-    }
-    cg_result rc = cg_bvh_build(b, m->pos, m->nv, tris, (uint32_t)nt, opt, err);
+    uint32_t *tris, *face_of, nt;
+    cg_result rc = cg_mesh_fan_triangles(m, &tris, &face_of, &nt, err);
+    if (rc != CG_OK) return rc;
+    rc = cg_bvh_build(b, m->pos, m->nv, tris, nt, opt, err);
     free(tris);
     if (rc != CG_OK) {
         free(face_of);

@@ -23,28 +23,7 @@ static int finite3(const float *p) {
 }
 
 cg_result cg_distance_triangulate(const cg_mesh *m, uint32_t **tris, uint32_t *ntris, cg_error *err) {
-    uint64_t nt = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        if (k >= 3) nt += k - 2;
-    }
-    if (nt > UINT32_MAX / 3)
-        return cg_error_set(err, CG_ERR_INVALID, "distance: %llu triangles are too many", (unsigned long long)nt);
-    uint32_t *t = malloc((size_t)(nt ? nt : 1) * 3 * sizeof *t);
-    if (!t) return cg_error_set(err, CG_ERR_NOMEM, "distance: out of memory for %llu triangles", (unsigned long long)nt);
-    size_t j = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        const uint32_t *c = cg_mesh_face(m, f);
-        for (uint32_t i = 1; i + 1 < k; i++) {
-            t[j++] = c[0];
-            t[j++] = c[i];
-            t[j++] = c[i + 1];
-        }
-    }
-    *tris = t;
-    *ntris = (uint32_t)nt;
-    return CG_OK;
+    return cg_mesh_fan_triangles(m, tris, NULL, ntris, err);
 }
 
 typedef struct job {

@@ -34,6 +34,11 @@ typedef struct cg_write_options {
     int no_uvs;
     int no_colors;
     const char *comment; /* header comment where the format has one */
+    /* PLY only: write this index list as one `tristrips` element (the PLY
+     * convention: UINT32_MAX, stored as -1, restarts a strip) instead of
+     * the faces.  cg_strip.h makes such lists. */
+    const uint32_t *tristrips;
+    size_t ntristrips;
 } cg_write_options;
 
 /* Zeroed options mean defaults: the strict reader every cg_read_* is. */

@@ -154,6 +154,41 @@ int cg_mesh_is_triangles(const cg_mesh *m) {
     return 1;
 }
 
+cg_result cg_mesh_fan_triangles(const cg_mesh *m, uint32_t **tris, uint32_t **face_of, uint32_t *ntris,
+                                cg_error *err) {
+    uint64_t nt = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t k = cg_mesh_face_size(m, f);
+        if (k >= 3) nt += k - 2;
+    }
+    *tris = NULL;
+    if (face_of) *face_of = NULL;
+    if (nt > UINT32_MAX / 3)
+        return cg_error_set(err, CG_ERR_INVALID, "%llu triangles are too many", (unsigned long long)nt);
+    uint32_t *t = cg_alloc_big((size_t)(nt ? nt : 1) * 3 * sizeof *t);
+    uint32_t *fo = face_of ? cg_alloc_big((size_t)(nt ? nt : 1) * sizeof *fo) : NULL;
+    if (!t || (face_of && !fo)) {
+        free(t);
+        free(fo);
+        return cg_error_set(err, CG_ERR_NOMEM, "out of memory for %llu triangles", (unsigned long long)nt);
+    }
+    size_t j = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t k = cg_mesh_face_size(m, f);
+        const uint32_t *c = cg_mesh_face(m, f);
+        for (uint32_t i = 1; i + 1 < k; i++, j++) {
+            t[3 * j] = c[0];
+            t[3 * j + 1] = c[i];
+            t[3 * j + 2] = c[i + 1];
+            if (fo) fo[j] = f;
+        }
+    }
+    *tris = t;
+    if (face_of) *face_of = fo;
+    *ntris = (uint32_t)nt;
+    return CG_OK;
+}
+
 void cg_mesh_compact_offsets(cg_mesh *m) {
     if (m->offsets && cg_mesh_is_triangles(m)) {
         free(m->offsets);

@@ -103,6 +103,11 @@ static inline const uint32_t *cg_mesh_face(const cg_mesh *m, uint32_t f) {
     return m->corners + (m->offsets ? m->offsets[f] : 3u * f);
 }
 int cg_mesh_is_triangles(const cg_mesh *m);
+/* Fan-triangulate every face (c0, ci, ci+1) into a new array of 3*ntris
+ * vertex indices; face_of (may be NULL) receives each triangle's source
+ * face.  Faces with fewer than 3 corners give none.  Caller frees both. */
+cg_result cg_mesh_fan_triangles(const cg_mesh *m, uint32_t **tris, uint32_t **face_of, uint32_t *ntris,
+                                cg_error *err);
 /* Drop offsets if every face is a triangle (keeps the representation canonical). */
 void cg_mesh_compact_offsets(cg_mesh *m);
 

@@ -589,88 +589,12 @@ cg_result cg_optimize_vertex_cache(const uint32_t *tris, size_t ntri, uint32_t n
 
 /* ---- PLY tristrips writer ---------------------------------------------------------- */
 
-static int colors_are_bytes(const cg_mesh *m) {
-    for (size_t i = 0; i < 4 * (size_t)m->nv; i++) {
-        float x = m->col[i];
-        if (!(x >= 0.0f && x <= 1.0f)) return 0;
-        float back = (float)lrintf(x * 255.0f) / 255.0f;
-        if (memcmp(&back, &x, 4) != 0) return 0;
-    }
-    return 1;
-}
-
-static void put_u32(FILE *f, uint32_t u, int swap) {
-    if (swap) u = cg_bswap32(u);
-    fwrite(&u, 4, 1, f);
-}
-static void put_f32(FILE *f, float x, int swap) {
-    uint32_t u;
-    memcpy(&u, &x, 4);
-    put_u32(f, u, swap);
-}
-
 cg_result cg_write_ply_tristrips(const cg_mesh *m, const uint32_t *strip, size_t n, FILE *f,
                                  const cg_write_options *opt, cg_error *err) {
-    static const cg_write_options defaults;
-    if (!opt) opt = &defaults;
-    if (n > INT32_MAX) return cg_error_set(err, CG_ERR_INVALID, "ply tristrips: %zu indices do not fit a PLY list", n);
-    for (size_t i = 0; i < n; i++)
-        if (strip[i] != CG_STRIP_RESTART && strip[i] >= m->nv)
-            return cg_error_set(err, CG_ERR_INVALID, "ply tristrips: index %zu is %u, out of range (%u vertices)", i,
-                                strip[i], m->nv);
-    if (m->nv > INT32_MAX) return cg_error_set(err, CG_ERR_INVALID, "ply tristrips: too many vertices for int indices");
-    const int ascii = opt->ascii, be = opt->big_endian && !ascii;
-    const int swap = !ascii && (be ? cg_host_le() : !cg_host_le());
-    const int wn = m->nrm && !opt->no_normals, wt = m->uv && !opt->no_uvs, wc = m->col && !opt->no_colors;
-    const int cbytes = wc && colors_are_bytes(m);
-    fprintf(f, "ply\nformat %s 1.0\n", ascii ? "ascii" : be ? "binary_big_endian" : "binary_little_endian");
-    if (opt->comment) {
-        const char *c = opt->comment;
-        while (*c) {
-            size_t len = strcspn(c, "\r\n");
-            fprintf(f, "comment %.*s\n", (int)len, c);
-            c += len;
-            while (*c == '\r' || *c == '\n') c++;
-        }
-    }
-    fprintf(f, "element vertex %u\nproperty float x\nproperty float y\nproperty float z\n%s%s%s", m->nv,
-            wn ? "property float nx\nproperty float ny\nproperty float nz\n" : "",
-            wt ? "property float s\nproperty float t\n" : "",
-            !wc ? "" : cbytes ? "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n"
-                              : "property float red\nproperty float green\nproperty float blue\nproperty float alpha\n");
-    fprintf(f, "element tristrips 1\nproperty list int int vertex_indices\nend_header\n");
-    char num[32];
-    for (size_t i = 0; i < m->nv; i++) {
-        const float *vals[3] = {m->pos + 3 * i, wn ? m->nrm + 3 * i : NULL, wt ? m->uv + 2 * i : NULL};
-        const int cnt[3] = {3, 3, 2};
-        int first = 1;
-        for (int a = 0; a < 3; a++)
-            for (int k = 0; vals[a] && k < cnt[a]; k++) {
-                if (ascii) {
-                    cg_format_f32(num, vals[a][k]);
-                    fprintf(f, first ? "%s" : " %s", num);
-                    first = 0;
-                } else put_f32(f, vals[a][k], swap);
-            }
-        for (int k = 0; wc && k < 4; k++) {
-            float x = m->col[4 * i + (size_t)k];
-            if (ascii) {
-                if (cbytes) fprintf(f, " %ld", lrintf(x * 255.0f));
-                else { cg_format_f32(num, x); fprintf(f, " %s", num); }
-            } else if (cbytes) fputc((int)lrintf(x * 255.0f), f);
-            else put_f32(f, x, swap);
-        }
-        if (ascii) fputc('\n', f);
-    }
-    if (ascii) {
-        fprintf(f, "%zu", n);
-        for (size_t i = 0; i < n; i++) fprintf(f, strip[i] == CG_STRIP_RESTART ? " -1" : " %u", strip[i]);
-        fputc('\n', f);
-    } else {
-        put_u32(f, (uint32_t)n, swap);
-        for (size_t i = 0; i < n; i++) put_u32(f, strip[i], swap); /* RESTART is -1 as int */
-    }
-    if (fflush(f) != 0 || ferror(f))
-        return cg_error_set(err, CG_ERR_IO, "ply tristrips: write failed: %s", strerror(errno));
-    return CG_OK;
+    static const uint32_t none[1];
+    cg_write_options o = {0};
+    if (opt) o = *opt;
+    o.tristrips = strip ? strip : none; /* an empty list is still a strip element */
+    o.ntristrips = n;
+    return cg_write_ply(m, f, &o, err); /* the PLY writer owns the layout */
 }

@@ -987,6 +987,17 @@ cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
             if (cg_mesh_face_size(m, i) > maxk) maxk = cg_mesh_face_size(m, i);
     const int ucount = maxk < 256;
     const char *itype = m->nv > INT32_MAX ? "uint" : "int";
+    const uint32_t *strip = opt->tristrips;
+    const size_t nstrip = strip ? opt->ntristrips : 0;
+    if (strip) {
+        if (nstrip > INT32_MAX || m->nv > INT32_MAX)
+            return cg_error_set(err, CG_ERR_INVALID, "ply tristrips: %zu indices over %u vertices do not fit int", nstrip,
+                                m->nv);
+        for (size_t i = 0; i < nstrip; i++)
+            if (strip[i] != UINT32_MAX && strip[i] >= m->nv)
+                return cg_error_set(err, CG_ERR_INVALID, "ply tristrips: index %zu is %u, out of range (%u vertices)", i,
+                                    strip[i], m->nv);
+    }
 
     wbuf w = {f, NULL, 0, 1 << 20, 0};
     w.b = malloc(w.cap);
@@ -1014,8 +1025,9 @@ cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
                   !wc ? "" : cbytes ? "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n"
                                     : "property float red\nproperty float green\nproperty float blue\nproperty float alpha\n");
     wb_str(&w, hdr, (size_t)hl);
-    hl = snprintf(hdr, sizeof hdr, "element face %u\nproperty list %s %s vertex_indices\nend_header\n", m->nf,
-                  ucount ? "uchar" : "int", itype);
+    if (strip) hl = snprintf(hdr, sizeof hdr, "element tristrips 1\nproperty list int int vertex_indices\nend_header\n");
+    else hl = snprintf(hdr, sizeof hdr, "element face %u\nproperty list %s %s vertex_indices\nend_header\n", m->nf,
+                       ucount ? "uchar" : "int", itype);
     wb_str(&w, hdr, (size_t)hl);
 
     if (ascii) {
@@ -1042,7 +1054,16 @@ cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
             line[len++] = '\n';
             wb_str(&w, line, len);
         }
-        for (uint32_t fi = 0; fi < m->nf && !w.failed; fi++) {
+        if (strip) {
+            int l = snprintf(hdr, sizeof hdr, "%zu", nstrip);
+            wb_str(&w, hdr, (size_t)l);
+            for (size_t i = 0; i < nstrip && !w.failed; i++) {
+                l = strip[i] == UINT32_MAX ? snprintf(hdr, sizeof hdr, " -1") : snprintf(hdr, sizeof hdr, " %u", strip[i]);
+                wb_str(&w, hdr, (size_t)l);
+            }
+            wb_str(&w, "\n", 1);
+        }
+        for (uint32_t fi = 0; !strip && fi < m->nf && !w.failed; fi++) {
             uint32_t k = cg_mesh_face_size(m, fi);
             const uint32_t *c = cg_mesh_face(m, fi);
             int l = snprintf(hdr, sizeof hdr, "%u", k);
@@ -1071,7 +1092,10 @@ cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
                 }
             }
         }
-        if (!m->offsets && ucount) {
+        if (strip) {
+            put32(wb_reserve(&w, 4), (uint32_t)nstrip, swap);
+            for (size_t i = 0; i < nstrip; i++) put32(wb_reserve(&w, 4), strip[i], swap); /* UINT32_MAX is -1 */
+        } else if (!m->offsets && ucount) {
             const size_t chunk = 65536;
             for (size_t f0 = 0; f0 < m->nf && !w.failed; f0 += chunk) {
                 size_t nfc = m->nf - f0 < chunk ? m->nf - f0 : chunk;
