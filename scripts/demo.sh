@@ -14,7 +14,7 @@ $B/cg-check "$in" || echo "(exit $?: defects found)"
 echo "== 2. repair it (report on stderr), check the result"
 $B/cg-repair --report "$in" -o "$O/elephant_repaired.ply"
 $B/cg-check "$O/elephant_repaired.ply" && echo "repaired mesh is clean"
-$B/cg-distance "$in" "$O/elephant_repaired.ply" | head -4
+$B/cg-distance "$in" "$O/elephant_repaired.ply"
 
 echo "== 3. an LoD chain of the repaired mesh"
 $B/cg-lod "$O/elephant_repaired.ply" --levels 1,0.5,0.25,0.1,0.03 -o "$O/lod/"
