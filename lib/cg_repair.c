@@ -943,15 +943,34 @@ static cg_result comp_stats(const work *w, const emap *e, uint32_t *comp, comp_i
     return CG_OK;
 }
 
+/* The edge map, component labels and per-component statistics that the
+ * component steps share.  On failure everything is freed. */
+static cg_result components_of(work *w, emap *e, uint32_t **comp, comp_info **info, const char *what,
+                               cg_error *err) {
+    cg_mesh *m = w->m;
+    *comp = NULL;
+    *info = NULL;
+    cg_result rc = emap_build(e, w, err);
+    if (rc != CG_OK) return rc;
+    *comp = xmalloc((size_t)m->nf * sizeof **comp);
+    *info = xmalloc((size_t)m->nf * sizeof **info);
+    if (!*comp || !*info) rc = nomem(err, what);
+    else rc = comp_stats(w, e, *comp, *info, err);
+    if (rc != CG_OK) {
+        free(*comp); free(*info);
+        *comp = NULL; *info = NULL;
+        emap_free(e);
+    }
+    return rc;
+}
+
 static cg_result remove_small(work *w, const cg_repair_options *o, cg_repair_log *log, cg_error *err) {
     cg_mesh *m = w->m;
     emap e;
-    cg_result rc = emap_build(&e, w, err);
+    uint32_t *comp;
+    comp_info *info;
+    cg_result rc = components_of(w, &e, &comp, &info, "components", err);
     if (rc != CG_OK) return rc;
-    uint32_t *comp = xmalloc((size_t)m->nf * sizeof *comp);
-    comp_info *info = xmalloc((size_t)m->nf * sizeof *info);
-    if (!comp || !info) { free(comp); free(info); emap_free(&e); return nomem(err, "components"); }
-    if ((rc = comp_stats(w, &e, comp, info, err)) != CG_OK) goto out;
     double tot_area = 0, tot_vol = 0, best = -1;
     uint32_t largest = NONE;
     for (uint32_t f = 0; f < m->nf; f++)
@@ -992,13 +1011,12 @@ out:
 static cg_result orient_outward(work *w, uint32_t *flipped_comps, cg_error *err) {
     cg_mesh *m = w->m;
     emap e;
-    cg_result rc = emap_build(&e, w, err);
+    uint32_t *comp;
+    comp_info *info;
+    cg_result rc = components_of(w, &e, &comp, &info, "outward", err);
     if (rc != CG_OK) return rc;
-    uint32_t *comp = xmalloc((size_t)m->nf * sizeof *comp);
-    comp_info *info = xmalloc((size_t)m->nf * sizeof *info);
-    if (!comp || !info) { free(comp); free(info); emap_free(&e); return nomem(err, "outward"); }
     uint32_t n = 0;
-    if ((rc = comp_stats(w, &e, comp, info, err)) == CG_OK) {
+    {
         /* an open component must enclose something to have an inside:
          * |volume| against area^1.5 (a hemisphere gives 0.1) */
         for (uint32_t f = 0; f < m->nf; f++)

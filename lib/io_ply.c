@@ -81,32 +81,35 @@ typedef struct ply_reader {
 
 static const char *src_name(const char *src) { return src ? src : "<ply>"; }
 
-static cg_result fail_line(ply_reader *r, const uint8_t *at, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static cg_result fail_line(ply_reader *r, const uint8_t *at, const char *fmt, ...) {
+/* "src: line N: what" for text, "src: byte N: what" for binary data. */
+static cg_result vfail(ply_reader *r, const uint8_t *at, int by_byte, const char *fmt, va_list ap) {
     char what[400];
-    va_list ap;
-    va_start(ap, fmt);
     vsnprintf(what, sizeof what, fmt, ap);
-    va_end(ap);
+    if (by_byte)
+        return cg_error_set(r->err, CG_ERR_PARSE, "%s: byte %zu: %s", src_name(r->src), (size_t)(at - r->buf), what);
     return cg_error_set(r->err, CG_ERR_PARSE, "%s: line %lu: %s", src_name(r->src), cg_line_of(r->buf, at), what);
 }
 
-static cg_result fail_byte(ply_reader *r, const uint8_t *at, const char *fmt, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
+#define PLY_PRINTF __attribute__((format(printf, 3, 4)))
+#else
+#define PLY_PRINTF
 #endif
-    ;
-static cg_result fail_byte(ply_reader *r, const uint8_t *at, const char *fmt, ...) {
-    char what[400];
+static cg_result fail_line(ply_reader *r, const uint8_t *at, const char *fmt, ...) PLY_PRINTF;
+static cg_result fail_byte(ply_reader *r, const uint8_t *at, const char *fmt, ...) PLY_PRINTF;
+static cg_result fail_line(ply_reader *r, const uint8_t *at, const char *fmt, ...) {
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(what, sizeof what, fmt, ap);
+    cg_result rc = vfail(r, at, 0, fmt, ap);
     va_end(ap);
-    return cg_error_set(r->err, CG_ERR_PARSE, "%s: byte %zu: %s", src_name(r->src), (size_t)(at - r->buf), what);
+    return rc;
+}
+static cg_result fail_byte(ply_reader *r, const uint8_t *at, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    cg_result rc = vfail(r, at, 1, fmt, ap);
+    va_end(ap);
+    return rc;
 }
 
 /* Either message style, by format. */
