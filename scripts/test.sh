@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-(cd build && ctest --output-on-failure -j"$(nproc)")
+(cd build && ctest --output-on-failure --no-tests=error -j"$(nproc)")
 if [ -x tests/fuzz/run.sh ] || [ -f tests/fuzz/run.sh ]; then
   bash tests/fuzz/run.sh "${CG_FUZZ_SECONDS:-15}"
 fi
