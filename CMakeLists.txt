@@ -53,6 +53,9 @@ endif()
 # ---- commands ----------------------------------------------------------------
 add_library(cg_cli STATIC commands/cli.c)
 target_link_libraries(cg_cli PUBLIC cg)
+if(TARGET cg_bridge)
+  target_link_libraries(cg_cli PUBLIC cg_bridge) # cli_read_options: the Draco decoder
+endif()
 file(GLOB CG_COMMANDS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/commands/cg-*.c)
 set(CG_COMMAND_TARGETS)
 foreach(src ${CG_COMMANDS})

@@ -21,7 +21,8 @@ int main(int argc, char **argv) {
         cg_mesh m;
         cg_error err = {0};
         cg_report r;
-        if (cg_read_file(path, c.in_format, &m, &err) != CG_OK) {
+        cg_read_options ropt = cli_read_options();
+        if (cg_read_file_opts(path, c.in_format, &ropt, &m, &err) != CG_OK) {
             cli_error(&c, "%s", err.msg);
             status = CG_EXIT_INPUT;
             continue;

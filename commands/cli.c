@@ -8,6 +8,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#ifdef CG_HAVE_DRACO
+#include "cg_draco.h"
+#endif
+
 static void vreport(const cli *c, const char *fmt, va_list ap) {
     fprintf(stderr, "%s: ", c->prog);
     vfprintf(stderr, fmt, ap);
@@ -73,7 +77,7 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
             fputs(c->usage, stdout);
             fputs("\nCommon options:\n"
                   "  -o FILE        write to FILE ('-' = stdout; default stdout)\n"
-                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off)\n"
+                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off, glb, gltf)\n"
                   "  -i NAME        input format, when the bytes cannot tell\n"
                   "  --json         machine-readable output on stdout\n"
                   "  -q, --quiet    no progress or notes on stderr\n"
@@ -114,12 +118,21 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
     c->progress = !c->quiet && isatty(2);
 }
 
+cg_read_options cli_read_options(void) {
+    cg_read_options o = {0};
+#ifdef CG_HAVE_DRACO
+    o.draco_decode = cg_draco_decode;
+#endif
+    return o;
+}
+
 int cli_read(const cli *c, const char *path, cg_mesh *m) {
     cg_error err = {0};
+    cg_read_options ro = cli_read_options();
     if (!path) path = "-";
     if (!strcmp(path, "-") && isatty(0))
         cli_usage_error(c, "no input file given and stdin is a terminal");
-    if (cg_read_file(path, c->in_format, m, &err) != CG_OK) {
+    if (cg_read_file_opts(path, c->in_format, &ro, m, &err) != CG_OK) {
         cli_error(c, "%s", err.msg);
         exit(CG_EXIT_INPUT);
     }

@@ -49,6 +49,9 @@ int cli_usage_error(const cli *c, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+/* Reader options for commands: the defaults plus, when cg is built with
+ * the Draco bridge, the Draco decoder (.drc and glTF Draco primitives). */
+cg_read_options cli_read_options(void);
 /* Read input i ("-" when absent) or exit 3 with the reader's message. */
 int cli_read(const cli *c, const char *path, cg_mesh *m);
 /* Write the mesh to -o (stdout when absent) or exit 4. */

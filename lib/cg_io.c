@@ -26,6 +26,11 @@ static const cg_format formats[] = {
      cg_read_stl, cg_write_stl},
     {"off", "off coff noff", "Object File Format (OFF, COFF, NOFF)", cg_probe_off, cg_read_off,
      cg_write_off},
+    {"glb", "glb", "glTF 2.0 binary: read: default scene flattened, instances applied, KHR_draco_mesh_compression "
+     "with the Draco bridge; write: one mesh", cg_probe_gltf, cg_read_gltf, cg_write_glb},
+    {"gltf", "gltf", "glTF 2.0 JSON (external or data: buffers); as glb, written with a data: URI", cg_probe_gltf,
+     cg_read_gltf, cg_write_gltf},
+    {"drc", "drc", "Draco compressed mesh (read only, needs the Draco bridge)", cg_probe_drc, cg_read_drc, NULL},
     {NULL, NULL, NULL, NULL, NULL, NULL},
 };
 
@@ -141,10 +146,12 @@ void cg_file_release(uint8_t *data, size_t size, int mapped) {
     else free(data);
 }
 
-/* The driver's reader with options; strict drivers outside the four fall
- * back to their plain read. */
+/* The driver's reader with options: glTF and Draco always take them (the
+ * Draco hook); the others only for allow_nonfinite, else their plain read. */
 static cg_result read_with(const cg_format *f, const uint8_t *buf, size_t n, const char *src,
                            const cg_read_options *opt, cg_mesh *out, cg_error *err) {
+    if (f->read == cg_read_gltf) return cg_read_gltf_opts(buf, n, src, opt, out, err);
+    if (f->read == cg_read_drc) return cg_read_drc_opts(buf, n, src, opt, out, err);
     if (!opt || !opt->allow_nonfinite) return f->read(buf, n, src, out, err);
     if (f->read == cg_read_obj) return cg_read_obj_opts(buf, n, src, opt, out, err);
     if (f->read == cg_read_ply) return cg_read_ply_opts(buf, n, src, opt, out, err);
@@ -175,7 +182,7 @@ cg_result cg_read_memory_opts(const uint8_t *buf, size_t n, const char *src, con
             if (byext && byext->probe(buf, n, n) > 0) f = byext;
         }
         if (!f)
-            return cg_error_set(err, CG_ERR_PARSE, "%s: byte 0: not a mesh format cg can read (OBJ, PLY, STL, OFF)",
+            return cg_error_set(err, CG_ERR_PARSE, "%s: byte 0: not a mesh format cg can read (OBJ, PLY, STL, OFF, glTF, Draco)",
                                 src);
     }
     cg_result r = read_with(f, buf, n, src, opt, out, err);
@@ -231,6 +238,9 @@ static cg_result pick_writer(const char *path, const char *format, const cg_writ
     } else {
         *f = cg_format_by_name("ply"); /* the stream format between cg commands */
     }
+    if (!(*f)->write)
+        return cg_error_set(err, CG_ERR_UNSUPPORTED, "%s: cg reads %s but cannot write it", path ? path : "<stdout>",
+                            (*f)->name);
     if (variant) {
         if (!strcasecmp(variant, "ascii")) o->ascii = 1;
         if (!strcasecmp(variant, "be")) o->big_endian = 1;

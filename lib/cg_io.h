@@ -1,4 +1,4 @@
-/* cg_io.h - format drivers: OBJ, PLY, STL, OFF, over files and streams.
+/* cg_io.h - format drivers: OBJ, PLY, STL, OFF, glTF, Draco, over files and streams.
  *
  * A driver table in the manner of GDAL: each driver has a name, extensions,
  * a magic-byte probe and read/write functions.  Reading always parses from
@@ -47,7 +47,21 @@ typedef struct cg_read_options {
      * colours stay strict).  For repair tools that then drop the faces that
      * use such vertices; everything else wants the default. */
     int allow_nonfinite;
+    /* Draco decoder for .drc input and glTF KHR_draco_mesh_compression
+     * primitives; NULL (lib/ alone) makes both a clear error.  The Draco
+     * bridge provides cg_draco_decode (bridge/cg_draco.h); commands get it
+     * through cli_read_options().  It decodes the Draco bitstream buf[0..n)
+     * into out (triangles; positions, and normals/uvs/colours when found)
+     * and fails with "no faces" on a point cloud.  ids says which Draco
+     * attribute (by unique id) holds each CG_DRACO_* semantic, -1 = none
+     * (a glTF primitive's "attributes" map); ids NULL means "by type" (a
+     * .drc file: the first POSITION, NORMAL, TEX_COORD, COLOR attribute). */
+    cg_result (*draco_decode)(const uint8_t *buf, size_t n, const char *src, const int32_t *ids,
+                              cg_mesh *out, cg_error *err);
 } cg_read_options;
+
+/* Index of each semantic in cg_read_options.draco_decode's ids. */
+enum { CG_DRACO_POSITION, CG_DRACO_NORMAL, CG_DRACO_TEXCOORD, CG_DRACO_COLOR, CG_DRACO_NSEM };
 
 typedef struct cg_format {
     const char *name;        /* "ply", "obj", "stl", "off", ... */
@@ -98,10 +112,16 @@ cg_result cg_read_obj(const uint8_t *buf, size_t n, const char *src, cg_mesh *ou
 cg_result cg_read_ply(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
 cg_result cg_read_stl(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
 cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+cg_result cg_read_gltf(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+cg_result cg_read_drc(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
 cg_result cg_write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_stl(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_off(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+/* glTF 2.0: one mesh, one node, one triangle primitive; .glb (binary) or
+ * .gltf (JSON with the buffer as a base64 data: URI). */
+cg_result cg_write_glb(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+cg_result cg_write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 /* Drivers with reader options (opt NULL = defaults = cg_read_obj etc.). */
 cg_result cg_read_obj_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
                            cg_mesh *out, cg_error *err);
@@ -111,10 +131,19 @@ cg_result cg_read_stl_opts(const uint8_t *buf, size_t n, const char *src, const 
                            cg_mesh *out, cg_error *err);
 cg_result cg_read_off_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
                            cg_mesh *out, cg_error *err);
+/* glTF 2.0 (.gltf with external or data: buffers, .glb): the default
+ * scene flattened into world space; see lib/io_gltf.c and cg(7). */
+cg_result cg_read_gltf_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                            cg_mesh *out, cg_error *err);
+/* Draco .drc through opt->draco_decode (an error without it). */
+cg_result cg_read_drc_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err);
 int cg_probe_obj(const uint8_t *buf, size_t n, size_t total);
 int cg_probe_ply(const uint8_t *buf, size_t n, size_t total);
 int cg_probe_stl(const uint8_t *buf, size_t n, size_t total);
 int cg_probe_off(const uint8_t *buf, size_t n, size_t total);
+int cg_probe_gltf(const uint8_t *buf, size_t n, size_t total);
+int cg_probe_drc(const uint8_t *buf, size_t n, size_t total);
 
 #ifdef __cplusplus
 }

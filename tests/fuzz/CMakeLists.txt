@@ -19,7 +19,7 @@ target_compile_options(cg_fuzzlib PRIVATE ${CG_FUZZ_FLAGS} -fsanitize=fuzzer-no-
 target_link_libraries(cg_fuzzlib PUBLIC m Threads::Threads)
 
 set(CG_FUZZERS)
-foreach(fmt ply obj stl off)
+foreach(fmt ply obj stl off glb)
   add_executable(fuzz_${fmt} fuzz_${fmt}.c)
   target_compile_options(fuzz_${fmt} PRIVATE ${CG_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(fuzz_${fmt} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -10,13 +10,13 @@
 #
 # Environment: CG_FUZZ_BUILD (build dir, default <repo>/build-fuzz),
 # CG_FUZZ_CC (default clang-14, else clang), CG_FUZZ_TARGETS (default
-# "ply obj stl off"), CG_DATA (corpus root).
+# "ply obj stl off glb"), CG_DATA (corpus root).
 set -u
 secs=${1:-20}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${CG_FUZZ_BUILD:-$root/build-fuzz}
 data=${CG_DATA:-$root/../shared/data}
-targets=${CG_FUZZ_TARGETS:-"ply obj stl off"}
+targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb"}
 cc=${CG_FUZZ_CC:-}
 if [ -z "$cc" ]; then
   if command -v clang-14 >/dev/null 2>&1; then cc=clang-14

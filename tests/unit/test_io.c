@@ -10,7 +10,7 @@
 static void test_table(void) {
     int n = 0;
     for (const cg_format *f = cg_formats(); f->name; f++) n++;
-    CHECK_EQ(n, 4);
+    CHECK_EQ(n, 7); /* ply obj stl off glb gltf drc */
     CHECK(cg_format_by_name("ply") && !strcmp(cg_format_by_name("ply-ascii")->name, "ply"));
     CHECK(cg_format_by_name("ply-be") != NULL);
     CHECK(cg_format_by_name("stl-ascii") != NULL);

@@ -1,0 +1,138 @@
+/* cg_draco.cpp - see cg_draco.h. */
+#include "cg_draco.h"
+
+#include <draco/compression/decode.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <new>
+
+namespace {
+
+using draco::GeometryAttribute;
+
+/* Copy attribute att (k components wanted, missing ones filled from fill)
+ * per point into dst[np * k]. */
+bool copy_attribute(const draco::PointAttribute *att, uint32_t np, int k, const float *fill, float *dst) {
+    float v[4];
+    int have = att->num_components() < k ? att->num_components() : k;
+    for (uint32_t p = 0; p < np; p++) {
+        draco::AttributeValueIndex ai = att->mapped_index(draco::PointIndex(p));
+        if (ai.value() >= att->size()) return false;
+        if (!att->ConvertValue<float>(ai, (int8_t)have, v)) return false;
+        for (int c = have; c < k; c++) v[c] = fill[c];
+        std::memcpy(dst + (size_t)p * k, v, (size_t)k * sizeof(float));
+    }
+    return true;
+}
+
+/* Integer colours mean [0, max]: Draco's ConvertValue only normalises when
+ * the attribute says so, glTF and .drc colours often do not. */
+float colour_scale(const draco::PointAttribute *att) {
+    if (att->normalized()) return 1.0f;
+    switch (att->data_type()) {
+    case draco::DT_UINT8: return 1.0f / 255.0f;
+    case draco::DT_UINT16: return 1.0f / 65535.0f;
+    case draco::DT_UINT32: return 1.0f / 4294967295.0f;
+    default: return 1.0f;
+    }
+}
+
+cg_result decode(const uint8_t *buf, size_t n, const char *src, const int32_t *ids, cg_mesh *out, cg_error *err) {
+    draco::DecoderBuffer db;
+    db.Init(reinterpret_cast<const char *>(buf), n);
+    auto type = draco::Decoder::GetEncodedGeometryType(&db);
+    if (!type.ok())
+        return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: %s", src, type.status().error_msg());
+    if (type.value() != draco::TRIANGULAR_MESH) {
+        /* say how many points the cloud has: it is a clearer message */
+        draco::DecoderBuffer pb;
+        pb.Init(reinterpret_cast<const char *>(buf), n);
+        draco::Decoder pd;
+        auto pc = pd.DecodePointCloudFromBuffer(&pb);
+        if (pc.ok())
+            return cg_error_set(err, CG_ERR_PARSE, "%s: Draco point cloud (%u points, no faces): not a mesh", src,
+                                (unsigned)pc.value()->num_points());
+        return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: not a triangle mesh (no faces)", src);
+    }
+    draco::Decoder dec;
+    auto res = dec.DecodeMeshFromBuffer(&db);
+    if (!res.ok()) return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: %s", src, res.status().error_msg());
+    const draco::Mesh &m = *res.value();
+    uint32_t np = m.num_points(), nf = m.num_faces();
+    if (nf == 0) return cg_error_set(err, CG_ERR_PARSE, "%s: Draco mesh with %u points and no faces", src, np);
+    if (nf > UINT32_MAX / 3) return cg_error_set(err, CG_ERR_UNSUPPORTED, "%s: Draco: %u faces: too many", src, nf);
+
+    static const GeometryAttribute::Type types[CG_DRACO_NSEM] = {GeometryAttribute::POSITION, GeometryAttribute::NORMAL,
+                                                                 GeometryAttribute::TEX_COORD, GeometryAttribute::COLOR};
+    static const char *const names[CG_DRACO_NSEM] = {"POSITION", "NORMAL", "TEX_COORD", "COLOR"};
+    const draco::PointAttribute *att[CG_DRACO_NSEM];
+    for (int s = 0; s < CG_DRACO_NSEM; s++) {
+        if (!ids) {
+            att[s] = m.GetNamedAttribute(types[s]);
+        } else if (ids[s] < 0) {
+            att[s] = nullptr;
+        } else if (!(att[s] = m.GetAttributeByUniqueId((uint32_t)ids[s]))) {
+            return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: no attribute with unique id %d (for %s)", src,
+                                (int)ids[s], names[s]);
+        }
+    }
+    if (!att[CG_DRACO_POSITION]) return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: no POSITION attribute", src);
+    if (att[CG_DRACO_POSITION]->num_components() != 3)
+        return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: POSITION has %d components, 3 needed", src,
+                            (int)att[CG_DRACO_POSITION]->num_components());
+
+    unsigned flags = (att[CG_DRACO_NORMAL] ? CG_ATTR_NORMAL : 0) | (att[CG_DRACO_TEXCOORD] ? CG_ATTR_UV : 0) |
+                     (att[CG_DRACO_COLOR] ? CG_ATTR_COLOR : 0);
+    cg_result r = cg_mesh_alloc(out, np, flags, nf, 3 * nf, 0, err);
+    if (r != CG_OK) return r;
+    static const float zero[4] = {0, 0, 0, 0}, opaque[4] = {0, 0, 0, 1};
+    float *dst[CG_DRACO_NSEM] = {out->pos, out->nrm, out->uv, out->col};
+    static const int comps[CG_DRACO_NSEM] = {3, 3, 2, 4};
+    for (int s = 0; s < CG_DRACO_NSEM; s++) {
+        if (!att[s]) continue;
+        if (!copy_attribute(att[s], np, comps[s], s == CG_DRACO_COLOR ? opaque : zero, dst[s])) {
+            cg_mesh_free(out);
+            return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: %s attribute values cannot be read", src, names[s]);
+        }
+    }
+    if (out->col) {
+        float k = colour_scale(att[CG_DRACO_COLOR]);
+        int nc = att[CG_DRACO_COLOR]->num_components();
+        for (size_t i = 0; i < (size_t)np; i++)
+            for (int c = 0; c < (nc < 4 ? nc : 4); c++) out->col[4 * i + c] *= k;
+    }
+    for (uint32_t f = 0; f < nf; f++) {
+        const draco::Mesh::Face &face = m.face(draco::FaceIndex(f));
+        for (int c = 0; c < 3; c++) {
+            uint32_t v = face[c].value();
+            if (v >= np) {
+                cg_mesh_free(out);
+                return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: face %u has point %u out of range (%u points)", src,
+                                    f, v, np);
+            }
+            out->corners[3 * (size_t)f + c] = v;
+        }
+    }
+    return CG_OK;
+}
+
+} // namespace
+
+extern "C" cg_result cg_draco_decode(const uint8_t *buf, size_t n, const char *src, const int32_t *ids, cg_mesh *out,
+                                     cg_error *err) {
+    cg_mesh_init(out);
+    try {
+        return decode(buf, n, src, ids, out, err);
+    } catch (const std::bad_alloc &) {
+        cg_mesh_free(out);
+        return cg_error_set(err, CG_ERR_NOMEM, "%s: Draco: out of memory", src);
+    } catch (const std::exception &e) {
+        cg_mesh_free(out);
+        return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: %s", src, e.what());
+    } catch (...) {
+        cg_mesh_free(out);
+        return cg_error_set(err, CG_ERR_PARSE, "%s: Draco: decoder failed", src);
+    }
+}

@@ -1,0 +1,148 @@
+/* test_draco.c - the Draco bridge (bridge/cg_draco.h) through the readers:
+ * .drc files and the KHR_draco_mesh_compression glTF primitive decode to
+ * the counts MANIFEST.metrics.json lists; point clouds and damaged
+ * bitstreams fail with an error. */
+#include "cg_io.h"
+#include "test.h"
+
+#include <float.h>
+#include <stdint.h>
+
+#ifndef CG_HAVE_DRACO
+int main(void) {
+    printf("Draco bridge not built: skipped\n");
+    return 0;
+}
+#else
+#include "cg_draco.h"
+
+static const cg_read_options ro = {.draco_decode = cg_draco_decode};
+
+typedef struct expect {
+    const char *file;
+    uint32_t nv, nf;
+    int nrm, uv;
+} expect;
+
+static const expect meshes[] = {
+    {"formats/gltf/Box_Draco.glb", 24, 12, 1, 0},
+    {"formats/draco/cube_att.drc", 24, 12, 1, 1},
+    {"formats/draco/bunny_gltf.drc", 34834, 69451, 1, 0},
+    {"formats/draco/test_nm.obj.edgebreaker.cl10.2.2.drc", 99, 170, 1, 0},
+    {"more/formats/draco/test_nm.obj.sequential.1.1.0.drc", 97, 170, 1, 0},
+    {"more/formats/draco/car.drc", 1856, 1744, 1, 1},
+    {"more/formats/draco/octagon_preserved.drc", 16, 6, 0, 0},
+    {"more/formats/draco/cube_att.obj.edgebreaker.cl4.2.2.drc", 24, 12, 1, 1},
+};
+
+static void test_counts(void) {
+    for (size_t i = 0; i < sizeof meshes / sizeof meshes[0]; i++) {
+        const expect *e = &meshes[i];
+        const char *p = t_data(e->file);
+        if (!p) { fprintf(stderr, "   %s: not in the corpus, skipped\n", e->file); continue; }
+        cg_mesh m;
+        cg_error err = {0};
+        if (cg_read_file_opts(p, NULL, &ro, &m, &err) != CG_OK) {
+            fprintf(stderr, "   %s: %s\n", e->file, err.msg);
+            CHECK(0);
+            continue;
+        }
+        CHECK_EQ(m.nv, e->nv);
+        CHECK_EQ(m.nf, e->nf);
+        CHECK_EQ(m.nrm != NULL, e->nrm);
+        CHECK_EQ(m.uv != NULL, e->uv);
+        cg_mesh_free(&m);
+    }
+}
+
+/* Box_Draco is the unit cube centred at the origin. */
+static void test_box(void) {
+    const char *p = t_data("formats/gltf/Box_Draco.glb");
+    if (!p) return;
+    cg_mesh m;
+    cg_error err = {0};
+    REQUIRE(cg_read_file_opts(p, NULL, &ro, &m, &err) == CG_OK);
+    float lo = FLT_MAX, hi = -FLT_MAX;
+    for (uint32_t i = 0; i < 3 * m.nv; i++) {
+        if (m.pos[i] < lo) lo = m.pos[i];
+        if (m.pos[i] > hi) hi = m.pos[i];
+    }
+    CHECK_NEAR(lo, -0.5, 1e-3);
+    CHECK_NEAR(hi, 0.5, 1e-3);
+    for (uint32_t v = 0; v < m.nv; v++) {
+        const float *n = m.nrm + 3 * v;
+        CHECK_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1, 1e-3);
+    }
+    cg_mesh_free(&m);
+}
+
+/* cube_att.drc decodes to the positions of its OBJ source (within quantisation). */
+static void test_cube_matches_obj(void) {
+    const char *pd = t_data("formats/draco/cube_att.drc"), *po = t_data("formats/draco/cube_att.obj");
+    if (!pd || !po) return;
+    cg_mesh d, o;
+    cg_error err = {0};
+    REQUIRE(cg_read_file_opts(pd, NULL, &ro, &d, &err) == CG_OK);
+    REQUIRE(cg_read_file(po, NULL, &o, &err) == CG_OK);
+    int all = 1;
+    for (uint32_t v = 0; v < d.nv; v++) {
+        double best = 1e30;
+        for (uint32_t w = 0; w < o.nv; w++) {
+            double s = 0;
+            for (int c = 0; c < 3; c++) s += (d.pos[3 * v + c] - o.pos[3 * w + c]) * (d.pos[3 * v + c] - o.pos[3 * w + c]);
+            if (s < best) best = s;
+        }
+        all &= best < 1e-4;
+    }
+    CHECK(all);
+    cg_mesh_free(&d);
+    cg_mesh_free(&o);
+}
+
+static void test_errors(void) {
+    const char *pcs[] = {"formats/draco/pc_color.drc", "more/formats/draco/pc_kd_color.drc"};
+    cg_mesh m;
+    cg_error err = {0};
+    for (int i = 0; i < 2; i++) {
+        const char *p = t_data(pcs[i]);
+        if (!p) continue;
+        CHECK(cg_read_file_opts(p, NULL, &ro, &m, &err) == CG_ERR_PARSE);
+        CHECK(strstr(err.msg, "no faces") != NULL);
+        CHECK(m.pos == NULL);
+    }
+    /* truncated and damaged bitstreams: an error or a valid mesh, never a crash */
+    const char *p = t_data("formats/draco/cube_att.drc");
+    if (!p) return;
+    FILE *f = fopen(p, "rb");
+    REQUIRE(f);
+    uint8_t buf[4096];
+    size_t n = fread(buf, 1, sizeof buf, f);
+    fclose(f);
+    int fails = 0;
+    for (size_t k = 5; k < n; k++) {
+        cg_result r = cg_read_memory_opts(buf, k, "t.drc", "drc", &ro, &m, &err);
+        fails += r != CG_OK;
+        if (r == CG_OK) cg_mesh_free(&m);
+    }
+    CHECK(fails > 0);
+    uint8_t h[4096];
+    uint32_t seed = 7;
+    for (int it = 0; it < 500; it++) {
+        memcpy(h, buf, n);
+        seed = seed * 1103515245u + 12345u;
+        h[5 + (seed >> 8) % (n - 5)] ^= (uint8_t)(1u << ((seed >> 20) & 7));
+        if (cg_read_memory_opts(h, n, "t.drc", "drc", &ro, &m, &err) == CG_OK) cg_mesh_free(&m);
+    }
+    /* the glTF names the Draco attribute ids: a wrong one is an error */
+    CHECK(cg_draco_decode(buf, n, "t.drc", (const int32_t[]){99, -1, -1, -1}, &m, &err) == CG_ERR_PARSE);
+    CHECK(strstr(err.msg, "unique id 99") != NULL);
+}
+
+int main(void) {
+    RUN(test_counts);
+    RUN(test_box);
+    RUN(test_cube_matches_obj);
+    RUN(test_errors);
+    return TEST_RESULT();
+}
+#endif
