@@ -8,41 +8,55 @@
 #include "cg_he.h"
 #include "cg_he_edit.h"
 #include "cg_geom.h"
+#include "cg_alloc_internal.h"
 
 #include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
+#include <stdint.h>
 
 #define NONE CG_HE_NONE
 
-/* Large work arrays: ask for transparent huge pages, since first-touch page
- * faults were ~10% of the run on the dragon (as in cg_he.c). */
-static void *big_alloc(size_t bytes) {
-#if defined(MADV_HUGEPAGE)
-    if (bytes >= ((size_t)4 << 20)) {
-        void *p = NULL;
-        size_t huge = (size_t)2 << 20, n = (bytes + huge - 1) / huge * huge;
-        if (posix_memalign(&p, huge, n) != 0) return NULL;
-        madvise(p, n, MADV_HUGEPAGE); /* advice only */
-        return p;
-    }
+/* The collapse loops walk edges in cost order, i.e. all over the mesh:
+ * they wait on memory, so they ask for the next candidates' data early. */
+#if defined(__GNUC__)
+#define PREFETCH(p) __builtin_prefetch(p)
+#else
+#define PREFETCH(p) ((void)0)
 #endif
-    return malloc(bytes ? bytes : 1);
+
+/* Work arrays.  The first touch of a fresh 4 KiB page costs ~15-30 us on
+ * the machines cg runs on, a 2 MiB huge page about 0.2 ms (see
+ * cg_alloc_internal.h), and page faults were the larger part of the
+ * sloppy mode's time.  So every array past 256 KiB asks for huge pages,
+ * rounded up to cg_alloc_big's 4 MiB threshold: the unused tail is never
+ * touched, so it costs address space only. */
+static void *work_alloc(size_t bytes) {
+    const size_t min_huge = (size_t)4 << 20;
+    if (bytes >= ((size_t)256 << 10) && bytes < min_huge) bytes = min_huge;
+    return cg_alloc_big(bytes);
 }
 
-#ifdef CG_SIMPLIFY_TIMING /* developer aid: phase times on stderr */
+static void *work_calloc(size_t n, size_t size) {
+    if (size && n > SIZE_MAX / size) return NULL;
+    void *p = work_alloc(n * size);
+    if (p) memset(p, 0, n * size);
+    return p;
+}
+
+#ifdef CG_SIMPLIFY_TIMING /* developer aid: phase times on stderr (wall, process CPU) */
 #include <stdio.h>
 #include <time.h>
-static double tnow(void) { /* process CPU time: the machine is shared */
+static double tnow(clockid_t k) {
     struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    clock_gettime(k, &t);
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
-#define TMARK(name) do { double t_ = tnow(); fprintf(stderr, "  %-10s %.3f\n", name, t_ - tlast); tlast = t_; } while (0)
-#define TSTART double tlast = tnow()
+#define TMARK(name) do { double w_ = tnow(CLOCK_MONOTONIC), c_ = tnow(CLOCK_PROCESS_CPUTIME_ID); \
+    fprintf(stderr, "  %-10s %.3f %.3f\n", name, w_ - wlast, c_ - clast); wlast = w_; clast = c_; } while (0)
+#define TSTART double wlast = tnow(CLOCK_MONOTONIC), clast = tnow(CLOCK_PROCESS_CPUTIME_ID)
 #else
 #define TMARK(name) ((void)0)
 #define TSTART ((void)0)
@@ -168,7 +182,10 @@ static inline uint32_t origin(const cg_he *he, uint32_t h) { return he->to[h ^ 1
 static float edge_cost(const ctx *c, uint32_t e, double p[3], double *mean) {
     const cg_he *he = &c->he;
     uint32_t h = 2 * e, a = origin(he, h), b = he->to[h];
-    if (he->next[h] == NONE || (c->lock[a] && c->lock[b])) return FLT_MAX;
+    if (he->next[h] == NONE || (c->lock[a] && c->lock[b])) {
+        if (mean) *mean = DBL_MAX;
+        return FLT_MAX;
+    }
     quad Q = c->q[a];
     quad_add(&Q, &c->q[b]);
     double err = quad_place(&Q, c->pos + 3 * (size_t)a, c->pos + 3 * (size_t)b, c->lock[a], c->lock[b], p);
@@ -434,7 +451,7 @@ static cg_result triangulate(const cg_mesh *m, cg_mesh *t, cg_error *err) {
     if (ntri > UINT32_MAX / 3) return cg_error_set(err, CG_ERR_INVALID, "simplify: too many triangles");
     cg_result r = cg_mesh_copy(t, m, err);
     if (r) return r;
-    uint32_t *cn = malloc((size_t)(3 * ntri + 1) * sizeof *cn);
+    uint32_t *cn = work_alloc((size_t)(3 * ntri + 1) * sizeof *cn);
     uint32_t *gr = m->group ? malloc((size_t)(ntri + 1) * sizeof *gr) : NULL;
     uint32_t *ma = m->material ? malloc((size_t)(ntri + 1) * sizeof *ma) : NULL;
     if (!cn || (m->group && !gr) || (m->material && !ma)) {
@@ -500,8 +517,8 @@ static unsigned attr_flags(const cg_mesh *m) {
 static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
     const cg_mesh *m = c->m;
     const cg_he *he = &c->he;
-    uint32_t *remap = malloc((size_t)(m->nv + 1) * sizeof *remap);
-    uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
+    uint32_t *remap = work_alloc((size_t)(m->nv + 1) * sizeof *remap);
+    uint32_t *owner = work_alloc((size_t)(m->nv + 1) * sizeof *owner);
     if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
     for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
     uint32_t nf = 0;
@@ -622,16 +639,17 @@ typedef struct lean {
     uint32_t *remap;     /* nv: where a vertex went in this pass (itself if not) */
     uint8_t *eb;         /* 3 * nt: edge from corner k to k+1 has no twin */
     uint32_t *vorig;     /* nv: smallest mesh vertex of the class */
-    uint32_t *vmap;      /* mesh nv: welded vertex */
+    uint32_t *vmap;      /* mesh nv: welded vertex (until lean_compact renumbers them) */
     double *pos;         /* 3 * nv, centred */
     quad *q;
     uint32_t *stamp;
     uint8_t *lock;
+    uint8_t *side;       /* nv: half of the split for the collapse threads */
+    uint8_t *inner;      /* nv: all neighbours (at the start of the pass) on the same side */
     float *attr;
     uint32_t na;
-    uint32_t ne;         /* edges of the pass */
-    uint32_t *ec;        /* ne: corner (3t + k) of one end, in a face where it leads to the other */
-    float *cost;
+    uint32_t *key, *id;  /* 3 * nt: the pass's edges, see price_range */
+    uint32_t nkey[2];    /* edges priced by each thread */
     uint32_t pass;
     double center[3], diag, attr_w2, bnd_w, limit;
     int threads;
@@ -732,9 +750,22 @@ static int fan_boundary(const fan *F) {
 
 /* Boundary flags of every corner's edge; with check, also that each vertex
  * is manifold: every directed edge once, one fan. */
+/* inner[v]: do all v's neighbours lie on its side?  Then so do its
+ * neighbours all through the pass's threaded collapses, as a vertex only
+ * merges into one on its own side there. */
+static void mark_inner(lean *L, uint32_t v) {
+    uint8_t s = L->side[v];
+    for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
+        const uint32_t *e = L->adj + 3 * (size_t)i;
+        if (L->side[e[0]] != s || L->side[e[1]] != s) { L->inner[v] = 0; return; }
+    }
+    L->inner[v] = 1;
+}
+
 static void scan_range(lean *L, uint32_t lo, uint32_t hi, int *bad, int check) {
     fan F;
     for (uint32_t v = lo; v < hi && !*bad; v++) {
+        if (!check) mark_inner(L, v);
         if (fan_get(L, v, &F) > 64) {
             if (check) { *bad = 1; return; } /* huge fan: let the general engine judge it */
             for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
@@ -802,7 +833,10 @@ static double lattr_d2(const lean *L, uint32_t a, uint32_t b) { return attr_dist
 
 /* Price edge (a, b), c1 the corner of a in a face a -> b: as edge_cost. */
 static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, uint32_t c2, double p[3], double *mean) {
-    if (L->lock[a] && L->lock[b]) return FLT_MAX;
+    if (L->lock[a] && L->lock[b]) {
+        if (mean) *mean = DBL_MAX;
+        return FLT_MAX;
+    }
     quad Q = L->q[a];
     quad_add(&Q, &L->q[b]);
     double err = quad_place(&Q, L->pos + 3 * (size_t)a, L->pos + 3 * (size_t)b, L->lock[a], L->lock[b], p);
@@ -820,11 +854,47 @@ static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, uint3
     return err < FLT_MAX ? (float)err : FLT_MAX;
 }
 
-static void lcosts_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
+/* Price the pass's edges among corners [lo, hi): each interior edge once
+ * (from its lower end), each boundary edge from its only face.  From
+ * key[lo], id[lo] on, writes the sort key (the cost's float bits: costs
+ * are >= 0, so they sort as integers) and the corner that names the edge
+ * (3t + k, the edge's lower end, leading to the other); edges that cannot
+ * go are left out.  The sort reads bits 10 and up of the key; the two
+ * lowest tell the collapse threads the side of a and whether the collapse
+ * may reach beyond it (lean_run).  The count goes to nkey[0] or, for the
+ * upper half of a split loop, nkey[1]. */
+static void price_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
     (void)bad;
     double p[3];
-    for (uint32_t e = lo; e < hi; e++)
-        L->cost[e] = lean_cost(L, L->tri[L->ec[e]], L->tri[lnext(L->ec[e])], L->ec[e], NONE - 1, p, NULL);
+    uint32_t n = lo;
+    for (uint32_t c = lo; c < hi; c++) {
+        uint32_t a = L->tri[c], b = L->tri[lnext(c)];
+        if (!(a < b || L->eb[c])) continue;
+        float k = lean_cost(L, a, b, c, NONE - 1, p, NULL);
+        if (!(k < FLT_MAX)) continue;
+        uint32_t bits;
+        memcpy(&bits, &k, sizeof bits);
+        uint32_t across = L->side[a] != L->side[b] || !L->inner[a] || !L->inner[b];
+        L->key[n] = (bits & ~3u) | L->side[a] | across << 1;
+        L->id[n++] = c;
+    }
+    L->nkey[lo != 0] = n - lo;
+}
+
+/* Price every edge (on two threads) and sort them by cost into key, id;
+ * returns how many. */
+static uint32_t lean_price(lean *L, uint32_t *tk, uint32_t *ti) {
+    uint32_t nc = 3 * L->nt, half = nc / 2;
+    L->nkey[0] = L->nkey[1] = 0;
+    lparallel(L, nc, price_range);
+    uint32_t n = L->nkey[0];
+    if (L->nkey[1]) { /* close the gap between the halves */
+        memmove(L->key + n, L->key + half, L->nkey[1] * sizeof *L->key);
+        memmove(L->id + n, L->id + half, L->nkey[1] * sizeof *L->id);
+        n += L->nkey[1];
+    }
+    radix_sort(L->key, L->id, tk, ti, n);
+    return n;
 }
 
 static int fan_flips_lean(const lean *L, const fan *F, uint32_t v, const double p[3], uint32_t f1, uint32_t f2) {
@@ -921,20 +991,6 @@ static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const
     p1[0] = p[0]; p1[1] = p[1]; p1[2] = p[2];
 }
 
-/* Edges of the pass: each interior edge once (from its lower end), each
- * boundary edge from its only face. */
-static void lean_edges(lean *L) {
-    uint32_t n = 0;
-    for (uint32_t c = 0; c < 3 * L->nt; c++) {
-        uint32_t a = L->tri[c], b = L->tri[lnext(c)];
-        if (a < b || L->eb[c]) {
-            L->ec[n] = c;
-            n++;
-        }
-    }
-    L->ne = n;
-}
-
 /* Drop dead triangles. */
 static void lean_compact(lean *L) {
     for (uint32_t i = 0; i < 3 * L->nt; i++) L->tri[i] = L->remap[L->tri[i]];
@@ -951,12 +1007,38 @@ static void lean_compact(lean *L) {
         n++;
     }
     L->nt = n;
+    /* Once half the vertices are gone, renumber the rest (in order, so
+     * in place): the per-pass loops over vertices shrink with the mesh. */
+    uint32_t *map = L->remap, nv = 0;
+    for (uint32_t v = 0; v < L->nv; v++) map[v] = NONE;
+    for (uint32_t i = 0; i < 3 * n; i++) map[L->tri[i]] = 0;
+    for (uint32_t v = 0; v < L->nv; v++) nv += map[v] == 0;
+    if (nv > L->nv / 2) {
+        for (uint32_t v = 0; v < L->nv; v++) map[v] = v;
+        return;
+    }
+    nv = 0;
+    for (uint32_t v = 0; v < L->nv; v++) {
+        if (map[v] == NONE) continue;
+        map[v] = nv;
+        memmove(L->pos + 3 * (size_t)nv, L->pos + 3 * (size_t)v, 3 * sizeof *L->pos);
+        L->q[nv] = L->q[v];
+        L->lock[nv] = L->lock[v];
+        L->side[nv] = L->side[v];
+        L->vorig[nv] = L->vorig[v];
+        L->stamp[nv] = 0;
+        nv++;
+    }
+    for (uint32_t i = 0; i < 3 * n; i++) L->tri[i] = map[L->tri[i]];
+    for (uint32_t v = 0; v < nv; v++) map[v] = v;
+    L->nv = nv;
 }
 
 static void lean_free(lean *L) {
     free(L->tri); free(L->tc); free(L->tf); free(L->off); free(L->adj); free(L->eb);
     free(L->vorig); free(L->vmap); free(L->pos); free(L->q); free(L->stamp); free(L->lock);
-    free(L->attr); free(L->ec); free(L->cost); free(L->remap);
+    free(L->side); free(L->inner);
+    free(L->attr); free(L->remap);
 }
 
 static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
@@ -965,8 +1047,8 @@ static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
     uint32_t nf = L->nt;
     if (!L->na) /* corners were not followed: each names its class's vertex */
         for (uint32_t c = 0; c < 3 * nf; c++) L->tc[c] = L->vorig[L->tri[c]];
-    uint32_t *remap = malloc((size_t)(m->nv + 1) * sizeof *remap);
-    uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
+    uint32_t *remap = work_alloc((size_t)(m->nv + 1) * sizeof *remap);
+    uint32_t *owner = work_alloc((size_t)(m->nv + 1) * sizeof *owner);
     if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
     for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
     for (uint32_t c = 0; c < 3 * nf; c++) owner[L->tc[c]] = L->tri[c];
@@ -1005,6 +1087,188 @@ static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
     return copy_tables(m, out, err);
 }
 
+/* ---- the collapses of a pass ------------------------------------------------
+ * One walk over the pass's sorted edges collapses the cheap ones whose
+ * ends are untouched in this pass.  With two threads each walks the list
+ * for the collapses on its side of a plane splitting the vertices in two
+ * halves: a collapse whose two ends and all their neighbours lie on its
+ * side reads and writes only that side's vertices, triangles and corners,
+ * so the threads never touch the same data.  The few edges near the plane
+ * are deferred to a serial walk after them, in cost order. */
+typedef struct lrun {
+    lean *L;
+    const uint32_t *list;  /* walk list[from, to), or the candidates [from, to) when NULL */
+    uint32_t from, to;
+    int side;              /* -1: serial; 0, 1: that side's collapses only, defer the border */
+    uint32_t budget;       /* stop once this many faces are gone */
+    uint32_t patience;     /* faces to remove before error_goal may stop the walk */
+    float error_goal;
+    uint32_t removed, done, end; /* end: the candidate the walk stopped at (to when it ran out) */
+    double max_cost;
+    uint32_t *deferred, ndeferred;
+} lrun;
+
+static void lean_run(lrun *R) {
+    lean *L = R->L;
+    const uint32_t *key = L->key, *id = L->id, *list = R->list, pass = L->pass;
+    fan fans[2];
+    enum { AHEAD = 8 }; /* prefetch distance, in candidates */
+#define CAND(j) (list ? list[j] : (j))
+    /* With a side, skip the other thread's edges by their key alone (bit 0:
+     * the side of the first end; bit 1: the collapse may reach across). */
+    uint32_t mask = R->side >= 0 ? 1u : 0u, mine = R->side >= 0 ? (uint32_t)R->side : 0u, pmask = 3 * mask;
+    for (uint32_t j = R->from; j < R->to && j < R->from + 2 * AHEAD; j++) PREFETCH(&L->tri[id[CAND(j)]]);
+    R->end = R->to;
+    for (uint32_t j = R->from; j < R->to; j++) {
+        uint32_t i = CAND(j);
+        float k;
+        memcpy(&k, &key[i], sizeof k);
+        if (R->removed >= R->budget || (k > R->error_goal && R->removed > R->patience)) { R->end = i; break; }
+        if ((key[i] & mask) != mine) continue;
+        if (j + 2 * AHEAD < R->to && (key[CAND(j + 2 * AHEAD)] & pmask) == mine)
+            PREFETCH(&L->tri[id[CAND(j + 2 * AHEAD)]]);
+        if (j + AHEAD < R->to && (key[CAND(j + AHEAD)] & pmask) == mine) {
+            uint32_t c = id[CAND(j + AHEAD)], x = L->tri[c], y = L->tri[lnext(c)];
+            PREFETCH(&L->stamp[x]);
+            PREFETCH(&L->stamp[y]);
+            PREFETCH(&L->off[x]);
+            PREFETCH(&L->off[y]);
+        }
+        if (j + AHEAD / 2 < R->to && (key[CAND(j + AHEAD / 2)] & pmask) == mine) {
+            /* then the ends' adjacency, unless they are taken */
+            uint32_t c = id[CAND(j + AHEAD / 2)], x = L->tri[c], y = L->tri[lnext(c)];
+            if (L->stamp[x] != pass && L->stamp[y] != pass) {
+                PREFETCH(&L->adj[3 * (size_t)L->off[x]]);
+                PREFETCH(&L->adj[3 * (size_t)L->off[y]]);
+                PREFETCH(&L->q[x]);
+                PREFETCH(&L->q[y]);
+                PREFETCH(&L->lock[x]);
+                PREFETCH(&L->lock[y]);
+            }
+        }
+        if (R->side >= 0 && (key[i] & 2)) { /* for the serial walk */
+            R->deferred[R->ndeferred++] = i;
+            continue;
+        }
+        /* the pass does not rewrite tri: an edge's ends are still there */
+        uint32_t a = L->tri[id[i]], b = L->tri[lnext(id[i])];
+        if (L->stamp[a] == pass || L->stamp[b] == pass) continue;
+        PREFETCH((const char *)&L->q[a] + 64);
+        PREFETCH((const char *)&L->q[b] + 64);
+        PREFETCH(&L->pos[3 * (size_t)a]);
+        PREFETCH(&L->pos[3 * (size_t)b]);
+        /* the face the edge was listed from may have changed apex, not ends */
+        fan *A = &fans[0], *B = &fans[1];
+        if (fan_get(L, a, A) > 64 || fan_get(L, b, B) > 64) continue; /* huge valence: leave it */
+        for (uint32_t t = 0; t < A->n; t++) PREFETCH(&L->pos[3 * (size_t)A->nx[t]]); /* for the flip tests */
+        for (uint32_t t = 0; t < B->n; t++) PREFETCH(&L->pos[3 * (size_t)B->nx[t]]);
+        uint32_t c1 = NONE;
+        for (uint32_t t = 0; t < A->n && c1 == NONE; t++)
+            if (A->nx[t] == b) c1 = A->c[t];
+        if (c1 == NONE) continue;
+        double p[3], mean;
+        uint32_t c2 = NONE;
+        for (uint32_t t = 0; t < B->n && c2 == NONE && L->na; t++)
+            if (B->nx[t] == a) c2 = B->c[t];
+        lean_cost(L, a, b, c1, c2, p, &mean);
+        if (mean > L->limit) continue;
+        amap mp;
+        if (!lean_valid(L, a, b, p, &mp, A, B)) {
+            uint32_t x = a; a = b; b = x;
+            fan *X = A; A = B; B = X;
+            if (!lean_valid(L, a, b, p, &mp, A, B)) continue;
+        }
+        uint32_t gone = fan_count(A, b);
+        lean_apply(L, a, b, p, &mp, A);
+        L->stamp[a] = L->stamp[b] = pass;
+        R->removed += gone;
+        R->done++;
+        if (mean > R->max_cost) R->max_cost = mean;
+    }
+#undef CAND
+}
+
+static void *lrun_thread(void *arg) {
+    lean_run(arg);
+    return NULL;
+}
+
+/* Split the vertices in two halves by x (a histogram median), for the
+ * two collapse threads. */
+static void lean_sides(lean *L) {
+    enum { NB = 1024 };
+    uint32_t hist[NB] = {0};
+    double lo = DBL_MAX, hi = -DBL_MAX;
+    for (uint32_t v = 0; v < L->nv; v++) {
+        double x = L->pos[3 * (size_t)v];
+        if (x < lo) lo = x;
+        if (x > hi) hi = x;
+    }
+    double scale = hi > lo ? NB / (hi - lo) : 0;
+    for (uint32_t v = 0; v < L->nv; v++) {
+        int k = (int)((L->pos[3 * (size_t)v] - lo) * scale);
+        hist[k < 0 ? 0 : k >= NB ? NB - 1 : k]++;
+    }
+    uint32_t sum = 0, split = 0;
+    while (split < NB - 1 && (sum += hist[split]) < L->nv / 2) split++;
+    for (uint32_t v = 0; v < L->nv; v++) {
+        int k = (int)((L->pos[3 * (size_t)v] - lo) * scale);
+        L->side[v] = k > (int)split;
+    }
+    for (uint32_t v = 0; v < L->nv; v++) mark_inner(L, v);
+}
+
+/* Collapse the cheap edges among the pass's n sorted candidates, removing
+ * at most goal faces (error_goal: see the caller).  tk, ti (n entries
+ * each, free after the sort) hold the threads' deferred lists.  Adds the
+ * faces removed to *removed, raises *max_cost; returns the collapses. */
+static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, uint32_t *tk, uint32_t *ti,
+                          uint32_t *removed, double *max_cost) {
+    lrun S = {L, NULL, 0, n, -1, goal, goal / 6, error_goal, 0, 0, 0, *max_cost, NULL, 0};
+    pthread_t t;
+    if (L->threads >= 2 && n >= 50000 && goal >= 64) {
+        lrun R[2];
+        for (int s = 0; s < 2; s++) {
+            R[s] = S;
+            R[s].side = s;
+            R[s].budget = goal / 2 - 1;
+            R[s].patience = goal / 12;
+            R[s].deferred = s ? ti : tk;
+        }
+        if (pthread_create(&t, NULL, lrun_thread, &R[1]) == 0) {
+            lean_run(&R[0]);
+            pthread_join(t, NULL);
+            /* the deferred edges before the first stop, in cost order */
+            uint32_t m = R[0].end < R[1].end ? R[0].end : R[1].end, nd = 0;
+            uint32_t *d = tk + R[0].ndeferred; /* merged after list 0 (tk has n entries) */
+            for (uint32_t x = 0, y = 0; x < R[0].ndeferred || y < R[1].ndeferred;) {
+                uint32_t u = x < R[0].ndeferred ? tk[x] : UINT32_MAX, w = y < R[1].ndeferred ? ti[y] : UINT32_MAX;
+                uint32_t i = u < w ? u : w;
+                if (u < w) x++; else y++;
+                if (i < m) d[nd++] = i;
+            }
+#ifdef CG_SIMPLIFY_TIMING
+            fprintf(stderr, "  threads: done %u+%u, deferred %u+%u (%u before %u)\n", R[0].done, R[1].done,
+                    R[0].ndeferred, R[1].ndeferred, nd, m);
+#endif
+            S.removed = R[0].removed + R[1].removed;
+            S.done = R[0].done + R[1].done;
+            S.max_cost = R[0].max_cost > R[1].max_cost ? R[0].max_cost : R[1].max_cost;
+            S.list = d;
+            S.to = nd;
+            lean_run(&S);
+            /* then on from the first stop, serially */
+            S.list = NULL;
+            S.from = m;
+            S.to = n;
+        }
+    }
+    lean_run(&S);
+    *removed += S.removed;
+    if (S.max_cost > *max_cost) *max_cost = S.max_cost;
+    return S.done;
+}
+
 /* Returns CG_OK with *used = 0 when the mesh is not manifold once welded
  * (the caller then runs the cg_he engine). */
 static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify_options *o,
@@ -1019,19 +1283,16 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
     L.diag = bbox_diag(m, L.center);
     uint32_t nv0 = m->nv, nf0 = m->nf;
     L.na = (m->uv ? 2 : 0) + (m->nrm ? 3 : 0) + (m->col ? 4 : 0);
-    uint32_t *remap = big_alloc((size_t)(nv0 + 1) * sizeof *remap);
-    L.vmap = big_alloc((size_t)(nv0 + 1) * sizeof *L.vmap);
-    L.vorig = big_alloc((size_t)(nv0 + 1) * sizeof *L.vorig);
-    L.tri = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tri);
-    L.tc = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tc);
-    L.tf = big_alloc((size_t)(nf0 + 1) * sizeof *L.tf);
-    L.adj = big_alloc((size_t)(9 * (size_t)nf0 + 1) * sizeof *L.adj);
-    L.eb = big_alloc((size_t)3 * nf0 + 1);
-    L.ec = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.ec);
-    L.cost = big_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.cost);
-    uint32_t *keys = big_alloc((size_t)(12 * (size_t)nf0 + 4) * sizeof *keys);
-    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !L.ec || !L.cost ||
-        !keys)
+    uint32_t *remap = work_alloc((size_t)(nv0 + 1) * sizeof *remap);
+    L.vmap = work_alloc((size_t)(nv0 + 1) * sizeof *L.vmap);
+    L.vorig = work_alloc((size_t)(nv0 + 1) * sizeof *L.vorig);
+    L.tri = work_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tri);
+    L.tc = work_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tc);
+    L.tf = work_alloc((size_t)(nf0 + 1) * sizeof *L.tf);
+    L.adj = work_alloc((size_t)(9 * (size_t)nf0 + 1) * sizeof *L.adj);
+    L.eb = work_alloc((size_t)3 * nf0 + 1);
+    uint32_t *keys = work_alloc((size_t)(12 * (size_t)nf0 + 4) * sizeof *keys);
+    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !keys)
         goto nomem;
     cg_weld_exact(m->pos, nv0, remap);
     uint32_t nw = 0;
@@ -1053,14 +1314,17 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         if (L.na) { tc[0] = fc[0]; tc[1] = fc[1]; tc[2] = fc[2]; }
         L.tf[L.nt++] = f;
     }
-    L.off = malloc(((size_t)nw + 2) * sizeof *L.off);
-    L.remap = big_alloc(((size_t)nw + 1) * sizeof *L.remap);
-    L.pos = big_alloc((size_t)(3 * (size_t)nw + 1) * sizeof *L.pos);
-    L.q = big_alloc((size_t)(nw + 1) * sizeof *L.q);
-    L.stamp = calloc((size_t)nw + 1, sizeof *L.stamp);
-    L.lock = calloc((size_t)nw + 1, 1);
-    L.attr = L.na ? malloc((size_t)nv0 * L.na * sizeof *L.attr + 1) : NULL;
-    if (!L.off || !L.remap || !L.pos || !L.q || !L.stamp || !L.lock || (L.na && !L.attr)) goto nomem;
+    L.off = work_alloc(((size_t)nw + 2) * sizeof *L.off);
+    L.remap = work_alloc(((size_t)nw + 1) * sizeof *L.remap);
+    L.pos = work_alloc((size_t)(3 * (size_t)nw + 1) * sizeof *L.pos);
+    L.q = work_alloc((size_t)(nw + 1) * sizeof *L.q);
+    L.stamp = work_calloc((size_t)nw + 1, sizeof *L.stamp);
+    L.lock = work_calloc((size_t)nw + 1, 1);
+    L.side = work_alloc((size_t)nw + 1);
+    L.inner = work_alloc((size_t)nw + 1);
+    L.attr = L.na ? work_alloc((size_t)nv0 * L.na * sizeof *L.attr + 1) : NULL;
+    if (!L.off || !L.remap || !L.pos || !L.q || !L.stamp || !L.lock || !L.side || !L.inner || (L.na && !L.attr))
+        goto nomem;
     for (uint32_t v = 0; v < nw; v++) L.remap[v] = v;
     lean_adjacency(&L);
     TMARK("lean_build");
@@ -1088,70 +1352,36 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
             if (L.eb[c]) L.lock[L.tri[c]] = L.lock[L.tri[lnext(c)]] = 1;
     collapse_weights(o, L.diag, &L.attr_w2, &L.bnd_w, &L.limit);
     lparallel(&L, nw, lquadrics_range);
+    lean_sides(&L);
     TMARK("quadrics");
 
     uint32_t nf = L.nt, target = face_target(o, nf0);
-    uint32_t cap = 3 * nf0 + 1, *key = keys, *id = keys + cap, *tk = id + cap, *ti = tk + cap;
+    uint32_t cap = 3 * nf0 + 1, *key = L.key = keys, *id = L.id = keys + cap, *tk = id + cap, *ti = tk + cap;
     double max_cost = 0;
     uint32_t passes = 0, collapses = 0;
-    fan fans[2];
     while (nf > target && passes < 200) {
         passes++;
         L.pass = passes;
         if (passes > 1) {
             lean_compact(&L);
+            TMARK("compact");
             lean_adjacency(&L);
+            TMARK("adjacency");
             lparallel(&L, L.nv, scan_flags);
+            TMARK("scan");
         }
-        lean_edges(&L);
-        lparallel(&L, L.ne, lcosts_range);
-        TMARK("costs");
-        /* the corner names the edge: fewer scattered reads below */
-        uint32_t n = cost_keys(L.cost, L.ne, L.ec, key, id);
+        uint32_t n = lean_price(&L, tk, ti);
+        TMARK("price");
         if (!n) break;
-        radix_sort(key, id, tk, ti, n);
-        TMARK("sort");
-        uint32_t goal = nf - target, edge_goal = goal / 2, removed = 0, done = 0;
+        uint32_t goal = nf - target, edge_goal = goal / 2;
         /* Many cheap collapses are blocked by their neighbours' in the
          * same pass, so accept up to 1.5x the cost of the goal-th edge
          * before waiting for the next pass (meshoptimizer's rule). */
         float error_goal = FLT_MAX;
         if (edge_goal < n) memcpy(&error_goal, &key[edge_goal], sizeof error_goal);
         if (error_goal < FLT_MAX / 2) error_goal *= 1.5f;
-        for (uint32_t i = 0; i < n && nf > target; i++) {
-            float k;
-            memcpy(&k, &key[i], sizeof k);
-            if (k > error_goal && removed > goal / 6) break;
-            /* the pass does not rewrite tri: an edge's ends are still there */
-            uint32_t a = L.tri[id[i]], b = L.tri[lnext(id[i])];
-            if (L.stamp[a] == passes || L.stamp[b] == passes) continue;
-            /* the face the edge was listed from may have changed apex, not ends */
-            fan *A = &fans[0], *B = &fans[1];
-            if (fan_get(&L, a, A) > 64 || fan_get(&L, b, B) > 64) continue; /* huge valence: leave it */
-            uint32_t c1 = NONE;
-            for (uint32_t j = 0; j < A->n && c1 == NONE; j++)
-                if (A->nx[j] == b) c1 = A->c[j];
-            if (c1 == NONE) continue;
-            double p[3], mean;
-            uint32_t c2 = NONE;
-            for (uint32_t j = 0; j < B->n && c2 == NONE && L.na; j++)
-                if (B->nx[j] == a) c2 = B->c[j];
-            lean_cost(&L, a, b, c1, c2, p, &mean);
-            if (mean > L.limit) continue;
-            amap mp;
-            if (!lean_valid(&L, a, b, p, &mp, A, B)) {
-                uint32_t x = a; a = b; b = x;
-                fan *X = A; A = B; B = X;
-                if (!lean_valid(&L, a, b, p, &mp, A, B)) continue;
-            }
-            uint32_t gone = fan_count(A, b);
-            lean_apply(&L, a, b, p, &mp, A);
-            L.stamp[a] = L.stamp[b] = passes;
-            nf -= gone;
-            removed += gone;
-            done++;
-            if (mean > max_cost) max_cost = mean;
-        }
+        uint32_t removed = 0, done = lean_pass(&L, n, goal, error_goal, tk, ti, &removed, &max_cost);
+        nf -= removed;
         collapses += done;
         TMARK("collapse");
         report_progress(o, nf0, nf, target);
@@ -1185,15 +1415,15 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
     cg_he *he = &c.he;
     uint32_t nv = he->nv;
     c.na = (m->uv ? 2 : 0) + (m->nrm ? 3 : 0) + (m->col ? 4 : 0);
-    c.pos = big_alloc((size_t)(3 * (size_t)nv + 1) * sizeof *c.pos);
-    c.q = big_alloc((size_t)(nv + 1) * sizeof *c.q);
-    c.cattr = big_alloc((size_t)(m->ncorners + 1) * sizeof *c.cattr);
-    c.stamp = calloc((size_t)nv + 1, sizeof *c.stamp);
-    c.lock = calloc((size_t)nv + 1, 1);
-    c.cost = big_alloc((size_t)(he->ne + 1) * sizeof *c.cost);
-    c.attr = c.na ? malloc((size_t)m->nv * c.na * sizeof *c.attr + 1) : NULL;
-    uint32_t *keys = big_alloc((size_t)(4 * (size_t)he->ne + 4) * sizeof *keys);
-    uint32_t *owner = malloc((size_t)(m->nv + 1) * sizeof *owner);
+    c.pos = work_alloc((size_t)(3 * (size_t)nv + 1) * sizeof *c.pos);
+    c.q = work_alloc((size_t)(nv + 1) * sizeof *c.q);
+    c.cattr = work_alloc((size_t)(m->ncorners + 1) * sizeof *c.cattr);
+    c.stamp = work_calloc((size_t)nv + 1, sizeof *c.stamp);
+    c.lock = work_calloc((size_t)nv + 1, 1);
+    c.cost = work_alloc((size_t)(he->ne + 1) * sizeof *c.cost);
+    c.attr = c.na ? work_alloc((size_t)m->nv * c.na * sizeof *c.attr + 1) : NULL;
+    uint32_t *keys = work_alloc((size_t)(4 * (size_t)he->ne + 4) * sizeof *keys);
+    uint32_t *owner = work_alloc((size_t)(m->nv + 1) * sizeof *owner);
     if (!c.pos || !c.q || !c.cattr || !c.stamp || !c.lock || !c.cost || (c.na && !c.attr) || !keys || !owner) {
         free(keys); free(owner); ctx_free(&c);
         return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory for %u vertices", nv);
@@ -1291,6 +1521,11 @@ typedef struct sloppy {
     uint32_t *vid;  /* nv: cell id */
     uint32_t count[2];
     int threads;
+    /* face planes into the cells (planes_range) */
+    double center[3];
+    const uint32_t *cell; /* nv: dense cell index */
+    quad *cq[2];          /* nc: cell quadrics, one array per thread */
+    uint32_t *tri;        /* 3 * nf: faces spanning three cells, as cells */
 } sloppy;
 
 typedef struct sjob {
@@ -1353,8 +1588,47 @@ static uint32_t hash32(uint32_t x) {
     return x;
 }
 
+/* Face planes into the cells of their corners (area-weighted), and the
+ * faces that span three cells, from tri[3 * lo] on; count[slot] gets how
+ * many.  Each thread adds to its own quadric array. */
+static void planes_range(sloppy *s, uint32_t lo, uint32_t hi, int slot) {
+    const cg_mesh *m = s->m;
+    const uint32_t *cell = s->cell;
+    quad *cq = s->cq[slot];
+    uint32_t *tri = s->tri + 3 * (size_t)lo, nt = 0;
+    for (uint32_t f = lo; f < hi; f++) {
+        const uint32_t *fc = m->corners + 3 * (size_t)f;
+        uint32_t a = cell[fc[0]], b = cell[fc[1]], c = cell[fc[2]];
+        double p[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int i = 0; i < 3; i++) p[k][i] = (double)m->pos[3 * (size_t)fc[k] + i] - s->center[i];
+        double n[3];
+        face_normal(p[0], p[1], p[2], n);
+        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (l > 0) {
+            n[0] /= l; n[1] /= l; n[2] /= l;
+            double d = -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]), w = l * 0.5;
+            /* once per distinct cell, weighted by its corners (most faces lie in one cell) */
+            if (a == b && b == c) {
+                quad_plane(&cq[a], n[0], n[1], n[2], d, 3 * w);
+            } else if (a == b || b == c || a == c) {
+                uint32_t two = a == b || a == c ? a : b, one = a == b ? c : a == c ? b : a;
+                quad_plane(&cq[two], n[0], n[1], n[2], d, 2 * w);
+                quad_plane(&cq[one], n[0], n[1], n[2], d, w);
+            } else {
+                quad_plane(&cq[a], n[0], n[1], n[2], d, w);
+                quad_plane(&cq[b], n[0], n[1], n[2], d, w);
+                quad_plane(&cq[c], n[0], n[1], n[2], d, w);
+            }
+        }
+        if (a != b && b != c && a != c) { tri[3 * nt] = a; tri[3 * nt + 1] = b; tri[3 * nt + 2] = c; nt++; }
+    }
+    s->count[slot] = nt;
+}
+
 static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simplify_options *o,
                                  cg_simplify_stats *st, cg_error *err) {
+    TSTART;
     sloppy s;
     memset(&s, 0, sizeof s);
     s.m = m;
@@ -1365,7 +1639,7 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
     double extent = 0;
     for (int i = 0; i < 3; i++) if (hi[i] - s.lo[i] > extent) extent = (double)hi[i] - s.lo[i];
     uint32_t target = face_target(o, m->nf);
-    s.vid = malloc((size_t)(m->nv + 1) * sizeof *s.vid);
+    s.vid = work_alloc((size_t)(m->nv + 1) * sizeof *s.vid);
     if (!s.vid) return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory");
     /* Largest grid whose clustering keeps at most target faces; with only
      * an error limit, the grid whose cell is that size. */
@@ -1377,11 +1651,14 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
         sloppy_count(&s, best, extent);
     } else {
         /* The count grows about as the grid squared: guess from the last
-         * count (meshoptimizer's interpolation search), bisect when the
-         * guess leaves the bracket, stop within 2% under the target. */
+         * count (meshoptimizer's interpolation search), clamped into the
+         * bracket, bisect when it repeats; stop within 2% under the target. */
         uint32_t g = 32, last = 0;
         for (int it = 0; it < 16 && lo <= hi_g; it++) {
             uint32_t n = sloppy_count(&s, g, extent);
+#ifdef CG_SIMPLIFY_TIMING
+            fprintf(stderr, "  grid %u: %u faces (target %u)\n", g, n, target);
+#endif
             last = g;
             if (n <= target) {
                 best = g;
@@ -1392,20 +1669,22 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
             }
             if (lo > hi_g) break;
             double guess = n ? g * sqrt((double)target / n) : 2.0 * g;
-            g = guess >= lo && guess <= hi_g ? (uint32_t)guess : lo + (hi_g - lo) / 2;
-            if (g < lo || g > hi_g || g == last) g = lo + (hi_g - lo) / 2;
+            /* a guess just outside the bracket means its edge */
+            g = guess < lo ? lo : guess > hi_g ? hi_g : (uint32_t)guess;
+            if (g == last) g = lo + (hi_g - lo) / 2;
         }
         if (last != best) sloppy_count(&s, best, extent); /* vid must hold best's cells */
     }
 
+    TMARK("grid");
     /* Cells: hash the ids to dense indices. */
     /* Sized for the cells the target suggests, grown when that is short:
      * fresh memory is slow to touch. */
     uint32_t cap = 1, want = target < m->nv / 2 ? 2 * target + 1024 : m->nv;
     if (want > m->nv) want = m->nv;
     while (cap < 2 * want + 2) cap <<= 1;
-    uint32_t *tab = malloc((size_t)cap * 2 * sizeof *tab); /* (id, cell) pairs */
-    uint32_t *cell = malloc((size_t)(m->nv + 1) * sizeof *cell);
+    uint32_t *tab = work_alloc((size_t)cap * 2 * sizeof *tab); /* (id, cell) pairs */
+    uint32_t *cell = work_alloc((size_t)(m->nv + 1) * sizeof *cell);
     quad *cq = NULL;
     double *csum = NULL;
     uint32_t *rep = NULL, *tri = NULL;
@@ -1422,7 +1701,7 @@ restart:
             if (2 * (nc + 1) > cap) { /* more cells than guessed */
                 free(tab);
                 cap <<= 1;
-                if (!(tab = malloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
+                if (!(tab = work_alloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
                 goto restart;
             }
             tab[2 * k] = id;
@@ -1430,10 +1709,11 @@ restart:
         }
         cell[v] = tab[2 * k + 1];
     }
-    cq = calloc((size_t)nc + 1, sizeof *cq);
-    csum = calloc(4 * (size_t)nc + 1, sizeof *csum);
-    rep = malloc((size_t)(nc + 1) * sizeof *rep);
-    tri = malloc((size_t)(3 * (size_t)m->nf + 1) * sizeof *tri);
+    TMARK("cells");
+    cq = work_calloc((size_t)nc + 1, sizeof *cq);
+    csum = work_calloc(4 * (size_t)nc + 1, sizeof *csum);
+    rep = work_alloc((size_t)(nc + 1) * sizeof *rep);
+    tri = work_alloc((size_t)(3 * (size_t)m->nf + 1) * sizeof *tri);
     if (!cq || !csum || !rep || !tri) goto nomem;
     for (uint32_t i = 0; i < nc; i++) rep[i] = NONE;
     for (uint32_t v = 0; v < m->nv; v++) {
@@ -1442,29 +1722,34 @@ restart:
         a[3] += 1;
         if (rep[cell[v]] == NONE) rep[cell[v]] = v;
     }
-    /* Face planes into the cells of their corners; keep faces spanning 3 cells. */
-    uint32_t nt = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        const uint32_t *fc = m->corners + 3 * (size_t)f;
-        double p[3][3];
-        for (int k = 0; k < 3; k++)
-            for (int i = 0; i < 3; i++) p[k][i] = (double)m->pos[3 * (size_t)fc[k] + i] - center[i];
-        double n[3];
-        face_normal(p[0], p[1], p[2], n);
-        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        if (l > 0) {
-            n[0] /= l; n[1] /= l; n[2] /= l;
-            double d = -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]);
-            for (int k = 0; k < 3; k++) quad_plane(&cq[cell[fc[k]]], n[0], n[1], n[2], d, l * 0.5);
-        }
-        uint32_t a = cell[fc[0]], b = cell[fc[1]], c = cell[fc[2]];
-        if (a != b && b != c && a != c) { tri[3 * nt] = a; tri[3 * nt + 1] = b; tri[3 * nt + 2] = c; nt++; }
+    /* Face planes into the cells of their corners; keep faces spanning 3
+     * cells.  With two threads the second sums into its own quadrics and
+     * writes its faces from the middle of tri on. */
+    memcpy(s.center, center, sizeof center);
+    s.cell = cell;
+    s.cq[0] = cq;
+    s.tri = tri;
+    int two = s.threads >= 2 && m->nf >= 50000;
+    if (two && !(s.cq[1] = work_calloc((size_t)nc + 1, sizeof *cq))) goto nomem;
+    s.count[0] = s.count[1] = 0;
+    if (two) sparallel(&s, m->nf, planes_range);
+    else planes_range(&s, 0, m->nf, 0);
+    uint32_t nt = s.count[0];
+    if (s.count[1]) {
+        memmove(tri + 3 * (size_t)nt, tri + 3 * (size_t)(m->nf / 2), 3 * (size_t)s.count[1] * sizeof *tri);
+        nt += s.count[1];
     }
+    if (s.cq[1]) {
+        for (uint32_t i = 0; i < nc; i++) quad_add(&cq[i], &s.cq[1][i]);
+        free(s.cq[1]);
+        s.cq[1] = NULL;
+    }
+    TMARK("planes");
     /* Drop repeated triangles (same three cells, either winding). */
     if (cap < 2 * (size_t)nt + 2) {
         while (cap < 2 * (size_t)nt + 2) cap <<= 1;
         free(tab);
-        if (!(tab = malloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
+        if (!(tab = work_alloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
     }
     memset(tab, 0xff, (size_t)cap * 2 * sizeof *tab);
     uint32_t kept = 0;
@@ -1489,6 +1774,7 @@ restart:
         memmove(tri + 3 * kept, tri + 3 * t, 3 * sizeof *tri);
         kept++;
     }
+    TMARK("dedup");
     /* Used cells become output vertices. */
     uint32_t *vmap = cell; /* reuse: cell index -> output vertex */
     for (uint32_t i = 0; i < nc; i++) vmap[i] = NONE;
@@ -1518,6 +1804,7 @@ restart:
     }
     for (uint32_t t = 0; t < 3 * kept; t++) out->corners[t] = vmap[tri[t]];
     r = copy_tables(m, out, err);
+    TMARK("output");
     if (st) {
         st->faces_out = out->nf;
         st->vertices_out = out->nv;
@@ -1530,7 +1817,7 @@ restart:
 nomem:
     r = cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory clustering %u vertices", m->nv);
 done:
-    free(s.vid); free(tab); free(cell); free(cq); free(csum); free(rep); free(tri);
+    free(s.vid); free(tab); free(cell); free(cq); free(s.cq[1]); free(csum); free(rep); free(tri);
     return r;
 }
 

@@ -6,6 +6,10 @@
  * midpoint when it is ill-conditioned).  Collapses run in passes (as
  * meshoptimizer does): every pass prices all edges, sorts them and
  * collapses the cheapest independent ones, so no priority queue is kept.
+ * With two threads (the default) each pass's collapses are shared by a
+ * plane splitting the vertices in halves: each thread takes the collapses
+ * on its side, the few near the plane follow serially, so one thread and
+ * two give slightly different (equally good) results.
  * Each collapse is checked by the link condition, so a manifold input
  * stays manifold; a collapse that would flip or fold a face (normal
  * turning by more than 60 degrees) or make one degenerate is refused.

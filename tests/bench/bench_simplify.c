@@ -5,8 +5,11 @@
  * fractions of the bbox diagonal), manifoldness (cg_report).  Prints
  * ratios; asserts nothing about speed.
  * With -n N each run is repeated N times and the fastest kept; -q skips
- * the quality measures (timing only).
- *   bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] [-m METHOD,...] FILE... */
+ * the quality measures (timing only).  With -x each run is a process of
+ * its own (this program re-run with --one), timed from fork to exit: a
+ * run in this process reuses the heap pages of the runs before it, which
+ * a real command never can (fresh pages cost ~15 us per 4 KiB here).
+ *   bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] [-x] [-m METHOD,...] FILE... */
 #include "cg_distance.h"
 #include "cg_io.h"
 #include "cg_report.h"
@@ -21,7 +24,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 static double now(void) {
     struct timespec t;
@@ -107,11 +112,43 @@ static int run(const char *path, const char *how, double ratio, cg_mesh *res, do
     return 0;
 }
 
+/* -x: one run in a child process (this program with --one); wall time from
+ * fork to exit, CPU time of the child.  The result is read back from tmp_out. */
+static int run_child(const char *self, const char *path, const char *how, double ratio, cg_mesh *res, double *secs,
+                     double *cpu) {
+    char r[32];
+    snprintf(r, sizeof r, "%.17g", ratio);
+    cg_mesh_init(res);
+    double t0 = now();
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        execl(self, self, "--one", how, r, path, (char *)NULL);
+        _exit(127);
+    }
+    int status;
+    struct rusage u;
+    if (wait4(pid, &status, 0, &u) != pid) return -1;
+    *secs = now() - t0;
+    *cpu = u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return WIFEXITED(status) && WEXITSTATUS(status) == 1 ? 1 : -1;
+    cg_error err;
+    if (cg_read_file(tmp_out, NULL, res, &err) != CG_OK) { fprintf(stderr, "%s\n", err.msg); return -1; }
+    return 0;
+}
+
 int main(int argc, char **argv) {
+    if (argc == 5 && !strcmp(argv[1], "--one")) { /* the child of -x */
+        cg_mesh res;
+        double s, c;
+        int r = run(argv[4], argv[2], atof(argv[3]), &res, &s, &c);
+        cg_mesh_free(&res);
+        return r < 0 ? 2 : r;
+    }
     double ratios[8];
     int nr = 0;
     uint32_t samples = 1000000;
-    int reps = 1, quality = 1;
+    int reps = 1, quality = 1, fresh = 0;
     const char *only = NULL; /* -m a,b: comma-separated methods to run */
     const char *files[16];
     int nfiles = 0;
@@ -120,12 +157,13 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "-s") && i + 1 < argc) samples = (uint32_t)atol(argv[++i]);
         else if (!strcmp(argv[i], "-n") && i + 1 < argc) reps = atoi(argv[++i]);
         else if (!strcmp(argv[i], "-q")) quality = 0;
+        else if (!strcmp(argv[i], "-x")) fresh = 1;
         else if (!strcmp(argv[i], "-m") && i + 1 < argc) only = argv[++i];
         else if (nfiles < 16) files[nfiles++] = argv[i];
     }
     if (!nr) { ratios[0] = 0.1; ratios[1] = 0.01; nr = 2; }
     if (!nfiles) {
-        fprintf(stderr, "usage: bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] [-m METHOD,...] FILE...\n");
+        fprintf(stderr, "usage: bench_simplify [-r RATIO]... [-s SAMPLES] [-n N] [-q] [-x] [-m METHOD,...] FILE...\n");
         return 2;
     }
     const char *methods[] = {"cg", "meshopt", "openmesh", "cg-sloppy", "meshopt-sloppy"};
@@ -154,7 +192,8 @@ int main(int argc, char **argv) {
                 for (int rep = 0; rep < (reps > 0 ? reps : 1) && !bad; rep++) {
                     double s1 = 0, c1 = 0;
                     if (rep) cg_mesh_free(&res);
-                    bad = run(files[fi], methods[k], ratios[ri], &res, &s1, &c1) != 0;
+                    bad = (fresh ? run_child("/proc/self/exe", files[fi], methods[k], ratios[ri], &res, &s1, &c1)
+                                 : run(files[fi], methods[k], ratios[ri], &res, &s1, &c1)) != 0;
                     if (s1 < s) s = s1;
                     if (c1 < cs) cs = c1;
                 }

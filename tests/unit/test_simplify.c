@@ -300,6 +300,41 @@ static void test_corpus(void) {
     }
 }
 
+/* The lean engine splits the big passes between two threads (each takes
+ * the collapses on its side of a plane, the edges near it come after):
+ * one thread and two must both give a closed manifold torus at the
+ * target, seams intact, and about the same error. */
+static void test_threads(void) {
+    cg_mesh m, out[2];
+    torus(&m, 300, 120, 1); /* 72000 faces: big enough for the split */
+    double h[2] = {0, 0};
+    for (int t = 0; t < 2; t++) {
+        cg_mesh_init(&out[t]);
+        cg_simplify_options o = {0};
+        o.ratio = 0.05;
+        o.threads = t + 1;
+        cg_simplify_stats st;
+        cg_error err;
+        REQUIRE(cg_simplify(&m, &out[t], &o, &st, &err) == CG_OK);
+        CHECK(out[t].nf <= st.target_faces + st.target_faces / 100 + 1);
+        CHECK(out[t].nf + st.target_faces / 100 + 1 >= st.target_faces);
+        cg_report r;
+        report(&out[t], &r);
+        CHECK(r.manifold && r.closed && r.oriented);
+        CHECK_EQ(r.genus, 1);
+        CHECK_EQ(r.degenerate_faces, 0);
+        CHECK(r.volume > 0);
+        CHECK(max_uv_span(&out[t]) < 0.5); /* no face across a seam */
+        h[t] = hausdorff(&m, &out[t], NULL);
+        fprintf(stderr, "   %d thread(s): %u faces, hausdorff %.2g\n", t + 1, out[t].nf, h[t]);
+        cg_report_free(&r);
+    }
+    CHECK(h[1] < 1.5 * h[0] + 1e-4);
+    cg_mesh_free(&out[0]);
+    cg_mesh_free(&out[1]);
+    cg_mesh_free(&m);
+}
+
 /* Non-manifold input (a fin on a torus edge, and two tori sharing one
  * vertex) goes to the cg_he engine, which cuts it; manifold input takes
  * the lean engine.  Both must reach the target and give a valid mesh, and
@@ -375,6 +410,7 @@ int main(void) {
     RUN(test_seams);
     RUN(test_boundary);
     RUN(test_sloppy);
+    RUN(test_threads);
     RUN(test_nonmanifold);
     RUN(test_bad_options);
     RUN(test_corpus);
