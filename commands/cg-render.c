@@ -4,16 +4,26 @@
  * non-manifold edges and non-manifold vertices over the shaded surface. */
 #include "cli.h"
 #include "cg_geom.h"
+#include "cg_io.h"
 #include "cg_png.h"
 #include "cg_raster.h"
+#include "cg_render_sheet.h"
 #include "cg_report.h"
 
 #include <ctype.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/stat.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <malloc.h>
+#include <stdint.h>
+#include <sys/mman.h>
+#endif
 
 static const char usage[] =
     "Usage: cg-render [options] [FILE...] -o OUT.png\n"
@@ -52,7 +62,6 @@ static const char usage[] =
     "  --stats             print timings to stderr\n";
 
 #define MAX_VIEWS 16
-
 typedef struct opts {
     int w, h, size_set;
     const char *views[MAX_VIEWS];
@@ -379,22 +388,88 @@ static int write_aux(const cli *c, const opts *o, const cg_image *img) {
     return st ? CG_EXIT_OUTPUT : CG_EXIT_OK;
 }
 
-int main(int argc, char **argv) {
 #ifdef __linux__
-    /* Meshes of a million triangles are tens of MB of fresh heap: ask
-     * glibc (2.35+) for transparent huge pages by re-executing once with
-     * the tunables set.  Faulting 4 KiB pages in costs more than rendering
-     * on some virtual machines (~12 us a page measured, against ~0.1 ms a
-     * MiB in huge pages); elsewhere this is harmless.  The tunables reach
-     * every allocation of the process (reader, normals, PNG), which
-     * madvise on the renderer's own buffers cannot.  Big blocks stay in
-     * the (huge-page) heap below 32 MiB instead of fresh mmaps of small
-     * pages, and freed blocks are reused. */
-    if (!getenv("GLIBC_TUNABLES") && !getenv("CG_NO_REEXEC")) {
-        setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432", 1);
-        execv("/proc/self/exe", argv);
-        unsetenv("GLIBC_TUNABLES"); /* exec failed: carry on as we are */
+/* Give the heap transparent huge pages: the first malloc grew it by the top
+ * pad (64 MiB, all a preview needs but the input file), which is advised
+ * here.  The heap's head, below its first 2 MiB boundary, can only have
+ * small pages: it is filled with one block that is never touched (nor
+ * freed), so the mesh arrays that come next start on huge pages.  Returns
+ * whether the heap was big enough to advise. */
+static int advise_heap(void) {
+    void *p = malloc(1);
+    const uintptr_t huge = (uintptr_t)2 << 20, at = (uintptr_t)p;
+    uintptr_t lo = (at + huge - 1) & ~(huge - 1), hi = (uintptr_t)sbrk(0);
+    int ok = p && hi > lo && hi - lo >= 8 * huge;
+    if (ok) {
+        madvise((void *)lo, hi - lo, MADV_HUGEPAGE);
+        if (lo - at > 8192) (void)!malloc(lo - at - 4096);
     }
+    free(p);
+    return ok;
+}
+
+/* Meshes of a million triangles are tens of MB of fresh heap, and a first
+ * touch of a 4 KiB page is a page fault (~10-40 us measured on virtual
+ * machines, against ~0.1 ms for a whole 2 MiB huge page).  So, before the
+ * first allocation: big blocks stay in the heap (no fresh mmaps), the heap
+ * grows in big steps (top pad) and never shrinks (freed pages are reused,
+ * not faulted in again), one arena (a worker thread's malloc would open a
+ * new arena of small pages), and the heap gets transparent huge pages
+ * (advise_heap).  This reaches every allocation of the process (reader,
+ * normals, PNG), which madvise on the renderer's own buffers cannot.
+ * Returns whether the heap has huge pages. */
+static int tune_heap(void) {
+    if (getenv("CG_NO_REEXEC") || getenv("CG_NO_HUGE_HEAP")) return 0;
+#ifdef __GLIBC__
+    if (!getenv("GLIBC_TUNABLES")) { /* the user's own settings win */
+        mallopt(M_MMAP_THRESHOLD, 32 << 20);
+        mallopt(M_TOP_PAD, 64 << 20);
+        mallopt(M_TRIM_THRESHOLD, 256 << 20);
+        mallopt(M_ARENA_MAX, 1);
+    }
+#endif
+    return advise_heap();
+}
+#endif
+
+/* Read one mesh.  With a huge-page heap a regular file is read() into it
+ * (a copy at memory speed into a few huge pages) rather than mapped (a
+ * fault per 64 KiB of page cache): 1 ms less for 5 MB on this VM.
+ * Otherwise, and for pipes, as every command reads. */
+static void read_mesh(const cli *c, const char *path, int huge_heap, cg_mesh *m) {
+    struct stat st;
+    int fd = huge_heap && strcmp(path, "-") ? open(path, O_RDONLY) : -1;
+    if (fd >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 && st.st_size < ((off_t)1 << 31)) {
+        size_t n = (size_t)st.st_size, got = 0;
+        uint8_t *buf = malloc(n);
+        while (buf && got < n) {
+            ssize_t r = read(fd, buf + got, n - got);
+            if (r < 0 && errno == EINTR) continue;
+            if (r <= 0) break;
+            got += (size_t)r;
+        }
+        close(fd);
+        if (buf && got == n) {
+            cg_error err = {0};
+            cg_result rc = cg_read_memory(buf, n, path, c->in_format, m, &err);
+            free(buf);
+            if (rc != CG_OK) {
+                cli_error(c, "%s", err.msg);
+                exit(CG_EXIT_INPUT);
+            }
+            return;
+        }
+        free(buf); /* short read or no memory: the ordinary path reports it */
+    } else if (fd >= 0) {
+        close(fd);
+    }
+    cli_read(c, path, m);
+}
+
+int main(int argc, char **argv) {
+    int huge_heap = 0;
+#ifdef __linux__
+    huge_heap = tune_heap();
 #endif
     cli c = {.usage = usage};
     opts o;
@@ -416,7 +491,7 @@ int main(int argc, char **argv) {
         cg_mesh m;
         cg_mesh_init(&m);
         double t0 = now_ms();
-        cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
+        read_mesh(&c, c.ninputs ? c.inputs[0] : "-", huge_heap, &m);
         ms_read = now_ms() - t0;
         cg_image img;
         memset(&img, 0, sizeof img);
@@ -457,7 +532,7 @@ int main(int argc, char **argv) {
         const char *path = c.ninputs ? c.inputs[i] : "-";
         cg_mesh m;
         cg_mesh_init(&m);
-        cli_read(&c, path, &m);
+        read_mesh(&c, path, huge_heap, &m);
         for (int v = 0; v < nviews && st == CG_EXIT_OK; v++) {
             cell *ce = &cells[i * nviews + v];
             double ms;
@@ -472,42 +547,22 @@ int main(int argc, char **argv) {
         cg_mesh_free(&m);
     }
     if (st == CG_EXIT_OK) {
-        int cols = o.columns ? o.columns : (int)ceil(sqrt((double)ncells));
-        if (cols > ncells) cols = ncells;
-        int rows = (ncells + cols - 1) / cols;
-        int label_h = o.no_labels ? 0 : 22, gap = 4;
-        int W = cols * o.w + (cols + 1) * gap, H = rows * (o.h + label_h) + (rows + 1) * gap;
-        uint8_t *sheet = malloc((size_t)W * H * 3);
-        if (!sheet) {
-            cli_error(&c, "out of memory for a %dx%d sheet", W, H);
+        const cg_image **imgs = malloc((size_t)ncells * sizeof *imgs);
+        const char **labels = malloc((size_t)ncells * sizeof *labels);
+        cg_sheet_options so = {.columns = o.columns, .no_labels = o.no_labels};
+        uint8_t *sheet = NULL;
+        int W, H;
+        cg_error err = {0};
+        for (int k = 0; imgs && labels && k < ncells; k++) imgs[k] = &cells[k].img, labels[k] = cells[k].label;
+        if (!imgs || !labels || cg_sheet_compose(imgs, labels, ncells, &so, &sheet, &W, &H, &err) != CG_OK) {
+            cli_error(&c, "%s", imgs && labels ? err.msg : "out of memory");
             st = CG_EXIT_OUTPUT;
         } else {
-            memset(sheet, 250, (size_t)W * H * 3);
-            int label_scale = 2; /* one size for every label: the largest that fits them all */
-            for (int k = 0; k < ncells; k++)
-                if (cg_text_width(cells[k].label, 2) > o.w - 8) label_scale = 1;
-            for (int k = 0; k < ncells; k++) {
-                int cx = gap + (k % cols) * (o.w + gap), cy = gap + (k / cols) * (o.h + label_h + gap);
-                const cg_image *im = &cells[k].img;
-                for (int y = 0; y < im->height; y++)
-                    memcpy(sheet + 3 * ((size_t)(cy + y) * W + cx), im->rgb + 3 * (size_t)y * im->width,
-                           3 * (size_t)im->width);
-                if (!o.no_labels) {
-                    static const uint8_t ink[3] = {40, 44, 52};
-                    char lab[256];
-                    snprintf(lab, sizeof lab, "%s", cells[k].label);
-                    int scale = label_scale;
-                    size_t len = strlen(lab); /* still too wide: cut with an ellipsis */
-                    while (len > 4 && cg_text_width(lab, scale) > o.w - 8) {
-                        lab[--len] = 0;
-                        memcpy(lab + len - 3, "...", 3);
-                    }
-                    cg_draw_text(sheet, W, H, cx + 4, cy + o.h + (label_h - 8 * scale) / 2, lab, scale, ink);
-                }
-            }
             st = write_png(&c, out, W, H, 3, sheet, o.level);
             free(sheet);
         }
+        free(imgs);
+        free(labels);
     }
     if (o.stats)
         fprintf(stderr, "%s: %d cells, render %.1f ms, total %.1f ms\n", c.prog, ncells, ms_render,

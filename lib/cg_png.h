@@ -1,9 +1,11 @@
 /* cg_png.h - PNG output (and input, for golden-image tests) through libpng.
  *
  * Built only when CMake found libpng (CG_HAVE_PNG); otherwise every call
- * fails with CG_ERR_UNSUPPORTED.  Writing uses a fast zlib level by default
- * (previews are written once and looked at; level 1 with the SUB filter is
- * several times faster than libpng's default and about as small on renders).
+ * fails with CG_ERR_UNSUPPORTED.  Writing is fast by default (previews
+ * are written once and looked at): level 1 is SUB-filtered rows run-length
+ * coded by cg's own deflate encoder on two threads for images of 256x256
+ * and up, many times faster than libpng's default and about as small on
+ * renders; levels 2..9 go through zlib.
  */
 #ifndef CG_PNG_H
 #define CG_PNG_H
@@ -17,7 +19,7 @@ extern "C" {
 /* Write 8-bit pixels (channels 1 gray, 2 gray+alpha, 3 RGB, 4 RGBA), rows
  * top to bottom, stride bytes apart (0 = width*channels).  path "-" =
  * stdout; a file is written to a temporary name and renamed into place.
- * level: zlib level 0..9, or -1 for the fast default (1). */
+ * level: 0..9 as zlib's levels, or -1 for the fast default (1). */
 cg_result cg_png_write(const char *path, int width, int height, int channels, const uint8_t *px,
                        size_t stride, int level, cg_error *err);
 /* Read any PNG as 8-bit RGB (alpha composited onto black is NOT done: alpha

@@ -2,12 +2,14 @@
  * (see cg_raster.h for the pipeline and its conventions).
  *
  * Memory is the first cost on small machines: fresh pages are expensive to
- * fault in, so per-vertex data is kept to 13 bytes (fixed-point x, y, depth,
- * outcode: view positions and normals are recomputed at shading time from
- * the interpolated object-space values), bins are one counted array, and
- * without overlays the depth / triangle-id buffers are per-thread tiles
- * that are shaded as soon as they are rasterized.  Big buffers ask for
- * transparent huge pages. */
+ * fault in, so per-vertex data is kept to 16 bytes, one record (fixed-point
+ * x, y, depth, outcode: view positions and normals are recomputed at
+ * shading time from the interpolated object-space values), bins are one
+ * counted array, and without overlays the depth / triangle-id buffers are
+ * per-thread tiles that are shaded as soon as they are rasterized (tiles
+ * no triangle reaches are never cleared).  Big buffers ask for transparent
+ * huge pages.  Pixels inside one surface, the great majority, are shaded
+ * four at a time in SSE2 lanes. */
 #include "cg_raster.h"
 #include "cg_raster_internal.h"
 #include "cg_bvh.h"
@@ -40,6 +42,14 @@ typedef struct xtri {
     float d[3];
     float b[3][3];
 } xtri;
+
+/* A transformed vertex: fixed-point sample position and depth (valid when
+ * oc is 0), and its outcode against the six clip planes. */
+typedef struct svert {
+    int32_t X, Y;
+    float d;
+    uint32_t oc;
+} svert;
 
 typedef struct tctx {
     uint32_t *count;  /* per tile: entries this thread bins there */
@@ -74,12 +84,10 @@ typedef struct ctx {
     double mvp[16], proj[16];
     float mvpf[16];
     float mv[12], nm[9];     /* object -> view (3x4, column-major), normal matrix */
-    /* per vertex */
-    int32_t *X, *Y;
-    float *d;
-    uint8_t *oc;
+    /* per vertex, one cache line for four: everything binning, raster and
+     * shading read of a vertex, side by side */
+    svert *v;
     uint32_t *tcode;         /* per binned triangle: its one tile, TC_SKIP or TC_MANY */
-    size_t ntcode;           /* bytes of tcode */
     /* bins: tile-major, thread-minor, one array */
     tctx t[MAX_THREADS];
     uint32_t *binv;
@@ -119,38 +127,23 @@ static float srgb_to_linear(float c) {
     return powf((c + 0.055f) / 1.055f, 2.4f);
 }
 
-/* Big buffers: anonymous mappings with transparent huge pages where the
- * kernel has them (faulting 4 KiB pages in costs more than rendering on
- * some virtual machines).  Sizes are remembered by the caller. */
+/* Big buffers: 2 MiB-aligned blocks advised for transparent huge pages
+ * (faulting 4 KiB pages in costs more than rendering on some virtual
+ * machines), as cg_alloc_big does from 4 MiB; from the heap, so that a
+ * process whose heap keeps freed pages (cg-render) reuses the ones its
+ * reader and normals have just released instead of faulting in new. */
 #define BIG (2u << 20)
 static void *big_alloc(size_t n) {
-#if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (n >= BIG) {
-        /* 2 MiB-aligned, so every page of it can be huge: the address is
-         * rounded up inside a mapping one huge page longer, the slack
-         * unmapped. */
+        void *p = NULL;
         size_t len = (n + BIG - 1) & ~(size_t)(BIG - 1);
-        char *p = mmap(NULL, len + BIG, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p == MAP_FAILED) return NULL;
-        char *a = (char *)(((uintptr_t)p + BIG - 1) & ~(uintptr_t)(BIG - 1));
-        if (a > p) munmap(p, (size_t)(a - p));
-        if (a + len < p + len + BIG) munmap(a + len, (size_t)(p + len + BIG - (a + len)));
-        madvise(a, len, MADV_HUGEPAGE);
-        return a;
+        if (posix_memalign(&p, BIG, len) != 0) return NULL;
+        madvise(p, len, MADV_HUGEPAGE); /* advice only: failure is harmless */
+        return p;
     }
 #endif
     return malloc(n ? n : 1);
-}
-static void big_free(void *p, size_t n) {
-    if (!p) return;
-#if defined(MADV_HUGEPAGE) && defined(MAP_ANONYMOUS)
-    if (n >= BIG) {
-        munmap(p, (n + BIG - 1) & ~(size_t)(BIG - 1));
-        return;
-    }
-#endif
-    (void)n;
-    free(p);
 }
 
 /* ---- threads ----------------------------------------------------------- */
@@ -210,14 +203,14 @@ static void vertex_pass(ctx *c, int t) {
             oc = (unsigned)(cx < -cw) << 0 | (unsigned)(cx > cw) << 1 | (unsigned)(cy < -cw) << 2 |
                  (unsigned)(cy > cw) << 3 | (unsigned)(cz < -cw) << 4 | (unsigned)(cz > cw) << 5 |
                  (unsigned)(cw <= 0) << 4;
-        c->oc[v] = (uint8_t)oc;
+        c->v[v].oc = oc;
         if (!oc) {
             float iw = 1.0f / cw;
             float sx = (cx * iw * 0.5f + 0.5f) * W, sy = (cy * iw * 0.5f + 0.5f) * H;
             int32_t X = (int32_t)lrintf(sx * SUB), Y = (int32_t)lrintf(sy * SUB);
-            c->X[v] = X < 0 ? 0 : X > XM ? XM : X;
-            c->Y[v] = Y < 0 ? 0 : Y > YM ? YM : Y;
-            c->d[v] = c->ortho ? (1.0f - cz * iw) * 0.5f : iw;
+            c->v[v].X = X < 0 ? 0 : X > XM ? XM : X;
+            c->v[v].Y = Y < 0 ? 0 : Y > YM ? YM : Y;
+            c->v[v].d = c->ortho ? (1.0f - cz * iw) * 0.5f : iw;
         }
     }
 }
@@ -364,12 +357,13 @@ static void bin_triangles(ctx *c, int t, int fill) {
         const uint32_t *v = c->tris + 3 * (size_t)i;
         if (!fill) code[k] = TC_SKIP;
         if (v[0] >= nv || v[1] >= nv || v[2] >= nv) continue;
-        unsigned a = c->oc[v[0]], b = c->oc[v[1]], d = c->oc[v[2]];
+        const svert *s0 = &c->v[v[0]], *s1 = &c->v[v[1]], *s2 = &c->v[v[2]];
+        unsigned a = s0->oc, b = s1->oc, d = s2->oc;
         if ((a | b | d) & OC_NAN) continue;
         if (a & b & d) continue; /* all outside one plane */
         if (!(a | b | d)) {
-            int32_t X[3] = {c->X[v[0]], c->X[v[1]], c->X[v[2]]};
-            int32_t Y[3] = {c->Y[v[0]], c->Y[v[1]], c->Y[v[2]]};
+            int32_t X[3] = {s0->X, s1->X, s2->X};
+            int32_t Y[3] = {s0->Y, s1->Y, s2->Y};
             if (tri_tiles(c, X, Y, r)) {
                 bin_add(c, tc, fill, i, r);
                 if (!fill) {
@@ -562,9 +556,10 @@ static void raster_tile(const ctx *c, const target *tg, int tile) {
         uint32_t e = c->binv[k];
         if (e < c->ntris) {
             const uint32_t *v = c->tris + 3 * (size_t)e;
-            int32_t X[3] = {c->X[v[0]], c->X[v[1]], c->X[v[2]]};
-            int32_t Y[3] = {c->Y[v[0]], c->Y[v[1]], c->Y[v[2]]};
-            float d[3] = {c->d[v[0]], c->d[v[1]], c->d[v[2]]};
+            const svert *s0 = &c->v[v[0]], *s1 = &c->v[v[1]], *s2 = &c->v[v[2]];
+            int32_t X[3] = {s0->X, s1->X, s2->X};
+            int32_t Y[3] = {s0->Y, s1->Y, s2->Y};
+            float d[3] = {s0->d, s1->d, s2->d};
             raster_tri(c, tg, tx0, ty0, X, Y, d, e);
         } else {
             /* Which thread binned it: the slot range tells. */
@@ -709,10 +704,10 @@ static inline void shade_fast(const ctx *c, uint32_t id, float px, float py, flo
     const uint32_t *v = c->tris + 3 * (size_t)t;
     const uint32_t v0 = v[0], v1 = v[1], v2 = v[2];
     const float k = 1.0f / SUB;
-    const float x0 = c->X[v0] * k, y0 = c->Y[v0] * k, x1 = c->X[v1] * k, y1 = c->Y[v1] * k;
-    const float x2 = c->X[v2] * k, y2 = c->Y[v2] * k;
+    const float x0 = c->v[v0].X * k, y0 = c->v[v0].Y * k, x1 = c->v[v1].X * k, y1 = c->v[v1].Y * k;
+    const float x2 = c->v[v2].X * k, y2 = c->v[v2].Y * k;
     float q0 = 1, q1 = 1, q2 = 1;
-    if (!c->ortho) q0 = c->d[v0], q1 = c->d[v1], q2 = c->d[v2];
+    if (!c->ortho) q0 = c->v[v0].d, q1 = c->v[v1].d, q2 = c->v[v2].d;
     float l0 = ((x2 - x1) * (py - y1) - (y2 - y1) * (px - x1)) * q0;
     float l1 = ((x0 - x2) * (py - y2) - (y0 - y2) * (px - x2)) * q1;
     float l2 = ((x1 - x0) * (py - y0) - (y1 - y0) * (px - x0)) * q2;
@@ -779,8 +774,8 @@ static void shade(const ctx *c, uint32_t id, float px, float py, float rgb[3], f
     if (t < c->ntris) {
         v = c->tris + 3 * (size_t)t;
         for (int k = 0; k < 3; k++) {
-            sx[k] = c->X[v[k]] * (1.0f / SUB), sy[k] = c->Y[v[k]] * (1.0f / SUB);
-            q[k] = c->ortho ? 1.0f : c->d[v[k]];
+            sx[k] = c->v[v[k]].X * (1.0f / SUB), sy[k] = c->v[v[k]].Y * (1.0f / SUB);
+            q[k] = c->ortho ? 1.0f : c->v[v[k]].d;
         }
     } else {
         x = get_xtri(c, t - c->ntris);
@@ -914,6 +909,229 @@ static uint8_t lin_to_srgb8(const uint8_t *lut, float v) {
     return lut[(int)(v * 4095.0f + 0.5f)];
 }
 
+/* Pixels inside one surface in the common case, four at a time:
+ * shade_fast's arithmetic, operation for operation, in SSE2 lanes (the
+ * vertex data is gathered per lane; powf becomes pow4).  Pixels are queued
+ * as the tile is resolved and written when four are ready, and at the end
+ * of the tile. */
+typedef struct px_batch {
+    uint32_t id[4];
+    float px[4], py[4];
+    size_t o[4];
+    int cov[4];       /* covered samples of the pixel (of 4 at 2x2, else all) */
+    float bg[4][3];   /* background colour of the rest, times their count */
+    float inv;        /* 1 / samples per pixel */
+    int n;
+} px_batch;
+
+#if defined(__SSE2__)
+static inline __m128 sel(__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); }
+static inline __m128 dot3v(const __m128 a[3], const __m128 b[3]) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], b[0]), _mm_mul_ps(a[1], b[1])), _mm_mul_ps(a[2], b[2]));
+}
+
+/* Three floats at p + 3 * v as a vector (the fourth lane is junk); the
+ * last record is read on its own, so nothing past the array is touched. */
+static inline __m128 load3(const float *p, uint32_t v, uint32_t n) {
+    const float *q = p + 3 * (size_t)v;
+    return v + 1 < n ? _mm_loadu_ps(q) : _mm_set_ps(0.0f, q[2], q[1], q[0]);
+}
+
+/* x^y for x in (0, 1] and y >= 1, four lanes: exp2(y log2 x) by short
+ * series (log of the mantissa reduced to [0.71, 1.41], exp2 of the
+ * fraction reduced to [-1/2, 1/2]); relative error ~1e-6 against powf,
+ * below what an 8-bit pixel shows. */
+static inline __m128 pow4(__m128 x, __m128 y) {
+    const __m128 one = _mm_set1_ps(1.0f);
+    const __m128i bits = _mm_castps_si128(x);
+    const __m128i e = _mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127));
+    __m128 m = _mm_castsi128_ps(_mm_or_si128(_mm_and_si128(bits, _mm_set1_epi32(0x007fffff)), _mm_set1_epi32(0x3f800000)));
+    const __m128 big = _mm_cmpgt_ps(m, _mm_set1_ps(1.41421356f));
+    m = sel(big, _mm_mul_ps(m, _mm_set1_ps(0.5f)), m);
+    const __m128 ef = _mm_add_ps(_mm_cvtepi32_ps(e), _mm_and_ps(big, one));
+    const __m128 t = _mm_div_ps(_mm_sub_ps(m, one), _mm_add_ps(m, one)), t2 = _mm_mul_ps(t, t);
+    __m128 p = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(1.0f / 7), t2), _mm_set1_ps(1.0f / 5));
+    p = _mm_add_ps(_mm_mul_ps(p, t2), _mm_set1_ps(1.0f / 3));
+    p = _mm_add_ps(_mm_mul_ps(p, t2), one); /* ln m = 2 t p */
+    const __m128 l2 = _mm_add_ps(ef, _mm_mul_ps(_mm_set1_ps(2.88539008f), _mm_mul_ps(t, p)));
+    const __m128 z = _mm_max_ps(_mm_mul_ps(y, l2), _mm_set1_ps(-126.0f));
+    const __m128i zi = _mm_cvtps_epi32(z); /* nearest */
+    const __m128 u = _mm_mul_ps(_mm_sub_ps(z, _mm_cvtepi32_ps(zi)), _mm_set1_ps(0.69314718f));
+    __m128 q = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(1.0f / 720), u), _mm_set1_ps(1.0f / 120));
+    q = _mm_add_ps(_mm_mul_ps(q, u), _mm_set1_ps(1.0f / 24));
+    q = _mm_add_ps(_mm_mul_ps(q, u), _mm_set1_ps(1.0f / 6));
+    q = _mm_add_ps(_mm_mul_ps(q, u), _mm_set1_ps(0.5f));
+    q = _mm_add_ps(_mm_mul_ps(q, u), one);
+    q = _mm_add_ps(_mm_mul_ps(q, u), one);
+    return _mm_mul_ps(q, _mm_castsi128_ps(_mm_slli_epi32(_mm_add_epi32(zi, _mm_set1_epi32(127)), 23)));
+}
+
+static void shade4_fast(const ctx *c, const px_batch *b, float out[3][4]) {
+    /* Gather: per triangle vertex, each lane's record loaded whole and the
+     * four transposed into x / y / z (or X / Y / d) vectors. */
+    const svert *sv = c->v;
+    const float *pos = c->s->pos, *nrm = c->s->nrm;
+    const uint32_t nv = c->s->nv;
+    uint32_t vi[3][4];
+    for (int l = 0; l < 4; l++) {
+        const uint32_t *v = c->tris + 3 * (size_t)(b->id[l] & ~BACK_BIT);
+        vi[0][l] = v[0], vi[1][l] = v[1], vi[2][l] = v[2];
+    }
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), k = _mm_set1_ps(1.0f / SUB);
+    const __m128 px = _mm_loadu_ps(b->px), py = _mm_loadu_ps(b->py);
+    __m128 x[3], y[3], q[3], pv[3][3], nvv[3][3], L[3];
+    for (int i = 0; i < 3; i++) {
+        /* (SSE loads may alias any type.) */
+        __m128 r0 = _mm_loadu_ps((const float *)(const void *)&sv[vi[i][0]]);
+        __m128 r1 = _mm_loadu_ps((const float *)(const void *)&sv[vi[i][1]]);
+        __m128 r2 = _mm_loadu_ps((const float *)(const void *)&sv[vi[i][2]]);
+        __m128 r3 = _mm_loadu_ps((const float *)(const void *)&sv[vi[i][3]]);
+        _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+        x[i] = _mm_mul_ps(_mm_cvtepi32_ps(_mm_castps_si128(r0)), k);
+        y[i] = _mm_mul_ps(_mm_cvtepi32_ps(_mm_castps_si128(r1)), k);
+        q[i] = r2;
+        for (int a = 0; a < 2; a++) {
+            const float *src = a ? nrm : pos;
+            __m128 c0 = load3(src, vi[i][0], nv), c1 = load3(src, vi[i][1], nv);
+            __m128 c2 = load3(src, vi[i][2], nv), c3 = load3(src, vi[i][3], nv);
+            _MM_TRANSPOSE4_PS(c0, c1, c2, c3);
+            __m128 *dst = a ? nvv[i] : pv[i];
+            dst[0] = c0, dst[1] = c1, dst[2] = c2;
+        }
+    }
+    for (int i = 0; i < 3; i++) { /* edge i runs from vertex i+1 to i+2 */
+        const int a = (i + 1) % 3, e = (i + 2) % 3;
+        __m128 t = _mm_sub_ps(_mm_mul_ps(_mm_sub_ps(x[e], x[a]), _mm_sub_ps(py, y[a])),
+                              _mm_mul_ps(_mm_sub_ps(y[e], y[a]), _mm_sub_ps(px, x[a])));
+        L[i] = c->ortho ? t : _mm_mul_ps(t, q[i]);
+    }
+    __m128 sum = _mm_add_ps(_mm_add_ps(L[0], L[1]), L[2]);
+    __m128 is = sel(_mm_cmpneq_ps(sum, zero), _mm_div_ps(one, sum), one);
+    for (int i = 0; i < 3; i++) L[i] = _mm_mul_ps(L[i], is);
+    __m128 po[3], no[3], P[3], N[3];
+    for (int j = 0; j < 3; j++) {
+        po[j] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(L[0], pv[0][j]), _mm_mul_ps(L[1], pv[1][j])), _mm_mul_ps(L[2], pv[2][j]));
+        no[j] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(L[0], nvv[0][j]), _mm_mul_ps(L[1], nvv[1][j])), _mm_mul_ps(L[2], nvv[2][j]));
+    }
+    const float *M = c->mv, *NM = c->nm;
+    for (int r = 0; r < 3; r++) {
+        P[r] = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(M[r]), po[0]), _mm_mul_ps(_mm_set1_ps(M[3 + r]), po[1])),
+                                     _mm_mul_ps(_mm_set1_ps(M[6 + r]), po[2])),
+                          _mm_set1_ps(M[9 + r]));
+        N[r] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(NM[r]), no[0]), _mm_mul_ps(_mm_set1_ps(NM[3 + r]), no[1])),
+                          _mm_mul_ps(_mm_set1_ps(NM[6 + r]), no[2]));
+    }
+    __m128 nl2 = dot3v(N, N);
+    __m128 in = _mm_and_ps(_mm_cmpgt_ps(nl2, zero), _mm_div_ps(one, _mm_sqrt_ps(nl2)));
+    const __m128i backs = _mm_and_si128(_mm_loadu_si128((const __m128i *)b->id), _mm_set1_epi32((int32_t)BACK_BIT));
+    in = _mm_xor_ps(in, _mm_castsi128_ps(backs)); /* BACK_BIT is the float sign bit */
+    for (int r = 0; r < 3; r++) N[r] = _mm_mul_ps(N[r], in);
+    __m128 V[3] = {zero, zero, one};
+    if (!c->ortho) {
+        __m128 vl2 = dot3v(P, P);
+        __m128 iv = _mm_and_ps(_mm_cmpgt_ps(vl2, zero), _mm_div_ps(_mm_set1_ps(-1.0f), _mm_sqrt_ps(vl2)));
+        for (int r = 0; r < 3; r++) V[r] = _mm_mul_ps(P[r], iv);
+    }
+    const __m128 eps = _mm_set1_ps(1e-3f);
+    __m128 NV = dot3v(N, V), bend = _mm_cmplt_ps(NV, eps);
+    if (_mm_movemask_ps(bend)) { /* silhouette: bend the normal back towards the eye */
+        __m128 bb = _mm_sub_ps(eps, NV), Nb[3];
+        for (int r = 0; r < 3; r++) Nb[r] = _mm_add_ps(N[r], _mm_mul_ps(bb, V[r]));
+        __m128 len = _mm_sqrt_ps(dot3v(Nb, Nb)), ok = _mm_and_ps(bend, _mm_cmpgt_ps(len, zero));
+        for (int r = 0; r < 3; r++) N[r] = sel(ok, _mm_div_ps(Nb[r], len), sel(bend, Nb[r], N[r]));
+    }
+    __m128 acc[3];
+    for (int j = 0; j < 3; j++) acc[j] = _mm_set1_ps(c->famb[j]);
+    for (int i = 0; i < c->nl; i++) {
+        const float *Ld = c->L[i].dir;
+        const __m128 Lv[3] = {_mm_set1_ps(Ld[0]), _mm_set1_ps(Ld[1]), _mm_set1_ps(Ld[2])};
+        __m128 NL = dot3v(N, Lv), lit = _mm_cmpgt_ps(NL, zero);
+        if (!_mm_movemask_ps(lit)) continue;
+        __m128 H[3] = {_mm_add_ps(Lv[0], V[0]), _mm_add_ps(Lv[1], V[1]), _mm_add_ps(Lv[2], V[2])};
+        __m128 hl2 = dot3v(H, H);
+        __m128 NH = _mm_and_ps(_mm_cmpgt_ps(hl2, zero), _mm_div_ps(dot3v(N, H), _mm_sqrt_ps(hl2)));
+        const __m128 hot = _mm_and_ps(lit, _mm_cmpgt_ps(NH, _mm_set1_ps(c->spec_cut)));
+        __m128 sp = zero;
+        if (_mm_movemask_ps(hot)) sp = _mm_and_ps(hot, _mm_mul_ps(pow4(NH, _mm_set1_ps(c->shin)), NL));
+        for (int j = 0; j < 3; j++)
+            acc[j] = _mm_add_ps(acc[j], _mm_and_ps(lit, _mm_add_ps(_mm_mul_ps(NL, _mm_set1_ps(c->fdiff[i][j])),
+                                                                  _mm_mul_ps(sp, _mm_set1_ps(c->fspec[i][j])))));
+    }
+    for (int j = 0; j < 3; j++) _mm_storeu_ps(out[j], acc[j]);
+}
+#endif
+
+static void flush_batch(const ctx *c, px_batch *b) {
+    if (!b->n) return;
+    float rgb[3][4];
+#if defined(__SSE2__)
+    for (int l = b->n; l < 4; l++) b->id[l] = b->id[0], b->px[l] = b->px[0], b->py[l] = b->py[0];
+    shade4_fast(c, b, rgb);
+#else
+    for (int l = 0; l < b->n; l++) {
+        float one[3], n[3];
+        shade_fast(c, b->id[l], b->px[l], b->py[l], one, n);
+        rgb[0][l] = one[0], rgb[1][l] = one[1], rgb[2][l] = one[2];
+    }
+#endif
+    const int all = c->S * c->S;
+    for (int l = 0; l < b->n; l++) {
+        uint8_t *px = c->img->rgb + 3 * b->o[l];
+        if (b->cov[l] == all) {
+            px[0] = lin_to_srgb8(c->lut, rgb[0][l]);
+            px[1] = lin_to_srgb8(c->lut, rgb[1][l]);
+            px[2] = lin_to_srgb8(c->lut, rgb[2][l]);
+            c->img->alpha[b->o[l]] = 255;
+        } else {
+            const float w = (float)b->cov[l];
+            for (int k = 0; k < 3; k++) px[k] = lin_to_srgb8(c->lut, (rgb[k][l] * w + b->bg[l][k]) * b->inv);
+            c->img->alpha[b->o[l]] = (uint8_t)((255 * b->cov[l] + all / 2) / all);
+        }
+    }
+    b->n = 0;
+}
+
+/* Queue pixel o: triangle id shaded at sample (sx, sy), over cov of its
+ * samples, the background bg over the others. */
+static inline void batch_push(const ctx *c, px_batch *b, uint32_t id, int sx, int sy, size_t o, int cov,
+                              const float bg[3]) {
+    const int l = b->n++, nbg = c->S * c->S - cov;
+    b->id[l] = id, b->px[l] = (float)sx + 0.5f, b->py[l] = (float)sy + 0.5f, b->o[l] = o, b->cov[l] = cov;
+    for (int k = 0; k < 3; k++) b->bg[l][k] = bg[k] * nbg;
+    if (b->n == 4) flush_batch(c, b);
+}
+
+/* The vertical background gradient at output row row, linear and sRGB. */
+static void row_background(const ctx *c, int row, float bg[3], uint8_t bg8[3]) {
+    const float t = c->oh > 1 ? (float)row / (c->oh - 1) : 0.5f;
+    for (int k = 0; k < 3; k++) {
+        bg[k] = c->bgt[k] + (c->bgb[k] - c->bgt[k]) * t;
+        bg8[k] = lin_to_srgb8(c->lut, bg[k]);
+    }
+}
+
+/* A tile no triangle reaches (often half the picture): background, with
+ * no buffers to clear and no samples to resolve. */
+static void background_tile(const ctx *c, int tile) {
+    const int S = c->S, T = c->T;
+    const int tx0 = (tile % c->tx) * T, ty0 = (tile / c->tx) * T;
+    const int tx1 = tx0 + T < c->W ? tx0 + T : c->W, ty1 = ty0 + T < c->H ? ty0 + T : c->H;
+    cg_image *img = c->img;
+    for (int yu = ty0 / S; yu < ty1 / S; yu++) {
+        const int row = c->oh - 1 - yu;
+        float bg[3];
+        uint8_t bg8[3];
+        row_background(c, row, bg, bg8);
+        for (int x = tx0 / S; x < tx1 / S; x++) {
+            const size_t o = (size_t)row * c->ow + x;
+            memcpy(img->rgb + 3 * o, bg8, 3);
+            img->alpha[o] = 0;
+            if (img->depth) img->depth[o] = INFINITY;
+            if (img->normal) memset(img->normal + 3 * o, 0, 3);
+        }
+    }
+}
+
 /* Resolve the output pixels of one tile: shade each distinct triangle
  * among a pixel's samples once, at its first sample, weighted by count. */
 static void shade_tile(const ctx *c, const target *tg, int tile) {
@@ -922,12 +1140,14 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
     cg_image *img = c->img;
     int tx0 = (tile % c->tx) * T, ty0 = (tile / c->tx) * T;
     int tx1 = tx0 + T < c->W ? tx0 + T : c->W, ty1 = ty0 + T < c->H ? ty0 + T : c->H;
+    px_batch batch;
+    batch.n = 0;
+    batch.inv = inv;
     for (int yu = ty0 / S; yu < ty1 / S; yu++) {
         int row = oh - 1 - yu, sy0 = yu * S; /* output row 0 is the top */
-        float tgrad = oh > 1 ? (float)row / (oh - 1) : 0.5f;
         float bg[3];
-        for (int k = 0; k < 3; k++) bg[k] = c->bgt[k] + (c->bgb[k] - c->bgt[k]) * tgrad;
-        const uint8_t bg8[3] = {lin_to_srgb8(c->lut, bg[0]), lin_to_srgb8(c->lut, bg[1]), lin_to_srgb8(c->lut, bg[2])};
+        uint8_t bg8[3];
+        row_background(c, row, bg, bg8);
         const int plain = !c->ov && !img->depth && !img->normal;
         for (int x = tx0 / S; x < tx1 / S; x++) {
             uint32_t ids[16];
@@ -950,6 +1170,10 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
                     uint8_t *px = img->rgb + 3 * o;
                     px[0] = bg8[0], px[1] = bg8[1], px[2] = bg8[2];
                     img->alpha[o] = 0;
+                    continue;
+                }
+                if (same && c->fast && (id0 & ~BACK_BIT) < c->ntris) {
+                    batch_push(c, &batch, id0, x * S, sy0, (size_t)row * ow + x, S * S, bg);
                     continue;
                 }
                 if (same) {
@@ -980,6 +1204,16 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
                     int b = 0;
                     for (int u = 1; u < nu; u++)
                         if (cn[u] > cn[b]) b = u;
+                    /* One surface (no depth step among its triangles): one
+                     * shade over all covered samples, queued. */
+                    const float zb0 = zq[fs[b]], tol0 = c->ortho ? 0.004f : 0.01f * zb0;
+                    int step = 0;
+                    for (int u = 0; u < nu; u++) step |= fabsf(zq[fs[u]] - zb0) > tol0;
+                    if (!step && c->fast && (us[b] & ~BACK_BIT) < c->ntris) {
+                        batch_push(c, &batch, us[b], x * S + (fs[b] & 1), sy0 + (fs[b] >> 1), (size_t)row * ow + x,
+                                   4 - nbg, bg);
+                        continue;
+                    }
                     float brgb[3], n[3], rgb[3];
                     shade(c, us[b], (float)(x * S + (fs[b] & 1)) + 0.5f, (float)(sy0 + (fs[b] >> 1)) + 0.5f, brgb, n);
                     for (int k = 0; k < 3; k++) acc[k] = brgb[k] * cn[b] + bg[k] * nbg;
@@ -1074,6 +1308,7 @@ static void shade_tile(const ctx *c, const target *tg, int tile) {
             }
         }
     }
+    flush_batch(c, &batch);
 }
 
 /* Without overlays: rasterize each tile into a thread-local buffer and
@@ -1090,6 +1325,10 @@ static void tile_pass(ctx *c, int t) {
     for (;;) {
         int tile = atomic_fetch_add(&c->next, 1);
         if (tile >= c->ntiles) break;
+        if (c->binstart[(size_t)tile * c->nthreads] == c->binstart[(size_t)(tile + 1) * c->nthreads]) {
+            background_tile(c, tile);
+            continue;
+        }
         tg.ox = (tile % c->tx) * c->T, tg.oy = (tile / c->tx) * c->T;
         for (size_t i = 0; i < n + TILE_PAD; i++) tg.z[i] = 0.0f;
         memset(tg.id, 0xff, (n + TILE_PAD) * sizeof(uint32_t));
@@ -1178,11 +1417,10 @@ static void cull_leaf(const uint32_t *tris, uint32_t n, void *user) {
 
 void cg_image_free(cg_image *img) {
     if (!img) return;
-    size_t n = (size_t)img->width * img->height;
-    big_free(img->rgb, 3 * n);
-    big_free(img->alpha, n);
-    big_free(img->depth, n * sizeof *img->depth);
-    big_free(img->normal, 3 * n);
+    free(img->rgb);
+    free(img->alpha);
+    free(img->depth);
+    free(img->normal);
     img->rgb = img->alpha = img->normal = NULL;
     img->depth = NULL;
 }
@@ -1201,18 +1439,17 @@ void cg_scene_from_mesh(cg_scene *s, const cg_mesh *m) {
 
 static void free_ctx(ctx *c, uint32_t *owned_tris) {
     if (c->vis && c->vis != (const uint32_t *)c) free((void *)c->vis);
-    size_t nv = c->s && c->s->nv ? c->s->nv : 1, ns = (size_t)c->W * c->H;
     free(owned_tris);
-    big_free(c->X, nv * 4), big_free(c->Y, nv * 4), big_free(c->d, nv * 4), big_free(c->oc, nv);
-    big_free(c->tcode, c->ntcode);
+    free(c->v);
+    free(c->tcode);
     for (int t = 0; t < MAX_THREADS; t++) {
         free(c->t[t].count);
         free(c->t[t].fill);
         free(c->t[t].x);
     }
-    if (c->binstart) big_free(c->binv, c->binstart[(size_t)c->ntiles * c->nthreads] * 4);
+    free(c->binv);
     free(c->binstart);
-    big_free(c->gz, ns * 4), big_free(c->gid, ns * 4), big_free(c->ov, ns);
+    free(c->gz), free(c->gid), free(c->ov);
 }
 
 static int is_zero3(const float *v) { return !v[0] && !v[1] && !v[2]; }
@@ -1343,14 +1580,11 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
 
     /* Buffers. */
     size_t nv = s->nv ? s->nv : 1, ns = (size_t)c->W * c->H, npx = (size_t)c->ow * c->oh;
-    c->X = big_alloc(nv * 4);
-    c->Y = big_alloc(nv * 4);
-    c->d = big_alloc(nv * 4);
-    c->oc = big_alloc(nv);
+    c->v = big_alloc(nv * sizeof *c->v);
     c->tx = (c->W + c->T - 1) / c->T;
     c->ty = (c->H + c->T - 1) / c->T;
     c->ntiles = c->tx * c->ty;
-    int bad = !c->X || !c->Y || !c->d || !c->oc;
+    int bad = !c->v;
     for (int t = 0; t < c->nthreads; t++) {
         c->t[t].count = calloc((size_t)c->ntiles, sizeof(uint32_t));
         c->t[t].fill = calloc((size_t)c->ntiles, sizeof(uint32_t));
@@ -1386,8 +1620,7 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
         out->tris_culled_bvh = 0;
     }
     double t1 = now_ms();
-    c->ntcode = (size_t)(c->vis ? c->nvis : c->ntris) * 4 + 4;
-    c->tcode = big_alloc(c->ntcode);
+    c->tcode = big_alloc((size_t)(c->vis ? c->nvis : c->ntris) * 4 + 4);
     if (!c->tcode) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
     run_parallel(c, bin_count_pass);
     int nomem = 0;
@@ -1413,10 +1646,7 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
     c->binstart[nb] = acc;
     if (acc >= 0xffffffffu) return fail(c, owned, out, err, CG_ERR_NOMEM, "too many bin entries");
     c->binv = big_alloc(acc * 4);
-    if (!c->binv) {
-        c->binstart[nb] = 0;
-        return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
-    }
+    if (!c->binv) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
     run_parallel(c, bin_fill_pass);
     double t2 = now_ms(), t3;
     atomic_store(&c->next, 0);

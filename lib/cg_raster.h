@@ -26,7 +26,10 @@
  * and every output pixel is shaded once per distinct triangle among its
  * samples (MSAA-style resolve), with perspective-correct barycentrics
  * recomputed at the sample.  Shading cost is thus independent of overdraw.
- * Lighting is computed in view space, in linear RGB, and encoded as sRGB.
+ * Pixels inside one surface (no depth step among their samples' triangles)
+ * are shaded once, four pixels at a time in SSE2 lanes for the default
+ * look.  Lighting is computed in view space, in linear RGB, and encoded as
+ * sRGB.
  *
  * OVERLAYS (wireframe, edge lists, points) are drawn after the depth pass,
  * depth-tested against it with a polygon offset so they do not z-fight.

@@ -16,15 +16,17 @@
  *            preview;
  * and the ratios llvmpipe / cg.  Default meshes: the bunny (~70k
  * triangles), igea (268k) and the dragon (871k) of the corpus.
- * CG_BENCH_HUGE=1 runs the whole bench with cg-render's allocator
- * settings (transparent huge pages): first-touch page faults dominate
- * llvmpipe's preview on some virtual machines. */
+ * CG_BENCH_HUGE=1 runs the whole bench with allocator settings like
+ * cg-render's own (glibc tunables: transparent huge pages for the heap):
+ * first-touch page faults dominate llvmpipe's preview on some virtual
+ * machines. */
 #include "cg_geom.h"
 #include "cg_io.h"
 #include "cg_png.h"
 #include "cg_raster.h"
 
 #include <math.h>
+#include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,6 +34,8 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+
+extern char **environ;
 
 #ifdef CG_HAVE_OSMESA
 #define GL_GLEXT_PROTOTYPES 1
@@ -108,15 +112,16 @@ static double cg_preview(const char *path, int w, int h, const char *png) {
 }
 
 /* The cg-render command on path, as a child: wall ms, and its CPU ms in
- * *cpu; -1 on failure. */
+ * *cpu; -1 on failure.  posix_spawn (vfork-like), not fork: fork would
+ * copy the page tables of this process, which holds meshes and
+ * llvmpipe's state, and bill that to cg-render (27 ms for a 300 MB parent
+ * on this VM, against 5 ms spawned).  A shell starting the command does
+ * not pay it either. */
 static double cgr_preview(const char *exe, const char *path, const char *png, double *cpu) {
     double t0 = now_ms();
-    pid_t pid = fork();
-    if (pid < 0) return -1;
-    if (pid == 0) {
-        execl(exe, exe, path, "-o", png, (char *)NULL);
-        _exit(127);
-    }
+    pid_t pid;
+    char *av[] = {(char *)exe, (char *)path, "-o", (char *)png, NULL};
+    if (posix_spawn(&pid, exe, NULL, NULL, av, environ) != 0) return -1;
     int st = 0;
     struct rusage ru;
     if (wait4(pid, &st, 0, &ru) != pid || !WIFEXITED(st) || WEXITSTATUS(st) != 0) return -1;
@@ -265,13 +270,16 @@ static int cmp_d(const void *a, const void *b) {
 
 int main(int argc, char **argv) {
 #ifdef __linux__
-    /* CG_BENCH_HUGE=1: run under the allocator settings cg-render gives
-     * itself (see its main), so the in-process previews, cg's and
+    /* CG_BENCH_HUGE=1: run under allocator settings like those cg-render
+     * gives itself (see its tune_heap), so the in-process previews, cg's and
      * llvmpipe's alike, get huge pages too.  Off by default: llvmpipe is
      * measured as an application would run it (the -r row measures the
      * command as shipped). */
     if (getenv("CG_BENCH_HUGE") && !getenv("GLIBC_TUNABLES")) {
-        setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432", 1);
+        setenv("GLIBC_TUNABLES",
+               "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=33554432:glibc.malloc.top_pad=67108864:"
+               "glibc.malloc.trim_threshold=268435456:glibc.malloc.arena_max=1",
+               1);
         execv("/proc/self/exe", argv);
         unsetenv("GLIBC_TUNABLES");
     }
