@@ -12,8 +12,10 @@
  *            one frame + PNG write (same libpng writer, same level);
  *   cg-render: with -r, the same job done by the cg-render command itself
  *            (a child process: exec, its allocator settings, wall and the
- *            child's user + system CPU time), against the same llvmpipe
- *            preview;
+ *            child's user + system CPU time), against the in-process
+ *            llvmpipe preview (libraries loaded, shaders compiled before)
+ *            and against an llvmpipe preview process (this program run
+ *            with --gl-preview: exec, Mesa's loading, context, shaders);
  * and the ratios llvmpipe / cg.  Default meshes: the bunny (~70k
  * triangles), igea (268k) and the dragon (871k) of the corpus.
  * CG_BENCH_HUGE=1 runs the whole bench with allocator settings like
@@ -117,11 +119,10 @@ static double cg_preview(const char *path, int w, int h, const char *png) {
  * llvmpipe's state, and bill that to cg-render (27 ms for a 300 MB parent
  * on this VM, against 5 ms spawned).  A shell starting the command does
  * not pay it either. */
-static double cgr_preview(const char *exe, const char *path, const char *png, double *cpu) {
+static double spawn_preview(char *const av[], double *cpu) {
     double t0 = now_ms();
     pid_t pid;
-    char *av[] = {(char *)exe, (char *)path, "-o", (char *)png, NULL};
-    if (posix_spawn(&pid, exe, NULL, NULL, av, environ) != 0) return -1;
+    if (posix_spawn(&pid, av[0], NULL, NULL, av, environ) != 0) return -1;
     int st = 0;
     struct rusage ru;
     if (wait4(pid, &st, 0, &ru) != pid || !WIFEXITED(st) || WEXITSTATUS(st) != 0) return -1;
@@ -284,6 +285,11 @@ int main(int argc, char **argv) {
         unsetenv("GLIBC_TUNABLES");
     }
 #endif
+#ifdef CG_HAVE_OSMESA
+    /* The llvmpipe side of the process row: one preview in a fresh process
+     * (same reader, normals, camera and PNG writer as cg-render). */
+    if (argc == 4 && !strcmp(argv[1], "--gl-preview")) return gl_preview(argv[2], 1024, 1024, argv[3]) < 0;
+#endif
     int frames = 5, w = 1024, h = 1024;
     const char *files[64], *cgr = NULL;
     int nfiles = 0;
@@ -372,19 +378,30 @@ int main(int argc, char **argv) {
         printf("  preview  cg %8.1f ms (cpu %.1f)   llvmpipe %8.1f ms (cpu %.1f)   ratio %.2fx (cpu %.2fx)\n", pc, pcc,
                pg, pgc, pg / pc, pgc / pcc);
         if (cgr && w == 1024 && h == 1024) { /* cg-render's default size */
-            char rpng[256];
+            char rpng[256], ppng[256];
             snprintf(rpng, sizeof rpng, "/tmp/bench_render_cgr_%d.png", f);
-            double pr = 1e30, prc = 1e30;
+            snprintf(ppng, sizeof ppng, "/tmp/bench_render_glp_%d.png", f);
+            char *rav[] = {(char *)cgr, (char *)files[f], "-o", rpng, NULL};
+            char *gav[] = {"/proc/self/exe", "--gl-preview", (char *)files[f], ppng, NULL};
+            /* Interleaved, best of 3 each: both sides pay exec, library
+             * loading and first-touch memory, as a shell user does. */
+            double pr = 1e30, prc = 1e30, pp = 1e30, ppc = 1e30;
             for (int k = 0; k < 3; k++) {
-                double cc = 0, t = cgr_preview(cgr, files[f], rpng, &cc);
+                double cc = 0, t = spawn_preview(rav, &cc);
                 if (t >= 0 && t < pr) pr = t;
                 if (t >= 0 && cc < prc) prc = cc;
+                t = spawn_preview(gav, &cc);
+                if (t >= 0 && t < pp) pp = t;
+                if (t >= 0 && cc < ppc) ppc = cc;
             }
             if (pr < 1e30)
-                printf("  preview  cg-render %8.1f ms (cpu %.1f)   ratio llvmpipe / cg-render %.2fx (cpu %.2fx)\n", pr,
-                       prc, pg / pr, pgc / prc);
+                printf("  preview  cg-render %8.1f ms (cpu %.1f)   ratio llvmpipe in-process / cg-render %.2fx (cpu %.2fx)\n",
+                       pr, prc, pg / pr, pgc / prc);
             else
                 printf("  preview  cg-render %s failed\n", cgr);
+            if (pr < 1e30 && pp < 1e30)
+                printf("  process  llvmpipe preview process %8.1f ms (cpu %.1f)   ratio llvmpipe process / cg-render %.2fx (cpu %.2fx)\n",
+                       pp, ppc, pp / pr, ppc / prc);
         }
         printf("           pictures: %s %s\n", png, gpng);
 #else
