@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -44,6 +45,7 @@ typedef Mesh::Face_index FI;
 typedef Mesh::Halfedge_index HI;
 
 static const uint32_t NONE = UINT32_MAX;
+static const double UNION_BUDGET_S = 4.0;   // cg_cgal_union_components, see there
 
 namespace {
 
@@ -498,6 +500,56 @@ static void fill_all(Mesh &sm, uint32_t max_edges, cg_fill_stats &st) {
     }
 }
 
+// The caller's welded triangles as a Surface_mesh, positions only; false
+// when a triangle does not fit a manifold (the mesh is then incomplete).
+static bool manifold_mesh(const cg_mesh *m, Mesh &sm) {
+    Soup s;
+    make_soup(m, s);
+    std::vector<VI> vmap(m->nv, Mesh::null_vertex());
+    for (const Tri &t : s.tris) {
+        VI v[3];
+        for (int k = 0; k < 3; k++) {
+            if (vmap[t.w[k]] == Mesh::null_vertex()) vmap[t.w[k]] = sm.add_vertex(point_of(m, t.w[k]));
+            v[k] = vmap[t.w[k]];
+        }
+        if (sm.add_face(v[0], v[1], v[2]) == Mesh::null_face()) return false;
+    }
+    return true;
+}
+
+// The meshes, one after another, as m's new content (positions only).
+static cg_result meshes_to_cg(const std::vector<Mesh *> &ms, cg_mesh *m, cg_error *err) {
+    uint32_t nv = 0, nf = 0;
+    for (Mesh *a : ms) {
+        a->collect_garbage();
+        nv += (uint32_t)a->number_of_vertices();
+        nf += (uint32_t)a->number_of_faces();
+    }
+    cg_mesh r;
+    cg_mesh_init(&r);
+    if (cg_mesh_alloc(&r, nv, 0, nf, 3 * nf, 0, err) != CG_OK) return err ? err->code : CG_ERR_NOMEM;
+    uint32_t vb = 0, k = 0;
+    for (Mesh *a : ms) {
+        for (VI v : a->vertices()) {
+            const Point &p = a->point(v);
+            r.pos[3 * (vb + v.idx())] = (float)p.x();
+            r.pos[3 * (vb + v.idx()) + 1] = (float)p.y();
+            r.pos[3 * (vb + v.idx()) + 2] = (float)p.z();
+        }
+        for (FI f : a->faces())
+            for (VI v : CGAL::vertices_around_face(a->halfedge(f), *a)) r.corners[k++] = vb + (uint32_t)v.idx();
+        vb += (uint32_t)a->number_of_vertices();
+    }
+    cg_mesh_move(m, &r);
+    return CG_OK;
+}
+
+static bool has_degenerate_face(const Mesh &c) {
+    for (FI f : c.faces())
+        if (PMP::is_degenerate_triangle_face(f, c)) return true;
+    return false;
+}
+
 } // namespace
 
 extern "C" {
@@ -703,19 +755,9 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
     if (!m) return cg_error_set(err, CG_ERR_INVALID, "cgal: corefine_and_compute_union: no mesh");
     const char *step = "conversion";
     try {
-        Soup s;
-        make_soup(m, s);
         Mesh sm;
-        std::vector<VI> vmap(m->nv, Mesh::null_vertex());
-        for (const Tri &t : s.tris) {
-            VI v[3];
-            for (int k = 0; k < 3; k++) {
-                if (vmap[t.w[k]] == Mesh::null_vertex()) vmap[t.w[k]] = sm.add_vertex(point_of(m, t.w[k]));
-                v[k] = vmap[t.w[k]];
-            }
-            if (sm.add_face(v[0], v[1], v[2]) == Mesh::null_face())
-                return cg_error_set(err, CG_ERR_TOPOLOGY, "cgal: corefine_and_compute_union: input is not a manifold");
-        }
+        if (!manifold_mesh(m, sm))
+            return cg_error_set(err, CG_ERR_TOPOLOGY, "cgal: corefine_and_compute_union: input is not a manifold");
         step = "PMP::split_connected_components";
         std::vector<Mesh> cc;
         PMP::split_connected_components(sm, cc);
@@ -726,10 +768,7 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         for (Mesh &c : cc) {
             // corefinement's precondition: no degenerate triangle (it
             // crashes on them in release builds)
-            bool degenerate = false;
-            for (FI f : c.faces())
-                if (PMP::is_degenerate_triangle_face(f, c)) { degenerate = true; break; }
-            if (!degenerate && CGAL::is_closed(c) && !PMP::does_self_intersect(c)) {
+            if (!has_degenerate_face(c) && CGAL::is_closed(c) && !PMP::does_self_intersect(c)) {
                 if (!PMP::is_outward_oriented(c)) PMP::reverse_face_orientations(c);
                 solid.push_back(&c);
             } else {
@@ -741,7 +780,13 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         std::vector<Mesh> acc;
         uint32_t n = 0;
         step = "PMP::corefine_and_compute_union";
+        // Each union corefines the growing solid again: on assemblies of
+        // a hundred interpenetrating shells that takes tens of seconds (and
+        // the result loses too much to be kept).  Past the budget the rest
+        // stays as it is.
+        const auto t_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(UNION_BUDGET_S);
         for (Mesh *c : solid) {
+            if (std::chrono::steady_clock::now() > t_end) { acc.push_back(*c); continue; }
             // Union with the first accumulated solid it overlaps (bounding
             // boxes); a separate solid starts its own.
             bool done = false;
@@ -750,10 +795,7 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
                 if (!CGAL::do_overlap(PMP::bbox(a), bc)) continue;
                 // a union may hold collinear triangles (rounded
                 // constructions): no further corefinement on it
-                bool deg = false;
-                for (FI f : a.faces())
-                    if (PMP::is_degenerate_triangle_face(f, a)) { deg = true; break; }
-                if (deg) continue;
+                if (has_degenerate_face(a)) continue;
                 Mesh a1 = a, c1 = *c, out;
                 bool ok = false;
                 try {
@@ -781,29 +823,96 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         }
         for (Mesh *c : rest) acc.push_back(*c);
         step = "output";
-        uint32_t nv = 0, nf = 0;
-        for (Mesh &a : acc) {
-            a.collect_garbage();
-            nv += (uint32_t)a.number_of_vertices();
-            nf += (uint32_t)a.number_of_faces();
-        }
-        cg_mesh r;
-        cg_mesh_init(&r);
-        if (cg_mesh_alloc(&r, nv, 0, nf, 3 * nf, 0, err) != CG_OK) return err ? err->code : CG_ERR_NOMEM;
-        uint32_t vb = 0, k = 0;
-        for (Mesh &a : acc) {
-            for (VI v : a.vertices()) {
-                const Point &p = a.point(v);
-                r.pos[3 * (vb + v.idx())] = (float)p.x();
-                r.pos[3 * (vb + v.idx()) + 1] = (float)p.y();
-                r.pos[3 * (vb + v.idx()) + 2] = (float)p.z();
-            }
-            for (FI f : a.faces())
-                for (VI v : CGAL::vertices_around_face(a.halfedge(f), a)) r.corners[k++] = vb + (uint32_t)v.idx();
-            vb += (uint32_t)a.number_of_vertices();
-        }
-        cg_mesh_move(m, &r);
+        std::vector<Mesh *> all;
+        for (Mesh &a : acc) all.push_back(&a);
+        cg_result rc = meshes_to_cg(all, m, err);
+        if (rc != CG_OK) return rc;
         if (merged) *merged = n;
+        return CG_OK;
+    } catch (const std::exception &e) {
+        return fail(err, step, e);
+    } catch (...) {
+        return cg_error_set(err, CG_ERR_INVALID, "cgal: %s failed", step);
+    }
+}
+
+cg_result cg_cgal_autorefine_components(cg_mesh *m, uint32_t *refined, cg_error *err) {
+    if (refined) *refined = 0;
+    if (!m) return cg_error_set(err, CG_ERR_INVALID, "cgal: autorefine_and_remove_self_intersections: no mesh");
+    const char *step = "conversion";
+    try {
+        Mesh sm;
+        if (!manifold_mesh(m, sm))
+            return cg_error_set(err, CG_ERR_TOPOLOGY,
+                                "cgal: autorefine_and_remove_self_intersections: input is not a manifold");
+        step = "PMP::split_connected_components";
+        std::vector<Mesh> cc;
+        PMP::split_connected_components(sm, cc);
+        // The closed components, each outward, make one solid (corefinement
+        // needs no degenerate triangle); open ones are left as they are.
+        Mesh solid;
+        std::vector<Mesh *> rest;
+        uint32_t nsolid = 0;
+        for (Mesh &c : cc) {
+            if (CGAL::is_closed(c) && !has_degenerate_face(c)) {
+                if (!PMP::is_outward_oriented(c)) PMP::reverse_face_orientations(c);
+                solid.join(c);
+                nsolid++;
+            } else {
+                rest.push_back(&c);
+            }
+        }
+        if (!nsolid) return CG_OK;
+        step = "PMP::experimental::autorefine_and_remove_self_intersections";
+        // Returns false when some intersection could not be resolved (then
+        // the mesh may be half done): only a complete, closed result counts.
+        // On inputs it cannot handle (three triangles through one point,
+        // coplanar overlaps) it throws (Triple_intersection_exception, or an
+        // assertion in debug builds): m is left untouched then too.
+        // Those configurations (contacts exactly through a vertex or an
+        // edge) are broken by moving every vertex by at most 1e-6 of the
+        // diagonal, deterministically (a hash of its index): one retry,
+        // when the first try took less than a second (on assemblies of a
+        // hundred shells each try costs seconds, for a union that loses too
+        // much surface to be kept).
+        bool ok = false;
+        const Mesh solid0 = solid;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int attempt = 0; attempt < 2 && !ok; attempt++) {
+            if (attempt == 1 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(1.0)) break;
+            bool thrown = false;
+            if (attempt == 1) {
+                solid = solid0;
+                CGAL::Bbox_3 bb = PMP::bbox(solid);
+                double d = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
+                                     CGAL::square(bb.zmax() - bb.zmin()));
+                for (VI v : solid.vertices()) {
+                    const Point &p = solid.point(v);
+                    double q[3];
+                    for (int k = 0; k < 3; k++) {
+                        uint32_t h = (uint32_t)v.idx() * 2654435761u + (uint32_t)k * 0x9E3779B9u;
+                        h ^= h >> 15; h *= 0x2C1B3C6Du; h ^= h >> 12;
+                        q[k] = (double)(float)(p[k] + 1e-6 * d * ((double)h / 4294967295.0 * 2 - 1));
+                    }
+                    solid.point(v) = Point(q[0], q[1], q[2]);
+                }
+            }
+            try {
+                ok = PMP::experimental::autorefine_and_remove_self_intersections(solid);
+            } catch (const std::bad_alloc &) {
+                throw;
+            } catch (...) {
+                ok = false;
+                thrown = true;
+            }
+            if (!thrown) break;   // a clean "not all fixed" is not a degeneracy
+        }
+        if (!ok || !CGAL::is_closed(solid) || solid.number_of_faces() == 0) return CG_OK;
+        step = "output";
+        rest.insert(rest.begin(), &solid);
+        cg_result rc = meshes_to_cg(rest, m, err);
+        if (rc != CG_OK) return rc;
+        if (refined) *refined = 1;
         return CG_OK;
     } catch (const std::exception &e) {
         return fail(err, step, e);

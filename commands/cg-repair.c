@@ -129,7 +129,8 @@ static cg_result si_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err)
     uint64_t n = 0;
     return cg_cgal_self_intersections(m, 0, &n, pairs, err);
 }
-static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cgal_union_components};
+static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cgal_union_components,
+                                          cg_cgal_autorefine_components};
 #endif
 
 /* ---- reporting ------------------------------------------------------------- */
@@ -250,7 +251,8 @@ static int single(cli *c, opts *o) {
     if (!strcmp(in, "-") && isatty(0)) cli_usage_error(c, "no input file given and stdin is a terminal");
     /* as cli_read, but "any mesh": NaN/Inf positions are read, then the
      * pipeline drops the faces that use them */
-    cg_read_options ropt = {.allow_nonfinite = 1};
+    cg_read_options ropt = cli_read_options();
+    ropt.allow_nonfinite = 1;
     if (cg_read_file_opts(in, c->in_format, &ropt, &m, &err) != CG_OK) {
         cli_error(c, "%s", err.msg);
         return CG_EXIT_INPUT;
@@ -361,7 +363,8 @@ static void child_run(cli *c, opts *o, const char *in, const char *out, int fd) 
         _exit(CG_EXIT_OUTPUT);
     }
     /* "any mesh": NaN/Inf positions are read, then the pipeline drops their faces */
-    cg_read_options ropt = {.allow_nonfinite = 1};
+    cg_read_options ropt = cli_read_options();
+    ropt.allow_nonfinite = 1;
     if (cg_read_file_opts(in, c->in_format, &ropt, &m, &err) != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
         fclose(f);

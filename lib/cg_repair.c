@@ -829,6 +829,7 @@ static cg_result split_nonmanifold(work *w, cg_repair_log *log, cg_error *err) {
     uint32_t *hv = xmalloc((size_t)out.nv * sizeof *hv);
     double *acc = xcalloc((size_t)he.nv * 4, sizeof *acc);
     if (!hv || !acc) { free(hv); free(acc); cg_he_free(&he); cg_mesh_free(&out); return nomem(err, "split"); }
+    for (uint32_t v = 0; v < out.nv; v++) hv[v] = NONE; /* vertices no face uses */
     for (uint32_t f = 0; f < he.nf; f++) {
         uint32_t h = he.fhe[f];
         const uint32_t *c = out.corners + 3 * (size_t)f;
@@ -1229,10 +1230,13 @@ static cg_result selfint_local(work *w, const cg_repair_options *o, int drop_com
 }
 
 /* Replace the components that intersect another component by their union
- * (opt->selfint->unite).  Attributes of the new vertices and labels of the
- * new faces come from the nearest point of the faces they replace. */
-static cg_result selfint_unite(work *w, const cg_repair_options *o, const cg_index_list *pl, uint32_t *merged,
-                               cg_error *err) {
+ * (opt->selfint->unite), or, with any_pair, the components in any pair
+ * (itself included) by their autorefined self-union (opt->selfint->refine).
+ * Attributes of the new vertices and labels of the new faces come from the
+ * nearest point of the faces they replace. */
+static cg_result selfint_unite(work *w, const cg_repair_options *o, const cg_index_list *pl, int any_pair,
+                               uint32_t *merged, cg_error *err) {
+    cg_result (*hook)(cg_mesh *, uint32_t *, cg_error *) = any_pair ? o->selfint->refine : o->selfint->unite;
     cg_mesh *m = w->m;
     *merged = 0;
     uint32_t *comp = face_components(w, err);
@@ -1248,7 +1252,7 @@ static cg_result selfint_unite(work *w, const cg_repair_options *o, const cg_ind
     if (!sel || !vmap || !sf) { rc = nomem(err, "union"); goto out; }
     for (uint32_t i = 0; i < pl->n; i++) {
         uint32_t a = pl->idx[2 * i], c = pl->idx[2 * i + 1];
-        if (a < m->nf && c < m->nf && comp[a] != comp[c]) sel[comp[a]] = sel[comp[c]] = 1;
+        if (a < m->nf && c < m->nf && (any_pair || comp[a] != comp[c])) sel[comp[a]] = sel[comp[c]] = 1;
     }
     uint32_t ns = 0, nvs = 0;
     for (uint32_t v = 0; v < m->nv; v++) vmap[v] = NONE;
@@ -1267,7 +1271,7 @@ static cg_result selfint_unite(work *w, const cg_repair_options *o, const cg_ind
     for (uint32_t i = 0; i < ns; i++)
         for (int k = 0; k < 3; k++) sub.corners[3 * (size_t)i + k] = vmap[w->wid[m->corners[3 * (size_t)sf[i] + k]]];
     cg_error uerr = {0};
-    if (o->selfint->unite(&sub, merged, &uerr) != CG_OK || !*merged) { *merged = 0; goto out; }
+    if (hook(&sub, merged, &uerr) != CG_OK || !*merged) { *merged = 0; goto out; }
     /* the replaced faces, for carrying attributes over */
     uint32_t *st = xmalloc(3 * (size_t)ns * sizeof *st);
     if (!st) { rc = nomem(err, "union"); goto out; }
@@ -1346,16 +1350,22 @@ out:
 }
 
 /* Is m at least as good as ref: closed / manifold / oriented where ref was,
- * no new degenerate faces, area and shape kept. */
+ * no new degenerate faces, area and shape kept.  unite: SEL_CUT for a cut
+ * and refill (95% of the area, 99% of the vertices within 1% of the
+ * diagonal); SEL_UNION for a union (its surface on ref's, 90% of ref's
+ * vertices near it); SEL_REFINE for an autorefined self-union, which drops
+ * only what lies inside the solid (90% of the area, 99% of the vertices). */
+enum { SEL_CUT, SEL_UNION, SEL_REFINE };
 static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_mesh *m, double diag, int unite) {
     cg_report r1;
     cg_report_options ro = {0};
     cg_error e2 = {0};
     if (cg_report_compute(m, &ro, &r1, &e2) != CG_OK) return 0;
+    double keep = unite == SEL_UNION ? 0.5 : unite == SEL_REFINE ? 0.9 : 0.95;
     int ok = !((r0->closed && !r1.closed) || (r0->manifold && !r1.manifold) || (r0->oriented && !r1.oriented) ||
-               r1.area < (unite ? 0.5 : 0.95) * r0->area || r1.degenerate_faces > r0->degenerate_faces ||
+               r1.area < keep * r0->area || r1.degenerate_faces > r0->degenerate_faces ||
                (r0->volume > 0 && r1.volume <= 0));
-    if (unite) {
+    if (unite == SEL_UNION) {
         cg_report_free(&r1);
         return ok && frac_within(m, ref, 0.001 * diag) >= 0.99 && frac_within(ref, m, 0.01 * diag) >= 0.9;
     }
@@ -1650,6 +1660,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             sr = cg_error_set(&serr, CG_ERR_UNSUPPORTED, "not resolved: no fewer pairs than with the holes filled");
         int reverted = 0, local_done = 0;
         uint32_t local_removed = 0, local_merged = 0;
+        int local_refined = 0;
         if (sr == CG_OK && log->selfint_before && o->selfint->pairs) {
             /* Our own cut-and-refill first: fast, and it keeps attributes. */
             cg_mesh keep, alt;
@@ -1666,18 +1677,31 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             if (cg_report_compute(&keep, &ro, &r0, &serr) == CG_OK) {
                 /* mode 0: union of the overlapping components, then cut
                  * and refill; 1: drop components stuck into larger ones,
-                 * then cut; 2: cut and refill only */
-                for (int mode = o->selfint->unite ? 0 : 1; mode <= 2 && !local_done; mode++) {
+                 * then cut; 2: cut and refill only; 3: autorefined
+                 * self-union of the components in pairs (it keeps all of
+                 * the surface that bounds the solid, and takes shells that
+                 * cross themselves, but drops the attributes' seams) */
+                for (int mode = o->selfint->unite ? 0 : 1; mode <= 3 && !local_done; mode++) {
                     cg_index_list pl = {0};
                     uint64_t left = UINT64_MAX;
                     uint32_t nrm = 0, merged = 0;
                     int dropped = 0;
-                    if (mode == 2 && !mode1_dropped) break; /* the same cut as mode 1 */
+                    if (mode == 2 && !mode1_dropped) continue; /* the same cut as mode 1 */
+                    if (mode == 3 && !o->selfint->refine) break;
                     if (now_s() > deadline) break;
                     if (pl0.idx && (pl.idx = xmalloc(2 * (size_t)pl0.n * sizeof *pl.idx)) != NULL) {
                         pl.n = pl0.n;
                         memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
-                        if (mode == 0) {
+                        if (mode == 3) {
+                            rc = selfint_unite(&w, o, &pl, 1, &merged, err);
+                            if (rc == CG_OK && merged) {
+                                free(pl.idx);
+                                pl.idx = NULL;
+                                pl.n = 0;
+                                if (o->selfint->pairs(m, &pl, &serr) == CG_OK) left = pl.n;
+                            }
+                            if (rc == CG_OK && left == 0) local_merged = merged;
+                        } else if (mode == 0) {
                             /* shells that intersect themselves first, then
                              * the union of the clean shells */
                             uint64_t ileft = 0;
@@ -1692,7 +1716,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                                 pl.n = pl0.n;
                                 memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
                             }
-                            if (rc == CG_OK && pl.n && now_s() <= deadline) rc = selfint_unite(&w, o, &pl, &merged, err);
+                            if (rc == CG_OK && pl.n && now_s() <= deadline) rc = selfint_unite(&w, o, &pl, 0, &merged, err);
                             if (rc == CG_OK && merged) {
                                 free(pl.idx);
                                 pl.idx = NULL;
@@ -1702,7 +1726,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                             }
                             if (!merged && nrm && pl.idx) left = pl.n;
                         }
-                        if (rc == CG_OK && (mode > 0 || merged || nrm) && pl.n) {
+                        if (rc == CG_OK && mode < 3 && (mode > 0 || merged || nrm) && pl.n) {
                             uint32_t n2 = 0;
                             rc = selfint_local(&w, o, mode == 1, &pl, &left, &n2, &dropped, deadline, 0, err);
                             nrm += n2;
@@ -1712,8 +1736,9 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                         if (mode == 1) mode1_dropped = dropped;
                     }
                     free(pl.idx);
-                    if (left == 0 && selfint_result_ok(&keep, &r0, m, w.diag, 0)) {
+                    if (left == 0 && selfint_result_ok(&keep, &r0, m, w.diag, mode == 3 ? SEL_REFINE : SEL_CUT)) {
                         local_done = 1;
+                        local_refined = mode == 3;
                         local_removed = nrm;
                         log->selfint_after = 0;
                     } else {
@@ -1722,7 +1747,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                          * is still the right solid.  Kept as the fallback
                          * when it invents nothing (its surface lies on the
                          * input's) and no cut keeps the shape. */
-                        if (mode == 0 && merged && left == 0 && !alt.nf && selfint_result_ok(&keep, &r0, m, w.diag, 1)) {
+                        if (mode == 0 && merged && left == 0 && !alt.nf && selfint_result_ok(&keep, &r0, m, w.diag, SEL_UNION)) {
                             cg_mesh_move(&alt, m);
                             alt_removed = nrm;
                             alt_merged = merged;
@@ -1791,6 +1816,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             if (reverted == 2) snprintf(note, sizeof note, " (resolver failed: %.70s)", serr.msg);
             else snprintf(note, sizeof note, "%s", reverted == 1 ? " (resolution made the mesh worse: reverted)"
                                              : !local_done ? ""
+                                             : local_refined ? " (autorefined: the parts inside the solid removed)"
                                              : local_merged ? (local_removed ? " (components united, cut out and refilled)" : " (components united)")
                                              : local_removed ? " (cut out and refilled)" : "");
             snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail,

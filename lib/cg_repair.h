@@ -34,7 +34,11 @@
  *                 (0) cut out the faces of pairs within a shell and refill
  *                 (cg_fill_holes), unite the overlapping shells (unite
  *                 hook), cut and refill what is left; (1) drop components
- *                 stuck into larger ones, then cut; (2) cut only.  A cut
+ *                 stuck into larger ones, then cut; (2) cut only; (3) the
+ *                 autorefined self-union of the shells in pairs (refine
+ *                 hook: CGAL's autorefine_and_remove_self_intersections;
+ *                 kept with 90% of the area and 99% of the vertices within
+ *                 1% of the diagonal, as the benchmark asks).  A cut
  *                 is a greedy cover of the pairs, then all their faces,
  *                 then growing vertex rings; at most 7 rounds, a tenth of
  *                 the faces and 10 s.  Clean = no pair left, closed /
@@ -77,6 +81,12 @@ typedef struct cg_selfint_hooks {
      * their union, in place, positions only (*merged = unions made).  Tried
      * first on the components involved in intersecting pairs. */
     cg_result (*unite)(cg_mesh *m, uint32_t *merged, cg_error *err);
+    /* optional: replace the closed components of a manifold mesh by their
+     * autorefined self-union (all intersection curves refined, the parts
+     * inside the solid removed), in place, positions only; all or nothing
+     * (*refined = 0: m untouched).  Tried last, on the components in any
+     * pair, when no cut keeps the shape. */
+    cg_result (*refine)(cg_mesh *m, uint32_t *refined, cg_error *err);
 } cg_selfint_hooks;
 
 /* Alternative hole filler (e.g. the CGAL bridge's cg_cgal_fill_holes). */

@@ -17,7 +17,10 @@ Success for an output (all must hold):
   oriented  no orientation conflict                        (cg-check --json)
   outward   signed volume > 0                              (cg-check --json)
   no selfint  no intersecting face pair   (cg-check --json --self-intersections, when available)
-  area      area of the result >= 90% of the input's area  (cg-info --json)
+  area      area of the result >= 90% of the area of the input's distinct
+            surface: faces on the same corner positions (duplicates in either
+            orientation) count once, walls between two solids sharing a face
+            not at all (see distinct_area)              (cg-convert -f off)
   shape     >= 99% of the input's vertices within 1% of the input's
             bounding-box diagonal from the result          (cg-distance --json)
 Failure codes in the table: noout (no output / unreadable), exit=N (tool
@@ -37,7 +40,7 @@ import sys
 import tempfile
 import time
 
-EXTS = (".obj", ".ply", ".stl", ".off")
+EXTS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 SUBDIRS = ("broken", "more/broken")
 
 
@@ -87,6 +90,73 @@ class Judge:
             cmd.append("--self-intersections")
         rc, out, err, _ = run(cmd + [path], self.timeout)
         return load_json(out) if rc in (0, 1) else None
+
+    def distinct_area(self, path, tmpdir):
+        """Area of the input's distinct surface, the surface a valid result
+        can have: faces on the same set of corner positions (duplicates, in
+        either orientation) count once, as a duplicated face is one piece of
+        surface and removing duplicates is part of every repair; and an
+        opposite-oriented duplicate pair with an edge that, duplicates
+        counted once, still has more than two faces is a wall between two
+        solids sharing that face (two tetrahedra glued on a face, the floors
+        of stacked storeys) and counts zero: a closed 2-manifold without
+        self-intersections cannot keep it next to the solids' sides.
+        Polygons are fan-triangulated (as cg-info does); faces with
+        non-finite corners are left out.  None when the input cannot be
+        converted."""
+        off = os.path.join(tmpdir, "distinct_area.off")
+        rc, _, _, _ = run([os.path.join(self.build, "cg-convert"), path, "-o", off, "-f", "off",
+                           "--no-normals", "--no-uvs", "--no-colors"], self.timeout)
+        if rc != 0:
+            return None
+        try:
+            with open(off) as f:
+                tok = [l.split("#")[0].split() for l in f]
+        except (OSError, UnicodeDecodeError):
+            return None
+        finally:
+            if os.path.exists(off):
+                os.remove(off)
+        tok = [t for t in tok if t]
+        if not tok or tok[0][0].upper() != "OFF":
+            return None
+        head = tok[0][1:] if len(tok[0]) > 1 else tok[1]
+        start = 1 if len(tok[0]) > 1 else 2
+        nv, nf = int(head[0]), int(head[1])
+        pos = [tuple(float(x) for x in t[:3]) for t in tok[start:start + nv]]
+
+        def cyc(c):  # the corner cycle rotated to start at its smallest position
+            i = c.index(min(c))
+            return tuple(c[i:] + c[:i])
+
+        faces = {}  # sorted corners -> (corners, set of oriented cycles)
+        for t in tok[start + nv:start + nv + nf]:
+            k = int(t[0])
+            c = [pos[int(i)] for i in t[1:1 + k]]
+            if k < 3 or not all(math.isfinite(x) for p3 in c for x in p3):
+                continue
+            key = tuple(sorted(c))
+            if key not in faces:
+                faces[key] = (c, set())
+            faces[key][1].add(cyc(c))
+        edges = {}
+        for c, _ in faces.values():
+            for i in range(len(c)):
+                e = tuple(sorted((c[i], c[(i + 1) % len(c)])))
+                edges[e] = edges.get(e, 0) + 1
+        total = 0.0
+        for c, cycles in faces.values():
+            if cyc(c[::-1]) in cycles and cyc(c) in cycles and \
+                    any(edges[tuple(sorted((c[i], c[(i + 1) % len(c)])))] > 2 for i in range(len(c))):
+                continue  # a wall between two solids
+            a = c[0]
+            for i in range(1, len(c) - 1):
+                b, d = c[i], c[i + 1]
+                u = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+                v = (d[0] - a[0], d[1] - a[1], d[2] - a[2])
+                n = (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+                total += 0.5 * math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+        return total
 
     def distance(self, a, b):
         rc, out, err, _ = run([os.path.join(self.build, "cg-distance"), "--json", "--samples", "20000", a, b],
@@ -154,11 +224,6 @@ def main(argv):
         for name in sorted(os.listdir(d)):
             if name.lower().endswith(EXTS) and (not args["--only"] or args["--only"] in name):
                 assets.append((sub, name, os.path.join(d, name)))
-    skipped = []
-    for sub in SUBDIRS:
-        d = os.path.join(data, sub)
-        if os.path.isdir(d):
-            skipped += [n for n in sorted(os.listdir(d)) if n.lower().endswith((".glb", ".gltf"))]
     if not assets:
         sys.exit("bench_repair: no assets under %s" % data)
 
@@ -186,8 +251,6 @@ def main(argv):
     print("repair benchmark: %d assets from %s; build %s" % (len(assets), data, build))
     print("cg-repair: %s; cgal: %s; judge: %s" % (ours, cgal, check_bin))
     print("tools: %s%s" % (", ".join(tools), ("; missing: " + ", ".join(missing)) if missing else ""))
-    if skipped:
-        print("skipped (no glTF reader yet): %s" % ", ".join(skipped))
     if not J.si:
         print("NOTE: self-intersections NOT judged (%s)" % J.si_note)
     print()
@@ -205,6 +268,9 @@ def main(argv):
         if inp_area is None:  # NaN coordinates: fall back to the finite triangles' area
             d = J.distance(path, path)
             inp_area = fnum(d.get("area_a")) if d else None
+        distinct = fnum(J.distinct_area(path, work))
+        if distinct:  # duplicate faces count once (see distinct_area)
+            inp_area = distinct
         in_ok, in_fails, _ = J.judge(path, inp_area, path)
         row = {"asset": sub + "/" + name, "input_ok": in_ok, "input_fails": in_fails, "tools": {}}
         for t in tools:

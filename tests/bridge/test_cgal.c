@@ -6,8 +6,12 @@
  * with it; CGAL (exact predicates) also counts coplanar overlaps, touching
  * contacts and pairs that share a vertex, so it may count more: the table
  * says where the two must agree and where CGAL may only find more. */
+#include "cg_bvh.h"
 #include "cg_cgal.h"
+#include "cg_distance.h"
+#include "cg_geom.h"
 #include "cg_io.h"
+#include "cg_repair.h"
 #include "cg_report.h"
 #include "test.h"
 
@@ -364,6 +368,209 @@ static void test_union(void) {
     cg_mesh_free(&b);
 }
 
+/* Fraction of a's vertices within tol of b's surface. */
+static double frac_within(const cg_mesh *a, const cg_mesh *b, double tol) {
+    cg_bvh bv;
+    cg_error err = {0};
+    if (cg_bvh_build_mesh(&bv, b, NULL, &err) != CG_OK) return 0;
+    cg_distance_options dop = {.no_samples = 1};
+    cg_distance_side sd;
+    memset(&sd, 0, sizeof sd);
+    double fr = 0;
+    if (cg_distance_one_sided(a->pos, a->nv, a->corners, a->nf, &bv, tol, &dop, &sd, &err) == CG_OK && sd.vertices)
+        fr = (double)sd.vertices_within / sd.vertices;
+    cg_bvh_free(&bv);
+    return fr;
+}
+
+static double diag_of(const cg_mesh *m) {
+    float lo[3], hi[3];
+    cg_mesh_bbox(m, lo, hi);
+    double d = 0;
+    for (int k = 0; k < 3; k++) d += ((double)hi[k] - lo[k]) * ((double)hi[k] - lo[k]);
+    return sqrt(d);
+}
+
+/* The mesh cg_repair makes of a corpus asset before its self-intersection
+ * step (everything else on, no hooks). */
+static int load_cleaned(const char *rel, cg_mesh *m) {
+    if (!load(rel, m)) return 0;
+    cg_repair_options ro;
+    memset(&ro, 0, sizeof ro);
+    ro.no_selfint = 1;
+    ro.no_report = 1;
+    cg_error err = {0};
+    if (cg_repair(m, &ro, NULL, &err) != CG_OK) {
+        fprintf(stderr, "   %s: cg_repair: %s\n", rel, err.msg);
+        t_fail++;
+        cg_mesh_free(m);
+        return 0;
+    }
+    return 1;
+}
+
+/* Autorefinement: the two overlapping balls become their union (one closed
+ * shell, no pair left, volume between the larger ball and the sum); the
+ * Spider (legs stuck through the body: 18 closed shells, hundreds of
+ * pairs) becomes one valid solid that keeps its outer surface, every input
+ * vertex off that surface being inside it; regr01 (three triangles through
+ * one point) cannot be autorefined and comes back untouched. */
+static void test_autorefine(void) {
+    cg_mesh a, b;
+    cg_error err = {0};
+    uint32_t refined = 7;
+    if (load("csg/ballA.off", &a)) {
+        if (load("csg/ballB.off", &b)) {
+            cg_mesh m;
+            cg_mesh_init(&m);
+            REQUIRE(cg_mesh_alloc(&m, a.nv + b.nv, 0, a.nf + b.nf, 3 * (a.nf + b.nf), 0, &err) == CG_OK);
+            memcpy(m.pos, a.pos, 3 * (size_t)a.nv * sizeof(float));
+            memcpy(m.pos + 3 * (size_t)a.nv, b.pos, 3 * (size_t)b.nv * sizeof(float));
+            memcpy(m.corners, a.corners, 3 * (size_t)a.nf * sizeof(uint32_t));
+            for (uint32_t i = 0; i < 3 * b.nf; i++) m.corners[3 * (size_t)a.nf + i] = a.nv + b.corners[i];
+            double va = fabs(volume_of(&a)), vb = fabs(volume_of(&b));
+            int64_t before = count_si(&m);
+            CHECK(cg_cgal_autorefine_components(&m, &refined, &err) == CG_OK);
+            if (before > 0) {
+                CHECK_EQ(refined, 1);
+                CHECK_EQ(count_si(&m), 0);
+                cg_report r;
+                cg_report_options ro = {0};
+                if (cg_report_compute(&m, &ro, &r, &err) == CG_OK) {
+                    CHECK(r.closed && r.manifold && r.oriented);
+                    CHECK_EQ(r.components, 1);
+                    CHECK(r.volume > (va > vb ? va : vb) && r.volume < va + vb);
+                    cg_report_free(&r);
+                }
+            }
+            cg_mesh_free(&m);
+            cg_mesh_free(&b);
+        }
+        cg_mesh_free(&a);
+    }
+
+    cg_mesh orig, m;
+    if (load("broken/assimp_Spider_binary.stl", &orig)) {
+        if (load_cleaned("broken/assimp_Spider_binary.stl", &m)) {
+            double t0 = now();
+            int64_t before = count_si(&m);
+            CHECK(before > 100);
+            CHECK(cg_cgal_autorefine_components(&m, &refined, &err) == CG_OK);
+            CHECK_EQ(refined, 1);
+            CHECK_EQ(count_si(&m), 0);
+            cg_report r;
+            cg_report_options ro = {0};
+            if (cg_report_compute(&m, &ro, &r, &err) == CG_OK) {
+                CHECK(r.closed && r.manifold && r.oriented && r.volume > 0);
+                CHECK_EQ(r.nonmanifold_vertices, 0);
+                cg_report r0;
+                if (cg_report_compute(&orig, &ro, &r0, &err) == CG_OK) {
+                    /* the parts inside the body go: about 9% of the area */
+                    CHECK(r.area > 0.85 * r0.area && r.area < r0.area);
+                    CHECK(r.volume > 0.9 * r0.volume);
+                    cg_report_free(&r0);
+                }
+                cg_report_free(&r);
+            }
+            double d = diag_of(&orig);
+            /* every result vertex is on the input's surface (float rounding
+             * of the intersection points aside), 90% of the input's are on
+             * the result's (the rest were inside the body) */
+            double on = frac_within(&m, &orig, 1e-3 * d), kept = frac_within(&orig, &m, 0.01 * d);
+            CHECK(on > 0.99);
+            CHECK(kept > 0.9);
+            fprintf(stderr, "   spider: %lld pairs, autorefined in %.2f s; %.4f of its vertices on the input, "
+                    "%.4f of the input's near it\n", (long long)before, now() - t0, on, kept);
+            CHECK(now() - t0 < 5.0);
+            cg_mesh_free(&m);
+        }
+        cg_mesh_free(&orig);
+    }
+
+    if (load_cleaned("broken/assimp_regr01.obj", &m)) {
+        uint32_t nv = m.nv, nf = m.nf;
+        int64_t before = count_si(&m);
+        CHECK(cg_cgal_autorefine_components(&m, &refined, &err) == CG_OK);
+        if (!refined) {
+            CHECK_EQ(m.nv, nv);
+            CHECK_EQ(m.nf, nf);
+            CHECK_EQ(count_si(&m), before);
+        } else {
+            CHECK_EQ(count_si(&m), 0);
+        }
+        cg_mesh_free(&m);
+    }
+    CHECK(cg_cgal_autorefine_components(NULL, &refined, &err) == CG_ERR_INVALID);
+}
+
+static cg_result h_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
+    return cg_cgal_self_intersections(m, 0, pairs, NULL, err);
+}
+static cg_result h_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err) {
+    uint64_t n = 0;
+    return cg_cgal_self_intersections(m, 0, &n, pairs, err);
+}
+
+/* The whole pipeline with the bridge's hooks (as cg-repair fills them) on
+ * two balls that overlap by a shallow cap (2% of a radius): the result is
+ * one valid solid, free of intersections, that keeps both balls' shape. */
+static void test_repair_shallow_overlap(void) {
+    cg_mesh a, b;
+    if (!load("csg/ballA.off", &a)) return;
+    if (!load("csg/ballB.off", &b)) { cg_mesh_free(&a); return; }
+    cg_error err = {0};
+    float la[3], ha[3], lb[3], hb[3];
+    cg_mesh_bbox(&a, la, ha);
+    cg_mesh_bbox(&b, lb, hb);
+    /* put b's centre on a's x axis, at the sum of the radii less 2% */
+    double ra = 0.5 * (ha[0] - la[0]), rb = 0.5 * (hb[0] - lb[0]);
+    double shift[3];
+    for (int k = 0; k < 3; k++) shift[k] = 0.5 * ((double)la[k] + ha[k]) - 0.5 * ((double)lb[k] + hb[k]);
+    shift[0] += 0.98 * (ra + rb);
+    for (uint32_t v = 0; v < b.nv; v++)
+        for (int k = 0; k < 3; k++) b.pos[3 * (size_t)v + k] = (float)(b.pos[3 * (size_t)v + k] + shift[k]);
+    cg_mesh m;
+    cg_mesh_init(&m);
+    REQUIRE(cg_mesh_alloc(&m, a.nv + b.nv, 0, a.nf + b.nf, 3 * (a.nf + b.nf), 0, &err) == CG_OK);
+    memcpy(m.pos, a.pos, 3 * (size_t)a.nv * sizeof(float));
+    memcpy(m.pos + 3 * (size_t)a.nv, b.pos, 3 * (size_t)b.nv * sizeof(float));
+    memcpy(m.corners, a.corners, 3 * (size_t)a.nf * sizeof(uint32_t));
+    for (uint32_t i = 0; i < 3 * b.nf; i++) m.corners[3 * (size_t)a.nf + i] = a.nv + b.corners[i];
+    cg_mesh orig;
+    cg_mesh_init(&orig);
+    REQUIRE(cg_mesh_copy(&orig, &m, &err) == CG_OK);
+    int64_t before = count_si(&m);
+    CHECK(before > 0);
+    /* all hooks, as cg-repair has them; then without the union, so the
+     * autorefinement (or a cut) has to do it */
+    for (int run = 0; run < 2; run++) {
+        cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs,
+                              run == 0 ? cg_cgal_union_components : NULL, cg_cgal_autorefine_components};
+        cg_repair_options ro;
+        memset(&ro, 0, sizeof ro);
+        ro.selfint = &h;
+        cg_repair_log lg;
+        cg_mesh_free(&m);
+        REQUIRE(cg_mesh_copy(&m, &orig, &err) == CG_OK);
+        double t0 = now();
+        CHECK(cg_repair(&m, &ro, &lg, &err) == CG_OK);
+        fprintf(stderr, "   shallow overlap%s: %lld pairs; %s; %.2f s\n", run ? " (no union hook)" : "",
+                (long long)before, lg.step[CG_STEP_SELFINT].detail, now() - t0);
+        CHECK_EQ(lg.selfint_after, 0);
+        CHECK_EQ(count_si(&m), 0);
+        CHECK(lg.after.closed && lg.after.manifold && lg.after.oriented);
+        CHECK(lg.after.volume > fabs(volume_of(&a)) && lg.after.volume > fabs(volume_of(&b)));
+        CHECK(lg.after.area > 0.9 * lg.before.area);
+        double d = diag_of(&orig);
+        CHECK(frac_within(&orig, &m, 0.01 * d) >= 0.99);
+        cg_repair_log_free(&lg);
+    }
+    cg_mesh_free(&orig);
+    cg_mesh_free(&m);
+    cg_mesh_free(&a);
+    cg_mesh_free(&b);
+}
+
 int main(void) {
     RUN(test_small);
     RUN(test_counts);
@@ -373,6 +580,8 @@ int main(void) {
     RUN(test_attributes);
     RUN(test_pipeline);
     RUN(test_union);
+    RUN(test_autorefine);
+    RUN(test_repair_shallow_overlap);
     RUN(test_horse_timing);
     return TEST_RESULT();
 }

@@ -249,7 +249,7 @@ static cg_result fake_resolve(cg_mesh *m, uint64_t *after, cg_error *err) {
 static void test_hooks(void) {
     cg_mesh m;
     if (!load("broken/cgal_cube-shuffled.off", &m)) return;
-    cg_selfint_hooks h = {fake_count, fake_resolve, NULL, NULL};
+    cg_selfint_hooks h = {fake_count, fake_resolve, NULL, NULL, NULL};
     cg_repair_options o = {.selfint = &h};
     cg_repair_log lg;
     cg_error err = {0};
@@ -363,7 +363,7 @@ static void test_selfint_local(void) {
     uint64_t before = 0;
     CHECK(naive_count(&o, &before, &err) == CG_OK);
     CHECK(before > 0);
-    cg_selfint_hooks h = {naive_count, NULL, naive_pairs, NULL};
+    cg_selfint_hooks h = {naive_count, NULL, naive_pairs, NULL, NULL};
     cg_repair_options opt = {.selfint = &h};
     cg_repair_log lg;
     CHECK(cg_repair(&o, &opt, &lg, &err) == CG_OK);
