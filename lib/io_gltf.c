@@ -509,6 +509,17 @@ static uint32_t index_value(const uint8_t *p, uint32_t ctype) {
 }
 
 /* The accessor's elements as floats, out[count*ncomp]; sparse substitution applied. */
+/* Sparse entry s of accessor a: the element it replaces, checked to be in
+ * range and strictly after the previous one (*prev), as the spec requires. */
+static cg_result sparse_slot(gltf *G, const gacc *a, uint32_t s, uint32_t *prev, uint32_t *slot) {
+    uint32_t i = index_value(a->sidx + (size_t)s * comp_size(a->sictype), a->sictype);
+    if (i >= a->count || (s && i <= *prev))
+        return gfail(G, CG_ERR_PARSE, "accessors[%u].sparse.indices[%u]: %u is %s", a->index, s, i,
+                     i >= a->count ? "out of range" : "not strictly increasing");
+    *prev = *slot = i;
+    return CG_OK;
+}
+
 static cg_result acc_floats(gltf *G, const gacc *a, float *out) {
     size_t k = a->ncomp;
     if (!a->data) memset(out, 0, (size_t)a->count * k * sizeof(float));
@@ -516,13 +527,10 @@ static cg_result acc_floats(gltf *G, const gacc *a, float *out) {
         for (uint32_t i = 0; i < a->count; i++)
             for (size_t c = 0; c < k; c++)
                 out[i * k + c] = comp_value(a->data + (size_t)i * a->stride + c * a->csize, a->ctype, a->normalized);
-    uint32_t is = comp_size(a->sictype), prev = 0;
+    uint32_t prev = 0, i;
     for (uint32_t s = 0; s < a->scount; s++) {
-        uint32_t i = index_value(a->sidx + (size_t)s * is, a->sictype);
-        if (i >= a->count || (s && i <= prev))
-            return gfail(G, CG_ERR_PARSE, "accessors[%u].sparse.indices[%u]: %u is %s", a->index, s, i,
-                         i >= a->count ? "out of range" : "not strictly increasing");
-        prev = i;
+        cg_result rc = sparse_slot(G, a, s, &prev, &i);
+        if (rc != CG_OK) return rc;
         for (size_t c = 0; c < k; c++)
             out[i * k + c] = comp_value(a->sval + (s * k + c) * a->csize, a->ctype, a->normalized);
     }
@@ -533,13 +541,10 @@ static cg_result acc_indices(gltf *G, const gacc *a, uint32_t *out) {
     if (!a->data) memset(out, 0, (size_t)a->count * sizeof *out);
     else
         for (uint32_t i = 0; i < a->count; i++) out[i] = index_value(a->data + (size_t)i * a->stride, a->ctype);
-    uint32_t is = comp_size(a->sictype), prev = 0;
+    uint32_t prev = 0, i;
     for (uint32_t s = 0; s < a->scount; s++) {
-        uint32_t i = index_value(a->sidx + (size_t)s * is, a->sictype);
-        if (i >= a->count || (s && i <= prev))
-            return gfail(G, CG_ERR_PARSE, "accessors[%u].sparse.indices[%u]: %u is %s", a->index, s, i,
-                         i >= a->count ? "out of range" : "not strictly increasing");
-        prev = i;
+        cg_result rc = sparse_slot(G, a, s, &prev, &i);
+        if (rc != CG_OK) return rc;
         out[i] = index_value(a->sval + (size_t)s * a->csize, a->ctype);
     }
     return CG_OK;

@@ -329,43 +329,77 @@ static void test_horse_timing(void) {
     cg_mesh_free(&m);
 }
 
-/* Two overlapping balls in one mesh: their union is one closed shell
- * without self-intersections, its volume between the larger ball's and the
- * sum of both. */
-static void test_union(void) {
+/* The two overlapping corpus balls in one mesh, and their volumes; 0 when
+ * the corpus is absent.  apart > 0 moves b's centre onto a's x axis at
+ * apart times the sum of the radii (0.98: a shallow overlap). */
+static int load_balls(cg_mesh *m, double *va, double *vb, double apart) {
     cg_mesh a, b;
-    if (!load("csg/ballA.off", &a)) return;
-    if (!load("csg/ballB.off", &b)) { cg_mesh_free(&a); return; }
+    if (!load("csg/ballA.off", &a)) return 0;
+    if (!load("csg/ballB.off", &b)) {
+        cg_mesh_free(&a);
+        return 0;
+    }
     cg_error err = {0};
+    if (apart > 0) {
+        float la[3], ha[3], lb[3], hb[3];
+        cg_mesh_bbox(&a, la, ha);
+        cg_mesh_bbox(&b, lb, hb);
+        double ra = 0.5 * (ha[0] - la[0]), rb = 0.5 * (hb[0] - lb[0]), shift[3];
+        for (int k = 0; k < 3; k++) shift[k] = 0.5 * ((double)la[k] + ha[k]) - 0.5 * ((double)lb[k] + hb[k]);
+        shift[0] += apart * (ra + rb);
+        for (uint32_t v = 0; v < b.nv; v++)
+            for (int k = 0; k < 3; k++) b.pos[3 * (size_t)v + k] = (float)(b.pos[3 * (size_t)v + k] + shift[k]);
+    }
+    cg_mesh_init(m);
+    int ok = cg_mesh_is_triangles(&a) && cg_mesh_is_triangles(&b) &&
+             cg_mesh_alloc(m, a.nv + b.nv, 0, a.nf + b.nf, 3 * (a.nf + b.nf), 0, &err) == CG_OK;
+    CHECK(ok);
+    if (!ok) {
+        cg_mesh_free(&a);
+        cg_mesh_free(&b);
+        return 0;
+    }
+    memcpy(m->pos, a.pos, 3 * (size_t)a.nv * sizeof(float));
+    memcpy(m->pos + 3 * (size_t)a.nv, b.pos, 3 * (size_t)b.nv * sizeof(float));
+    memcpy(m->corners, a.corners, 3 * (size_t)a.nf * sizeof(uint32_t));
+    for (uint32_t i = 0; i < 3 * b.nf; i++) m->corners[3 * (size_t)a.nf + i] = a.nv + b.corners[i];
+    *va = fabs(volume_of(&a));
+    *vb = fabs(volume_of(&b));
+    cg_mesh_free(&a);
+    cg_mesh_free(&b);
+    return 1;
+}
+
+/* What a correct union of the balls is: one closed shell without
+ * self-intersections, its volume between the larger ball's and the sum. */
+static void check_ball_union(const cg_mesh *m, double va, double vb) {
+    cg_error err = {0};
+    CHECK_EQ(count_si(m), 0);
+    cg_report r;
+    cg_report_options ro = {0};
+    if (cg_report_compute(m, &ro, &r, &err) == CG_OK) {
+        CHECK(r.closed && r.manifold && r.oriented);
+        CHECK_EQ(r.components, 1);
+        CHECK(r.volume > (va > vb ? va : vb) && r.volume < va + vb);
+        cg_report_free(&r);
+    }
+}
+
+static void test_union(void) {
     cg_mesh m;
-    cg_mesh_init(&m);
-    REQUIRE(cg_mesh_alloc(&m, a.nv + b.nv, 0, a.nf + b.nf, 3 * (a.nf + b.nf), 0, &err) == CG_OK);
-    REQUIRE(cg_mesh_is_triangles(&a) && cg_mesh_is_triangles(&b));
-    memcpy(m.pos, a.pos, 3 * (size_t)a.nv * sizeof(float));
-    memcpy(m.pos + 3 * (size_t)a.nv, b.pos, 3 * (size_t)b.nv * sizeof(float));
-    memcpy(m.corners, a.corners, 3 * (size_t)a.nf * sizeof(uint32_t));
-    for (uint32_t i = 0; i < 3 * b.nf; i++) m.corners[3 * (size_t)a.nf + i] = a.nv + b.corners[i];
-    double va = fabs(volume_of(&a)), vb = fabs(volume_of(&b));
+    double va, vb;
+    if (!load_balls(&m, &va, &vb, 0)) return;
+    cg_error err = {0};
     int64_t before = count_si(&m);
     fprintf(stderr, "   balls: %lld intersecting pairs, volumes %.6g %.6g\n", (long long)before, va, vb);
     uint32_t merged = 0;
     CHECK(cg_cgal_union_components(&m, &merged, &err) == CG_OK);
     if (before > 0) {
         CHECK_EQ(merged, 1);
-        CHECK_EQ(count_si(&m), 0);
-        cg_report r;
-        cg_report_options ro = {0};
-        if (cg_report_compute(&m, &ro, &r, &err) == CG_OK) {
-            CHECK(r.closed && r.manifold && r.oriented);
-            CHECK_EQ(r.components, 1);
-            CHECK(r.volume > (va > vb ? va : vb) && r.volume < va + vb);
-            cg_report_free(&r);
-        }
+        check_ball_union(&m, va, vb);
     }
     CHECK(cg_cgal_union_components(NULL, &merged, &err) == CG_ERR_INVALID);
     cg_mesh_free(&m);
-    cg_mesh_free(&a);
-    cg_mesh_free(&b);
 }
 
 /* Fraction of a's vertices within tol of b's surface. */
@@ -416,37 +450,18 @@ static int load_cleaned(const char *rel, cg_mesh *m) {
  * vertex off that surface being inside it; regr01 (three triangles through
  * one point) cannot be autorefined and comes back untouched. */
 static void test_autorefine(void) {
-    cg_mesh a, b;
     cg_error err = {0};
     uint32_t refined = 7;
-    if (load("csg/ballA.off", &a)) {
-        if (load("csg/ballB.off", &b)) {
-            cg_mesh m;
-            cg_mesh_init(&m);
-            REQUIRE(cg_mesh_alloc(&m, a.nv + b.nv, 0, a.nf + b.nf, 3 * (a.nf + b.nf), 0, &err) == CG_OK);
-            memcpy(m.pos, a.pos, 3 * (size_t)a.nv * sizeof(float));
-            memcpy(m.pos + 3 * (size_t)a.nv, b.pos, 3 * (size_t)b.nv * sizeof(float));
-            memcpy(m.corners, a.corners, 3 * (size_t)a.nf * sizeof(uint32_t));
-            for (uint32_t i = 0; i < 3 * b.nf; i++) m.corners[3 * (size_t)a.nf + i] = a.nv + b.corners[i];
-            double va = fabs(volume_of(&a)), vb = fabs(volume_of(&b));
-            int64_t before = count_si(&m);
-            CHECK(cg_cgal_autorefine_components(&m, &refined, &err) == CG_OK);
-            if (before > 0) {
-                CHECK_EQ(refined, 1);
-                CHECK_EQ(count_si(&m), 0);
-                cg_report r;
-                cg_report_options ro = {0};
-                if (cg_report_compute(&m, &ro, &r, &err) == CG_OK) {
-                    CHECK(r.closed && r.manifold && r.oriented);
-                    CHECK_EQ(r.components, 1);
-                    CHECK(r.volume > (va > vb ? va : vb) && r.volume < va + vb);
-                    cg_report_free(&r);
-                }
-            }
-            cg_mesh_free(&m);
-            cg_mesh_free(&b);
+    cg_mesh balls;
+    double va, vb;
+    if (load_balls(&balls, &va, &vb, 0)) {
+        int64_t before = count_si(&balls);
+        CHECK(cg_cgal_autorefine_components(&balls, &refined, &err) == CG_OK);
+        if (before > 0) {
+            CHECK_EQ(refined, 1);
+            check_ball_union(&balls, va, vb);
         }
-        cg_mesh_free(&a);
+        cg_mesh_free(&balls);
     }
 
     cg_mesh orig, m;
@@ -515,27 +530,10 @@ static cg_result h_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err) 
  * two balls that overlap by a shallow cap (2% of a radius): the result is
  * one valid solid, free of intersections, that keeps both balls' shape. */
 static void test_repair_shallow_overlap(void) {
-    cg_mesh a, b;
-    if (!load("csg/ballA.off", &a)) return;
-    if (!load("csg/ballB.off", &b)) { cg_mesh_free(&a); return; }
-    cg_error err = {0};
-    float la[3], ha[3], lb[3], hb[3];
-    cg_mesh_bbox(&a, la, ha);
-    cg_mesh_bbox(&b, lb, hb);
-    /* put b's centre on a's x axis, at the sum of the radii less 2% */
-    double ra = 0.5 * (ha[0] - la[0]), rb = 0.5 * (hb[0] - lb[0]);
-    double shift[3];
-    for (int k = 0; k < 3; k++) shift[k] = 0.5 * ((double)la[k] + ha[k]) - 0.5 * ((double)lb[k] + hb[k]);
-    shift[0] += 0.98 * (ra + rb);
-    for (uint32_t v = 0; v < b.nv; v++)
-        for (int k = 0; k < 3; k++) b.pos[3 * (size_t)v + k] = (float)(b.pos[3 * (size_t)v + k] + shift[k]);
     cg_mesh m;
-    cg_mesh_init(&m);
-    REQUIRE(cg_mesh_alloc(&m, a.nv + b.nv, 0, a.nf + b.nf, 3 * (a.nf + b.nf), 0, &err) == CG_OK);
-    memcpy(m.pos, a.pos, 3 * (size_t)a.nv * sizeof(float));
-    memcpy(m.pos + 3 * (size_t)a.nv, b.pos, 3 * (size_t)b.nv * sizeof(float));
-    memcpy(m.corners, a.corners, 3 * (size_t)a.nf * sizeof(uint32_t));
-    for (uint32_t i = 0; i < 3 * b.nf; i++) m.corners[3 * (size_t)a.nf + i] = a.nv + b.corners[i];
+    double va, vb;
+    if (!load_balls(&m, &va, &vb, 0.98)) return;
+    cg_error err = {0};
     cg_mesh orig;
     cg_mesh_init(&orig);
     REQUIRE(cg_mesh_copy(&orig, &m, &err) == CG_OK);
@@ -559,7 +557,7 @@ static void test_repair_shallow_overlap(void) {
         CHECK_EQ(lg.selfint_after, 0);
         CHECK_EQ(count_si(&m), 0);
         CHECK(lg.after.closed && lg.after.manifold && lg.after.oriented);
-        CHECK(lg.after.volume > fabs(volume_of(&a)) && lg.after.volume > fabs(volume_of(&b)));
+        CHECK(lg.after.volume > va && lg.after.volume > vb);
         CHECK(lg.after.area > 0.9 * lg.before.area);
         double d = diag_of(&orig);
         CHECK(frac_within(&orig, &m, 0.01 * d) >= 0.99);
@@ -567,8 +565,6 @@ static void test_repair_shallow_overlap(void) {
     }
     cg_mesh_free(&orig);
     cg_mesh_free(&m);
-    cg_mesh_free(&a);
-    cg_mesh_free(&b);
 }
 
 int main(void) {
