@@ -277,3 +277,18 @@ cg_result cg_distance_meshes(const cg_mesh *a, const cg_mesh *b, const cg_distan
     free(tb);
     return rc;
 }
+
+cg_result cg_distance_fraction_within(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
+                                      cg_error *err) {
+    *fraction = 0;
+    cg_bvh b;
+    cg_result rc = cg_bvh_build_mesh(&b, m, NULL, err);
+    if (rc != CG_OK) return rc;
+    cg_distance_options dop = {.no_samples = 1};
+    cg_distance_side sd;
+    memset(&sd, 0, sizeof sd);
+    rc = cg_distance_one_sided(ref->pos, ref->nv, ref->corners, ref->nf, &b, tol, &dop, &sd, err);
+    if (rc == CG_OK && sd.vertices) *fraction = (double)sd.vertices_within / sd.vertices;
+    cg_bvh_free(&b);
+    return rc;
+}

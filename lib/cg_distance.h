@@ -68,6 +68,12 @@ cg_result cg_distance_one_sided(const float *pos, uint32_t nv, const uint32_t *t
 cg_result cg_distance_meshes(const cg_mesh *a, const cg_mesh *b, const cg_distance_options *opt,
                              cg_distance_result *out, cg_error *err);
 
+/* Fraction of ref's vertices within the absolute distance tol of the
+ * surface of m (both triangle meshes), in *fraction: the "shape kept" test
+ * of repair and its benchmark.  Builds a tree over m. */
+cg_result cg_distance_fraction_within(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
+                                      cg_error *err);
+
 /* Fan-triangulate a mesh into 3 indices per triangle (malloc'ed; caller
  * frees); *ntris gets the count. */
 cg_result cg_distance_triangulate(const cg_mesh *m, uint32_t **tris, uint32_t *ntris, cg_error *err);

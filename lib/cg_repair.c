@@ -1077,18 +1077,9 @@ static cg_result reclose(work *w, const cg_repair_options *o, cg_error *err) {
 
 /* Fraction of the vertices of ref within tol of m's surface. */
 static double frac_within(const cg_mesh *ref, const cg_mesh *m, double tol) {
-    cg_bvh b;
+    double f;
     cg_error e2 = {0};
-    if (cg_bvh_build_mesh(&b, m, NULL, &e2) != CG_OK) return 0;
-    cg_distance_options dop = {.no_samples = 1};
-    cg_distance_side sd;
-    memset(&sd, 0, sizeof sd);
-    double fr = 0;
-    if (cg_distance_one_sided(ref->pos, ref->nv, ref->corners, ref->nf, &b, tol, &dop, &sd, &e2) == CG_OK &&
-        sd.vertices)
-        fr = (double)sd.vertices_within / sd.vertices;
-    cg_bvh_free(&b);
-    return fr;
+    return cg_distance_fraction_within(ref, m, tol, &f, &e2) == CG_OK ? f : 0;
 }
 
 /* Component root of every face (edge-connected); caller frees. */

@@ -404,17 +404,9 @@ static void test_union(void) {
 
 /* Fraction of a's vertices within tol of b's surface. */
 static double frac_within(const cg_mesh *a, const cg_mesh *b, double tol) {
-    cg_bvh bv;
-    cg_error err = {0};
-    if (cg_bvh_build_mesh(&bv, b, NULL, &err) != CG_OK) return 0;
-    cg_distance_options dop = {.no_samples = 1};
-    cg_distance_side sd;
-    memset(&sd, 0, sizeof sd);
-    double fr = 0;
-    if (cg_distance_one_sided(a->pos, a->nv, a->corners, a->nf, &bv, tol, &dop, &sd, &err) == CG_OK && sd.vertices)
-        fr = (double)sd.vertices_within / sd.vertices;
-    cg_bvh_free(&bv);
-    return fr;
+    double f;
+    cg_error e2 = {0};
+    return cg_distance_fraction_within(a, b, tol, &f, &e2) == CG_OK ? f : 0;
 }
 
 static double diag_of(const cg_mesh *m) {

@@ -204,11 +204,31 @@ static void test_dragon(void) {
     cg_mesh_free(&b);
 }
 
+/* The shape-kept fraction: all of a sphere's vertices lie on itself; a
+ * copy 0.1 larger has none within 0.05 and all within 0.15. */
+static void test_fraction_within(void) {
+    const double c0[3] = {0, 0, 0};
+    cg_mesh a, b;
+    make_sphere(&a, 1.0, c0, 20, 30);
+    make_sphere(&b, 1.1, c0, 20, 30);
+    cg_error err = {0};
+    double f = -1;
+    CHECK(cg_distance_fraction_within(&a, &a, 1e-6, &f, &err) == CG_OK);
+    CHECK_NEAR(f, 1.0, 1e-12);
+    CHECK(cg_distance_fraction_within(&a, &b, 0.05, &f, &err) == CG_OK);
+    CHECK_NEAR(f, 0.0, 1e-12);
+    CHECK(cg_distance_fraction_within(&a, &b, 0.15, &f, &err) == CG_OK);
+    CHECK_NEAR(f, 1.0, 1e-12);
+    cg_mesh_free(&a);
+    cg_mesh_free(&b);
+}
+
 int main(void) {
     RUN(test_self_and_translation);
     RUN(test_offset_sphere);
     RUN(test_one_sided_and_empty);
     RUN(test_corpus_polygons);
+    RUN(test_fraction_within);
     RUN(test_dragon);
     return TEST_RESULT();
 }
