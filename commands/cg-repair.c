@@ -1,20 +1,17 @@
 /* cg-repair - make meshes consistently oriented closed 2-manifolds, one file
- * or many.  Batch mode forks one worker process per file (two at a time by
- * default), so a crash or error in one file never stops the others. */
+ * or many.  Batch mode runs each file in its own worker process (cg_batch, two
+ * at a time by default), so a crash or error in one file never stops the others. */
 #include "cli.h"
+#include "cg_batch.h"
 #include "cg_repair.h"
 #include "cg_report.h"
 
-#include <dirent.h>
-#include <math.h>
 #include <errno.h>
-#include <poll.h>
+#include <math.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/types.h>
-#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -279,69 +276,13 @@ static int single(cli *c, opts *o) {
 
 /* ---- batch ----------------------------------------------------------------- */
 
-typedef struct job {
-    const char *in;
-    char *out;
-    pid_t pid;
-    int fd;
-    char *buf;
-    size_t len, cap;
-    double t0;
-} job;
-
-static int known_ext(const char *path) { return cg_format_by_path(path) != NULL; }
-
-static int add_input(char ***list, int *n, int *cap, const char *p) {
-    if (*n == *cap) {
-        int nc = *cap ? 2 * *cap : 64;
-        char **q = realloc(*list, (size_t)nc * sizeof *q);
-        if (!q) return -1;
-        *list = q;
-        *cap = nc;
-    }
-    (*list)[(*n)++] = strdup(p);
-    return (*list)[*n - 1] ? 0 : -1;
-}
-
-static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
-
-/* Mesh files under dir (recursively), sorted for a stable order. */
-static int scan_dir(const char *dir, char ***list, int *n, int *cap, int depth) {
-    DIR *d = opendir(dir);
-    if (!d) return -1;
-    struct dirent *e;
-    int first = *n;
-    while ((e = readdir(d))) {
-        if (e->d_name[0] == '.') continue;
-        size_t L = strlen(dir) + strlen(e->d_name) + 2;
-        char *p = malloc(L);
-        if (!p) break;
-        snprintf(p, L, "%s%s%s", dir, dir[strlen(dir) - 1] == '/' ? "" : "/", e->d_name);
-        struct stat st;
-        if (stat(p, &st) == 0) {
-            if (S_ISDIR(st.st_mode) && depth < 16) scan_dir(p, list, n, cap, depth + 1);
-            else if (S_ISREG(st.st_mode) && known_ext(p)) add_input(list, n, cap, p);
-        }
-        free(p);
-    }
-    closedir(d);
-    qsort(*list + first, (size_t)(*n - first), sizeof **list, cmp_str);
-    return 0;
-}
-
-static const char *ext_for(const char *in, const char *format) {
-    if (format) {
-        const cg_format *f = cg_format_by_name(format);
-        if (f) {
-            static char e[16];
-            snprintf(e, sizeof e, "%.*s", (int)strcspn(f->extensions, " "), f->extensions);
-            return e;
-        }
-    }
-    const char *dot = strrchr(in, '.'), *sl = strrchr(in, '/');
-    if (dot && (!sl || dot > sl) && cg_format_by_path(in)) return dot + 1;
-    return "ply";
-}
+typedef struct batch_ctx {
+    cli *c;
+    opts *o;
+    char **files, **outs; /* per input */
+    size_t nfiles;
+    int failed, notok;
+} batch_ctx;
 
 static double now_s(void) {
     struct timespec ts;
@@ -349,42 +290,37 @@ static double now_s(void) {
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-/* Child: repair one file, write it, print one JSON line on fd. */
-static void child_run(cli *c, opts *o, const char *in, const char *out, int fd) {
-    FILE *f = fdopen(fd, "w");
-    if (!f) _exit(CG_EXIT_OUTPUT);
+/* In the worker: repair one file, write it, print one JSON line on f. */
+static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
+    const batch_ctx *b = ctx;
+    const char *out = b->outs[i];
     double t0 = now_s();
     cg_mesh m;
     cg_error err = {0};
     struct stat si, so;
     if (stat(in, &si) == 0 && stat(out, &so) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
         json_line(f, in, out, "failed", "output would overwrite the input", NULL, 0);
-        fclose(f);
-        _exit(CG_EXIT_OUTPUT);
+        return CG_EXIT_OUTPUT;
     }
     /* "any mesh": NaN/Inf positions are read, then the pipeline drops their faces */
     cg_read_options ropt = cli_read_options();
     ropt.allow_nonfinite = 1;
-    if (cg_read_file_opts(in, c->in_format, &ropt, &m, &err) != CG_OK) {
+    if (cg_read_file_opts(in, b->c->in_format, &ropt, &m, &err) != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
-        fclose(f);
-        _exit(CG_EXIT_INPUT);
+        return CG_EXIT_INPUT;
     }
     cg_repair_log lg;
-    if (cg_repair(&m, &o->ro, &lg, &err) != CG_OK) {
+    if (cg_repair(&m, &b->o->ro, &lg, &err) != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
-        fclose(f);
-        _exit(CG_EXIT_INPUT);
+        return CG_EXIT_INPUT;
     }
     cg_write_options wo = {0};
-    if (cg_write_file(&m, out, c->format, &wo, &err) != CG_OK) {
+    if (cg_write_file(&m, out, b->c->format, &wo, &err) != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, &lg, now_s() - t0);
-        fclose(f);
-        _exit(CG_EXIT_OUTPUT);
+        return CG_EXIT_OUTPUT;
     }
     json_line(f, in, out, result_word(&lg), NULL, &lg, now_s() - t0);
-    fclose(f);
-    _exit(0);
+    return 0;
 }
 
 /* Pull a field out of our own one-line JSON (flat, known keys). */
@@ -408,21 +344,46 @@ static int jfield(const char *js, const char *key, char *val, size_t n) {
     return 1;
 }
 
-static int batch(cli *c, opts *o) {
-    char **files = NULL;
-    int nfiles = 0, cap = 0, unreadable = 0, notok = 0;
-    for (int i = 0; i < c->ninputs; i++) {
-        struct stat st;
-        if (!strcmp(c->inputs[i], "-")) cli_usage_error(c, "batch mode reads files, not stdin");
-        if (stat(c->inputs[i], &st) == 0 && S_ISDIR(st.st_mode)) {
-            if (scan_dir(c->inputs[i], &files, &nfiles, &cap, 0) != 0) {
-                cli_error(c, "%s: cannot read directory: %s", c->inputs[i], strerror(errno));
-                unreadable = 1;
-            }
-        } else if (add_input(&files, &nfiles, &cap, c->inputs[i]) != 0) {
-            cli_error(c, "out of memory");
-            return CG_EXIT_INPUT;
+/* In the parent, as each file ends: its table row or JSON line. */
+static void report_file(size_t i, const cg_batch_result *r, size_t ndone, void *ctx) {
+    batch_ctx *b = ctx;
+    const cli *c = b->c;
+    const char *in = b->files[i];
+    char res[16] = "failed", why[600] = "", fb[32] = "-", fa[32] = "-", holes[32] = "0";
+    if (r->output_len && jfield(r->output, "result", res, sizeof res)) {
+        jfield(r->output, "error", why, sizeof why);
+        const char *bp = strstr(r->output, "\"before\":"), *ap = strstr(r->output, "\"after\":");
+        if (bp) jfield(bp, "faces", fb, sizeof fb);
+        if (ap) jfield(ap, "faces", fa, sizeof fa);
+        jfield(r->output, "holes_filled", holes, sizeof holes);
+        if (c->json) fputs(r->output, stdout);
+    } else {
+        if (!r->exited) snprintf(why, sizeof why, "crashed (signal %d)", r->signal);
+        else snprintf(why, sizeof why, "worker exited with status %d", r->exit_code);
+        if (c->json) json_line(stdout, in, NULL, "failed", why, NULL, r->seconds);
+    }
+    if (!strcmp(res, "failed")) {
+        b->failed = 1;
+        if (!c->quiet) {
+            if (strstr(why, in)) fprintf(stderr, "%s: %s\n", c->prog, why);
+            else fprintf(stderr, "%s: %s: %s\n", c->prog, in, why);
         }
+    } else if (strcmp(res, "ok")) b->notok = 1;
+    if (!c->json)
+        printf("%-40s %-7s %10s %10s %6s %8.3f\n", in, res, fb, fa, holes, r->seconds);
+    fflush(stdout);
+    if (c->progress) fprintf(stderr, "\r[%zu/%zu] %s\033[K", ndone, b->nfiles, in);
+}
+
+static int batch(cli *c, opts *o) {
+    cg_batch_list files = {0};
+    cg_error err = {0};
+    batch_ctx b = {.c = c, .o = o};
+    for (int i = 0; i < c->ninputs; i++) {
+        if (!strcmp(c->inputs[i], "-")) cli_usage_error(c, "batch mode reads files, not stdin");
+        cg_result r = cg_batch_list_add(&files, c->inputs[i], &err);
+        if (r == CG_ERR_NOMEM) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
+        if (r != CG_OK) { cli_error(c, "%s", err.msg); b.failed = 1; }
     }
     const char *dir = c->output;
     struct stat sd;
@@ -430,120 +391,35 @@ static int batch(cli *c, opts *o) {
         cli_error(c, "%s: cannot create output directory: %s", dir, errno ? strerror(errno) : "not a directory");
         return CG_EXIT_OUTPUT;
     }
-    job *jobs = calloc((size_t)(nfiles ? nfiles : 1), sizeof *jobs);
-    if (!jobs) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
-    /* output names: dir/<basename without extension>.<ext>, made unique */
-    for (int i = 0; i < nfiles; i++) {
-        const char *b = strrchr(files[i], '/');
-        b = b ? b + 1 : files[i];
-        const char *dot = strrchr(b, '.');
-        int stem = dot && dot != b ? (int)(dot - b) : (int)strlen(b);
-        const char *ext = ext_for(files[i], c->format);
-        size_t L = strlen(dir) + strlen(b) + strlen(ext) + 32;
-        char *p = malloc(L);
-        if (!p) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
-        const char *sep = dir[strlen(dir) - 1] == '/' ? "" : "/";
-        snprintf(p, L, "%s%s%.*s.%s", dir, sep, stem, b, ext);
-        for (int k = 1;; k++) {
-            int clash = 0;
-            for (int j = 0; j < i && !clash; j++) clash = !strcmp(jobs[j].out, p);
-            if (!clash) break;
-            snprintf(p, L, "%s%s%.*s-%d.%s", dir, sep, stem, b, k, ext);
-        }
-        jobs[i].in = files[i];
-        jobs[i].out = p;
-        jobs[i].fd = -1;
+    b.files = files.paths;
+    b.nfiles = files.n;
+    b.outs = calloc(files.n ? files.n : 1, sizeof *b.outs);
+    cg_batch_result *res = calloc(files.n ? files.n : 1, sizeof *res);
+    if (!b.outs || !res) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
+    char ext[16];
+    for (size_t i = 0; i < files.n; i++) {
+        cg_batch_output_ext(files.paths[i], c->format, ext, sizeof ext);
+        b.outs[i] = cg_batch_output_path(dir, files.paths[i], ext, b.outs, i);
+        if (!b.outs[i]) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
     }
-    int nj = o->jobs ? o->jobs : 2, running = 0, next = 0, done = 0;
     fflush(stdout);
     fflush(stderr);
     if (!c->json)
         printf("%-40s %-7s %10s %10s %6s %8s\n", "file", "result", "faces", "after", "holes", "seconds");
     fflush(stdout);
-    struct pollfd *pf = calloc((size_t)nj, sizeof *pf);
-    int *slot = calloc((size_t)nj, sizeof *slot);
-    if (!pf || !slot) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
-    while (done < nfiles) {
-        while (running < nj && next < nfiles) {
-            job *j = &jobs[next];
-            int p[2];
-            if (pipe(p) != 0) { cli_error(c, "pipe: %s", strerror(errno)); return CG_EXIT_OUTPUT; }
-            j->t0 = now_s();
-            pid_t pid = fork();
-            if (pid < 0) { cli_error(c, "fork: %s", strerror(errno)); return CG_EXIT_OUTPUT; }
-            if (pid == 0) {
-                close(p[0]);
-                for (int k = 0; k < next; k++)
-                    if (jobs[k].fd >= 0) close(jobs[k].fd);
-                child_run(c, o, j->in, j->out, p[1]);
-            }
-            close(p[1]);
-            j->pid = pid;
-            j->fd = p[0];
-            next++;
-            running++;
-        }
-        int np = 0;
-        for (int k = 0; k < next; k++)
-            if (jobs[k].fd >= 0) { pf[np].fd = jobs[k].fd; pf[np].events = POLLIN; slot[np] = k; np++; }
-        if (poll(pf, (nfds_t)np, -1) < 0) {
-            if (errno == EINTR) continue;
-            cli_error(c, "poll: %s", strerror(errno));
-            return CG_EXIT_OUTPUT;
-        }
-        for (int q = 0; q < np; q++) {
-            if (!(pf[q].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-            job *j = &jobs[slot[q]];
-            if (j->len + 4097 > j->cap) {
-                size_t nc = j->cap ? 2 * j->cap : 8192;
-                char *b = realloc(j->buf, nc);
-                if (!b) { cli_error(c, "out of memory"); return CG_EXIT_INPUT; }
-                j->buf = b;
-                j->cap = nc;
-            }
-            ssize_t r = read(j->fd, j->buf + j->len, 4096);
-            if (r > 0) { j->len += (size_t)r; continue; }
-            if (r < 0 && errno == EINTR) continue;
-            /* EOF: the child is done */
-            close(j->fd);
-            j->fd = -1;
-            j->buf[j->len] = 0;
-            int status = 0;
-            waitpid(j->pid, &status, 0);
-            running--;
-            done++;
-            double secs = now_s() - j->t0;
-            char res[16] = "failed", why[600] = "", fb[32] = "-", fa[32] = "-", holes[32] = "0";
-            if (j->len && jfield(j->buf, "result", res, sizeof res)) {
-                if (jfield(j->buf, "error", why, sizeof why)) {}
-                const char *bp = strstr(j->buf, "\"before\":"), *ap = strstr(j->buf, "\"after\":");
-                if (bp) jfield(bp, "faces", fb, sizeof fb);
-                if (ap) jfield(ap, "faces", fa, sizeof fa);
-                jfield(j->buf, "holes_filled", holes, sizeof holes);
-                if (c->json) fputs(j->buf, stdout);
-            } else {
-                if (WIFSIGNALED(status)) snprintf(why, sizeof why, "crashed (signal %d)", WTERMSIG(status));
-                else snprintf(why, sizeof why, "worker exited with status %d", WEXITSTATUS(status));
-                if (c->json) json_line(stdout, j->in, NULL, "failed", why, NULL, secs);
-            }
-            if (!strcmp(res, "failed")) {
-                unreadable = 1;
-                if (!c->quiet) {
-                    if (strstr(why, j->in)) fprintf(stderr, "%s: %s\n", c->prog, why);
-                    else fprintf(stderr, "%s: %s: %s\n", c->prog, j->in, why);
-                }
-            } else if (strcmp(res, "ok")) notok = 1;
-            if (!c->json)
-                printf("%-40s %-7s %10s %10s %6s %8.3f\n", j->in, res, fb, fa, holes, secs);
-            fflush(stdout);
-            if (c->progress) fprintf(stderr, "\r[%d/%d] %s\033[K", done, nfiles, j->in);
-        }
+    cg_batch_options bo = {.workers = o->jobs ? o->jobs : 2, .done = report_file, .done_ctx = &b};
+    if (cg_batch_run((const char *const *)files.paths, files.n, repair_job, &b, &bo, res, &err) != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        return err.code == CG_ERR_NOMEM ? CG_EXIT_INPUT : CG_EXIT_OUTPUT;
     }
     if (c->progress) fputs("\r\033[K", stderr);
-    for (int i = 0; i < nfiles; i++) { free(jobs[i].out); free(jobs[i].buf); free(files[i]); }
-    free(jobs); free(files); free(pf); free(slot);
-    if (unreadable) return CG_EXIT_INPUT;
-    return o->closed && notok ? CG_EXIT_DEFECTS : CG_EXIT_OK;
+    cg_batch_results_free(res, files.n);
+    for (size_t i = 0; i < files.n; i++) free(b.outs[i]);
+    free(b.outs);
+    free(res);
+    cg_batch_list_free(&files);
+    if (b.failed) return CG_EXIT_INPUT;
+    return o->closed && b.notok ? CG_EXIT_DEFECTS : CG_EXIT_OK;
 }
 
 int main(int argc, char **argv) {
