@@ -177,20 +177,35 @@ static double attr_d2(const ctx *c, uint32_t a, uint32_t b) { return attr_dist2(
 
 static inline uint32_t origin(const cg_he *he, uint32_t h) { return he->to[h ^ 1u]; }
 
+/* The quadric part of an edge's price, for both engines: the summed
+ * quadric of ends a and b at the optimal placement p (the plain sum orders
+ * the collapses, as in Garland-Heckbert; *mean, may be NULL, gets it per
+ * plane), and its plane weight in *w.  DBL_MAX when both ends are locked. */
+static double pair_error(const quad *q, const double *pos, const uint8_t *lock, uint32_t a, uint32_t b,
+                         double p[3], double *mean, double *w) {
+    if (lock[a] && lock[b]) {
+        if (mean) *mean = DBL_MAX;
+        return DBL_MAX;
+    }
+    quad Q = q[a];
+    quad_add(&Q, &q[b]);
+    double err = quad_place(&Q, pos + 3 * (size_t)a, pos + 3 * (size_t)b, lock[a], lock[b], p);
+    if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
+    *w = Q.w;
+    return err;
+}
+
 /* Price edge e: cost (absolute squared error plus attribute term) and the
  * placement p.  FLT_MAX when the edge cannot go. */
 static float edge_cost(const ctx *c, uint32_t e, double p[3], double *mean) {
     const cg_he *he = &c->he;
     uint32_t h = 2 * e, a = origin(he, h), b = he->to[h];
-    if (he->next[h] == NONE || (c->lock[a] && c->lock[b])) {
+    if (he->next[h] == NONE) {
         if (mean) *mean = DBL_MAX;
         return FLT_MAX;
     }
-    quad Q = c->q[a];
-    quad_add(&Q, &c->q[b]);
-    double err = quad_place(&Q, c->pos + 3 * (size_t)a, c->pos + 3 * (size_t)b, c->lock[a], c->lock[b], p);
-    /* Order by the plain sum (Garland-Heckbert); report the mean per plane. */
-    if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
+    double w, err = pair_error(c->q, c->pos, c->lock, a, b, p, mean, &w);
+    if (!(err < DBL_MAX)) return FLT_MAX;
     if (c->na) {
         double d = 0;
         if (he->face[h] != NONE) d = attr_d2(c, c->cattr[he->corner[h]], c->cattr[he->corner[he->next[h]]]);
@@ -198,7 +213,7 @@ static float edge_cost(const ctx *c, uint32_t e, double p[3], double *mean) {
             double d2 = attr_d2(c, c->cattr[he->corner[he->next[h ^ 1u]]], c->cattr[he->corner[h ^ 1u]]);
             if (d2 > d) d = d2;
         }
-        err += c->attr_w2 * d * Q.w;
+        err += c->attr_w2 * d * w;
         if (mean) *mean += c->attr_w2 * d;
     }
     return err < FLT_MAX ? (float)err : FLT_MAX;
@@ -833,14 +848,8 @@ static double lattr_d2(const lean *L, uint32_t a, uint32_t b) { return attr_dist
 
 /* Price edge (a, b), c1 the corner of a in a face a -> b: as edge_cost. */
 static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, uint32_t c2, double p[3], double *mean) {
-    if (L->lock[a] && L->lock[b]) {
-        if (mean) *mean = DBL_MAX;
-        return FLT_MAX;
-    }
-    quad Q = L->q[a];
-    quad_add(&Q, &L->q[b]);
-    double err = quad_place(&Q, L->pos + 3 * (size_t)a, L->pos + 3 * (size_t)b, L->lock[a], L->lock[b], p);
-    if (mean) *mean = err / (Q.w > 0 ? Q.w : 1);
+    double w, err = pair_error(L->q, L->pos, L->lock, a, b, p, mean, &w);
+    if (!(err < DBL_MAX)) return FLT_MAX;
     if (L->na) {
         double d = lattr_d2(L, L->tc[c1], L->tc[lnext(c1)]);
         uint32_t o = c2 == NONE - 1 ? find_dir(L, b, a) : c2; /* NONE - 1: look it up */
@@ -848,7 +857,7 @@ static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, uint3
             double d2 = lattr_d2(L, L->tc[lnext(o)], L->tc[o]);
             if (d2 > d) d = d2;
         }
-        err += L->attr_w2 * d * Q.w;
+        err += L->attr_w2 * d * w;
         if (mean) *mean += L->attr_w2 * d;
     }
     return err < FLT_MAX ? (float)err : FLT_MAX;
