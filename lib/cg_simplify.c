@@ -658,6 +658,12 @@ typedef struct lean {
     double *pos;         /* 3 * nv, centred */
     quad *q;
     uint32_t *stamp;
+    /* The price of the edge each corner names (price_range), kept across
+     * passes: an edge whose two ends the last pass left alone has the same
+     * quadrics, placement and attributes, so the same price.  Valid once a
+     * pass has priced and until the vertices are renumbered. */
+    float *ccost;
+    int ccost_ok;
     uint8_t *lock;
     uint8_t *side;       /* nv: half of the split for the collapse threads */
     uint8_t *inner;      /* nv: all neighbours (at the start of the pass) on the same side */
@@ -879,7 +885,9 @@ static void price_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
     for (uint32_t c = lo; c < hi; c++) {
         uint32_t a = L->tri[c], b = L->tri[lnext(c)];
         if (!(a < b || L->eb[c])) continue;
-        float k = lean_cost(L, a, b, c, NONE - 1, p, NULL);
+        float k;
+        if (L->ccost_ok && L->stamp[a] != L->pass - 1 && L->stamp[b] != L->pass - 1) k = L->ccost[c];
+        else L->ccost[c] = k = lean_cost(L, a, b, c, NONE - 1, p, NULL);
         if (!(k < FLT_MAX)) continue;
         uint32_t bits;
         memcpy(&bits, &k, sizeof bits);
@@ -896,6 +904,7 @@ static uint32_t lean_price(lean *L, uint32_t *tk, uint32_t *ti) {
     uint32_t nc = 3 * L->nt, half = nc / 2;
     L->nkey[0] = L->nkey[1] = 0;
     lparallel(L, nc, price_range);
+    L->ccost_ok = 1;
     uint32_t n = L->nkey[0];
     if (L->nkey[1]) { /* close the gap between the halves */
         memmove(L->key + n, L->key + half, L->nkey[1] * sizeof *L->key);
@@ -1010,6 +1019,7 @@ static void lean_compact(lean *L) {
         if (tri_dead(x)) continue;
         if (n != t) {
             memcpy(L->tri + 3 * (size_t)n, x, 3 * sizeof *x);
+            memcpy(L->ccost + 3 * (size_t)n, L->ccost + 3 * (size_t)t, 3 * sizeof *L->ccost);
             if (L->na) memcpy(L->tc + 3 * (size_t)n, L->tc + 3 * (size_t)t, 3 * sizeof *x);
             L->tf[n] = L->tf[t];
         }
@@ -1027,6 +1037,7 @@ static void lean_compact(lean *L) {
         return;
     }
     nv = 0;
+    L->ccost_ok = 0; /* the stamps restart */
     for (uint32_t v = 0; v < L->nv; v++) {
         if (map[v] == NONE) continue;
         map[v] = nv;
@@ -1044,7 +1055,7 @@ static void lean_compact(lean *L) {
 }
 
 static void lean_free(lean *L) {
-    free(L->tri); free(L->tc); free(L->tf); free(L->off); free(L->adj); free(L->eb);
+    free(L->tri); free(L->tc); free(L->tf); free(L->off); free(L->adj); free(L->eb); free(L->ccost);
     free(L->vorig); free(L->vmap); free(L->pos); free(L->q); free(L->stamp); free(L->lock);
     free(L->side); free(L->inner);
     free(L->attr); free(L->remap);
@@ -1300,8 +1311,9 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
     L.tf = work_alloc((size_t)(nf0 + 1) * sizeof *L.tf);
     L.adj = work_alloc((size_t)(9 * (size_t)nf0 + 1) * sizeof *L.adj);
     L.eb = work_alloc((size_t)3 * nf0 + 1);
+    L.ccost = work_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.ccost);
     uint32_t *keys = work_alloc((size_t)(12 * (size_t)nf0 + 4) * sizeof *keys);
-    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !keys)
+    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !L.ccost || !keys)
         goto nomem;
     cg_weld_exact(m->pos, nv0, remap);
     uint32_t nw = 0;
