@@ -527,6 +527,24 @@ static unsigned attr_flags(const cg_mesh *m) {
     return (m->nrm ? CG_ATTR_NORMAL : 0) | (m->uv ? CG_ATTR_UV : 0) | (m->col ? CG_ATTR_COLOR : 0);
 }
 
+/* The output mesh of both engines: vertices numbered in input order over
+ * those a surviving corner owns (owner[i] != NONE; remap[i] gets the new
+ * number or NONE), room for nf triangles and the input's face labels. */
+static cg_result out_begin(const cg_mesh *m, const uint32_t *owner, uint32_t *remap, uint32_t nf, cg_mesh *out,
+                           cg_error *err) {
+    uint32_t nv = 0;
+    for (uint32_t i = 0; i < m->nv; i++) remap[i] = owner[i] != NONE ? nv++ : NONE;
+    cg_mesh_init(out);
+    cg_result r = cg_mesh_alloc(out, nv, attr_flags(m), nf, 3 * nf, 0, err);
+    if (!r && m->group && !(out->group = malloc((size_t)(nf + 1) * sizeof *out->group))) r = CG_ERR_NOMEM;
+    if (!r && m->material && !(out->material = malloc((size_t)(nf + 1) * sizeof *out->material))) r = CG_ERR_NOMEM;
+    if (r) {
+        cg_mesh_free(out);
+        return cg_error_set(err, r, "simplify: out of memory writing %u faces", nf);
+    }
+    return CG_OK;
+}
+
 /* Write the surviving faces: vertices are the attribute vertices still
  * referenced, in input order, at their he vertex's position. */
 static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
@@ -543,15 +561,10 @@ static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
         nf++;
         for (int k = 0; k < 3; k++, h = he->next[h]) owner[c->cattr[he->corner[h]]] = origin(he, h);
     }
-    uint32_t nv = 0;
-    for (uint32_t i = 0; i < m->nv; i++) remap[i] = owner[i] != NONE ? nv++ : NONE;
-    cg_mesh_init(out);
-    cg_result r = cg_mesh_alloc(out, nv, attr_flags(m), nf, 3 * nf, 0, err);
-    if (!r && m->group && !(out->group = malloc((size_t)(nf + 1) * sizeof *out->group))) r = CG_ERR_NOMEM;
-    if (!r && m->material && !(out->material = malloc((size_t)(nf + 1) * sizeof *out->material))) r = CG_ERR_NOMEM;
+    cg_result r = out_begin(m, owner, remap, nf, out, err);
     if (r) {
-        free(remap); free(owner); cg_mesh_free(out);
-        return cg_error_set(err, r, "simplify: out of memory writing %u faces", nf);
+        free(remap); free(owner);
+        return r;
     }
     uint32_t uo = 0, no = m->uv ? 2 : 0, co = no + (m->nrm ? 3 : 0); /* attr layout: uv, normal, colour */
     for (uint32_t i = 0; i < m->nv; i++) {
@@ -1072,15 +1085,10 @@ static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
     if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
     for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
     for (uint32_t c = 0; c < 3 * nf; c++) owner[L->tc[c]] = L->tri[c];
-    uint32_t nv = 0;
-    for (uint32_t i = 0; i < m->nv; i++) remap[i] = owner[i] != NONE ? nv++ : NONE;
-    cg_mesh_init(out);
-    cg_result r = cg_mesh_alloc(out, nv, attr_flags(m), nf, 3 * nf, 0, err);
-    if (!r && m->group && !(out->group = malloc((size_t)(nf + 1) * sizeof *out->group))) r = CG_ERR_NOMEM;
-    if (!r && m->material && !(out->material = malloc((size_t)(nf + 1) * sizeof *out->material))) r = CG_ERR_NOMEM;
+    cg_result r = out_begin(m, owner, remap, nf, out, err);
     if (r) {
-        free(remap); free(owner); cg_mesh_free(out);
-        return cg_error_set(err, r, "simplify: out of memory writing %u faces", nf);
+        free(remap); free(owner);
+        return r;
     }
     uint32_t uo = 0, no = m->uv ? 2 : 0, co = no + (m->nrm ? 3 : 0);
     for (uint32_t i = 0; i < m->nv; i++) {
