@@ -3,6 +3,7 @@
 #include "cg_cgal.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -29,6 +30,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -43,6 +45,11 @@ typedef CGAL::Surface_mesh<Point> Mesh;
 typedef Mesh::Vertex_index VI;
 typedef Mesh::Face_index FI;
 typedef Mesh::Halfedge_index HI;
+// Unions are chained in exact constructions: a union rounded to doubles
+// holds collinear slivers that the next corefinement refuses, so each
+// union would have to be the last.  Rounded once, to floats, at the end.
+typedef CGAL::Exact_predicates_exact_constructions_kernel EK;
+typedef CGAL::Surface_mesh<EK::Point_3> EMesh;
 
 static const uint32_t NONE = UINT32_MAX;
 static const double UNION_BUDGET_S = 4.0;   // cg_cgal_union_components, see there
@@ -550,6 +557,42 @@ static bool has_degenerate_face(const Mesh &c) {
     return false;
 }
 
+static EMesh to_exact(const Mesh &c) {
+    EMesh e;
+    std::vector<EMesh::Vertex_index> vm(c.number_of_vertices() + c.number_of_removed_vertices());
+    for (VI v : c.vertices()) {
+        const Point &p = c.point(v);
+        vm[v.idx()] = e.add_vertex(EK::Point_3(p.x(), p.y(), p.z()));
+    }
+    for (FI f : c.faces()) {
+        std::array<EMesh::Vertex_index, 3> t;
+        int k = 0;
+        for (VI v : CGAL::vertices_around_face(c.halfedge(f), c))
+            if (k < 3) t[k++] = vm[v.idx()];
+        e.add_face(t[0], t[1], t[2]);
+    }
+    return e;
+}
+
+// Rounded to doubles here and to floats by meshes_to_cg: the caller counts
+// the pairs again (rounding can leave slivers that touch).
+static Mesh to_inexact(const EMesh &e) {
+    Mesh c;
+    std::vector<VI> vm(e.number_of_vertices() + e.number_of_removed_vertices());
+    for (EMesh::Vertex_index v : e.vertices()) {
+        const EK::Point_3 &p = e.point(v);
+        vm[v.idx()] = c.add_vertex(Point(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
+    }
+    for (EMesh::Face_index f : e.faces()) {
+        std::array<VI, 3> t;
+        int k = 0;
+        for (EMesh::Vertex_index v : CGAL::vertices_around_face(e.halfedge(f), e))
+            if (k < 3) t[k++] = vm[v.idx()];
+        c.add_face(t[0], t[1], t[2]);
+    }
+    return c;
+}
+
 } // namespace
 
 extern "C" {
@@ -777,7 +820,8 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         }
         std::sort(solid.begin(), solid.end(),
                   [](const Mesh *a, const Mesh *b) { return a->number_of_faces() > b->number_of_faces(); });
-        std::vector<Mesh> acc;
+        std::vector<EMesh> acc;
+        std::vector<CGAL::Bbox_3> acc_box;
         uint32_t n = 0;
         step = "PMP::corefine_and_compute_union";
         // Each union corefines the growing solid again: on assemblies of
@@ -786,45 +830,64 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         // stays as it is.
         const auto t_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(UNION_BUDGET_S);
         for (Mesh *c : solid) {
-            if (std::chrono::steady_clock::now() > t_end) { acc.push_back(*c); continue; }
+            EMesh ec = to_exact(*c);
+            CGAL::Bbox_3 bc = PMP::bbox(*c);
+            bool done = false;
             // Union with the first accumulated solid it overlaps (bounding
             // boxes); a separate solid starts its own.
-            bool done = false;
-            CGAL::Bbox_3 bc = PMP::bbox(*c);
-            for (Mesh &a : acc) {
-                if (!CGAL::do_overlap(PMP::bbox(a), bc)) continue;
-                // a union may hold collinear triangles (rounded
-                // constructions): no further corefinement on it
-                if (has_degenerate_face(a)) continue;
-                Mesh a1 = a, c1 = *c, out;
+            for (size_t i = 0; i < acc.size() && std::chrono::steady_clock::now() <= t_end; i++) {
+                if (!CGAL::do_overlap(acc_box[i], bc)) continue;
+                EMesh a1 = acc[i], c1 = ec, out;
                 bool ok = false;
                 try {
-                    ok = PMP::corefine_and_compute_union(a1, c1, out);
+                    ok = PMP::corefine_and_compute_union(a1, c1, out) && CGAL::is_closed(out);
                 } catch (...) {
                     ok = false;
                 }
                 if (ok) {
-                    // rounded intersection points leave collinear slivers:
-                    // collapse them (and keep the union only if still closed)
-                    try {
-                        PMP::remove_degenerate_faces(out);
-                    } catch (...) {
-                    }
-                    out.collect_garbage();
-                }
-                if (ok && CGAL::is_closed(out)) {
-                    a = std::move(out);
+                    acc[i] = std::move(out);
+                    acc_box[i] += bc;
                     n++;
                     done = true;
                     break;
                 }
             }
-            if (!done) acc.push_back(*c);
+            if (!done) {
+                acc.push_back(std::move(ec));
+                acc_box.push_back(bc);
+            }
         }
-        for (Mesh *c : rest) acc.push_back(*c);
+        // A shell that bridges two accumulated solids joined only the
+        // first: unite the solids themselves until none overlaps another.
+        for (bool again = true; again && std::chrono::steady_clock::now() <= t_end;) {
+            again = false;
+            for (size_t i = 0; i < acc.size() && !again; i++)
+                for (size_t j = i + 1; j < acc.size() && !again; j++) {
+                    if (!CGAL::do_overlap(acc_box[i], acc_box[j]) || std::chrono::steady_clock::now() > t_end) continue;
+                    EMesh a1 = acc[i], b1 = acc[j], out;
+                    bool ok = false;
+                    try {
+                        ok = PMP::do_intersect(a1, b1) && PMP::corefine_and_compute_union(a1, b1, out) &&
+                             CGAL::is_closed(out);
+                    } catch (...) {
+                        ok = false;
+                    }
+                    if (!ok) continue;
+                    acc[i] = std::move(out);
+                    acc_box[i] += acc_box[j];
+                    acc.erase(acc.begin() + j);
+                    acc_box.erase(acc_box.begin() + j);
+                    n++;
+                    again = true;
+                }
+        }
         step = "output";
+        std::vector<Mesh> outm;
+        outm.reserve(acc.size() + rest.size());
+        for (EMesh &a : acc) outm.push_back(to_inexact(a));
         std::vector<Mesh *> all;
-        for (Mesh &a : acc) all.push_back(&a);
+        for (Mesh &a : outm) all.push_back(&a);
+        for (Mesh *c : rest) all.push_back(c);
         cg_result rc = meshes_to_cg(all, m, err);
         if (rc != CG_OK) return rc;
         if (merged) *merged = n;

@@ -21,6 +21,8 @@ static const char usage[] =
     "  --within F      vertex threshold, a fraction of A's diagonal (default 0.01)\n"
     "  --seed N        sampling seed (default fixed: runs repeat exactly)\n"
     "  --no-vertices   area samples only\n"
+    "  --inside        also count the vertices beyond --within that lie inside\n"
+    "                  the other mesh (meaningful when it is a closed solid)\n"
     "  --threads N     query threads (default 2)\n";
 
 typedef struct opts {
@@ -33,6 +35,7 @@ static int on_option(cli *c, int argc, char **argv, int i, void *user) {
     unsigned long u;
     double x;
     if (!strcmp(a, "--no-vertices")) { o->d.no_vertices = 1; return 1; }
+    if (!strcmp(a, "--inside")) { o->d.inside = 1; return 1; }
     if (!strcmp(a, "--samples") || !strcmp(a, "--within") || !strcmp(a, "--seed") || !strcmp(a, "--threads")) {
         if (i + 1 >= argc) return cli_usage_error(c, "option %s needs a value", a), -1;
         const char *v = argv[i + 1];
@@ -126,6 +129,14 @@ int main(int argc, char **argv) {
                 r.ba.vertices_within);
         jnum(f, "fraction_a_within", wab, 1);
         jnum(f, "fraction_b_within", wba, 1);
+        jnum(f, "area_fraction_a_within", r.ab.samples ? (double)r.ab.samples_within / r.ab.samples : 1.0, 1);
+        jnum(f, "area_fraction_b_within", r.ba.samples ? (double)r.ba.samples_within / r.ba.samples : 1.0, 1);
+        if (o.d.inside) {
+            fprintf(f, "  \"vertices_a_inside\": %u,\n  \"vertices_b_inside\": %u,\n", r.ab.vertices_inside,
+                    r.ba.vertices_inside);
+            jnum(f, "area_fraction_a_inside", r.ab.samples ? (double)r.ab.samples_inside / r.ab.samples : 0.0, 1);
+            jnum(f, "fraction_a_kept", r.ab.vertices ? (double)(r.ab.vertices_within + r.ab.vertices_inside) / r.ab.vertices : 1.0, 1);
+        }
         fprintf(f, "  \"samples\": %llu,\n", (unsigned long long)r.ab.samples);
         fprintf(f, "  \"max_ab_at\": [%.9g, %.9g, %.9g],\n", r.ab.max_at[0], r.ab.max_at[1], r.ab.max_at[2]);
         fprintf(f, "  \"max_ba_at\": [%.9g, %.9g, %.9g],\n", r.ba.max_at[0], r.ba.max_at[1], r.ba.max_at[2]);
@@ -148,6 +159,9 @@ int main(int argc, char **argv) {
                r.ab.vertices, 100 * wab);
         printf("vertices of B within %.6g of A: %u of %u (%.2f%%)\n", r.within, r.ba.vertices_within,
                r.ba.vertices, 100 * wba);
+        if (o.d.inside)
+            printf("vertices of A farther but inside B: %u; of B inside A: %u\n", r.ab.vertices_inside,
+                   r.ba.vertices_inside);
     }
     cg_mesh_free(&a);
     cg_mesh_free(&b);

@@ -595,6 +595,39 @@ int cg_bvh_raycast(const cg_bvh *b, const float org[3], const float dir[3], doub
     return 1;
 }
 
+/* Hits of the whole ray org + t dir, t > 0 (no nearest-first pruning). */
+static uint32_t ray_crossings(const cg_bvh *b, const double o[3], const double d[3]) {
+    double inv[3];
+    for (int k = 0; k < 3; k++) inv[k] = 1.0 / d[k];
+    uint32_t stack[STACK_MAX], n = 0;
+    int sp = 0;
+    if (ray_box(&b->nodes[0], o, inv, 0, INFINITY) < INFINITY) stack[sp++] = 0;
+    while (sp > 0) {
+        const cg_bvh_node *nd = &b->nodes[stack[--sp]];
+        if (nd->count) {
+            for (uint32_t s = nd->first; s < nd->first + nd->count; s++) {
+                double t, u, v;
+                n += (uint32_t)ray_tri(b->tri_pos + 9 * (size_t)s, o, d, 0, INFINITY, &t, &u, &v);
+            }
+            continue;
+        }
+        for (uint32_t c = nd->first; c < nd->first + 2; c++)
+            if (ray_box(&b->nodes[c], o, inv, 0, INFINITY) < INFINITY && sp < STACK_MAX) stack[sp++] = c;
+    }
+    return n;
+}
+
+int cg_bvh_inside(const cg_bvh *b, const float p[3]) {
+    /* skew directions: a ray through an edge or a vertex (counted twice)
+     * or grazing a face would be wrong, and three rarely all are */
+    static const double dirs[3][3] = {{0.5773, 0.5774, 0.5773}, {-0.6124, 0.3536, 0.7071}, {0.2673, -0.8018, 0.5345}};
+    if (!b->nnodes) return 0;
+    double o[3] = {p[0], p[1], p[2]};
+    int odd = 0;
+    for (int r = 0; r < 3; r++) odd += (int)(ray_crossings(b, o, dirs[r]) & 1u);
+    return odd >= 2;
+}
+
 /* ---- overlap pairs ------------------------------------------------------------------ */
 
 static inline int boxes_overlap(const float *amin, const float *amax, const float *bmin,

@@ -91,6 +91,12 @@ enum { CG_RAY_FIRST = 0, CG_RAY_ANY = 1 };
 int cg_bvh_raycast(const cg_bvh *b, const float org[3], const float dir[3], double tmin,
                    double tmax, int mode, cg_bvh_hit *hit);
 
+/* Is p inside the closed surface in the tree: the parity of the crossings
+ * of three skew rays from p, by majority.  Orientation does not matter;
+ * meaningful only when the triangles bound a volume (closed, no
+ * self-intersections). */
+int cg_bvh_inside(const cg_bvh *b, const float p[3]);
+
 /* Called for each pair; return nonzero to stop the enumeration. */
 typedef int (*cg_bvh_pair_fn)(uint32_t tri_a, uint32_t tri_b, void *user);
 /* Every pair of triangles whose bounding boxes, grown by eps on each side,

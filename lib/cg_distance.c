@@ -37,10 +37,12 @@ typedef struct job {
     uint64_t seed, nsamples, s0, s1;  /* this job: samples [s0, s1) */
     uint32_t v0, v1;                  /* and verts[v0, v1) */
     double within2;
+    int inside;
     /* results */
     double max, sum, sumsq, vsum, vsumsq;
     float max_at[3];
-    uint32_t within_count;
+    uint32_t within_count, inside_count;
+    uint64_t samples_within, samples_inside;
 } job;
 
 static void measure(job *j, const float p[3], uint32_t *hint, double *d2_out) {
@@ -87,6 +89,8 @@ static void *run_job(void *arg) {
             for (int k = 0; k < 3; k++) p[k] = (float)(wa * a[k] + wb * b[k] + wc * c[k]);
             double d2;
             measure(j, p, &hint, &d2);
+            if (d2 <= j->within2) j->samples_within++;
+            else if (j->inside && cg_bvh_inside(j->b, p)) j->samples_inside++;
             j->sum += sqrt(d2);
             j->sumsq += d2;
         }
@@ -98,6 +102,7 @@ static void *run_job(void *arg) {
         j->vsum += sqrt(d2);
         j->vsumsq += d2;
         if (d2 <= j->within2) j->within_count++;
+        else if (j->inside && cg_bvh_inside(j->b, j->pos + 3 * (size_t)j->verts[i])) j->inside_count++;
     }
     return NULL;
 }
@@ -157,6 +162,7 @@ cg_result cg_distance_one_sided(const float *pos, uint32_t nv, const uint32_t *t
         j->v0 = (uint32_t)((uint64_t)nverts * (uint64_t)k / (uint64_t)threads);
         j->v1 = (uint32_t)((uint64_t)nverts * (uint64_t)(k + 1) / (uint64_t)threads);
         j->within2 = within * within;
+        j->inside = o.inside;
     }
     for (int k = 1; k < threads; k++) started[k] = pthread_create(&th[k], NULL, run_job, &jobs[k]) == 0;
     run_job(&jobs[0]);
@@ -173,6 +179,9 @@ cg_result cg_distance_one_sided(const float *pos, uint32_t nv, const uint32_t *t
         }
         sum += j->sum; sumsq += j->sumsq; vsum += j->vsum; vsumsq += j->vsumsq;
         out->vertices_within += j->within_count;
+        out->vertices_inside += j->inside_count;
+        out->samples_within += j->samples_within;
+        out->samples_inside += j->samples_inside;
     }
     out->samples = ns;
     out->vertices = nverts;
@@ -278,17 +287,27 @@ cg_result cg_distance_meshes(const cg_mesh *a, const cg_mesh *b, const cg_distan
     return rc;
 }
 
-cg_result cg_distance_fraction_within(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
-                                      cg_error *err) {
+static cg_result fraction_of(const cg_mesh *ref, const cg_mesh *m, double tol, int inside, double *fraction,
+                             cg_error *err) {
     *fraction = 0;
     cg_bvh b;
     cg_result rc = cg_bvh_build_mesh(&b, m, NULL, err);
     if (rc != CG_OK) return rc;
-    cg_distance_options dop = {.no_samples = 1};
+    cg_distance_options dop = {.no_samples = 1, .inside = inside};
     cg_distance_side sd;
     memset(&sd, 0, sizeof sd);
     rc = cg_distance_one_sided(ref->pos, ref->nv, ref->corners, ref->nf, &b, tol, &dop, &sd, err);
-    if (rc == CG_OK && sd.vertices) *fraction = (double)sd.vertices_within / sd.vertices;
+    if (rc == CG_OK && sd.vertices) *fraction = (double)(sd.vertices_within + sd.vertices_inside) / sd.vertices;
     cg_bvh_free(&b);
     return rc;
+}
+
+cg_result cg_distance_fraction_within(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
+                                      cg_error *err) {
+    return fraction_of(ref, m, tol, 0, fraction, err);
+}
+
+cg_result cg_distance_fraction_kept(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
+                                    cg_error *err) {
+    return fraction_of(ref, m, tol, 1, fraction, err);
 }

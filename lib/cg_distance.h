@@ -37,6 +37,8 @@ typedef struct cg_distance_options {
     uint64_t seed;        /* 0 = the fixed default seed */
     int threads;          /* 0 = 2 */
     double within;        /* vertex threshold relative to A's diagonal; 0 = 0.01 */
+    int inside;           /* count the vertices beyond it that lie inside B
+                             (B closed: cg_bvh_inside) in vertices_inside */
 } cg_distance_options;
 
 #define CG_DISTANCE_DEFAULT_SAMPLES 200000u
@@ -45,8 +47,11 @@ typedef struct cg_distance_side {
     double max, mean, rms;
     float max_at[3];            /* the point of the source mesh farthest from the target */
     uint64_t samples;           /* area samples measured */
+    uint64_t samples_within;    /* of those, within the vertex threshold */
+    uint64_t samples_inside;    /* of the others, inside the target (option inside) */
     uint32_t vertices;          /* vertices measured */
     uint32_t vertices_within;   /* of those, within the threshold */
+    uint32_t vertices_inside;   /* of the others, inside the target (option inside) */
 } cg_distance_side;
 
 typedef struct cg_distance_result {
@@ -73,6 +78,12 @@ cg_result cg_distance_meshes(const cg_mesh *a, const cg_mesh *b, const cg_distan
  * of repair and its benchmark.  Builds a tree over m. */
 cg_result cg_distance_fraction_within(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
                                       cg_error *err);
+
+/* The same, counting also the vertices of ref inside m (m a closed
+ * surface): the shape test for a union, which rightly drops what lies
+ * inside the solid (a handle's end inside a pot). */
+cg_result cg_distance_fraction_kept(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
+                                    cg_error *err);
 
 /* Fan-triangulate a mesh into 3 indices per triangle (malloc'ed; caller
  * frees); *ntris gets the count. */

@@ -1343,8 +1343,8 @@ out:
 /* Is m at least as good as ref: closed / manifold / oriented where ref was,
  * no new degenerate faces, area and shape kept.  unite: SEL_CUT for a cut
  * and refill (95% of the area, 99% of the vertices within 1% of the
- * diagonal); SEL_UNION for a union (its surface on ref's, 90% of ref's
- * vertices near it); SEL_REFINE for an autorefined self-union, which drops
+ * diagonal); SEL_UNION for a union (its surface on ref's, 99% of ref's
+ * vertices near it or inside the solid); SEL_REFINE for an autorefined self-union, which drops
  * only what lies inside the solid (90% of the area, 99% of the vertices). */
 enum { SEL_CUT, SEL_UNION, SEL_REFINE };
 static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_mesh *m, double diag, int unite) {
@@ -1358,7 +1358,10 @@ static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_m
                (r0->volume > 0 && r1.volume <= 0));
     if (unite == SEL_UNION) {
         cg_report_free(&r1);
-        return ok && frac_within(m, ref, 0.001 * diag) >= 0.99 && frac_within(ref, m, 0.01 * diag) >= 0.9;
+        double kept;
+        cg_error e3 = {0};
+        if (cg_distance_fraction_kept(ref, m, 0.01 * diag, &kept, &e3) != CG_OK) kept = 0;
+        return ok && frac_within(m, ref, 0.001 * diag) >= 0.99 && kept >= 0.99;
     }
     cg_report_free(&r1);
     return ok && frac_within(ref, m, 0.01 * diag) >= 0.99;

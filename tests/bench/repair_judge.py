@@ -23,6 +23,14 @@ Success for an output (all must hold):
             not at all (see distinct_area)              (cg-convert -f off)
   shape     >= 99% of the input's vertices within 1% of the input's
             bounding-box diagonal from the result          (cg-distance --json)
+A second count, "solid-aware shape", replaces the shape rule by: >= 99% of
+the input's vertices within 1% of the result or inside it (a correct union
+of interpenetrating shells drops the parts inside the solid, such as a
+handle's end inside a pot), and >= 50% of the result's area within 1% of
+the input (so a hull that swallows the input does not pass); and the area
+rule by: the result's area >= 90% of the input's area that does not lie
+inside the result (area samples of the input farther than 1% from the
+result and inside it are left out).  Every other rule is the same.  In the table "s:" marks a failure that passes it.
 Failure codes in the table: noout (no output / unreadable), exit=N (tool
 failed and wrote nothing), timeout, open, nm, orient, inward, si, area,
 shape, noconv (admesh: cg-convert could not make an STL of the
@@ -159,7 +167,7 @@ class Judge:
         return total
 
     def distance(self, a, b):
-        rc, out, err, _ = run([os.path.join(self.build, "cg-distance"), "--json", "--samples", "20000", a, b],
+        rc, out, err, _ = run([os.path.join(self.build, "cg-distance"), "--json", "--inside", "--samples", "20000", a, b],
                               self.timeout)
         return load_json(out) if rc == 0 else None
 
@@ -187,10 +195,19 @@ class Judge:
             fails.append("area")
         d = self.distance(inp, out)
         frac = d.get("fraction_a_within") if d else None
+        kept = d.get("fraction_a_kept") if d else None
+        on_input = d.get("area_fraction_b_within") if d else None
         if frac is None or frac < 0.99:
             fails.append("shape")
+        # the solid-aware variant (see the module comment): input vertices
+        # inside the result count as kept
+        hidden = d.get("area_fraction_a_inside") if d else None
+        solid_area = "area" not in fails or (hidden is not None and area >= 0.9 * inp_area * (1 - hidden))
+        solid_ok = not [f for f in fails if f not in ("shape", "area")] and solid_area and (
+            "shape" not in fails or (kept is not None and kept >= 0.99 and on_input is not None and on_input >= 0.5))
         det = {"area_ratio": (area / inp_area) if (area is not None and inp_area) else None,
-               "within": frac, "hausdorff_rel": d.get("hausdorff_rel") if d else None,
+               "within": frac, "kept": kept, "area_on_input": on_input, "solid_ok": solid_ok,
+               "hausdorff_rel": d.get("hausdorff_rel") if d else None,
                "self_intersections": r.get("self_intersections")}
         return not fails, fails, det
 
@@ -302,7 +319,7 @@ def main(argv):
         cells = []
         for t in tools:
             r = row["tools"][t]
-            s = ("y" if r["ok"] else "n:" + ",".join(r["fails"]))
+            s = ("y" if r["ok"] else ("s" if r.get("solid_ok") else "n") + ":" + ",".join(r["fails"]))
             cells.append(" %-*s" % (colw, "%-21s %6.2fs" % (s[:21], r["time"])))
         print("%-40s %-6s" % (row["asset"][:40], "y" if in_ok else "n") + "".join(cells), flush=True)
 
@@ -314,8 +331,11 @@ def main(argv):
         succ = sum(1 for r in rows if r["tools"][t]["ok"])
         med = statistics.median(r["tools"][t]["time"] for r in rows)
         worse = sum(1 for r in rows if r["input_ok"] and not r["tools"][t]["ok"])
-        summary[t] = {"success": succ, "rate": succ / n, "median_time": med, "made_worse": worse}
-        print("%-12s %6d/%-3d %7.0f%% %12.3fs   (valid inputs broken: %d)" % (t, succ, n, 100.0 * succ / n, med, worse))
+        solid = sum(1 for r in rows if r["tools"][t].get("solid_ok"))
+        summary[t] = {"success": succ, "rate": succ / n, "median_time": med, "made_worse": worse,
+                      "success_solid_aware": solid}
+        print("%-12s %6d/%-3d %7.0f%% %12.3fs   (valid inputs broken: %d; solid-aware shape: %d/%d = %.0f%%)"
+              % (t, succ, n, 100.0 * succ / n, med, worse, solid, n, 100.0 * solid / n))
     peers = [t for t in tools if t != "cg-repair"]
     if peers:
         best = sum(1 for r in rows if any(r["tools"][t]["ok"] for t in peers))

@@ -559,8 +559,42 @@ static void test_repair_shallow_overlap(void) {
     cg_mesh_free(&m);
 }
 
+/* draco's mat_test: two mugs, the liquid inside one, a stream poured
+ * into it and bubbles on top, 16 interpenetrating shells.  Some shells
+ * overlap two solids already united, so the unions are chained (in exact
+ * arithmetic) until no solid overlaps another: one valid solid.  What it
+ * drops lies inside it (the mug's inner wall under the liquid). */
+static void test_repair_chained_union(void) {
+    cg_mesh m, orig;
+    if (!load("more/broken/draco_mat_test.obj", &m)) return;
+    cg_error err = {0};
+    cg_mesh_init(&orig);
+    REQUIRE(cg_mesh_copy(&orig, &m, &err) == CG_OK);
+    cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
+                          cg_cgal_autorefine_components};
+    cg_repair_options ro;
+    memset(&ro, 0, sizeof ro);
+    ro.selfint = &h;
+    cg_repair_log lg;
+    CHECK(cg_repair(&m, &ro, &lg, &err) == CG_OK);
+    fprintf(stderr, "   mat_test: %s\n", lg.step[CG_STEP_SELFINT].detail);
+    CHECK(lg.selfint_before > 1000);
+    CHECK_EQ(lg.selfint_after, 0);
+    CHECK_EQ(count_si(&m), 0);
+    CHECK(lg.after.closed && lg.after.manifold && lg.after.oriented && lg.after.volume > 0);
+    CHECK_EQ(lg.after.components, 1);
+    double d = diag_of(&orig), kept = 0;
+    CHECK(cg_distance_fraction_kept(&orig, &m, 0.01 * d, &kept, &err) == CG_OK);
+    CHECK(kept >= 0.99);
+    CHECK(frac_within(&m, &orig, 0.001 * d) >= 0.99); /* invents nothing */
+    cg_repair_log_free(&lg);
+    cg_mesh_free(&orig);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_small);
+    RUN(test_repair_chained_union);
     RUN(test_counts);
     RUN(test_pairs_list);
     RUN(test_resolve_camel);

@@ -2,6 +2,7 @@
  * overlap pairs, culling, tree invariants; build time on the dragon. */
 #include "test.h"
 #include "cg_bvh.h"
+#include "cg_geom.h"
 #include "cg_io.h"
 
 #include "test_geom_util.h"
@@ -389,8 +390,77 @@ static void test_dragon(void) {
     cg_mesh_free(&m);
 }
 
+/* Generalised winding number by solid angles (Van Oosterom-Strackee):
+ * about 1 inside a closed outward surface, 0 outside. */
+static double winding(const cg_mesh *m, const float pf[3]) {
+    double w = 0;
+    for (uint32_t t = 0; t < m->nf; t++) {
+        double a[3], b[3], c[3];
+        for (int k = 0; k < 3; k++) {
+            a[k] = m->pos[3 * m->corners[3 * t] + k] - pf[k];
+            b[k] = m->pos[3 * m->corners[3 * t + 1] + k] - pf[k];
+            c[k] = m->pos[3 * m->corners[3 * t + 2] + k] - pf[k];
+        }
+        double la = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), lb = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]),
+               lc = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+        double ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2], bc = b[0] * c[0] + b[1] * c[1] + b[2] * c[2],
+               ca = c[0] * a[0] + c[1] * a[1] + c[2] * a[2];
+        w += 2 * atan2(det, la * lb * lc + ab * lc + bc * la + ca * lb);
+    }
+    return w / (4 * M_PI);
+}
+
+/* Inside test against the winding number on a real closed mesh (spot),
+ * at random points of its box and at points just off the surface. */
+static void test_inside(void) {
+    const char *path = t_data("scans/spot_triangulated.obj");
+    if (!path) { fprintf(stderr, "  (spot absent, skipped)\n"); return; }
+    cg_mesh m;
+    cg_error err = {0};
+    REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);
+    cg_bvh b;
+    REQUIRE(cg_bvh_build_mesh(&b, &m, NULL, &err) == CG_OK);
+    float lo[3], hi[3];
+    cg_mesh_bbox(&m, lo, hi);
+    int wrong = 0, inside = 0, n = 400;
+    for (int q = 0; q < n; q++) {
+        float p[3];
+        for (int k = 0; k < 3; k++) p[k] = (float)(lo[k] + (hi[k] - lo[k]) * (rnd() * 1.2 - 0.1));
+        int want = winding(&m, p) > 0.5;
+        inside += want;
+        wrong += cg_bvh_inside(&b, p) != want;
+    }
+    CHECK_EQ(wrong, 0);
+    CHECK(inside > 20 && inside < n - 20);
+    /* face centroids pushed a little in and out along the face normal */
+    wrong = 0;
+    for (uint32_t f = 0; f < m.nf; f += 37) {
+        const float *a = m.pos + 3 * m.corners[3 * f], *b1 = m.pos + 3 * m.corners[3 * f + 1],
+                    *c = m.pos + 3 * m.corners[3 * f + 2];
+        double e1[3], e2[3], nr[3];
+        for (int k = 0; k < 3; k++) { e1[k] = b1[k] - a[k]; e2[k] = c[k] - a[k]; }
+        nr[0] = e1[1] * e2[2] - e1[2] * e2[1]; nr[1] = e1[2] * e2[0] - e1[0] * e2[2]; nr[2] = e1[0] * e2[1] - e1[1] * e2[0];
+        double l = sqrt(nr[0] * nr[0] + nr[1] * nr[1] + nr[2] * nr[2]);
+        if (!(l > 0)) continue;
+        for (int s = -1; s <= 1; s += 2) {
+            float p[3];
+            for (int k = 0; k < 3; k++) p[k] = (float)((a[k] + b1[k] + c[k]) / 3 + s * 1e-3 * nr[k] / l);
+            wrong += cg_bvh_inside(&b, p) != (s < 0);
+        }
+    }
+    CHECK_EQ(wrong, 0);
+    cg_bvh b0;
+    REQUIRE(cg_bvh_build(&b0, NULL, 0, NULL, 0, NULL, &err) == CG_OK);
+    CHECK(!cg_bvh_inside(&b0, lo));
+    cg_bvh_free(&b0);
+    cg_bvh_free(&b);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_triangle);
+    RUN(test_inside);
     RUN(test_sphere_queries);
     RUN(test_overlap);
     RUN(test_cull);

@@ -223,8 +223,41 @@ static void test_fraction_within(void) {
     cg_mesh_free(&b);
 }
 
+/* Kept = near or inside: a sphere's vertices are all inside a sphere 1.5
+ * times its size (none near it), and none are inside a smaller one; the
+ * inside test counts what the plain fraction leaves out, and the area
+ * samples inside are counted too. */
+static void test_fraction_kept(void) {
+    const double c0[3] = {0, 0, 0};
+    cg_mesh a, big, small;
+    make_sphere(&a, 1.0, c0, 20, 30);
+    make_sphere(&big, 1.5, c0, 20, 30);
+    make_sphere(&small, 0.5, c0, 20, 30);
+    cg_error err = {0};
+    double f = -1;
+    CHECK(cg_distance_fraction_kept(&a, &big, 0.05, &f, &err) == CG_OK);
+    CHECK_NEAR(f, 1.0, 1e-12);
+    CHECK(cg_distance_fraction_within(&a, &big, 0.05, &f, &err) == CG_OK);
+    CHECK_NEAR(f, 0.0, 1e-12);
+    CHECK(cg_distance_fraction_kept(&a, &small, 0.05, &f, &err) == CG_OK);
+    CHECK_NEAR(f, 0.0, 1e-12);
+    CHECK(cg_distance_fraction_kept(&a, &a, 1e-6, &f, &err) == CG_OK);
+    CHECK_NEAR(f, 1.0, 1e-12);
+    cg_distance_options o = {.inside = 1, .samples = 5000};
+    cg_distance_result r;
+    CHECK(cg_distance_meshes(&a, &big, &o, &r, &err) == CG_OK);
+    CHECK_EQ(r.ab.samples_inside, r.ab.samples);
+    CHECK_EQ(r.ab.vertices_inside, r.ab.vertices);
+    CHECK_EQ(r.ba.vertices_inside, 0); /* the big sphere lies outside the small one */
+    CHECK_EQ(r.ab.samples_within, 0);
+    cg_mesh_free(&a);
+    cg_mesh_free(&big);
+    cg_mesh_free(&small);
+}
+
 int main(void) {
     RUN(test_self_and_translation);
+    RUN(test_fraction_kept);
     RUN(test_offset_sphere);
     RUN(test_one_sided_and_empty);
     RUN(test_corpus_polygons);
