@@ -628,6 +628,35 @@ int cg_bvh_inside(const cg_bvh *b, const float p[3]) {
     return odd >= 2;
 }
 
+int cg_bvh_box_overlaps(const cg_bvh *b, const float min[3], const float max[3]) {
+    if (!b->nnodes) return 0;
+    uint32_t stack[STACK_MAX];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const cg_bvh_node *n = &b->nodes[stack[--sp]];
+        if (n->min[0] > max[0] || n->max[0] < min[0] || n->min[1] > max[1] || n->max[1] < min[1] ||
+            n->min[2] > max[2] || n->max[2] < min[2])
+            continue;
+        if (!n->count) {
+            if (sp + 2 > STACK_MAX) return 1; /* cannot happen (depth is bounded); conservative */
+            stack[sp++] = n->first;
+            stack[sp++] = n->first + 1;
+            continue;
+        }
+        for (uint32_t s = n->first; s < n->first + n->count; s++) {
+            const float *t = b->tri_pos + 9 * (size_t)s;
+            int hit = 1;
+            for (int k = 0; k < 3 && hit; k++) {
+                float lo = fminf(t[k], fminf(t[3 + k], t[6 + k])), hi = fmaxf(t[k], fmaxf(t[3 + k], t[6 + k]));
+                hit = lo <= max[k] && hi >= min[k];
+            }
+            if (hit) return 1;
+        }
+    }
+    return 0;
+}
+
 /* ---- overlap pairs ------------------------------------------------------------------ */
 
 static inline int boxes_overlap(const float *amin, const float *amax, const float *bmin,

@@ -97,6 +97,9 @@ int cg_bvh_raycast(const cg_bvh *b, const float org[3], const float dir[3], doub
  * self-intersections). */
 int cg_bvh_inside(const cg_bvh *b, const float p[3]);
 
+/* Does any triangle's bounding box overlap the box [min, max]? */
+int cg_bvh_box_overlaps(const cg_bvh *b, const float min[3], const float max[3]);
+
 /* Called for each pair; return nonzero to stop the enumeration. */
 typedef int (*cg_bvh_pair_fn)(uint32_t tri_a, uint32_t tri_b, void *user);
 /* Every pair of triangles whose bounding boxes, grown by eps on each side,

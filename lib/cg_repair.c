@@ -1129,6 +1129,99 @@ static cg_result pair_cover(uint32_t nf, const cg_index_list *pl, uint8_t *mark,
     return CG_OK;
 }
 
+/* A face by its corner positions, whatever its rotation. */
+static uint64_t face_key(const cg_mesh *m, uint32_t f) {
+    uint64_t h[3];
+    for (int k = 0; k < 3; k++) {
+        const float *p = m->pos + 3 * (size_t)m->corners[3 * (size_t)f + k];
+        uint32_t b[3];
+        memcpy(b, p, sizeof b);
+        uint64_t x = (uint64_t)b[0] * 0x9E3779B97F4A7C15ull ^ (uint64_t)b[1] * 0xC2B2AE3D27D4EB4Full ^
+                     (uint64_t)b[2] * 0x165667B19E3779F9ull;
+        x ^= x >> 31; x *= 0xBF58476D1CE4E5B9ull; x ^= x >> 29;
+        h[k] = x;
+    }
+    if (h[0] > h[1]) { uint64_t t = h[0]; h[0] = h[1]; h[1] = t; }
+    if (h[1] > h[2]) { uint64_t t = h[1]; h[1] = h[2]; h[2] = t; }
+    if (h[0] > h[1]) { uint64_t t = h[0]; h[0] = h[1]; h[1] = t; }
+    return h[0] ^ (h[1] * 0x94D049BB133111EBull) ^ (h[2] * 0xD6E8FEB86659FD93ull);
+}
+/* The keys of the faces not marked dead, sorted, in *n (caller frees). */
+static uint64_t *face_keys(const cg_mesh *m, const uint8_t *dead, uint32_t *n) {
+    uint64_t *k = xmalloc(((size_t)m->nf + 1) * sizeof *k);
+    if (!k) return NULL;
+    *n = 0;
+    for (uint32_t f = 0; f < m->nf; f++)
+        if (!dead[f]) k[(*n)++] = face_key(m, f);
+    qsort(k, *n, sizeof *k, cmp_u64);
+    return k;
+}
+
+/* The intersecting pairs after a round of cut and refill, when the round
+ * cut a face of every pair it had: every pair left then has a face that
+ * is new (its key not among keys, the faces before the round: a patch, or
+ * a face the degenerate step changed).  So only the new faces and those
+ * whose boxes meet theirs are tested, through the hook on that submesh: on
+ * a scan of a million faces with a few hundred pairs that is milliseconds,
+ * not seconds.  Returns CG_ERR_UNSUPPORTED (pl empty) when a full count is
+ * as cheap (a tenth of the faces or more are new) or the hook fails. */
+static cg_result pairs_near_new(const cg_mesh *m, const cg_repair_options *o, const uint64_t *keys, uint32_t nkeys,
+                                cg_index_list *pl, cg_error *err) {
+    pl->n = 0;
+    pl->idx = NULL;
+    uint32_t *nw = xmalloc(((size_t)m->nf + 1) * sizeof *nw), nn = 0;
+    if (!nw) return nomem(err, "self-intersections");
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint64_t key = face_key(m, f);
+        if (!bsearch(&key, keys, nkeys, sizeof *keys, cmp_u64)) nw[nn++] = f;
+    }
+    if (nn > m->nf / 10) { free(nw); return CG_ERR_UNSUPPORTED; }
+    cg_bvh b;
+    cg_result rc = CG_OK;
+    uint32_t *tris = xmalloc(3 * ((size_t)nn + 1) * sizeof *tris), *cand = xmalloc(((size_t)m->nf + 1) * sizeof *cand);
+    uint32_t *vmap = xmalloc(((size_t)m->nv + 1) * sizeof *vmap), nc = 0, nvs = 0;
+    cg_mesh sub;
+    cg_mesh_init(&sub);
+    if (!tris || !cand || !vmap) { rc = nomem(err, "self-intersections"); goto out; }
+    for (uint32_t i = 0; i < nn; i++) memcpy(tris + 3 * (size_t)i, m->corners + 3 * (size_t)nw[i], 3 * sizeof *tris);
+    if ((rc = cg_bvh_build(&b, m->pos, m->nv, tris, nn, NULL, err)) != CG_OK) goto out;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        float lo[3], hi[3];
+        const uint32_t *c = m->corners + 3 * (size_t)f;
+        for (int k = 0; k < 3; k++) {
+            float a = m->pos[3 * (size_t)c[0] + k], bb = m->pos[3 * (size_t)c[1] + k], cc = m->pos[3 * (size_t)c[2] + k];
+            lo[k] = fminf(a, fminf(bb, cc));
+            hi[k] = fmaxf(a, fmaxf(bb, cc));
+        }
+        if (cg_bvh_box_overlaps(&b, lo, hi)) cand[nc++] = f;
+    }
+    cg_bvh_free(&b);
+    for (uint32_t v = 0; v < m->nv; v++) vmap[v] = NONE;
+    for (uint32_t i = 0; i < nc; i++)
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = m->corners[3 * (size_t)cand[i] + k];
+            if (vmap[v] == NONE) vmap[v] = nvs++;
+        }
+    if ((rc = cg_mesh_alloc(&sub, nvs, 0, nc, 3 * nc, 0, err)) != CG_OK) goto out;
+    for (uint32_t v = 0; v < m->nv; v++)
+        if (vmap[v] != NONE) memcpy(sub.pos + 3 * (size_t)vmap[v], m->pos + 3 * (size_t)v, 3 * sizeof(float));
+    for (uint32_t i = 0; i < nc; i++)
+        for (int k = 0; k < 3; k++) sub.corners[3 * (size_t)i + k] = vmap[m->corners[3 * (size_t)cand[i] + k]];
+    cg_error serr = {0};
+    if (o->selfint->pairs(&sub, pl, &serr) != CG_OK) {
+        free(pl->idx);
+        pl->idx = NULL;
+        pl->n = 0;
+        rc = CG_ERR_UNSUPPORTED;
+        goto out;
+    }
+    for (uint32_t i = 0; i < 2 * pl->n; i++) pl->idx[i] = pl->idx[i] < nc ? cand[pl->idx[i]] : NONE;
+out:
+    cg_mesh_free(&sub);
+    free(nw); free(tris); free(cand); free(vmap);
+    return rc;
+}
+
 /* Cut out the faces of the intersecting pairs, grown by `ring` vertex rings,
  * and refill; drop_comps first removes whole components that intersect a
  * larger one (eyes or teeth stuck through a head).  Rounds repeat on what is
@@ -1208,13 +1301,30 @@ static cg_result selfint_local(work *w, const cg_repair_options *o, int drop_com
         for (uint32_t f = 0; f < m->nf; f++)
             if (mark[f]) { w->dead[f] = 1; (*removed)++; }
         free(mark); free(vm);
+        /* every pair lost a face unless whole components went: then the
+         * pairs left can be found near the new faces alone (a refill can
+         * put back a face exactly as it was: only the survivors count as
+         * old) */
+        uint32_t nkeys = 0;
+        uint64_t *keys = did_comp ? NULL : face_keys(m, w->dead, &nkeys);
         compact_faces(w);
-        if ((rc = reclose(w, o, err)) != CG_OK) return rc;
+        if ((rc = reclose(w, o, err)) != CG_OK) { free(keys); return rc; }
         free(pl->idx);
         pl->idx = NULL;
         pl->n = 0;
         cg_error serr = {0};
-        if (o->selfint->pairs(m, pl, &serr) != CG_OK) return CG_OK;
+        rc = keys ? pairs_near_new(m, o, keys, nkeys, pl, err) : CG_ERR_UNSUPPORTED;
+        free(keys);
+        if (rc == CG_ERR_NOMEM) return rc;
+        /* a full count when the local one could not be made, or to make
+         * sure of a zero */
+        if (rc != CG_OK || pl->n == 0) {
+            free(pl->idx);
+            pl->idx = NULL;
+            pl->n = 0;
+            if (o->selfint->pairs(m, pl, &serr) != CG_OK) return CG_OK;
+        }
+        rc = CG_OK;
         *left = pl->n;
     }
     return CG_OK;
@@ -1647,7 +1757,18 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
     if (!o->no_selfint && o->selfint && o->selfint->count) {
         step_begin(log, CG_STEP_SELFINT, "self-intersections", &t0);
         cg_error serr = {0};
-        cg_result sr = o->selfint->count(m, &log->selfint_before, &serr);
+        /* the list when there is a hook for it (one pass over the mesh,
+         * not two), else the count */
+        cg_index_list pl0 = {0};
+        cg_result sr = o->selfint->pairs ? o->selfint->pairs(m, &pl0, &serr) : CG_ERR_UNSUPPORTED;
+        if (sr == CG_OK) {
+            log->selfint_before = pl0.n;
+        } else {
+            free(pl0.idx);
+            pl0.idx = NULL;
+            pl0.n = 0;
+            sr = o->selfint->count(m, &log->selfint_before, &serr);
+        }
         log->selfint_after = log->selfint_before;
         if (sr == CG_OK) log->selfint_checked = 1;
         if (sr == CG_OK && give_up_at && log->selfint_before >= give_up_at)
@@ -1662,9 +1783,9 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             cg_mesh_init(&alt);
             uint32_t alt_removed = 0, alt_merged = 0;
             int mode1_dropped = 1;
-            double deadline = now_s() + (budget > 0 ? budget : CG_REPAIR_SELFINT_BUDGET);
-            cg_index_list pl0 = {0};
-            if (o->selfint->pairs(m, &pl0, &serr) != CG_OK) { free(pl0.idx); pl0.idx = NULL; }
+            /* more time for larger meshes: every round rebuilds the
+             * connectivity of the whole mesh */
+            double deadline = now_s() + (budget > 0 ? budget : CG_REPAIR_SELFINT_BUDGET) * (1 + m->nf / 250000.0);
             cg_report r0;
             cg_report_options ro = {0};
             if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) { free(pl0.idx); goto fail; }
@@ -1754,6 +1875,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                 cg_report_free(&r0);
             }
             free(pl0.idx);
+            pl0.idx = NULL;
             if (!local_done && alt.nf) {
                 cg_mesh_move(m, &alt);
                 local_done = 1;
@@ -1773,6 +1895,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             }
             if ((rc = refresh_wid(&w, err)) != CG_OK || (rc = reset_dead(&w, err)) != CG_OK) goto fail;
         }
+        free(pl0.idx); /* when the cut-and-refill tries did not run */
         /* CGAL's removal costs tens of seconds on meshes with thousands of
          * pairs and never paid off there on the corpus: capped */
         if (sr == CG_OK && log->selfint_before && !local_done && o->selfint->resolve && m->nf <= CG_REPAIR_RESOLVE_MAX_FACES &&

@@ -592,8 +592,36 @@ static void test_repair_chained_union(void) {
     cg_mesh_free(&m);
 }
 
+/* Cut and refill on the beetle (hundreds of pairs within its shells):
+ * after the first round only the faces near the patches are tested
+ * again; the result must agree with a full count, and keep the shape. */
+static void test_repair_cut_rounds(void) {
+    cg_mesh m, orig;
+    if (!load("broken/beetle.obj", &m)) return;
+    cg_error err = {0};
+    cg_mesh_init(&orig);
+    REQUIRE(cg_mesh_copy(&orig, &m, &err) == CG_OK);
+    cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
+                          cg_cgal_autorefine_components};
+    cg_repair_options ro;
+    memset(&ro, 0, sizeof ro);
+    ro.selfint = &h;
+    cg_repair_log lg;
+    CHECK(cg_repair(&m, &ro, &lg, &err) == CG_OK);
+    fprintf(stderr, "   beetle: %s\n", lg.step[CG_STEP_SELFINT].detail);
+    CHECK(lg.selfint_before > 50); /* the run kept: the one with fewer holes filled */
+    CHECK_EQ(lg.selfint_after, 0);
+    CHECK_EQ(count_si(&m), 0);
+    CHECK(lg.after.closed && lg.after.manifold && lg.after.oriented && lg.after.volume > 0);
+    CHECK(frac_within(&orig, &m, 0.01 * diag_of(&orig)) >= 0.99);
+    cg_repair_log_free(&lg);
+    cg_mesh_free(&orig);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_small);
+    RUN(test_repair_cut_rounds);
     RUN(test_repair_chained_union);
     RUN(test_counts);
     RUN(test_pairs_list);
