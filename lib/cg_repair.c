@@ -2020,9 +2020,15 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
         int own1 = 0, own2 = 0;
         if (l2.selfint_checked && l2.selfint_after == 0 && final_report(m, log, &r1, &own1, &e2) == CG_OK) {
             if (final_report(&orig, &l2, &r2, &own2, &e2) == CG_OK) {
-                better = (r2.closed || !r1.closed) && (r2.manifold || !r1.manifold) && (r2.oriented || !r1.oriented) &&
-                         (r2.volume > 0 || !(r1.volume > 0)) && r2.closed_components >= r1.closed_components &&
-                         l2.area_after >= 0.9 * l2.area_before;
+                /* a flat sheet closed onto itself by its fill (a strip
+                 * whose two sides now touch) encloses nothing: its being
+                 * closed counts for nothing against the intersections */
+                int flat1 = r1.closed && !(fabs(r1.volume) > 1e-6 * pow(r1.area, 1.5));
+                better = flat1 ? l2.area_after >= 0.9 * l2.area_before
+                               : (r2.closed || !r1.closed) && (r2.manifold || !r1.manifold) &&
+                                     (r2.oriented || !r1.oriented) && (r2.volume > 0 || !(r1.volume > 0)) &&
+                                     r2.closed_components >= r1.closed_components &&
+                                     l2.area_after >= 0.9 * l2.area_before;
                 if (own2) cg_report_free(&r2);
             }
             if (own1) cg_report_free(&r1);

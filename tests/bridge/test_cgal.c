@@ -619,8 +619,30 @@ static void test_repair_cut_rounds(void) {
     cg_mesh_free(&m);
 }
 
+/* A flat strip (CGAL's degtri_sliding): filling its one hole would close
+ * it onto itself, two coincident sheets that intersect everywhere and
+ * enclose nothing.  It stays an open strip without intersections. */
+static void test_repair_flat_strip(void) {
+    cg_mesh m;
+    if (!load("broken/cgal_degtri_sliding.off", &m)) return;
+    cg_error err = {0};
+    cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
+                          cg_cgal_autorefine_components};
+    cg_repair_options ro;
+    memset(&ro, 0, sizeof ro);
+    ro.selfint = &h;
+    cg_repair_log lg;
+    CHECK(cg_repair(&m, &ro, &lg, &err) == CG_OK);
+    CHECK_EQ(count_si(&m), 0);
+    CHECK(!lg.after.closed && lg.after.manifold && lg.after.oriented);
+    CHECK(lg.after.area > 0.9 * lg.before.area && lg.after.area < 1.1 * lg.before.area);
+    cg_repair_log_free(&lg);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_small);
+    RUN(test_repair_flat_strip);
     RUN(test_repair_cut_rounds);
     RUN(test_repair_chained_union);
     RUN(test_counts);
