@@ -13,6 +13,7 @@
 #include <float.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <stdint.h>
@@ -55,7 +56,7 @@ static double tnow(clockid_t k) {
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 #define TMARK(name) do { double w_ = tnow(CLOCK_MONOTONIC), c_ = tnow(CLOCK_PROCESS_CPUTIME_ID); \
-    fprintf(stderr, "  %-10s %.3f %.3f\n", name, w_ - wlast, c_ - clast); wlast = w_; clast = c_; } while (0)
+    fprintf(stderr, "  %-10s %.4f %.4f\n", name, w_ - wlast, c_ - clast); wlast = w_; clast = c_; } while (0)
 #define TSTART double wlast = tnow(CLOCK_MONOTONIC), clast = tnow(CLOCK_PROCESS_CPUTIME_ID)
 #else
 #define TMARK(name) ((void)0)
@@ -63,10 +64,9 @@ static double tnow(clockid_t k) {
 #endif
 
 /* ---- quadrics --------------------------------------------------------------
- * Q(p) = p'Ap + 2b'p + c, A symmetric; w counts the planes, so Q(p)/w is
- * the mean squared distance to the merged planes.  Planes are not weighted
- * by area: area weights let thin spikes (tiny triangles) go cheaply, which
- * doubled the Hausdorff distance on the dragon. */
+ * Q(p) = p'Ap + 2b'p + c, A symmetric; w sums the plane weights, so
+ * Q(p)/w is the mean squared distance to the merged planes.  Face planes
+ * weigh 1, more only for large faces (quad_face_plane). */
 typedef struct quad {
     double a00, a01, a02, a11, a12, a22, b0, b1, b2, c, w;
 } quad;
@@ -79,14 +79,14 @@ static void quad_plane(quad *q, double nx, double ny, double nz, double d, doubl
     q->w += w;
 }
 
-static void quad_add(quad *q, const quad *r) {
+static inline void quad_add(quad *q, const quad *r) {
     q->a00 += r->a00; q->a01 += r->a01; q->a02 += r->a02;
     q->a11 += r->a11; q->a12 += r->a12; q->a22 += r->a22;
     q->b0 += r->b0; q->b1 += r->b1; q->b2 += r->b2;
     q->c += r->c; q->w += r->w;
 }
 
-static double quad_eval(const quad *q, const double p[3]) {
+static inline double quad_eval(const quad *q, const double p[3]) {
     double x = p[0], y = p[1], z = p[2];
     double v = q->a00 * x * x + q->a11 * y * y + q->a22 * z * z +
                2 * (q->a01 * x * y + q->a02 * x * z + q->a12 * y * z) +
@@ -98,7 +98,7 @@ static double quad_eval(const quad *q, const double p[3]) {
  * solvable on flat and ridge regions and holds p at m along the directions
  * the planes do not constrain.  Returns 0 when the system is still
  * singular. */
-static int quad_solve(const quad *q, const double m[3], double p[3]) {
+static inline int quad_solve(const quad *q, const double m[3], double p[3]) {
     double r = 1e-6 * (q->a00 + q->a11 + q->a22) + 1e-300;
     double a = q->a00 + r, b = q->a01, c = q->a02, d = q->a11 + r, e = q->a12, f = q->a22 + r;
     double x0 = -q->b0 + r * m[0], x1 = -q->b1 + r * m[1], x2 = -q->b2 + r * m[2];
@@ -117,7 +117,8 @@ static int quad_solve(const quad *q, const double m[3], double p[3]) {
  * end when one is locked, else at the quadric's minimum if it is solvable
  * and within twice the edge length of the midpoint, else at the best of
  * the ends and the midpoint.  Writes p, returns the quadric error there. */
-static double quad_place(const quad *Q, const double *pa, const double *pb, int lock_a, int lock_b, double p[3]) {
+static inline double quad_place(const quad *Q, const double *pa, const double *pb, int lock_a, int lock_b,
+                                double p[3]) {
     double mid[3] = {(pa[0] + pb[0]) * 0.5, (pa[1] + pb[1]) * 0.5, (pa[2] + pb[2]) * 0.5};
     double len2 = (pa[0] - pb[0]) * (pa[0] - pb[0]) + (pa[1] - pb[1]) * (pa[1] - pb[1]) +
                   (pa[2] - pb[2]) * (pa[2] - pb[2]);
@@ -160,6 +161,7 @@ typedef struct ctx {
     double attr_w2;    /* weight^2 * diag^2 / 4, multiplies squared attribute distance */
     double bnd_w;
     double limit;      /* cost limit (absolute, squared) */
+    double mean_len;   /* see quad_face_plane */
     int threads;
 } ctx;
 
@@ -181,7 +183,7 @@ static inline uint32_t origin(const cg_he *he, uint32_t h) { return he->to[h ^ 1
  * quadric of ends a and b at the optimal placement p (the plain sum orders
  * the collapses, as in Garland-Heckbert; *mean, may be NULL, gets it per
  * plane), and its plane weight in *w.  DBL_MAX when both ends are locked. */
-static double pair_error(const quad *q, const double *pos, const uint8_t *lock, uint32_t a, uint32_t b,
+static inline double pair_error(const quad *q, const double *pos, const uint8_t *lock, uint32_t a, uint32_t b,
                          double p[3], double *mean, double *w) {
     if (lock[a] && lock[b]) {
         if (mean) *mean = DBL_MAX;
@@ -264,14 +266,43 @@ static void face_normal(const double *p0, const double *p1, const double *p2, do
     n[2] = u[0] * v[1] - u[1] * v[0];
 }
 
-/* Add the plane of a face with normal n (any length) through pv, weight 1;
- * normalises n in place.  0, adding nothing, for a degenerate face. */
-static int quad_face_plane(quad *q, double n[3], const double *pv) {
+/* Add the plane of a face with normal n (length twice its area) through
+ * pv; normalises n in place.  0, adding nothing, for a degenerate face.
+ * The weight is sqrt(area / mean area) for a face larger than the mean
+ * (mean_len: the mean length of n), else 1: with unit weights a few large
+ * faces lose to the many small ones around them (cgal's bunny lost 1.6x
+ * Hausdorff at 1%), while full area weights let thin spikes of small
+ * faces go cheaply (twice the Hausdorff distance on the dragon). */
+static int quad_face_plane(quad *q, double n[3], const double *pv, double mean_len) {
     double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (!(l > 0)) return 0;
     n[0] /= l; n[1] /= l; n[2] /= l;
-    quad_plane(q, n[0], n[1], n[2], -(n[0] * pv[0] + n[1] * pv[1] + n[2] * pv[2]), 1.0);
+    double w = l > mean_len ? sqrt(l / mean_len) : 1.0;
+    quad_plane(q, n[0], n[1], n[2], -(n[0] * pv[0] + n[1] * pv[1] + n[2] * pv[2]), w);
     return 1;
+}
+
+/* Mean of |(p1 - p0) x (p2 - p0)| over triangles (v0, v1, v2), for
+ * quad_face_plane; tri gives them as 3 * nt vertex ids, or NULL for the
+ * cg_he faces of he. */
+static double mean_normal_len(const double *pos, const uint32_t *tri, uint32_t nt, const cg_he *he) {
+    double sum = 0;
+    uint32_t n = 0;
+    for (uint32_t t = 0; t < nt; t++) {
+        uint32_t v[3];
+        if (tri) {
+            memcpy(v, tri + 3 * (size_t)t, sizeof v);
+        } else {
+            uint32_t h = he->fhe[t];
+            if (h == NONE) continue;
+            v[0] = he->to[h ^ 1u]; v[1] = he->to[h]; v[2] = he->to[he->next[h]];
+        }
+        double nv[3];
+        face_normal(pos + 3 * (size_t)v[0], pos + 3 * (size_t)v[1], pos + 3 * (size_t)v[2], nv);
+        sum += sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+        n++;
+    }
+    return n && sum > 0 ? sum / n : 1.0;
 }
 
 /* Add, with weight w, the plane through edge pa -> pb perpendicular to its
@@ -302,7 +333,7 @@ static void quadrics_range(ctx *c, uint32_t lo, uint32_t hi) {
             if (he->face[g] != NONE) {
                 double n[3];
                 face_normal(pv, pw, c->pos + 3 * (size_t)he->to[he->next[g]], n);
-                quad_face_plane(q, n, pv);
+                quad_face_plane(q, n, pv, c->mean_len);
             }
             uint32_t fg = he->face[g] != NONE ? g : g ^ 1u; /* the side that has a face */
             if (he->face[fg] != NONE && (he->face[g] == NONE || he->face[g ^ 1u] == NONE || is_seam(c, g))) {
@@ -453,6 +484,11 @@ static void radix_sort(uint32_t *key, uint32_t *id, uint32_t *tk, uint32_t *ti, 
         uint32_t *x = key; key = tk; tk = x;
         x = id; id = ti; ti = x;
     }
+}
+
+static uint32_t hash32(uint32_t x) {
+    x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
+    return x;
 }
 
 /* ---- input preparation ---------------------------------------------------- */
@@ -667,14 +703,14 @@ typedef struct lean {
     uint32_t *remap;     /* nv: where a vertex went in this pass (itself if not) */
     uint8_t *eb;         /* 3 * nt: edge from corner k to k+1 has no twin */
     uint32_t *vorig;     /* nv: smallest mesh vertex of the class */
-    uint32_t *vmap;      /* mesh nv: welded vertex (until lean_compact renumbers them) */
+    uint32_t *vmap;      /* mesh nv: welded vertex (while building) */
     double *pos;         /* 3 * nv, centred */
     quad *q;
     uint32_t *stamp;
     /* The price of the edge each corner names (price_range), kept across
      * passes: an edge whose two ends the last pass left alone has the same
      * quadrics, placement and attributes, so the same price.  Valid once a
-     * pass has priced and until the vertices are renumbered. */
+     * pass has priced (lean_compact keeps it and the stamps in step). */
     float *ccost;
     int ccost_ok;
     uint8_t *lock;
@@ -683,41 +719,64 @@ typedef struct lean {
     float *attr;
     uint32_t na;
     uint32_t *key, *id;  /* 3 * nt: the pass's edges, see price_range */
-    uint32_t nkey[2];    /* edges priced by each thread */
     uint32_t pass;
     double center[3], diag, attr_w2, bnd_w, limit;
     int threads;
+    void *block;         /* every array above lives in it (see arena) */
 } lean;
+
+/* The lean engine's arrays are pieces of one block, cut at 64-byte
+ * boundaries: one huge-page allocation instead of a dozen, as first
+ * touches of fresh 4 KiB pages were a tenth of the time on a 70k-face
+ * mesh.  With base NULL it only counts. */
+typedef struct arena {
+    char *base;
+    size_t used;
+} arena;
+
+static void *arena_take(arena *A, size_t bytes) {
+    size_t at = A->used;
+    A->used += (bytes + 64) & ~(size_t)63;
+    return A->base ? A->base + at : NULL;
+}
 
 static inline uint32_t lnext(uint32_t c) { return c % 3 == 2 ? c - 2 : c + 1; }
 static inline uint32_t lprev(uint32_t c) { return c % 3 == 0 ? c + 2 : c - 1; }
-static inline int tri_dead(const uint32_t *t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }
 
-typedef struct ljob {
+/* Two threads share a loop by taking its chunks in turn (an atomic
+ * counter), not half each: when the machine is busy and the second
+ * thread starts late or not at all, the first does its share instead of
+ * waiting for it.  Which thread runs a chunk changes nothing. */
+enum { NCHUNK = 8 };
+typedef struct lpar {
     lean *L;
-    uint32_t lo, hi;
-    int bad;
+    uint32_t n, k;       /* [0, n) in k chunks */
     void (*fn)(lean *, uint32_t, uint32_t, int *);
-} ljob;
+    int res[NCHUNK];     /* each chunk's result (fn's last argument) */
+    atomic_uint next;
+} lpar;
 
-static void *ljob_run(void *arg) {
-    ljob *j = arg;
-    j->fn(j->L, j->lo, j->hi, &j->bad);
+static uint32_t lchunk(const lpar *P, uint32_t i) { return (uint32_t)((uint64_t)P->n * i / P->k); }
+
+static void *lpar_work(void *arg) {
+    lpar *P = arg;
+    for (uint32_t i; (i = atomic_fetch_add(&P->next, 1)) < P->k;)
+        P->fn(P->L, lchunk(P, i), lchunk(P, i + 1), &P->res[i]);
     return NULL;
 }
 
-/* fn over [0, n) on two threads when it pays; returns the OR of the bad flags. */
-static int lparallel(lean *L, uint32_t n, void (*fn)(lean *, uint32_t, uint32_t, int *)) {
-    ljob a = {L, 0, n, 0, fn}, b = {L, n / 2, n, 0, fn};
+/* fn over [0, n), in chunks on two threads when it pays; fills P. */
+static void lparallel(lean *L, uint32_t n, void (*fn)(lean *, uint32_t, uint32_t, int *), lpar *P) {
+    P->L = L;
+    P->n = n;
+    P->k = L->threads >= 2 && n >= 20000 ? NCHUNK : 1;
+    P->fn = fn;
+    memset(P->res, 0, sizeof P->res);
+    atomic_init(&P->next, 0);
     pthread_t t;
-    if (L->threads < 2 || n < 20000 || pthread_create(&t, NULL, ljob_run, &b) != 0) {
-        fn(L, 0, n, &a.bad);
-        return a.bad;
-    }
-    a.hi = n / 2;
-    fn(L, 0, n / 2, &a.bad);
-    pthread_join(t, NULL);
-    return a.bad | b.bad;
+    int two = P->k > 1 && pthread_create(&t, NULL, lpar_work, P) == 0;
+    lpar_work(P);
+    if (two) pthread_join(t, NULL);
 }
 
 /* Corner of v in triangle t. */
@@ -776,46 +835,30 @@ static int fan_open(const fan *F, uint32_t i) {
     return 1;
 }
 
+/* Is the fan open?  Around a manifold vertex (checked by scan_check, kept
+ * by the link condition) the faces form one fan: the next vertices are
+ * the previous ones, except that an open fan swaps one for another, so
+ * the sums differ. */
 static int fan_boundary(const fan *F) {
-    for (uint32_t i = 0; i < F->n; i++)
-        if (fan_open(F, i)) return 1;
-    return 0;
+    uint32_t sn = 0, sp = 0;
+    for (uint32_t i = 0; i < F->n; i++) { sn += F->nx[i]; sp += F->pv[i]; }
+    return sn != sp;
 }
 
-/* Boundary flags of every corner's edge; with check, also that each vertex
- * is manifold: every directed edge once, one fan. */
-/* inner[v]: do all v's neighbours lie on its side?  Then so do its
- * neighbours all through the pass's threaded collapses, as a vertex only
- * merges into one on its own side there. */
-static void mark_inner(lean *L, uint32_t v) {
-    uint8_t s = L->side[v];
-    for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-        const uint32_t *e = L->adj + 3 * (size_t)i;
-        if (L->side[e[0]] != s || L->side[e[1]] != s) { L->inner[v] = 0; return; }
-    }
-    L->inner[v] = 1;
-}
-
-static void scan_range(lean *L, uint32_t lo, uint32_t hi, int *bad, int check) {
+/* Boundary flags of every corner's edge, and that each vertex is
+ * manifold: every directed edge once, one fan.  The collapses keep the
+ * flags (lean_merge_open), so this runs once. */
+static void scan_check(lean *L, uint32_t lo, uint32_t hi, int *bad) {
     fan F;
     for (uint32_t v = lo; v < hi && !*bad; v++) {
-        if (!check) mark_inner(L, v);
-        if (fan_get(L, v, &F) > 64) {
-            if (check) { *bad = 1; return; } /* huge fan: let the general engine judge it */
-            for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-                uint32_t c = L->adj[3 * (size_t)i + 2];
-                L->eb[c] = find_dir(L, L->tri[lnext(c)], v) == NONE;
-            }
-            continue;
-        }
+        if (fan_get(L, v, &F) > 64) { *bad = 1; return; } /* huge fan: let the general engine judge it */
         uint32_t nb = 0, n = F.n;
         for (uint32_t i = 0; i < n; i++) {
             nb += L->eb[F.c[i]] = (uint8_t)fan_open(&F, i);
-            if (check)
-                for (uint32_t j = i + 1; j < n; j++)
-                    if (F.nx[j] == F.nx[i]) { *bad = 1; return; }
+            for (uint32_t j = i + 1; j < n; j++)
+                if (F.nx[j] == F.nx[i]) { *bad = 1; return; }
         }
-        if (!check || !n) continue;
+        if (!n) continue;
         if (nb > 1) { *bad = 1; return; }
         /* Walk the fan from its boundary edge (or anywhere): it must reach every triangle. */
         uint32_t i0 = 0;
@@ -831,36 +874,95 @@ static void scan_range(lean *L, uint32_t lo, uint32_t hi, int *bad, int check) {
         if (k != n || (nb ? i < n : i != i0)) { *bad = 1; return; }
     }
 }
-static void scan_check(lean *L, uint32_t lo, uint32_t hi, int *bad) { scan_range(L, lo, hi, bad, 1); }
-static void scan_flags(lean *L, uint32_t lo, uint32_t hi, int *bad) { scan_range(L, lo, hi, bad, 0); }
 
-static void lquadrics_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
-    (void)bad;
-    for (uint32_t v = lo; v < hi; v++) {
-        quad *q = &L->q[v];
-        memset(q, 0, sizeof *q);
-        for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
-            uint32_t c = L->adj[3 * (size_t)i + 2];
-            const double *pv = L->pos + 3 * (size_t)v, *pw = L->pos + 3 * (size_t)L->tri[lnext(c)],
-                         *px = L->pos + 3 * (size_t)L->tri[lprev(c)];
-            double n[3];
-            face_normal(pv, pw, px, n);
-            if (!quad_face_plane(q, n, pv)) continue;
-            /* Edge planes: boundary edges go to both ends, seam edges to the
-             * origin in each face (as the cg_he engine). */
-            for (int s = 0; s < 2; s++) {
-                uint32_t ca = s ? lprev(c) : c; /* edge ca -> next(ca), v at one end */
-                int take = L->eb[ca];
-                if (!take && !s && L->na) { /* without attributes there are no seams */
-                    uint32_t w = L->tri[lnext(c)], o = find_dir(L, w, v);
-                    take = o != NONE && (L->tc[c] != L->tc[lnext(o)] || L->tc[lnext(c)] != L->tc[o]);
-                }
-                if (!take) continue;
-                const double *pa = L->pos + 3 * (size_t)L->tri[ca], *pb = L->pos + 3 * (size_t)L->tri[lnext(ca)];
-                quad_edge_plane(q, pa, pb, n, L->bnd_w);
+/* inner[v]: do all v's neighbours lie on its side?  Then so do its
+ * neighbours all through the pass's threaded collapses, as a vertex only
+ * merges into one on its own side there. */
+static void lean_inner(lean *L) {
+    memset(L->inner, 1, L->nv);
+    const uint8_t *side = L->side;
+    for (uint32_t t = 0; t < L->nt; t++) {
+        const uint32_t *x = L->tri + 3 * (size_t)t;
+        if (side[x[0]] != side[x[1]] || side[x[1]] != side[x[2]])
+            L->inner[x[0]] = L->inner[x[1]] = L->inner[x[2]] = 0;
+    }
+}
+
+/* Vertex quadrics, a face at a time (its plane computed once, not once
+ * per corner): the face plane to its corners and, on boundary and seam
+ * edges, a plane through the edge perpendicular to the face; boundary
+ * edges go to both ends, seam edges to the origin in each of their two
+ * faces (as the cg_he engine).  Faces [t0, t1), adding only to vertices
+ * in [vlo, vhi), so that two threads can share the work. */
+static void face_quadrics(lean *L, uint32_t t0, uint32_t t1, uint32_t vlo, uint32_t vhi, double mean_len) {
+    for (uint32_t t = t0; t < t1; t++) {
+        const uint32_t *x = L->tri + 3 * (size_t)t;
+        int in[3];
+        for (int k = 0; k < 3; k++) in[k] = x[k] - vlo < vhi - vlo;
+        if (!in[0] && !in[1] && !in[2]) continue;
+        const double *p[3] = {L->pos + 3 * (size_t)x[0], L->pos + 3 * (size_t)x[1], L->pos + 3 * (size_t)x[2]};
+        double n[3];
+        face_normal(p[0], p[1], p[2], n);
+        quad f;
+        memset(&f, 0, sizeof f);
+        if (!quad_face_plane(&f, n, p[0], mean_len)) continue;
+        for (int k = 0; k < 3; k++)
+            if (in[k]) quad_add(&L->q[x[k]], &f);
+        for (int k = 0; k < 3; k++) {
+            uint32_t c = 3 * t + k, k1 = k == 2 ? 0 : k + 1;
+            int open = L->eb[c], take = open;
+            if (!take && L->na) { /* without attributes there are no seams */
+                uint32_t o = find_dir(L, x[k1], x[k]);
+                take = o != NONE && (L->tc[c] != L->tc[lnext(o)] || L->tc[lnext(c)] != L->tc[o]);
             }
+            if (!take || !(in[k] || (open && in[k1]))) continue;
+            memset(&f, 0, sizeof f);
+            quad_edge_plane(&f, p[k], p[k1], n, L->bnd_w);
+            if (in[k]) quad_add(&L->q[x[k]], &f);
+            if (open && in[k1]) quad_add(&L->q[x[k1]], &f);
         }
     }
+}
+
+typedef struct qjob {
+    lean *L;
+    uint32_t t0, t1, vlo, vhi;
+    double mean_len;
+} qjob;
+
+static void *qjob_run(void *arg) {
+    qjob *j = arg;
+    face_quadrics(j->L, j->t0, j->t1, j->vlo, j->vhi, j->mean_len);
+    return NULL;
+}
+
+/* The faces are in order of their lowest vertex (simplify_lean, sh its
+ * shift), so those from some F on touch only vertices from some V on: a
+ * second thread takes them, this one the faces before F for the vertices
+ * before V, then those faces' few corners from V on. */
+static void lean_quadrics(lean *L, uint32_t sh) {
+    memset(L->q, 0, (size_t)L->nv * sizeof *L->q);
+    double mean_len = mean_normal_len(L->pos, L->tri, L->nt, NULL);
+    uint32_t nt = L->nt, nv = L->nv, V = ((nv / 2) >> sh) << sh, lo = 0, hi = nt;
+    pthread_t th;
+    qjob j = {L, 0, nt, V, nv, mean_len};
+    if (L->threads >= 2 && nt >= 50000) {
+        while (lo < hi) { /* F: the first face whose lowest vertex is V or more */
+            uint32_t mid = lo + (hi - lo) / 2;
+            const uint32_t *x = L->tri + 3 * (size_t)mid;
+            uint32_t m = x[0] < x[1] ? (x[0] < x[2] ? x[0] : x[2]) : (x[1] < x[2] ? x[1] : x[2]);
+            if (m < V) lo = mid + 1;
+            else hi = mid;
+        }
+        j.t0 = lo;
+        if (pthread_create(&th, NULL, qjob_run, &j) == 0) {
+            face_quadrics(L, 0, lo, 0, V, mean_len);
+            pthread_join(th, NULL);
+            face_quadrics(L, 0, lo, V, nv, mean_len);
+            return;
+        }
+    }
+    face_quadrics(L, 0, nt, 0, nv, mean_len);
 }
 
 static double lattr_d2(const lean *L, uint32_t a, uint32_t b) { return attr_dist2(L->attr, L->na, a, b); }
@@ -882,47 +984,51 @@ static float lean_cost(const lean *L, uint32_t a, uint32_t b, uint32_t c1, uint3
     return err < FLT_MAX ? (float)err : FLT_MAX;
 }
 
-/* Price the pass's edges among corners [lo, hi): each interior edge once
- * (from its lower end), each boundary edge from its only face.  From
- * key[lo], id[lo] on, writes the sort key (the cost's float bits: costs
- * are >= 0, so they sort as integers) and the corner that names the edge
- * (3t + k, the edge's lower end, leading to the other); edges that cannot
+/* Price the edges of vertices [lo, hi): each interior edge once (from
+ * its lower end), each boundary edge from its only face.  From key[k],
+ * id[k] on (k = off[lo]: room enough), writes the sort key (the cost's
+ * float bits: costs are >= 0, so they sort as integers) and the corner
+ * that names the edge (3t + k, the edge's lower end, leading to the
+ * other); edges that cannot
  * go are left out.  The sort reads bits 10 and up of the key; the two
  * lowest tell the collapse threads the side of a and whether the collapse
- * may reach beyond it (lean_run).  The count goes to nkey[0] or, for the
- * upper half of a split loop, nkey[1]. */
-static void price_range(lean *L, uint32_t lo, uint32_t hi, int *bad) {
-    (void)bad;
+ * may reach beyond it (lean_run).  The count goes to *count. */
+static void price_range(lean *L, uint32_t lo, uint32_t hi, int *count) {
     double p[3];
-    uint32_t n = lo;
-    for (uint32_t c = lo; c < hi; c++) {
-        uint32_t a = L->tri[c], b = L->tri[lnext(c)];
-        if (!(a < b || L->eb[c])) continue;
-        float k;
-        if (L->ccost_ok && L->stamp[a] != L->pass - 1 && L->stamp[b] != L->pass - 1) k = L->ccost[c];
-        else L->ccost[c] = k = lean_cost(L, a, b, c, NONE - 1, p, NULL);
-        if (!(k < FLT_MAX)) continue;
-        uint32_t bits;
-        memcpy(&bits, &k, sizeof bits);
-        uint32_t across = L->side[a] != L->side[b] || !L->inner[a] || !L->inner[b];
-        L->key[n] = (bits & ~3u) | L->side[a] | across << 1;
-        L->id[n++] = c;
-    }
-    L->nkey[lo != 0] = n - lo;
+    uint32_t n0 = L->off[lo], n = n0;
+    /* By vertex, not by face: the quadric of a stays in cache for all its edges. */
+    for (uint32_t a = lo; a < hi; a++)
+        for (uint32_t i = L->off[a]; i < L->off[a + 1]; i++) {
+            const uint32_t *e = L->adj + 3 * (size_t)i;
+            uint32_t b = e[0], c = e[2];
+            if (!(a < b || L->eb[c])) continue;
+            float k;
+            if (L->ccost_ok && L->stamp[a] != L->pass - 1 && L->stamp[b] != L->pass - 1) k = L->ccost[c];
+            else L->ccost[c] = k = lean_cost(L, a, b, c, NONE - 1, p, NULL);
+            if (!(k < FLT_MAX)) continue;
+            uint32_t bits;
+            memcpy(&bits, &k, sizeof bits);
+            uint32_t across = L->side[a] != L->side[b] || !L->inner[a] || !L->inner[b];
+            L->key[n] = (bits & ~3u) | L->side[a] | across << 1;
+            L->id[n++] = c;
+        }
+    *count = (int)(n - n0);
 }
 
 /* Price every edge (on two threads) and sort them by cost into key, id;
  * returns how many. */
 static uint32_t lean_price(lean *L, uint32_t *tk, uint32_t *ti) {
-    uint32_t nc = 3 * L->nt, half = nc / 2;
-    L->nkey[0] = L->nkey[1] = 0;
-    lparallel(L, nc, price_range);
+    lpar par;
+    lparallel(L, L->nv, price_range, &par);
     L->ccost_ok = 1;
-    uint32_t n = L->nkey[0];
-    if (L->nkey[1]) { /* close the gap between the halves */
-        memmove(L->key + n, L->key + half, L->nkey[1] * sizeof *L->key);
-        memmove(L->id + n, L->id + half, L->nkey[1] * sizeof *L->id);
-        n += L->nkey[1];
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < par.k; i++) { /* close the gaps between the chunks */
+        uint32_t from = L->off[lchunk(&par, i)], k = (uint32_t)par.res[i];
+        if (from != n) {
+            memmove(L->key + n, L->key + from, k * sizeof *L->key);
+            memmove(L->id + n, L->id + from, k * sizeof *L->id);
+        }
+        n += k;
     }
     radix_sort(L->key, L->id, tk, ti, n);
     return n;
@@ -938,9 +1044,10 @@ static int fan_flips_lean(const lean *L, const fan *F, uint32_t v, const double 
     return 0;
 }
 
-static int fan_has(const fan *F, uint32_t w) {
+/* Is w a neighbour in F (open: F is an open fan)? */
+static int fan_has(const fan *F, uint32_t w, int open) {
     for (uint32_t j = 0; j < F->n; j++)
-        if (F->nx[j] == w || F->pv[j] == w) return 1;
+        if (F->nx[j] == w || (open && F->pv[j] == w)) return 1;
     return 0;
 }
 
@@ -997,17 +1104,43 @@ static int lean_valid(const lean *L, uint32_t a, uint32_t b, const double p[3], 
         uint32_t x = L->tc[A->c[i]];
         if (x != mp->from[0] && (mp->n < 2 || x != mp->from[1])) return 0;
     }
-    /* Link condition: the common neighbours are exactly the apexes. */
+    /* Link condition: the common neighbours are exactly the apexes.  A
+     * closed fan names each neighbour once among its next vertices. */
     for (uint32_t i = 0; i < A->n; i++)
-        for (int s = 0; s < 2; s++) {
+        for (int s = 0; s < 1 + b0; s++) {
             uint32_t w = s ? A->pv[i] : A->nx[i];
-            if (w != b && w != apex[0] && w != apex[1] && fan_has(B, w)) return 0;
+            if (w != b && w != apex[0] && w != apex[1] && fan_has(B, w, b1)) return 0;
         }
     uint32_t f1 = ft[0], f2 = nft == 2 ? ft[1] : NONE;
     return !fan_flips_lean(L, A, a, p, f1, f2) && !fan_flips_lean(L, B, b, p, f1, f2);
 }
 
-static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const amap *mp, const fan *A) {
+/* Mark the edge of F's face (other than dead) from F's centre to x open. */
+static void fan_mark_open(lean *L, const fan *F, uint32_t x, uint32_t dead) {
+    for (uint32_t j = 0; j < F->n; j++) {
+        if (F->t[j] == dead) continue;
+        if (F->nx[j] == x) L->eb[F->c[j]] = 1;
+        else if (F->pv[j] == x) L->eb[lprev(F->c[j])] = 1;
+    }
+}
+
+/* Keep the boundary flags true across the collapse of a onto b: edges
+ * (a, x) and (b, x) of a deleted face (a, b, x) become one, which is open
+ * when just one of them had a face beyond the deleted one (neither having
+ * one is refused by lean_valid). */
+static void lean_merge_open(lean *L, const fan *A, const fan *B, uint32_t b) {
+    for (uint32_t i = 0; i < A->n; i++) {
+        uint32_t x = A->nx[i] == b ? A->pv[i] : A->pv[i] == b ? A->nx[i] : NONE;
+        if (x == NONE) continue;
+        uint32_t ka = fan_count(A, x), kb = fan_count(B, x); /* both count the deleted face */
+        if (ka == 2 && kb == 1) fan_mark_open(L, A, x, A->t[i]);
+        else if (kb == 2 && ka == 1) fan_mark_open(L, B, x, A->t[i]);
+    }
+}
+
+static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const amap *mp, const fan *A,
+                       const fan *B) {
+    lean_merge_open(L, A, B, b);
     double *p0 = L->pos + 3 * (size_t)a, *p1 = L->pos + 3 * (size_t)b;
     if (L->na) {
         /* Interpolate the attributes at p's parameter along b -> a. */
@@ -1024,42 +1157,46 @@ static void lean_apply(lean *L, uint32_t a, uint32_t b, const double p[3], const
 
 /* Drop dead triangles. */
 static void lean_compact(lean *L) {
-    for (uint32_t i = 0; i < 3 * L->nt; i++) L->tri[i] = L->remap[L->tri[i]];
-    for (uint32_t v = 0; v < L->nv; v++) L->remap[v] = v;
+    /* One sweep: apply the pass's collapses, drop dead triangles, and mark
+     * the vertices still used in inner (lean_inner rewrites it next). */
     uint32_t n = 0;
+    uint8_t *used = L->inner;
+    memset(used, 0, L->nv);
     for (uint32_t t = 0; t < L->nt; t++) {
         const uint32_t *x = L->tri + 3 * (size_t)t;
-        if (tri_dead(x)) continue;
+        uint32_t a = L->remap[x[0]], b = L->remap[x[1]], c = L->remap[x[2]];
+        if (a == b || b == c || a == c) continue;
+        uint32_t *y = L->tri + 3 * (size_t)n;
+        y[0] = a; y[1] = b; y[2] = c;
+        used[a] = used[b] = used[c] = 1;
         if (n != t) {
-            memcpy(L->tri + 3 * (size_t)n, x, 3 * sizeof *x);
             memcpy(L->ccost + 3 * (size_t)n, L->ccost + 3 * (size_t)t, 3 * sizeof *L->ccost);
+            memcpy(L->eb + 3 * (size_t)n, L->eb + 3 * (size_t)t, 3);
             if (L->na) memcpy(L->tc + 3 * (size_t)n, L->tc + 3 * (size_t)t, 3 * sizeof *x);
             L->tf[n] = L->tf[t];
         }
         n++;
     }
     L->nt = n;
-    /* Once half the vertices are gone, renumber the rest (in order, so
-     * in place): the per-pass loops over vertices shrink with the mesh. */
     uint32_t *map = L->remap, nv = 0;
-    for (uint32_t v = 0; v < L->nv; v++) map[v] = NONE;
-    for (uint32_t i = 0; i < 3 * n; i++) map[L->tri[i]] = 0;
-    for (uint32_t v = 0; v < L->nv; v++) nv += map[v] == 0;
+    for (uint32_t v = 0; v < L->nv; v++) nv += used[v];
+    /* Once half the vertices are gone, renumber the rest (in order, so
+     * in place, and so each edge keeps its lower end and cached price):
+     * the per-pass loops over vertices shrink with the mesh. */
     if (nv > L->nv / 2) {
         for (uint32_t v = 0; v < L->nv; v++) map[v] = v;
         return;
     }
     nv = 0;
-    L->ccost_ok = 0; /* the stamps restart */
     for (uint32_t v = 0; v < L->nv; v++) {
-        if (map[v] == NONE) continue;
+        if (!used[v]) { map[v] = NONE; continue; }
         map[v] = nv;
         memmove(L->pos + 3 * (size_t)nv, L->pos + 3 * (size_t)v, 3 * sizeof *L->pos);
         L->q[nv] = L->q[v];
         L->lock[nv] = L->lock[v];
         L->side[nv] = L->side[v];
         L->vorig[nv] = L->vorig[v];
-        L->stamp[nv] = 0;
+        L->stamp[nv] = L->stamp[v];
         nv++;
     }
     for (uint32_t i = 0; i < 3 * n; i++) L->tri[i] = map[L->tri[i]];
@@ -1067,12 +1204,7 @@ static void lean_compact(lean *L) {
     L->nv = nv;
 }
 
-static void lean_free(lean *L) {
-    free(L->tri); free(L->tc); free(L->tf); free(L->off); free(L->adj); free(L->eb); free(L->ccost);
-    free(L->vorig); free(L->vmap); free(L->pos); free(L->q); free(L->stamp); free(L->lock);
-    free(L->side); free(L->inner);
-    free(L->attr); free(L->remap);
-}
+static void lean_free(lean *L) { free(L->block); }
 
 static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
     const cg_mesh *m = L->m;
@@ -1080,16 +1212,11 @@ static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
     uint32_t nf = L->nt;
     if (!L->na) /* corners were not followed: each names its class's vertex */
         for (uint32_t c = 0; c < 3 * nf; c++) L->tc[c] = L->vorig[L->tri[c]];
-    uint32_t *remap = work_alloc((size_t)(m->nv + 1) * sizeof *remap);
-    uint32_t *owner = work_alloc((size_t)(m->nv + 1) * sizeof *owner);
-    if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
+    uint32_t *remap = L->key, *owner = L->key + m->nv + 1; /* the sort keys are done with */
     for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
     for (uint32_t c = 0; c < 3 * nf; c++) owner[L->tc[c]] = L->tri[c];
     cg_result r = out_begin(m, owner, remap, nf, out, err);
-    if (r) {
-        free(remap); free(owner);
-        return r;
-    }
+    if (r) return r;
     uint32_t uo = 0, no = m->uv ? 2 : 0, co = no + (m->nrm ? 3 : 0);
     for (uint32_t i = 0; i < m->nv; i++) {
         uint32_t j = remap[i];
@@ -1111,7 +1238,6 @@ static cg_result lean_write(lean *L, cg_mesh *out, cg_error *err) {
         if (out->group) out->group[t] = m->group[L->tf[t]];
         if (out->material) out->material[t] = m->material[L->tf[t]];
     }
-    free(remap); free(owner);
     return copy_tables(m, out, err);
 }
 
@@ -1207,7 +1333,7 @@ static void lean_run(lrun *R) {
             if (!lean_valid(L, a, b, p, &mp, A, B)) continue;
         }
         uint32_t gone = fan_count(A, b);
-        lean_apply(L, a, b, p, &mp, A);
+        lean_apply(L, a, b, p, &mp, A, B);
         L->stamp[a] = L->stamp[b] = pass;
         R->removed += gone;
         R->done++;
@@ -1216,8 +1342,15 @@ static void lean_run(lrun *R) {
 #undef CAND
 }
 
-static void *lrun_thread(void *arg) {
-    lean_run(arg);
+/* The two sides' walks, taken in turn by the threads (as lpar). */
+typedef struct lsides {
+    lrun *R;
+    atomic_uint next;
+} lsides;
+
+static void *lsides_work(void *arg) {
+    lsides *S = arg;
+    for (uint32_t i; (i = atomic_fetch_add(&S->next, 1)) < 2;) lean_run(&S->R[i]);
     return NULL;
 }
 
@@ -1243,7 +1376,7 @@ static void lean_sides(lean *L) {
         int k = (int)((L->pos[3 * (size_t)v] - lo) * scale);
         L->side[v] = k > (int)split;
     }
-    for (uint32_t v = 0; v < L->nv; v++) mark_inner(L, v);
+    lean_inner(L);
 }
 
 /* Collapse the cheap edges among the pass's n sorted candidates, removing
@@ -1263,8 +1396,10 @@ static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, 
             R[s].patience = goal / 12;
             R[s].deferred = s ? ti : tk;
         }
-        if (pthread_create(&t, NULL, lrun_thread, &R[1]) == 0) {
-            lean_run(&R[0]);
+        lsides sd = {R, 0};
+        atomic_init(&sd.next, 0);
+        if (pthread_create(&t, NULL, lsides_work, &sd) == 0) {
+            lsides_work(&sd);
             pthread_join(t, NULL);
             /* the deferred edges before the first stop, in cost order */
             uint32_t m = R[0].end < R[1].end ? R[0].end : R[1].end, nd = 0;
@@ -1297,6 +1432,63 @@ static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, 
     return S.done;
 }
 
+/* Weld exactly equal positions (as cg_weld_exact) and number the welded
+ * vertices in Morton order (7 bits an axis): scanned meshes list theirs
+ * in no useful order, and the loops over edges and faces then find a
+ * vertex's neighbours' quadrics and positions in nearby cache lines.
+ * Equal positions share a cell, so each vertex is compared with the ones
+ * before it in its cell's run of the sorted order; the class is named by
+ * its first vertex (vorig) and vmap gets every vertex's class.  Returns
+ * the class count, or NONE when a cell holds over 256 vertices (a dense
+ * cluster in a large box: the caller then hashes).  tmp: 4 * nv0 words. */
+static uint32_t lean_weld(lean *L, uint32_t nv0, uint32_t *tmp) {
+    uint32_t *key = tmp, *id = tmp + nv0, *cls = id + nv0, *h = cls + nv0;
+    const float *pos = L->m->pos;
+    double s = L->diag > 0 ? 127.99 / L->diag : 0;
+    for (uint32_t v = 0; v < nv0; v++) {
+        const float *p = pos + 3 * (size_t)v;
+        uint32_t code = 0;
+        for (int k = 0; k < 3; k++) { /* |p - center| <= diag / 2 on each axis */
+            double x = ((double)p[k] - L->center[k]) * s + 64;
+            uint32_t q = x > 0 ? (x < 127 ? (uint32_t)x : 127) : 0;
+            q = (q | q << 8) & 0x0000f00fu; /* spread 7 bits to every third */
+            q = (q | q << 4) & 0x000c30c3u;
+            q = (q | q << 2) & 0x00249249u;
+            code |= q << k;
+        }
+        key[v] = code << 10; /* radix_sort reads bits 10 and up */
+        id[v] = v;
+    }
+    radix_sort(key, id, cls, h, nv0);
+    uint32_t nw = 0;
+    for (uint32_t i = 0, j; i < nv0; i = j) {
+        for (j = i + 1; j < nv0 && key[j] == key[i]; j++) {}
+        if (j - i > 256) return NONE;
+        for (uint32_t x = i; x < j; x++) { /* a hash of the bits first (-0 as 0, as cg_weld_exact) */
+            const float *p = pos + 3 * (size_t)id[x];
+            uint32_t b[3];
+            for (int k = 0; k < 3; k++) {
+                float f = p[k] == 0 ? 0.0f : p[k];
+                memcpy(&b[k], &f, 4);
+            }
+            h[x] = hash32(b[0] ^ hash32(b[1] ^ hash32(b[2])));
+        }
+        for (uint32_t x = i; x < j; x++) {
+            const float *p = pos + 3 * (size_t)id[x];
+            uint32_t c = NONE;
+            for (uint32_t y = i; y < x && c == NONE && !isnan(p[0]); y++) {
+                if (h[y] != h[x]) continue;
+                const float *r = pos + 3 * (size_t)id[y];
+                if (r[0] == p[0] && r[1] == p[1] && r[2] == p[2]) c = cls[y];
+            }
+            if (c == NONE) L->vorig[c = nw++] = id[x];
+            cls[x] = c;
+            L->vmap[id[x]] = c;
+        }
+    }
+    return nw;
+}
+
 /* Returns CG_OK with *used = 0 when the mesh is not manifold once welded
  * (the caller then runs the cg_he engine). */
 static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify_options *o,
@@ -1311,54 +1503,77 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
     L.diag = bbox_diag(m, L.center);
     uint32_t nv0 = m->nv, nf0 = m->nf;
     L.na = (m->uv ? 2 : 0) + (m->nrm ? 3 : 0) + (m->col ? 4 : 0);
-    uint32_t *remap = work_alloc((size_t)(nv0 + 1) * sizeof *remap);
-    L.vmap = work_alloc((size_t)(nv0 + 1) * sizeof *L.vmap);
-    L.vorig = work_alloc((size_t)(nv0 + 1) * sizeof *L.vorig);
-    L.tri = work_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tri);
-    L.tc = work_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.tc);
-    L.tf = work_alloc((size_t)(nf0 + 1) * sizeof *L.tf);
-    L.adj = work_alloc((size_t)(9 * (size_t)nf0 + 1) * sizeof *L.adj);
-    L.eb = work_alloc((size_t)3 * nf0 + 1);
-    L.ccost = work_alloc((size_t)(3 * (size_t)nf0 + 1) * sizeof *L.ccost);
-    uint32_t *keys = work_alloc((size_t)(12 * (size_t)nf0 + 4) * sizeof *keys);
-    if (!remap || !L.vmap || !L.vorig || !L.tri || !L.tc || !L.tf || !L.adj || !L.eb || !L.ccost || !keys)
-        goto nomem;
-    cg_weld_exact(m->pos, nv0, remap);
-    uint32_t nw = 0;
-    for (uint32_t v = 0; v < nv0; v++) {
-        if (remap[v] == v) { L.vorig[nw] = v; L.vmap[v] = nw++; }
-        else L.vmap[v] = L.vmap[remap[v]];
+    uint32_t *keys = NULL, *remap;
+    size_t nscratch = 12 * (size_t)nf0 + 4 > 6 * (size_t)nv0 + 6 ? 12 * (size_t)nf0 + 4 : 6 * (size_t)nv0 + 6;
+    /* Twice: once to size the block, once to hand out its pieces. */
+    for (int pass = 0; pass < 2; pass++) {
+        arena A = {L.block, 0};
+        keys = arena_take(&A, nscratch * sizeof *keys);
+        L.tri = arena_take(&A, 3 * (size_t)nf0 * sizeof *L.tri);
+        L.adj = arena_take(&A, 9 * (size_t)nf0 * sizeof *L.adj);
+        L.ccost = arena_take(&A, 3 * (size_t)nf0 * sizeof *L.ccost);
+        L.eb = arena_take(&A, 3 * (size_t)nf0);
+        L.tf = arena_take(&A, (size_t)nf0 * sizeof *L.tf);
+        L.vorig = arena_take(&A, ((size_t)nv0 + 1) * sizeof *L.vorig);
+        L.off = arena_take(&A, ((size_t)nv0 + 2) * sizeof *L.off);
+        L.remap = arena_take(&A, ((size_t)nv0 + 1) * sizeof *L.remap);
+        L.pos = arena_take(&A, 3 * ((size_t)nv0 + 1) * sizeof *L.pos);
+        L.q = arena_take(&A, ((size_t)nv0 + 1) * sizeof *L.q);
+        L.stamp = arena_take(&A, ((size_t)nv0 + 1) * sizeof *L.stamp);
+        L.lock = arena_take(&A, (size_t)nv0 + 1);
+        L.side = arena_take(&A, (size_t)nv0 + 1);
+        L.inner = arena_take(&A, (size_t)nv0 + 1);
+        L.tc = arena_take(&A, 3 * (size_t)nf0 * sizeof *L.tc); /* written last without attributes */
+        L.attr = L.na ? arena_take(&A, (size_t)nv0 * L.na * sizeof *L.attr) : NULL;
+        if (!pass && !(L.block = work_alloc(A.used))) goto nomem;
     }
-    free(remap);
-    remap = NULL;
+    /* The weld's remap and the mesh -> welded map live in the sort keys' space until the first pass. */
+    remap = keys;
+    L.vmap = keys + nv0 + 1;
+    uint32_t nw = lean_weld(&L, nv0, keys + 2 * ((size_t)nv0 + 1));
+    if (nw == NONE) { /* a crowded cell: hash instead, in input order */
+        cg_weld_exact(m->pos, nv0, remap);
+        nw = 0;
+        for (uint32_t v = 0; v < nv0; v++) {
+            if (remap[v] == v) { L.vorig[nw] = v; L.vmap[v] = nw++; }
+            else L.vmap[v] = L.vmap[remap[v]];
+        }
+    }
     L.nv = nw;
+    /* The faces in order of their lowest vertex, for the same reason. */
+    uint32_t *fkey = keys + 2 * ((size_t)nv0 + 1), *fid = fkey + nf0, nt = 0, sh = 0;
+    while (nw > 1 && ((nw - 1) >> sh) >= (1u << 22)) sh++;
     for (uint32_t f = 0; f < nf0; f++) {
         const uint32_t *fc = m->corners + 3 * (size_t)f;
         uint32_t a = L.vmap[fc[0]], b = L.vmap[fc[1]], c = L.vmap[fc[2]];
         if (a == b || b == c || a == c) continue; /* degenerate: cg_he_build skips it too */
-        uint32_t *t = L.tri + 3 * (size_t)L.nt, *tc = L.tc + 3 * (size_t)L.nt;
-        t[0] = a; t[1] = b; t[2] = c;
+        uint32_t lo = a < b ? (a < c ? a : c) : (b < c ? b : c);
+        fkey[nt] = (lo >> sh) << 10;
+        fid[nt++] = f;
+    }
+    radix_sort(fkey, fid, fid + nf0, fid + 2 * (size_t)nf0, nt);
+    for (uint32_t i = 0; i < nt; i++) {
+        uint32_t f = fid[i];
+        const uint32_t *fc = m->corners + 3 * (size_t)f;
+        uint32_t *t = L.tri + 3 * (size_t)i, *tc = L.tc + 3 * (size_t)i;
+        t[0] = L.vmap[fc[0]]; t[1] = L.vmap[fc[1]]; t[2] = L.vmap[fc[2]];
         /* Without attributes, duplicate positions are not seams: corners
          * name the weld class, filled in when writing. */
         if (L.na) { tc[0] = fc[0]; tc[1] = fc[1]; tc[2] = fc[2]; }
-        L.tf[L.nt++] = f;
+        L.tf[i] = f;
     }
-    L.off = work_alloc(((size_t)nw + 2) * sizeof *L.off);
-    L.remap = work_alloc(((size_t)nw + 1) * sizeof *L.remap);
-    L.pos = work_alloc((size_t)(3 * (size_t)nw + 1) * sizeof *L.pos);
-    L.q = work_alloc((size_t)(nw + 1) * sizeof *L.q);
-    L.stamp = work_calloc((size_t)nw + 1, sizeof *L.stamp);
-    L.lock = work_calloc((size_t)nw + 1, 1);
-    L.side = work_alloc((size_t)nw + 1);
-    L.inner = work_alloc((size_t)nw + 1);
-    L.attr = L.na ? work_alloc((size_t)nv0 * L.na * sizeof *L.attr + 1) : NULL;
-    if (!L.off || !L.remap || !L.pos || !L.q || !L.stamp || !L.lock || !L.side || !L.inner || (L.na && !L.attr))
-        goto nomem;
+    L.nt = nt;
+    L.vmap = NULL;
+    memset(L.stamp, 0, ((size_t)nw + 1) * sizeof *L.stamp);
+    memset(L.lock, 0, (size_t)nw + 1);
     for (uint32_t v = 0; v < nw; v++) L.remap[v] = v;
     lean_adjacency(&L);
     TMARK("lean_build");
-    if (lparallel(&L, nw, scan_check)) { /* not manifold: the cg_he engine cuts it */
-        free(keys);
+    lpar par;
+    lparallel(&L, nw, scan_check, &par);
+    int bad = 0;
+    for (uint32_t i = 0; i < par.k; i++) bad |= par.res[i];
+    if (bad) { /* not manifold: the cg_he engine cuts it */
         lean_free(&L);
         return CG_OK;
     }
@@ -1380,7 +1595,7 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         for (uint32_t c = 0; c < 3 * L.nt; c++)
             if (L.eb[c]) L.lock[L.tri[c]] = L.lock[L.tri[lnext(c)]] = 1;
     collapse_weights(o, L.diag, &L.attr_w2, &L.bnd_w, &L.limit);
-    lparallel(&L, nw, lquadrics_range);
+    lean_quadrics(&L, sh);
     lean_sides(&L);
     TMARK("quadrics");
 
@@ -1396,8 +1611,8 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
             TMARK("compact");
             lean_adjacency(&L);
             TMARK("adjacency");
-            lparallel(&L, L.nv, scan_flags);
-            TMARK("scan");
+            lean_inner(&L);
+            TMARK("inner");
         }
         uint32_t n = lean_price(&L, tk, ti);
         TMARK("price");
@@ -1416,15 +1631,12 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         report_progress(o, nf0, nf, target);
         if (!done) break;
     }
-    free(keys);
-    keys = NULL;
     cg_result r = lean_write(&L, out, err);
     TMARK("write_out");
     collapse_stats(st, out, target, max_cost, L.diag, collapses, passes);
     lean_free(&L);
     return r;
 nomem:
-    free(remap); free(keys);
     lean_free(&L);
     return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory for %u faces", nf0);
 }
@@ -1486,6 +1698,7 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
             if (he->out[v] != NONE && he->face[he->out[v]] == NONE) c.lock[v] = 1;
     collapse_weights(o, c.diag, &c.attr_w2, &c.bnd_w, &c.limit);
     TMARK("setup");
+    c.mean_len = mean_normal_len(c.pos, NULL, he->nf, he);
     parallel(&c, nv, quadrics_range);
     TMARK("quadrics");
 
@@ -1612,10 +1825,6 @@ static uint32_t sloppy_count(sloppy *s, uint32_t grid, double extent) {
     return s->count[0] + s->count[1];
 }
 
-static uint32_t hash32(uint32_t x) {
-    x ^= x >> 16; x *= 0x7feb352du; x ^= x >> 15; x *= 0x846ca68bu; x ^= x >> 16;
-    return x;
-}
 
 /* Face planes into the cells of their corners (area-weighted), and the
  * faces that span three cells, from tri[3 * lo] on; count[slot] gets how

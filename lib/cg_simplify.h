@@ -30,10 +30,11 @@
  * manifold guarantee, attributes of one vertex per cell, seams not kept.
  *
  * Errors are fractions of the bounding-box diagonal.  Collapses are
- * ordered by the plain quadric sum (one unit-weight plane per face, as
- * Garland-Heckbert; area weights let thin spikes go cheaply).  The error
+ * ordered by the plain quadric sum (one plane per face, as Garland-
+ * Heckbert, of weight 1, or sqrt(area / mean area) for faces larger than
+ * the mean: full area weights let thin spikes go cheaply).  The error
  * reported (and limited by max_error) is the square root of the worst
- * collapse's quadric error divided by its plane count, i.e. an RMS
+ * collapse's quadric error divided by its plane weight, i.e. an RMS
  * distance to the merged planes; the Hausdorff distance to the input is
  * typically a few times larger.
  */

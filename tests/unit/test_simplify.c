@@ -403,6 +403,39 @@ static void test_bad_options(void) {
     cg_mesh_free(&m);
 }
 
+/* The lean engine welds by sorting the vertices into cells of a coarse
+ * grid over the bounding box; a cell crowded past its limit (here a small
+ * torus next to one far, unused vertex) falls back to hashing.  Either
+ * way the uv seams must be welded, so the torus stays one closed piece
+ * and no face crosses a seam. */
+static void test_crowded_weld(void) {
+    cg_mesh t, m, out;
+    torus(&t, 60, 24, 1);
+    cg_mesh_init(&m);
+    REQUIRE(cg_mesh_alloc(&m, t.nv + 1, CG_ATTR_UV, t.nf, t.ncorners, 0, NULL) == CG_OK);
+    for (uint32_t i = 0; i < 3 * t.nv; i++) m.pos[i] = t.pos[i] * 1e-3f;
+    memcpy(m.uv, t.uv, 2 * (size_t)t.nv * sizeof *m.uv);
+    memcpy(m.corners, t.corners, t.ncorners * sizeof *m.corners);
+    for (int k = 0; k < 3; k++) m.pos[3 * (size_t)t.nv + k] = 1000.0f;
+    m.uv[2 * (size_t)t.nv] = m.uv[2 * (size_t)t.nv + 1] = 0;
+    cg_mesh_init(&out);
+    cg_simplify_options o = {0};
+    o.ratio = 0.2;
+    cg_simplify_stats st;
+    cg_error err;
+    REQUIRE(cg_simplify(&m, &out, &o, &st, &err) == CG_OK);
+    CHECK(out.nf <= st.target_faces + st.target_faces / 100 + 1);
+    cg_report r;
+    report(&out, &r);
+    CHECK(r.manifold && r.closed && r.oriented);
+    CHECK_EQ(r.genus, 1);
+    CHECK(max_uv_span(&out) < 0.5);
+    cg_report_free(&r);
+    cg_mesh_free(&out);
+    cg_mesh_free(&m);
+    cg_mesh_free(&t);
+}
+
 int main(void) {
     RUN(test_collapse_primitive);
     RUN(test_torus_targets);
@@ -413,6 +446,7 @@ int main(void) {
     RUN(test_threads);
     RUN(test_nonmanifold);
     RUN(test_bad_options);
+    RUN(test_crowded_weld);
     RUN(test_corpus);
     return TEST_RESULT();
 }
