@@ -559,6 +559,30 @@ static void test_repair_shallow_overlap(void) {
     cg_mesh_free(&m);
 }
 
+/* A corpus asset through the whole pipeline with every hook, as
+ * cg-repair has them; orig (may be NULL) gets a copy of the input.
+ * Returns 0 (skipped) when the asset is absent. */
+static int repair_asset(const char *rel, cg_mesh *m, cg_mesh *orig, cg_repair_log *lg) {
+    if (!load(rel, m)) return 0;
+    cg_error err = {0};
+    if (orig) {
+        cg_mesh_init(orig);
+        if (cg_mesh_copy(orig, m, &err) != CG_OK) {
+            t_fail++;
+            cg_mesh_free(m);
+            return 0;
+        }
+    }
+    cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
+                          cg_cgal_autorefine_components};
+    cg_repair_options ro;
+    memset(&ro, 0, sizeof ro);
+    ro.selfint = &h;
+    CHECK(cg_repair(m, &ro, lg, &err) == CG_OK);
+    fprintf(stderr, "   %s: %s\n", rel, lg->step[CG_STEP_SELFINT].detail);
+    return 1;
+}
+
 /* draco's mat_test: two mugs, the liquid inside one, a stream poured
  * into it and bubbles on top, 16 interpenetrating shells.  Some shells
  * overlap two solids already united, so the unions are chained (in exact
@@ -566,18 +590,9 @@ static void test_repair_shallow_overlap(void) {
  * drops lies inside it (the mug's inner wall under the liquid). */
 static void test_repair_chained_union(void) {
     cg_mesh m, orig;
-    if (!load("more/broken/draco_mat_test.obj", &m)) return;
-    cg_error err = {0};
-    cg_mesh_init(&orig);
-    REQUIRE(cg_mesh_copy(&orig, &m, &err) == CG_OK);
-    cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
-                          cg_cgal_autorefine_components};
-    cg_repair_options ro;
-    memset(&ro, 0, sizeof ro);
-    ro.selfint = &h;
     cg_repair_log lg;
-    CHECK(cg_repair(&m, &ro, &lg, &err) == CG_OK);
-    fprintf(stderr, "   mat_test: %s\n", lg.step[CG_STEP_SELFINT].detail);
+    cg_error err = {0};
+    if (!repair_asset("more/broken/draco_mat_test.obj", &m, &orig, &lg)) return;
     CHECK(lg.selfint_before > 1000);
     CHECK_EQ(lg.selfint_after, 0);
     CHECK_EQ(count_si(&m), 0);
@@ -597,18 +612,8 @@ static void test_repair_chained_union(void) {
  * again; the result must agree with a full count, and keep the shape. */
 static void test_repair_cut_rounds(void) {
     cg_mesh m, orig;
-    if (!load("broken/beetle.obj", &m)) return;
-    cg_error err = {0};
-    cg_mesh_init(&orig);
-    REQUIRE(cg_mesh_copy(&orig, &m, &err) == CG_OK);
-    cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
-                          cg_cgal_autorefine_components};
-    cg_repair_options ro;
-    memset(&ro, 0, sizeof ro);
-    ro.selfint = &h;
     cg_repair_log lg;
-    CHECK(cg_repair(&m, &ro, &lg, &err) == CG_OK);
-    fprintf(stderr, "   beetle: %s\n", lg.step[CG_STEP_SELFINT].detail);
+    if (!repair_asset("broken/beetle.obj", &m, &orig, &lg)) return;
     CHECK(lg.selfint_before > 50); /* the run kept: the one with fewer holes filled */
     CHECK_EQ(lg.selfint_after, 0);
     CHECK_EQ(count_si(&m), 0);
@@ -624,15 +629,8 @@ static void test_repair_cut_rounds(void) {
  * enclose nothing.  It stays an open strip without intersections. */
 static void test_repair_flat_strip(void) {
     cg_mesh m;
-    if (!load("broken/cgal_degtri_sliding.off", &m)) return;
-    cg_error err = {0};
-    cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
-                          cg_cgal_autorefine_components};
-    cg_repair_options ro;
-    memset(&ro, 0, sizeof ro);
-    ro.selfint = &h;
     cg_repair_log lg;
-    CHECK(cg_repair(&m, &ro, &lg, &err) == CG_OK);
+    if (!repair_asset("broken/cgal_degtri_sliding.off", &m, NULL, &lg)) return;
     CHECK_EQ(count_si(&m), 0);
     CHECK(!lg.after.closed && lg.after.manifold && lg.after.oriented);
     CHECK(lg.after.area > 0.9 * lg.before.area && lg.after.area < 1.1 * lg.before.area);
