@@ -1816,8 +1816,11 @@ static void count_range(sloppy *s, uint32_t lo, uint32_t hi, int slot) {
     s->count[slot] = n;
 }
 
-static uint32_t sloppy_count(sloppy *s, uint32_t grid, double extent) {
-    s->grid = grid;
+/* grid = cells along the longest side; fractional, so that the count can
+ * be steered finely (one cell more on a side is several percent more
+ * faces at low targets) */
+static uint32_t sloppy_count(sloppy *s, double grid, double extent) {
+    s->grid = (uint32_t)ceil(grid);
     s->scale = extent > 0 ? grid / extent : 0;
     s->count[0] = s->count[1] = 0;
     sparallel(s, s->m->nv, ids_range);
@@ -1881,35 +1884,34 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
     if (!s.vid) return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory");
     /* Largest grid whose clustering keeps at most target faces; with only
      * an error limit, the grid whose cell is that size. */
-    uint32_t lo = 1, hi_g = 1024, best = 1;
+    double lo = 1, hi_g = 1024, best = 1;
     if (target >= m->nf && o->max_error > 0) {
         double cell = o->max_error * diag;
-        best = cell > 0 ? (uint32_t)fmin(1024, ceil(extent / cell)) : 1024;
+        best = cell > 0 ? fmin(1024, ceil(extent / cell)) : 1024;
         if (best < 1) best = 1;
         sloppy_count(&s, best, extent);
     } else {
         /* The count grows about as the grid squared: guess from the last
-         * count (meshoptimizer's interpolation search), clamped into the
-         * bracket, bisect when it repeats; stop within 2% under the target. */
-        uint32_t g = 32, last = 0;
-        for (int it = 0; it < 16 && lo <= hi_g; it++) {
+         * count (meshoptimizer's interpolation search), kept inside the
+         * bracket, bisect when it would not move; stop within 1% under the
+         * target, or when the bracket is a hundredth of a cell wide. */
+        double g = 32, last = 0;
+        for (int it = 0; it < 16 && hi_g - lo > 0.01; it++) {
             uint32_t n = sloppy_count(&s, g, extent);
 #ifdef CG_SIMPLIFY_TIMING
-            fprintf(stderr, "  grid %u: %u faces (target %u)\n", g, n, target);
+            fprintf(stderr, "  grid %.3f: %u faces (target %u)\n", g, n, target);
 #endif
             last = g;
             if (n <= target) {
                 best = g;
-                lo = g + 1;
-                if (n >= target - target / 50) break;
+                lo = g;
+                if (n >= target - target / 100) break;
             } else {
-                hi_g = g - 1;
+                hi_g = g;
             }
-            if (lo > hi_g) break;
             double guess = n ? g * sqrt((double)target / n) : 2.0 * g;
-            /* a guess just outside the bracket means its edge */
-            g = guess < lo ? lo : guess > hi_g ? hi_g : (uint32_t)guess;
-            if (g == last) g = lo + (hi_g - lo) / 2;
+            g = guess > lo && guess < hi_g ? guess : 0.5 * (lo + hi_g);
+            if (fabs(g - last) < 1e-3) g = 0.5 * (lo + hi_g);
         }
         if (last != best) sloppy_count(&s, best, extent); /* vid must hold best's cells */
     }
