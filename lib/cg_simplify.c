@@ -779,12 +779,6 @@ static void lparallel(lean *L, uint32_t n, void (*fn)(lean *, uint32_t, uint32_t
     if (two) pthread_join(t, NULL);
 }
 
-/* Corner of v in triangle t. */
-static inline uint32_t corner_of(const lean *L, uint32_t t, uint32_t v) {
-    const uint32_t *x = L->tri + 3 * (size_t)t;
-    return 3 * t + (x[0] == v ? 0 : x[1] == v ? 1 : 2);
-}
-
 /* Live corner of v whose edge goes v -> w, or NONE. */
 static uint32_t find_dir(const lean *L, uint32_t v, uint32_t w) {
     for (uint32_t i = L->off[v]; i < L->off[v + 1]; i++) {
