@@ -657,7 +657,7 @@ static uint32_t cost_keys(const float *cost, uint32_t ne, const uint32_t *names,
     return n;
 }
 
-/* Fill st (when given) at the end of either engine. */
+/* Fill st (when given) at the end of any engine (sloppy: no collapses, no passes). */
 static void collapse_stats(cg_simplify_stats *st, const cg_mesh *out, uint32_t target, double max_cost, double diag,
                            uint32_t collapses, uint32_t passes) {
     if (!st) return;
@@ -2039,14 +2039,8 @@ restart:
     for (uint32_t t = 0; t < 3 * kept; t++) out->corners[t] = vmap[tri[t]];
     r = copy_tables(m, out, err);
     TMARK("output");
-    if (st) {
-        st->faces_out = out->nf;
-        st->vertices_out = out->nv;
-        st->target_faces = target;
-        st->error = diag > 0 ? sqrt(max_err) / diag : 0;
-        st->diagonal = diag;
-        st->grid = best;
-    }
+    collapse_stats(st, out, target, max_err, diag, 0, 0);
+    if (st) st->grid = (uint32_t)ceil(best); /* cells along the longest side, the last one partly used */
     goto done;
 nomem:
     r = cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory clustering %u vertices", m->nv);
