@@ -1254,6 +1254,7 @@ typedef struct lrun {
     uint32_t removed, done, end; /* end: the candidate the walk stopped at (to when it ran out) */
     double max_cost;
     uint32_t *deferred, ndeferred;
+    uint32_t refused;      /* candidates the checks refused (flip, link, limit): they stay cheap */
 } lrun;
 
 static void lean_run(lrun *R) {
@@ -1307,7 +1308,7 @@ static void lean_run(lrun *R) {
         PREFETCH(&L->pos[3 * (size_t)b]);
         /* the face the edge was listed from may have changed apex, not ends */
         fan *A = &fans[0], *B = &fans[1];
-        if (fan_get(L, a, A) > 64 || fan_get(L, b, B) > 64) continue; /* huge valence: leave it */
+        if (fan_get(L, a, A) > 64 || fan_get(L, b, B) > 64) { R->refused++; continue; } /* huge valence: leave it */
         for (uint32_t t = 0; t < A->n; t++) PREFETCH(&L->pos[3 * (size_t)A->nx[t]]); /* for the flip tests */
         for (uint32_t t = 0; t < B->n; t++) PREFETCH(&L->pos[3 * (size_t)B->nx[t]]);
         uint32_t c1 = NONE;
@@ -1319,12 +1320,12 @@ static void lean_run(lrun *R) {
         for (uint32_t t = 0; t < B->n && c2 == NONE && L->na; t++)
             if (B->nx[t] == a) c2 = B->c[t];
         lean_cost(L, a, b, c1, c2, p, &mean);
-        if (mean > L->limit) continue;
+        if (mean > L->limit) { R->refused++; continue; }
         amap mp;
         if (!lean_valid(L, a, b, p, &mp, A, B)) {
             uint32_t x = a; a = b; b = x;
             fan *X = A; A = B; B = X;
-            if (!lean_valid(L, a, b, p, &mp, A, B)) continue;
+            if (!lean_valid(L, a, b, p, &mp, A, B)) { R->refused++; continue; }
         }
         uint32_t gone = fan_count(A, b);
         lean_apply(L, a, b, p, &mp, A, B);
@@ -1378,8 +1379,8 @@ static void lean_sides(lean *L) {
  * each, free after the sort) hold the threads' deferred lists.  Adds the
  * faces removed to *removed, raises *max_cost; returns the collapses. */
 static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, uint32_t *tk, uint32_t *ti,
-                          uint32_t *removed, double *max_cost) {
-    lrun S = {L, NULL, 0, n, -1, goal, goal / 6, error_goal, 0, 0, 0, *max_cost, NULL, 0};
+                          uint32_t *removed, double *max_cost, uint32_t *refused) {
+    lrun S = {L, NULL, 0, n, -1, goal, goal / 6, error_goal, 0, 0, 0, *max_cost, NULL, 0, 0};
     pthread_t t;
     if (L->threads >= 2 && n >= 50000 && goal >= 64) {
         lrun R[2];
@@ -1410,6 +1411,7 @@ static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, 
 #endif
             S.removed = R[0].removed + R[1].removed;
             S.done = R[0].done + R[1].done;
+            S.refused = R[0].refused + R[1].refused;
             S.max_cost = R[0].max_cost > R[1].max_cost ? R[0].max_cost : R[1].max_cost;
             S.list = d;
             S.to = nd;
@@ -1422,6 +1424,7 @@ static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, 
     }
     lean_run(&S);
     *removed += S.removed;
+    *refused = S.refused;
     if (S.max_cost > *max_cost) *max_cost = S.max_cost;
     return S.done;
 }
@@ -1596,7 +1599,7 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
     uint32_t nf = L.nt, target = face_target(o, nf0);
     uint32_t cap = 3 * nf0 + 1, *key = L.key = keys, *id = L.id = keys + cap, *tk = id + cap, *ti = tk + cap;
     double max_cost = 0;
-    uint32_t passes = 0, collapses = 0;
+    uint32_t passes = 0, collapses = 0, refused = 0;
     while (nf > target && passes < 200) {
         passes++;
         L.pass = passes;
@@ -1611,14 +1614,18 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         uint32_t n = lean_price(&L, tk, ti);
         TMARK("price");
         if (!n) break;
-        uint32_t goal = nf - target, edge_goal = goal / 2;
+        /* Edges the checks refused last pass are mostly refused again
+         * (their price is kept while their ends are untouched): they do
+         * not count towards the goal, or near the end every pass would
+         * stop at the cheap refused ones after a handful of collapses. */
+        uint32_t goal = nf - target, edge_goal = goal / 2 + refused;
         /* Many cheap collapses are blocked by their neighbours' in the
          * same pass, so accept up to 1.5x the cost of the goal-th edge
          * before waiting for the next pass (meshoptimizer's rule). */
         float error_goal = FLT_MAX;
         if (edge_goal < n) memcpy(&error_goal, &key[edge_goal], sizeof error_goal);
         if (error_goal < FLT_MAX / 2) error_goal *= 1.5f;
-        uint32_t removed = 0, done = lean_pass(&L, n, goal, error_goal, tk, ti, &removed, &max_cost);
+        uint32_t removed = 0, done = lean_pass(&L, n, goal, error_goal, tk, ti, &removed, &max_cost, &refused);
         nf -= removed;
         collapses += done;
         TMARK("collapse");
