@@ -1454,8 +1454,9 @@ out:
  * no new degenerate faces, area and shape kept.  unite: SEL_CUT for a cut
  * and refill (95% of the area, 99% of the vertices within 1% of the
  * diagonal); SEL_UNION for a union (its surface on ref's, 99% of ref's
- * vertices near it or inside the solid); SEL_REFINE for an autorefined self-union, which drops
- * only what lies inside the solid (90% of the area, 99% of the vertices). */
+ * vertices near it or inside the solid); SEL_REFINE for an autorefined
+ * self-union, which drops only what lies inside the solid (90% of the
+ * area, 99% of the vertices). */
 enum { SEL_CUT, SEL_UNION, SEL_REFINE };
 static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_mesh *m, double diag, int unite) {
     cg_report r1;
