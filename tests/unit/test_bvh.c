@@ -458,8 +458,49 @@ static void test_inside(void) {
     cg_mesh_free(&m);
 }
 
+/* Box queries against brute force over the triangles' own boxes, on a
+ * sphere: random boxes of several sizes, inside, across and outside. */
+static void test_box_overlaps(void) {
+    cg_mesh m;
+    make_sphere(&m, 1.0f, 24, 32);
+    cg_error err = {0};
+    cg_bvh b;
+    REQUIRE(cg_bvh_build_mesh(&b, &m, NULL, &err) == CG_OK);
+    int wrong = 0, hits = 0;
+    for (int q = 0; q < 500; q++) {
+        float lo[3], hi[3];
+        double size = q % 3 == 0 ? 0.01 : q % 3 == 1 ? 0.2 : 1.0;
+        for (int k = 0; k < 3; k++) {
+            lo[k] = (float)(rnd() * 3 - 1.5);
+            hi[k] = (float)(lo[k] + size * rnd());
+        }
+        int want = 0;
+        for (uint32_t t = 0; t < m.nf && !want; t++) {
+            int ov = 1;
+            for (int k = 0; k < 3 && ov; k++) {
+                float a = m.pos[3 * m.corners[3 * t] + k], c = m.pos[3 * m.corners[3 * t + 1] + k],
+                      d = m.pos[3 * m.corners[3 * t + 2] + k];
+                ov = fminf(a, fminf(c, d)) <= hi[k] && fmaxf(a, fmaxf(c, d)) >= lo[k];
+            }
+            want = ov;
+        }
+        hits += want;
+        wrong += cg_bvh_box_overlaps(&b, lo, hi) != want;
+    }
+    CHECK_EQ(wrong, 0);
+    CHECK(hits > 20 && hits < 480);
+    cg_bvh b0;
+    REQUIRE(cg_bvh_build(&b0, NULL, 0, NULL, 0, NULL, &err) == CG_OK);
+    float lo[3] = {-9, -9, -9}, hi[3] = {9, 9, 9};
+    CHECK(!cg_bvh_box_overlaps(&b0, lo, hi));
+    cg_bvh_free(&b0);
+    cg_bvh_free(&b);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_triangle);
+    RUN(test_box_overlaps);
     RUN(test_inside);
     RUN(test_sphere_queries);
     RUN(test_overlap);
