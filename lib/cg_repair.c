@@ -1784,9 +1784,12 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             cg_mesh_init(&alt);
             uint32_t alt_removed = 0, alt_merged = 0;
             int mode1_dropped = 1;
-            /* more time for larger meshes: every round rebuilds the
-             * connectivity of the whole mesh */
-            double deadline = now_s() + (budget > 0 ? budget : CG_REPAIR_SELFINT_BUDGET) * (1 + m->nf / 250000.0);
+            /* more time for a large mesh with few pairs (a scan's local
+             * defects: every round rebuilds the connectivity of the whole
+             * mesh); not for assemblies crossing everywhere, which the
+             * cut does not fix anyway */
+            double scale = log->selfint_before < m->nf / 100 ? 1 + m->nf / 250000.0 : 1;
+            double deadline = now_s() + (budget > 0 ? budget : CG_REPAIR_SELFINT_BUDGET) * scale;
             cg_report r0;
             cg_report_options ro = {0};
             if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) { free(pl0.idx); goto fail; }
