@@ -557,40 +557,37 @@ static bool has_degenerate_face(const Mesh &c) {
     return false;
 }
 
-static EMesh to_exact(const Mesh &c) {
-    EMesh e;
-    std::vector<EMesh::Vertex_index> vm(c.number_of_vertices() + c.number_of_removed_vertices());
-    for (VI v : c.vertices()) {
-        const Point &p = c.point(v);
-        vm[v.idx()] = e.add_vertex(EK::Point_3(p.x(), p.y(), p.z()));
+// The same triangles under another kernel: exact for chained unions, and
+// back to doubles (then to floats by meshes_to_cg) once they are done; the
+// caller counts the pairs again, as rounding can leave slivers that touch.
+template <class To, class From>
+static To convert_mesh(const From &src) {
+    typedef typename To::Point P;
+    To dst;
+    std::vector<typename To::Vertex_index> vm(src.number_of_vertices() + src.number_of_removed_vertices());
+    for (typename From::Vertex_index v : src.vertices()) {
+        const typename From::Point &p = src.point(v);
+        vm[v.idx()] = dst.add_vertex(P(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
     }
-    for (FI f : c.faces()) {
-        std::array<EMesh::Vertex_index, 3> t;
+    for (typename From::Face_index f : src.faces()) {
+        std::array<typename To::Vertex_index, 3> t;
         int k = 0;
-        for (VI v : CGAL::vertices_around_face(c.halfedge(f), c))
+        for (typename From::Vertex_index v : CGAL::vertices_around_face(src.halfedge(f), src))
             if (k < 3) t[k++] = vm[v.idx()];
-        e.add_face(t[0], t[1], t[2]);
+        dst.add_face(t[0], t[1], t[2]);
     }
-    return e;
+    return dst;
 }
 
-// Rounded to doubles here and to floats by meshes_to_cg: the caller counts
-// the pairs again (rounding can leave slivers that touch).
-static Mesh to_inexact(const EMesh &e) {
-    Mesh c;
-    std::vector<VI> vm(e.number_of_vertices() + e.number_of_removed_vertices());
-    for (EMesh::Vertex_index v : e.vertices()) {
-        const EK::Point_3 &p = e.point(v);
-        vm[v.idx()] = c.add_vertex(Point(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())));
+// The union of two closed exact solids into out; false when CGAL refuses
+// it or the result is not closed (copies: corefinement changes its inputs).
+static bool exact_union(const EMesh &a, const EMesh &b, EMesh &out) {
+    EMesh a1 = a, b1 = b;
+    try {
+        return PMP::corefine_and_compute_union(a1, b1, out) && CGAL::is_closed(out);
+    } catch (...) {
+        return false;
     }
-    for (EMesh::Face_index f : e.faces()) {
-        std::array<VI, 3> t;
-        int k = 0;
-        for (EMesh::Vertex_index v : CGAL::vertices_around_face(e.halfedge(f), e))
-            if (k < 3) t[k++] = vm[v.idx()];
-        c.add_face(t[0], t[1], t[2]);
-    }
-    return c;
 }
 
 } // namespace
@@ -830,21 +827,15 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         // stays as it is.
         const auto t_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(UNION_BUDGET_S);
         for (Mesh *c : solid) {
-            EMesh ec = to_exact(*c);
+            EMesh ec = convert_mesh<EMesh>(*c);
             CGAL::Bbox_3 bc = PMP::bbox(*c);
             bool done = false;
             // Union with the first accumulated solid it overlaps (bounding
             // boxes); a separate solid starts its own.
             for (size_t i = 0; i < acc.size() && std::chrono::steady_clock::now() <= t_end; i++) {
                 if (!CGAL::do_overlap(acc_box[i], bc)) continue;
-                EMesh a1 = acc[i], c1 = ec, out;
-                bool ok = false;
-                try {
-                    ok = PMP::corefine_and_compute_union(a1, c1, out) && CGAL::is_closed(out);
-                } catch (...) {
-                    ok = false;
-                }
-                if (ok) {
+                EMesh out;
+                if (exact_union(acc[i], ec, out)) {
                     acc[i] = std::move(out);
                     acc_box[i] += bc;
                     n++;
@@ -864,15 +855,13 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
             for (size_t i = 0; i < acc.size() && !again; i++)
                 for (size_t j = i + 1; j < acc.size() && !again; j++) {
                     if (!CGAL::do_overlap(acc_box[i], acc_box[j]) || std::chrono::steady_clock::now() > t_end) continue;
-                    EMesh a1 = acc[i], b1 = acc[j], out;
-                    bool ok = false;
+                    EMesh out;
+                    bool touch = false;
                     try {
-                        ok = PMP::do_intersect(a1, b1) && PMP::corefine_and_compute_union(a1, b1, out) &&
-                             CGAL::is_closed(out);
+                        touch = PMP::do_intersect(acc[i], acc[j]);
                     } catch (...) {
-                        ok = false;
                     }
-                    if (!ok) continue;
+                    if (!touch || !exact_union(acc[i], acc[j], out)) continue;
                     acc[i] = std::move(out);
                     acc_box[i] += acc_box[j];
                     acc.erase(acc.begin() + j);
@@ -884,7 +873,7 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         step = "output";
         std::vector<Mesh> outm;
         outm.reserve(acc.size() + rest.size());
-        for (EMesh &a : acc) outm.push_back(to_inexact(a));
+        for (EMesh &a : acc) outm.push_back(convert_mesh<Mesh>(a));
         std::vector<Mesh *> all;
         for (Mesh &a : outm) all.push_back(&a);
         for (Mesh *c : rest) all.push_back(c);

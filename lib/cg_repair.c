@@ -1129,6 +1129,31 @@ static cg_result pair_cover(uint32_t nf, const cg_index_list *pl, uint8_t *mark,
     return CG_OK;
 }
 
+/* The triangles faces[0 .. n-1] of m as a mesh of their own, positions
+ * only, into sub (initialised by the caller); vertices through wid when
+ * given (welded ids), else m's own.  vmap: nv scratch. */
+static cg_result face_submesh(const cg_mesh *m, const uint32_t *faces, uint32_t n, const uint32_t *wid,
+                              uint32_t *vmap, cg_mesh *sub, cg_error *err) {
+    uint32_t nvs = 0;
+    for (uint32_t v = 0; v < m->nv; v++) vmap[v] = NONE;
+    for (uint32_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = m->corners[3 * (size_t)faces[i] + k];
+            if (wid) v = wid[v];
+            if (vmap[v] == NONE) vmap[v] = nvs++;
+        }
+    cg_result rc = cg_mesh_alloc(sub, nvs, 0, n, 3 * n, 0, err);
+    if (rc != CG_OK) return rc;
+    for (uint32_t v = 0; v < m->nv; v++)
+        if (vmap[v] != NONE) memcpy(sub->pos + 3 * (size_t)vmap[v], m->pos + 3 * (size_t)v, 3 * sizeof(float));
+    for (uint32_t i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) {
+            uint32_t v = m->corners[3 * (size_t)faces[i] + k];
+            sub->corners[3 * (size_t)i + k] = vmap[wid ? wid[v] : v];
+        }
+    return CG_OK;
+}
+
 /* A face by its corner positions, whatever its rotation. */
 static uint64_t face_key(const cg_mesh *m, uint32_t f) {
     uint64_t h[3];
@@ -1179,7 +1204,7 @@ static cg_result pairs_near_new(const cg_mesh *m, const cg_repair_options *o, co
     cg_bvh b;
     cg_result rc = CG_OK;
     uint32_t *tris = xmalloc(3 * ((size_t)nn + 1) * sizeof *tris), *cand = xmalloc(((size_t)m->nf + 1) * sizeof *cand);
-    uint32_t *vmap = xmalloc(((size_t)m->nv + 1) * sizeof *vmap), nc = 0, nvs = 0;
+    uint32_t *vmap = xmalloc(((size_t)m->nv + 1) * sizeof *vmap), nc = 0;
     cg_mesh sub;
     cg_mesh_init(&sub);
     if (!tris || !cand || !vmap) { rc = nomem(err, "self-intersections"); goto out; }
@@ -1196,17 +1221,7 @@ static cg_result pairs_near_new(const cg_mesh *m, const cg_repair_options *o, co
         if (cg_bvh_box_overlaps(&b, lo, hi)) cand[nc++] = f;
     }
     cg_bvh_free(&b);
-    for (uint32_t v = 0; v < m->nv; v++) vmap[v] = NONE;
-    for (uint32_t i = 0; i < nc; i++)
-        for (int k = 0; k < 3; k++) {
-            uint32_t v = m->corners[3 * (size_t)cand[i] + k];
-            if (vmap[v] == NONE) vmap[v] = nvs++;
-        }
-    if ((rc = cg_mesh_alloc(&sub, nvs, 0, nc, 3 * nc, 0, err)) != CG_OK) goto out;
-    for (uint32_t v = 0; v < m->nv; v++)
-        if (vmap[v] != NONE) memcpy(sub.pos + 3 * (size_t)vmap[v], m->pos + 3 * (size_t)v, 3 * sizeof(float));
-    for (uint32_t i = 0; i < nc; i++)
-        for (int k = 0; k < 3; k++) sub.corners[3 * (size_t)i + k] = vmap[m->corners[3 * (size_t)cand[i] + k]];
+    if ((rc = face_submesh(m, cand, nc, NULL, vmap, &sub, err)) != CG_OK) goto out;
     cg_error serr = {0};
     if (o->selfint->pairs(&sub, pl, &serr) != CG_OK) {
         free(pl->idx);
@@ -1355,22 +1370,11 @@ static cg_result selfint_unite(work *w, const cg_repair_options *o, const cg_ind
         uint32_t a = pl->idx[2 * i], c = pl->idx[2 * i + 1];
         if (a < m->nf && c < m->nf && (any_pair || comp[a] != comp[c])) sel[comp[a]] = sel[comp[c]] = 1;
     }
-    uint32_t ns = 0, nvs = 0;
-    for (uint32_t v = 0; v < m->nv; v++) vmap[v] = NONE;
+    uint32_t ns = 0;
     for (uint32_t f = 0; f < m->nf; f++)
-        if (sel[comp[f]]) {
-            sf[ns++] = f;
-            for (int k = 0; k < 3; k++) {
-                uint32_t v = w->wid[m->corners[3 * (size_t)f + k]];
-                if (vmap[v] == NONE) vmap[v] = nvs++;
-            }
-        }
+        if (sel[comp[f]]) sf[ns++] = f;
     if (!ns) goto out;
-    if ((rc = cg_mesh_alloc(&sub, nvs, 0, ns, 3 * ns, 0, err)) != CG_OK) goto out;
-    for (uint32_t v = 0; v < m->nv; v++)
-        if (vmap[v] != NONE) memcpy(sub.pos + 3 * (size_t)vmap[v], m->pos + 3 * (size_t)v, 3 * sizeof(float));
-    for (uint32_t i = 0; i < ns; i++)
-        for (int k = 0; k < 3; k++) sub.corners[3 * (size_t)i + k] = vmap[w->wid[m->corners[3 * (size_t)sf[i] + k]]];
+    if ((rc = face_submesh(m, sf, ns, w->wid, vmap, &sub, err)) != CG_OK) goto out;
     cg_error uerr = {0};
     if (hook(&sub, merged, &uerr) != CG_OK || !*merged) { *merged = 0; goto out; }
     /* the replaced faces, for carrying attributes over */
