@@ -115,6 +115,22 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err);
  * CG_ERR_TOPOLOGY when the mesh does not build as a manifold. */
 cg_result cg_cgal_autorefine_components(cg_mesh *m, uint32_t *refined, cg_error *err);
 
+/* The union of the closed components of a manifold triangle mesh, by
+ * winding numbers: the closed, non-degenerate components (each turned
+ * outward first) are cut along every intersection with one another and
+ * with themselves, exactly (an arrangement: coplanar overlaps and three
+ * triangles through one point included), and the faces with a positive
+ * winding number on one side and none on the other are kept, facing out.
+ * Shells that interpenetrate, fold through themselves or touch along faces
+ * become the boundary of their union.  Open components are kept as they
+ * are.  Positions only (attributes and labels are dropped; the caller
+ * carries them over).  Intersection points are exact until they are
+ * rounded to floats at the end: the caller must count the pairs again.
+ * *united = 1 when m was replaced, 0 when it was left untouched (nothing
+ * closed, or a winding number that no ray could find).
+ * CG_ERR_TOPOLOGY when the mesh does not build as a manifold. */
+cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -127,7 +127,7 @@ static cg_result si_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err)
     return cg_cgal_self_intersections(m, 0, &n, pairs, err);
 }
 static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cgal_union_components,
-                                          cg_cgal_autorefine_components};
+                                          cg_cgal_winding_union};
 #endif
 
 /* ---- reporting ------------------------------------------------------------- */

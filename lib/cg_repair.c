@@ -542,6 +542,7 @@ static cg_result fix_degenerate(work *w, cg_repair_log *log, cg_error *err) {
     for (int pass = 0; pass < 12; pass++) {
         uint32_t nrep = 0, nzero = 0;
         for (uint32_t f = 0; f < m->nf; f++) {
+            if (w->dead[f]) continue;   /* counted when it died */
             int d = is_degenerate(w, f, thr);
             if (d == 2) { w->dead[f] = 1; nrep++; }
             else if (d == 1) nzero++;
@@ -1454,6 +1455,28 @@ out:
     return rc;
 }
 
+/* After a union: the whole cleanup once more, on the mesh the union (and
+ * any cut since) left: its welds close the cracks that splitting touching
+ * edges leaves.  No outward turn (a union's voids face in) and no collapse
+ * of thin faces (the slivers of the intersection curves, rounded from
+ * exact points: collapsing them moves vertices through their neighbours). */
+static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *logp, uint64_t give_up_at,
+                             double budget, cg_error *err);
+static cg_result cleanup_again(work *w, const cg_repair_options *o, cg_error *err) {
+    cg_repair_options so = *o;
+    so.no_selfint = 1;
+    so.no_outward = 1;
+    so.no_report = 1;
+    so.keep_largest = 0;
+    so.no_degenerate = 1;
+    cg_repair_log sl;
+    cg_result rc = repair_once(w->m, &so, &sl, 0, 0, err);
+    cg_repair_log_free(&sl);
+    if (rc == CG_OK) rc = refresh_wid(w, err);
+    if (rc == CG_OK) rc = reset_dead(w, err);
+    return rc;
+}
+
 /* Is m at least as good as ref: closed / manifold / oriented where ref was,
  * no new degenerate faces, area and shape kept.  unite: SEL_CUT for a cut
  * and refill (95% of the area, 99% of the vertices within 1% of the
@@ -1467,9 +1490,13 @@ static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_m
     cg_report_options ro = {0};
     cg_error e2 = {0};
     if (cg_report_compute(m, &ro, &r1, &e2) != CG_OK) return 0;
-    double keep = unite == SEL_UNION ? 0.5 : unite == SEL_REFINE ? 0.9 : 0.95;
+    double keep = unite == SEL_UNION ? 0 : unite == SEL_REFINE ? 0.9 : 0.95;
+    /* a union keeps the slivers of its intersection curves: only faces with
+     * repeated positions count against it */
+    uint32_t degen0 = unite == SEL_CUT ? r0->degenerate_faces : r0->repeated_index_faces;
+    uint32_t degen1 = unite == SEL_CUT ? r1.degenerate_faces : r1.repeated_index_faces;
     int ok = !((r0->closed && !r1.closed) || (r0->manifold && !r1.manifold) || (r0->oriented && !r1.oriented) ||
-               r1.area < keep * r0->area || r1.degenerate_faces > r0->degenerate_faces ||
+               r1.area < keep * r0->area || degen1 > degen0 ||
                (r0->volume > 0 && r1.volume <= 0));
     if (unite == SEL_UNION) {
         cg_report_free(&r1);
@@ -1804,24 +1831,38 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                  * self-union of the components in pairs (it keeps all of
                  * the surface that bounds the solid, and takes shells that
                  * cross themselves, but drops the attributes' seams) */
-                for (int mode = o->selfint->unite ? 0 : 1; mode <= 3 && !local_done; mode++) {
+                static const int order[] = {3, 0, 1, 2};
+                for (int oi = 0; oi < 4 && !local_done; oi++) {
+                    int mode = order[oi];
                     cg_index_list pl = {0};
                     uint64_t left = UINT64_MAX;
                     uint32_t nrm = 0, merged = 0;
                     int dropped = 0;
+                    if (mode == 0 && !o->selfint->unite) continue;
                     if (mode == 2 && !mode1_dropped) continue; /* the same cut as mode 1 */
-                    if (mode == 3 && !o->selfint->refine) break;
+                    if (mode == 3 && !o->selfint->refine) continue;
                     if (now_s() > deadline) break;
                     if (pl0.idx && (pl.idx = xmalloc(2 * (size_t)pl0.n * sizeof *pl.idx)) != NULL) {
                         pl.n = pl0.n;
                         memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
                         if (mode == 3) {
                             rc = selfint_unite(&w, o, &pl, 1, &merged, err);
-                            if (rc == CG_OK && merged) {
+                            /* Rounding the exact union to floats leaves slivers and
+                             * edges where shells touch, which the cleanup splits:
+                             * the few pairs that makes are cut out, and the cut's
+                             * cracks welded shut by the cleanup again. */
+                            for (int round = 0; rc == CG_OK && merged && round < 3; round++) {
+                                rc = cleanup_again(&w, o, err);
                                 free(pl.idx);
                                 pl.idx = NULL;
                                 pl.n = 0;
-                                if (o->selfint->pairs(m, &pl, &serr) == CG_OK) left = pl.n;
+                                left = UINT64_MAX;
+                                if (rc == CG_OK && o->selfint->pairs(m, &pl, &serr) == CG_OK) left = pl.n;
+                                if (rc != CG_OK || left == 0 || left == UINT64_MAX || round == 2) break;
+                                uint32_t n2 = 0;
+                                rc = selfint_local(&w, o, 0, &pl, &left, &n2, &dropped, deadline, 0, err);
+                                nrm += n2;
+                                if (left == UINT64_MAX) break;
                             }
                             if (rc == CG_OK && left == 0) local_merged = merged;
                         } else if (mode == 0) {
@@ -1870,7 +1911,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                          * is still the right solid.  Kept as the fallback
                          * when it invents nothing (its surface lies on the
                          * input's) and no cut keeps the shape. */
-                        if (mode == 0 && merged && left == 0 && !alt.nf && selfint_result_ok(&keep, &r0, m, w.diag, SEL_UNION)) {
+                        if ((mode == 0 || mode == 3) && merged && left == 0 && !alt.nf && selfint_result_ok(&keep, &r0, m, w.diag, SEL_UNION)) {
                             cg_mesh_move(&alt, m);
                             alt_removed = nrm;
                             alt_merged = merged;
