@@ -1851,18 +1851,40 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                              * edges where shells touch, which the cleanup splits:
                              * the few pairs that makes are cut out, and the cut's
                              * cracks welded shut by the cleanup again. */
-                            for (int round = 0; rc == CG_OK && merged && round < 3; round++) {
+                            for (int round = 0; rc == CG_OK && merged && round < 4; round++) {
                                 rc = cleanup_again(&w, o, err);
                                 free(pl.idx);
                                 pl.idx = NULL;
                                 pl.n = 0;
                                 left = UINT64_MAX;
                                 if (rc == CG_OK && o->selfint->pairs(m, &pl, &serr) == CG_OK) left = pl.n;
-                                if (rc != CG_OK || left == 0 || left == UINT64_MAX || round == 2) break;
+                                if (rc != CG_OK || left == 0 || left == UINT64_MAX || round == 3) break;
+                                /* a cut first (the pairs are few and small), with time
+                                 * of its own (the union may have used the budget);
+                                 * where it fails, the union again: the split sheets
+                                 * that cross are united rather than cut */
+                                cg_mesh pre;
+                                cg_mesh_init(&pre);
+                                if ((rc = cg_mesh_copy(&pre, m, err)) != CG_OK) break;
                                 uint32_t n2 = 0;
-                                rc = selfint_local(&w, o, 0, &pl, &left, &n2, &dropped, deadline, 0, err);
-                                nrm += n2;
-                                if (left == UINT64_MAX) break;
+                                rc = selfint_local(&w, o, 0, &pl, &left, &n2, &dropped, fmax(deadline, now_s() + 5), 0, err);
+                                if (rc == CG_OK && left == 0) {
+                                    nrm += n2;
+                                    cg_mesh_free(&pre);
+                                    continue;
+                                }
+                                cg_mesh_free(m);
+                                cg_mesh_move(m, &pre);
+                                if (rc == CG_OK) rc = refresh_wid(&w, err);
+                                if (rc == CG_OK) rc = reset_dead(&w, err);
+                                free(pl.idx);
+                                pl.idx = NULL;
+                                pl.n = 0;
+                                left = UINT64_MAX;
+                                if (rc == CG_OK && o->selfint->pairs(m, &pl, &serr) != CG_OK) break;
+                                uint32_t m2 = 0;
+                                if (rc == CG_OK) rc = selfint_unite(&w, o, &pl, 1, &m2, err);
+                                if (!m2) break;
                             }
                             if (rc == CG_OK && left == 0) local_merged = merged;
                         } else if (mode == 0) {

@@ -28,9 +28,12 @@ the input's vertices within 1% of the result or inside it (a correct union
 of interpenetrating shells drops the parts inside the solid, such as a
 handle's end inside a pot), and >= 50% of the result's area within 1% of
 the input (so a hull that swallows the input does not pass); and the area
-rule by: the result's area >= 90% of the input's area that does not lie
-inside the result (area samples of the input farther than 1% from the
-result and inside it are left out).  Every other rule is the same.  In the table "s:" marks a failure that passes it.
+rule by a coverage: >= 90% of the input's area that does not lie inside the
+result (area samples farther than 1% from it and inside it are left out)
+lies within 1% of it, again only for a result with >= 50% of its area on
+the input.  (Comparing area totals would count coincident sheets twice,
+such as a liquid filling a mug or two CSG operands sharing a face: the
+result has them once.)  Every other rule is the same.  In the table "s:" marks a failure that passes it.
 Failure codes in the table: noout (no output / unreadable), exit=N (tool
 failed and wrote nothing), timeout, open, nm, orient, inward, si, area,
 shape, noconv (admesh: cg-convert could not make an STL of the
@@ -201,10 +204,17 @@ class Judge:
             fails.append("shape")
         # the solid-aware variant (see the module comment): input vertices
         # inside the result count as kept
+        # inside the result count as kept, and the input's surface that is
+        # not inside it must lie on it (a coverage, so that coincident
+        # sheets, such as a liquid filling a mug, are not counted twice);
+        # both only for a result that lies mostly on the input
         hidden = d.get("area_fraction_a_inside") if d else None
-        solid_area = "area" not in fails or (hidden is not None and area >= 0.9 * inp_area * (1 - hidden))
-        solid_ok = not [f for f in fails if f not in ("shape", "area")] and solid_area and (
-            "shape" not in fails or (kept is not None and kept >= 0.99 and on_input is not None and on_input >= 0.5))
+        covered = d.get("area_fraction_a_within") if d else None
+        on_surface = on_input is not None and on_input >= 0.5
+        solid_area = "area" not in fails or (on_surface and hidden is not None and covered is not None and
+                                             hidden < 1 and covered >= 0.9 * (1 - hidden))
+        solid_shape = "shape" not in fails or (on_surface and kept is not None and kept >= 0.99)
+        solid_ok = not [f for f in fails if f not in ("shape", "area")] and solid_area and solid_shape
         det = {"area_ratio": (area / inp_area) if (area is not None and inp_area) else None,
                "within": frac, "kept": kept, "area_on_input": on_input, "solid_ok": solid_ok,
                "hausdorff_rel": d.get("hausdorff_rel") if d else None,
