@@ -64,7 +64,7 @@ typedef CGAL::Surface_mesh<EK::Point_3> EMesh;
 
 static const uint32_t NONE = UINT32_MAX;
 static const double UNION_BUDGET_S = 4.0;
-static const int CG_UNION_ROUNDS = 4;   // cg_cgal_winding_union, see there   // cg_cgal_union_components, see there
+static const int CG_UNION_ROUNDS = 4;   // cg_cgal_winding_union, see there
 
 namespace {
 
@@ -1228,91 +1228,6 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         cg_result rc = meshes_to_cg(all, m, err);
         if (rc != CG_OK) return rc;
         if (merged) *merged = n;
-        return CG_OK;
-    } catch (const std::exception &e) {
-        return fail(err, step, e);
-    } catch (...) {
-        return cg_error_set(err, CG_ERR_INVALID, "cgal: %s failed", step);
-    }
-}
-
-cg_result cg_cgal_autorefine_components(cg_mesh *m, uint32_t *refined, cg_error *err) {
-    if (refined) *refined = 0;
-    if (!m) return cg_error_set(err, CG_ERR_INVALID, "cgal: autorefine_and_remove_self_intersections: no mesh");
-    const char *step = "conversion";
-    try {
-        Mesh sm;
-        if (!manifold_mesh(m, sm))
-            return cg_error_set(err, CG_ERR_TOPOLOGY,
-                                "cgal: autorefine_and_remove_self_intersections: input is not a manifold");
-        step = "PMP::split_connected_components";
-        std::vector<Mesh> cc;
-        PMP::split_connected_components(sm, cc);
-        // The closed components, each outward, make one solid (corefinement
-        // needs no degenerate triangle); open ones are left as they are.
-        Mesh solid;
-        std::vector<Mesh *> rest;
-        uint32_t nsolid = 0;
-        for (Mesh &c : cc) {
-            if (CGAL::is_closed(c) && !has_degenerate_face(c)) {
-                if (!PMP::is_outward_oriented(c)) PMP::reverse_face_orientations(c);
-                solid.join(c);
-                nsolid++;
-            } else {
-                rest.push_back(&c);
-            }
-        }
-        if (!nsolid) return CG_OK;
-        step = "PMP::experimental::autorefine_and_remove_self_intersections";
-        // Returns false when some intersection could not be resolved (then
-        // the mesh may be half done): only a complete, closed result counts.
-        // On inputs it cannot handle (three triangles through one point,
-        // coplanar overlaps) it throws (Triple_intersection_exception, or an
-        // assertion in debug builds): m is left untouched then too.
-        // Those configurations (contacts exactly through a vertex or an
-        // edge) are broken by moving every vertex by at most 1e-6 of the
-        // diagonal, deterministically (a hash of its index): one retry,
-        // when the first try took less than a second (on assemblies of a
-        // hundred shells each try costs seconds, for a union that loses too
-        // much surface to be kept).
-        bool ok = false;
-        const Mesh solid0 = solid;
-        const auto t0 = std::chrono::steady_clock::now();
-        for (int attempt = 0; attempt < 2 && !ok; attempt++) {
-            if (attempt == 1 && std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(1.0)) break;
-            bool thrown = false;
-            if (attempt == 1) {
-                solid = solid0;
-                CGAL::Bbox_3 bb = PMP::bbox(solid);
-                double d = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
-                                     CGAL::square(bb.zmax() - bb.zmin()));
-                for (VI v : solid.vertices()) {
-                    const Point &p = solid.point(v);
-                    double q[3];
-                    for (int k = 0; k < 3; k++) {
-                        uint32_t h = (uint32_t)v.idx() * 2654435761u + (uint32_t)k * 0x9E3779B9u;
-                        h ^= h >> 15; h *= 0x2C1B3C6Du; h ^= h >> 12;
-                        q[k] = (double)(float)(p[k] + 1e-6 * d * ((double)h / 4294967295.0 * 2 - 1));
-                    }
-                    solid.point(v) = Point(q[0], q[1], q[2]);
-                }
-            }
-            try {
-                ok = PMP::experimental::autorefine_and_remove_self_intersections(solid);
-            } catch (const std::bad_alloc &) {
-                throw;
-            } catch (...) {
-                ok = false;
-                thrown = true;
-            }
-            if (!thrown) break;   // a clean "not all fixed" is not a degeneracy
-        }
-        if (!ok || !CGAL::is_closed(solid) || solid.number_of_faces() == 0) return CG_OK;
-        step = "output";
-        rest.insert(rest.begin(), &solid);
-        cg_result rc = meshes_to_cg(rest, m, err);
-        if (rc != CG_OK) return rc;
-        if (refined) *refined = 1;
         return CG_OK;
     } catch (const std::exception &e) {
         return fail(err, step, e);

@@ -53,9 +53,8 @@ cg_result cg_cgal_self_intersections(const cg_mesh *m, uint64_t max_pairs, uint6
 
 /* Resolve self-intersections in place with CGAL's experimental
  * remove_self_intersections (it cuts out the intersecting region and refills
- * it by smoothing or hole filling).  (Autorefinement, which keeps the
- * surface and removes only what lies inside, is cg_cgal_autorefine_components
- * below: CGAL 5.5 has it as PMP::experimental.)  Two tries, keeping the genus then
+ * it by smoothing or hole filling).  (A union, which keeps the surface and
+ * removes only what lies inside, is cg_cgal_winding_union below.)  Two tries, keeping the genus then
  * not; holes a try leaves in a closed mesh are filled.  A try is kept only if
  * it leaves fewer pairs, keeps 90% of the area and neither opens a closed
  * mesh nor breaks a manifold one: otherwise the mesh is left untouched (so
@@ -94,26 +93,6 @@ cg_result cg_cgal_repair_pipeline(cg_mesh *m, cg_error *err);
  * caller carries them over).  *merged (may be NULL) = unions made.
  * CG_ERR_TOPOLOGY when the mesh does not build as a manifold. */
 cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err);
-
-/* Self-union of the closed components of a manifold triangle mesh with
- * CGAL 5.5's PMP::experimental::autorefine_and_remove_self_intersections:
- * the closed, non-degenerate components (each turned outward first) are
- * refined along every intersection curve, the patches that lie inside the
- * solid are removed and the rest stitched, so shells that interpenetrate
- * or fold through themselves become the boundary of their union.  Unlike
- * cg_cgal_union_components it also takes shells that intersect themselves.
- * When CGAL throws on a configuration it cannot handle (three triangles
- * through one point, contacts exactly along an edge), it is retried once
- * with every vertex of those shells moved by at most 1e-6 of the diagonal
- * (when the first try took less than a second).
- * All or nothing: when CGAL cannot fix every intersection (it returns
- * false, or throws again) or the result is not closed, m is left
- * untouched and *refined = 0; else *refined = 1.  Open components are kept
- * as they are.  Positions only (attributes and labels are dropped; the
- * caller carries them over).  Intersection points are computed exactly but
- * stored as floats: the caller must count the pairs again.
- * CG_ERR_TOPOLOGY when the mesh does not build as a manifold. */
-cg_result cg_cgal_autorefine_components(cg_mesh *m, uint32_t *refined, cg_error *err);
 
 /* The union of the closed components of a manifold triangle mesh, by
  * winding numbers: the closed, non-degenerate components (each turned

@@ -1348,7 +1348,7 @@ static cg_result selfint_local(work *w, const cg_repair_options *o, int drop_com
 
 /* Replace the components that intersect another component by their union
  * (opt->selfint->unite), or, with any_pair, the components in any pair
- * (itself included) by their autorefined self-union (opt->selfint->refine).
+ * (itself included) by the boundary of their union (opt->selfint->refine).
  * Attributes of the new vertices and labels of the new faces come from the
  * nearest point of the faces they replace. */
 static cg_result selfint_unite(work *w, const cg_repair_options *o, const cg_index_list *pl, int any_pair,
@@ -1478,12 +1478,12 @@ static cg_result cleanup_again(work *w, const cg_repair_options *o, cg_error *er
 }
 
 /* Is m at least as good as ref: closed / manifold / oriented where ref was,
- * no new degenerate faces, area and shape kept.  unite: SEL_CUT for a cut
- * and refill (95% of the area, 99% of the vertices within 1% of the
- * diagonal); SEL_UNION for a union (its surface on ref's, 99% of ref's
- * vertices near it or inside the solid); SEL_REFINE for an autorefined
- * self-union, which drops only what lies inside the solid (90% of the
- * area, 99% of the vertices). */
+ * no new degenerate faces (for a union: none with repeated positions; it
+ * keeps the slivers of its intersection curves), area and shape kept.
+ * unite: SEL_CUT for a cut and refill (95% of the area, 99% of the vertices
+ * within 1% of the diagonal); SEL_UNION for a union (its surface on ref's,
+ * 99% of ref's vertices near it or inside the solid); SEL_REFINE for a
+ * union that also keeps the shape (90% of the area, 99% of the vertices). */
 enum { SEL_CUT, SEL_UNION, SEL_REFINE };
 static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_mesh *m, double diag, int unite) {
     cg_report r1;
@@ -1825,12 +1825,13 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             cg_report_options ro = {0};
             if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) { free(pl0.idx); goto fail; }
             if (cg_report_compute(&keep, &ro, &r0, &serr) == CG_OK) {
-                /* mode 0: union of the overlapping components, then cut
-                 * and refill; 1: drop components stuck into larger ones,
-                 * then cut; 2: cut and refill only; 3: autorefined
-                 * self-union of the components in pairs (it keeps all of
-                 * the surface that bounds the solid, and takes shells that
-                 * cross themselves, but drops the attributes' seams) */
+                /* 3 (first): the union by winding numbers of the
+                 * components in pairs (it keeps all of the surface that
+                 * bounds the solid, and takes shells that cross
+                 * themselves, but drops the attributes' seams); 0: union
+                 * of the overlapping components, then cut and refill; 1:
+                 * drop components stuck into larger ones, then cut; 2: cut
+                 * and refill only */
                 static const int order[] = {3, 0, 1, 2};
                 for (int oi = 0; oi < 4 && !local_done; oi++) {
                     int mode = order[oi];
@@ -2004,7 +2005,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             if (reverted == 2) snprintf(note, sizeof note, " (resolver failed: %.70s)", serr.msg);
             else snprintf(note, sizeof note, "%s", reverted == 1 ? " (resolution made the mesh worse: reverted)"
                                              : !local_done ? ""
-                                             : local_refined ? " (autorefined: the parts inside the solid removed)"
+                                             : local_refined ? " (united: the parts inside the solid removed)"
                                              : local_merged ? (local_removed ? " (components united, cut out and refilled)" : " (components united)")
                                              : local_removed ? " (cut out and refilled)" : "");
             snprintf(log->step[CG_STEP_SELFINT].detail, sizeof log->step[0].detail,

@@ -30,23 +30,24 @@
  *   fill          cg_fill_holes (or opt->fill_hook) on holes of at most
  *                 max_hole_edges edges
  *   selfint       opt->selfint hooks (the CGAL bridge): count; then, with
- *                 the pairs hook, three tries, the first clean one kept:
- *                 (0) cut out the faces of pairs within a shell and refill
- *                 (cg_fill_holes), unite the overlapping shells (unite
- *                 hook), cut and refill what is left; (1) drop components
- *                 stuck into larger ones, then cut; (2) cut only; (3) the
- *                 autorefined self-union of the shells in pairs (refine
- *                 hook: CGAL's autorefine_and_remove_self_intersections;
- *                 kept with 90% of the area and 99% of the vertices within
- *                 1% of the diagonal, as the benchmark asks).  A cut
- *                 is a greedy cover of the pairs, then all their faces,
- *                 then growing vertex rings; at most 7 rounds, a tenth of
- *                 the faces and 10 s.  Clean = no pair left, closed /
- *                 manifold / oriented where it was, 95% of the area and
- *                 99% of the vertices within 1% of the diagonal kept (a
- *                 union, which drops the shells' inner parts: its surface
- *                 on the input's and 90% of the vertices).  Else resolve
- *                 (meshes up to 100k faces and 1000 pairs)
+ *                 the pairs hook, these tries, the first clean one kept:
+ *                 (3) the union of the shells in pairs by winding numbers
+ *                 (refine hook: cg_cgal_winding_union, exact), cleaned up
+ *                 again, the few pairs rounding it to floats leaves cut
+ *                 out or united again; (0) cut out the faces of pairs
+ *                 within a shell and refill (cg_fill_holes), unite the
+ *                 overlapping shells (unite hook), cut and refill what is
+ *                 left; (1) drop components stuck into larger ones, then
+ *                 cut; (2) cut only.  A cut is a greedy cover of the
+ *                 pairs, then all their faces, then growing vertex rings;
+ *                 at most 7 rounds, a tenth of the faces and 10 s.  Clean
+ *                 = no pair left, closed / manifold / oriented where it
+ *                 was, 95% of the area (a union: 90%) and 99% of the
+ *                 vertices within 1% of the diagonal kept.  When none is
+ *                 clean, a union is kept if its surface lies on the
+ *                 input's and 99% of the input's vertices are near it or
+ *                 inside it (a union drops the shells' inner parts).  Else
+ *                 resolve (meshes up to 100k faces and 1000 pairs)
  * Topology is judged on positions welded when exactly equal, as cg_report
  * does; attributes follow the vertices, so uvs/normals/colours, groups and
  * materials survive on every kept face.  The output is all triangles.
@@ -67,7 +68,7 @@ extern "C" {
 typedef struct cg_selfint_hooks {
     /* count intersecting face pairs of a triangle mesh */
     cg_result (*count)(const cg_mesh *m, uint64_t *pairs, cg_error *err);
-    /* resolve them in place (removal / autorefinement); pairs_after = what is left */
+    /* resolve them in place (removal); pairs_after = what is left */
     cg_result (*resolve)(cg_mesh *m, uint64_t *pairs_after, cg_error *err);
     /* optional: the intersecting face pairs (pairs->idx holds 2*pairs->n
      * face indices, malloc'ed, the caller frees).  When given, cg_repair
@@ -81,11 +82,10 @@ typedef struct cg_selfint_hooks {
      * their union, in place, positions only (*merged = unions made).  Tried
      * first on the components involved in intersecting pairs. */
     cg_result (*unite)(cg_mesh *m, uint32_t *merged, cg_error *err);
-    /* optional: replace the closed components of a manifold mesh by their
-     * autorefined self-union (all intersection curves refined, the parts
-     * inside the solid removed), in place, positions only; all or nothing
-     * (*refined = 0: m untouched).  Tried last, on the components in any
-     * pair, when no cut keeps the shape. */
+    /* optional: replace the closed components of a manifold mesh by the
+     * boundary of their union, self-crossings resolved, in place, positions
+     * only; all or nothing (*refined = 0: m untouched).  Tried first, on
+     * the components in any pair. */
     cg_result (*refine)(cg_mesh *m, uint32_t *refined, cg_error *err);
 } cg_selfint_hooks;
 

@@ -435,79 +435,118 @@ static int load_cleaned(const char *rel, cg_mesh *m) {
     return 1;
 }
 
-/* Autorefinement: the two overlapping balls become their union (one closed
- * shell, no pair left, volume between the larger ball and the sum); the
- * Spider (legs stuck through the body: 18 closed shells, hundreds of
- * pairs) becomes one valid solid that keeps its outer surface, every input
- * vertex off that surface being inside it; regr01 (three triangles through
- * one point) cannot be autorefined and comes back untouched. */
-static void test_autorefine(void) {
+/* Boxes, as a closed outward triangle mesh each: lo[b], hi[b] for b < n. */
+static void make_boxes(cg_mesh *m, const double (*lo)[3], const double (*hi)[3], int n) {
+    static const int quad[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     cg_error err = {0};
-    uint32_t refined = 7;
-    cg_mesh balls;
-    double va, vb;
-    if (load_balls(&balls, &va, &vb, 0)) {
-        int64_t before = count_si(&balls);
-        CHECK(cg_cgal_autorefine_components(&balls, &refined, &err) == CG_OK);
-        if (before > 0) {
-            CHECK_EQ(refined, 1);
-            check_ball_union(&balls, va, vb);
+    cg_mesh_init(m);
+    REQUIRE(cg_mesh_alloc(m, 8 * (uint32_t)n, 0, 12 * (uint32_t)n, 36 * (uint32_t)n, 0, &err) == CG_OK);
+    for (int b = 0; b < n; b++) {
+        for (int v = 0; v < 8; v++) {
+            float *p = m->pos + 3 * (size_t)(8 * b + v);
+            p[0] = (float)(v & 4 ? hi[b][0] : lo[b][0]);
+            p[1] = (float)(v & 2 ? hi[b][1] : lo[b][1]);
+            p[2] = (float)(v & 1 ? hi[b][2] : lo[b][2]);
         }
-        cg_mesh_free(&balls);
+        for (int q = 0; q < 6; q++) {
+            uint32_t *c = m->corners + 36 * (size_t)b + 6 * q, o = 8 * (uint32_t)b;
+            c[0] = o + quad[q][0]; c[1] = o + quad[q][1]; c[2] = o + quad[q][2];
+            c[3] = o + quad[q][0]; c[4] = o + quad[q][2]; c[5] = o + quad[q][3];
+        }
     }
+}
 
-    cg_mesh orig, m;
-    if (load("broken/assimp_Spider_binary.stl", &orig)) {
-        if (load_cleaned("broken/assimp_Spider_binary.stl", &m)) {
+/* A union by winding numbers that must be exact: closed, manifold,
+ * outward, free of pairs, with the given volume and area. */
+static void check_exact_union(cg_mesh *m, double volume, double area, const char *what) {
+    cg_error err = {0};
+    uint32_t united = 0;
+    CHECK(cg_cgal_winding_union(m, &united, &err) == CG_OK);
+    CHECK_EQ(united, 1);
+    CHECK_EQ(count_si(m), 0);
+    cg_report r;
+    cg_report_options ro = {0};
+    if (cg_report_compute(m, &ro, &r, &err) != CG_OK) { t_fail++; return; }
+    CHECK(r.closed && r.manifold && r.oriented);
+    CHECK_EQ(r.components, 1);
+    if (fabs(r.volume - volume) > 1e-5 || fabs(r.area - area) > 1e-5) {
+        fprintf(stderr, "   %s: volume %.6f (want %.6f), area %.6f (want %.6f)\n", what, r.volume, volume, r.area, area);
+        t_fail++;
+    }
+    cg_report_free(&r);
+}
+
+/* The union by winding numbers (an exact arrangement), with exact volumes
+ * and areas: two boxes that overlap, two that share part of a face (the
+ * shared part goes), a box pierced by two bars that cross each other
+ * inside it; the two overlapping balls; then the Spider (legs through the
+ * body, 18 shells) and regr01 (coplanar overlaps and triple points, which
+ * CGAL 5.5's autorefinement refuses), whose unions come back closed. */
+static void test_winding_union(void) {
+    cg_mesh m;
+    static const double lo1[2][3] = {{0, 0, 0}, {0.5, 0.5, 0.5}}, hi1[2][3] = {{1, 1, 1}, {1.5, 1.5, 1.5}};
+    make_boxes(&m, lo1, hi1, 2);
+    check_exact_union(&m, 2 - 0.125, 2 * 6 - 6 * 0.25, "overlapping boxes");
+    cg_mesh_free(&m);
+    static const double lo2[2][3] = {{0, 0, 0}, {1, 0.25, 0}}, hi2[2][3] = {{1, 1, 1}, {2, 1.25, 1}};
+    make_boxes(&m, lo2, hi2, 2);
+    check_exact_union(&m, 2, 12 - 2 * 0.75, "boxes sharing part of a face");
+    cg_mesh_free(&m);
+    static const double lo3[3][3] = {{0, 0, 0}, {-0.5, 0.25, 0.25}, {0.25, -0.5, 0.25}},
+                        hi3[3][3] = {{1, 1, 1}, {1.5, 0.75, 0.75}, {0.75, 1.5, 0.75}};
+    make_boxes(&m, lo3, hi3, 3);
+    /* box 2 and 3 stick out by 0.5 on both sides, cross-section 0.5 x 0.5;
+     * they cross each other inside box 1 only */
+    check_exact_union(&m, 1 + 4 * 0.5 * 0.25, 6 + 4 * (0.5 * 4 * 0.5 + 0.25) - 4 * 0.25, "three boxes");
+    cg_mesh_free(&m);
+
+    cg_error err = {0};
+    uint32_t united = 7;
+    double va, vb;
+    if (load_balls(&m, &va, &vb, 0)) {
+        CHECK(cg_cgal_winding_union(&m, &united, &err) == CG_OK);
+        CHECK_EQ(united, 1);
+        check_ball_union(&m, va, vb);
+        cg_mesh_free(&m);
+    }
+    const char *assets[] = {"broken/assimp_Spider_binary.stl", "broken/assimp_regr01.obj"};
+    for (int a = 0; a < 2; a++) {
+        cg_mesh orig;
+        if (!load(assets[a], &orig)) continue;
+        if (load_cleaned(assets[a], &m)) {
             double t0 = now();
             int64_t before = count_si(&m);
             CHECK(before > 100);
-            CHECK(cg_cgal_autorefine_components(&m, &refined, &err) == CG_OK);
-            CHECK_EQ(refined, 1);
-            CHECK_EQ(count_si(&m), 0);
+            CHECK(cg_cgal_winding_union(&m, &united, &err) == CG_OK);
+            CHECK_EQ(united, 1);
+            int64_t after = count_si(&m);
             cg_report r;
             cg_report_options ro = {0};
             if (cg_report_compute(&m, &ro, &r, &err) == CG_OK) {
-                CHECK(r.closed && r.manifold && r.oriented && r.volume > 0);
-                CHECK_EQ(r.nonmanifold_vertices, 0);
-                cg_report r0;
-                if (cg_report_compute(&orig, &ro, &r0, &err) == CG_OK) {
-                    /* the parts inside the body go: about 9% of the area */
-                    CHECK(r.area > 0.85 * r0.area && r.area < r0.area);
-                    CHECK(r.volume > 0.9 * r0.volume);
-                    cg_report_free(&r0);
-                }
+                /* no open edge (edges where shells touch carry four faces:
+                 * the caller's cleanup splits them) */
+                CHECK_EQ(r.boundary_edges, 0);
+                CHECK_EQ(r.orientation_conflicts, 0);
+                CHECK(r.volume > 0);
                 cg_report_free(&r);
             }
             double d = diag_of(&orig);
-            /* every result vertex is on the input's surface (float rounding
-             * of the intersection points aside), 90% of the input's are on
-             * the result's (the rest were inside the body) */
-            double on = frac_within(&m, &orig, 1e-3 * d), kept = frac_within(&orig, &m, 0.01 * d);
+            /* every result vertex on the input's surface (the rounding of
+             * the intersection points aside); every input vertex near the
+             * result or inside it */
+            double on = frac_within(&m, &orig, 1e-3 * d), kept = 0;
             CHECK(on > 0.99);
-            CHECK(kept > 0.9);
-            fprintf(stderr, "   spider: %lld pairs, autorefined in %.2f s; %.4f of its vertices on the input, "
-                    "%.4f of the input's near it\n", (long long)before, now() - t0, on, kept);
-            CHECK(now() - t0 < 5.0);
+            CHECK(cg_distance_fraction_kept(&orig, &m, 0.01 * d, &kept, &err) == CG_OK && kept >= 0.99);
+            /* what rounding to floats leaves is for the caller's cleanup */
+            CHECK(after < before / 20);
+            fprintf(stderr, "   %s: %lld pairs, united in %.2f s, %lld left after rounding; %.4f of its vertices "
+                    "on the input, %.4f of the input's near or inside it\n",
+                    assets[a], (long long)before, now() - t0, (long long)after, on, kept);
             cg_mesh_free(&m);
         }
         cg_mesh_free(&orig);
     }
-
-    if (load_cleaned("broken/assimp_regr01.obj", &m)) {
-        uint32_t nv = m.nv, nf = m.nf;
-        int64_t before = count_si(&m);
-        CHECK(cg_cgal_autorefine_components(&m, &refined, &err) == CG_OK);
-        if (!refined) {
-            CHECK_EQ(m.nv, nv);
-            CHECK_EQ(m.nf, nf);
-            CHECK_EQ(count_si(&m), before);
-        } else {
-            CHECK_EQ(count_si(&m), 0);
-        }
-        cg_mesh_free(&m);
-    }
-    CHECK(cg_cgal_autorefine_components(NULL, &refined, &err) == CG_ERR_INVALID);
+    CHECK(cg_cgal_winding_union(NULL, &united, &err) == CG_ERR_INVALID);
 }
 
 static cg_result h_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
@@ -532,10 +571,10 @@ static void test_repair_shallow_overlap(void) {
     int64_t before = count_si(&m);
     CHECK(before > 0);
     /* all hooks, as cg-repair has them; then without the union, so the
-     * autorefinement (or a cut) has to do it */
+     * union by winding numbers (or a cut) has to do it */
     for (int run = 0; run < 2; run++) {
         cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs,
-                              run == 0 ? cg_cgal_union_components : NULL, cg_cgal_autorefine_components};
+                              run == 0 ? cg_cgal_union_components : NULL, cg_cgal_winding_union};
         cg_repair_options ro;
         memset(&ro, 0, sizeof ro);
         ro.selfint = &h;
@@ -574,7 +613,7 @@ static int repair_asset(const char *rel, cg_mesh *m, cg_mesh *orig, cg_repair_lo
         }
     }
     cg_selfint_hooks h = {h_count, cg_cgal_resolve_self_intersections, h_pairs, cg_cgal_union_components,
-                          cg_cgal_autorefine_components};
+                          cg_cgal_winding_union};
     cg_repair_options ro;
     memset(&ro, 0, sizeof ro);
     ro.selfint = &h;
@@ -605,6 +644,32 @@ static void test_repair_chained_union(void) {
     cg_repair_log_free(&lg);
     cg_mesh_free(&orig);
     cg_mesh_free(&m);
+}
+
+/* Assemblies whose shells cross themselves and each other (regr01:
+ * coplanar overlaps and triple points, 3094 pairs; the SHREC truck: 59
+ * parts, 3828 pairs after its holes are filled): the union by winding
+ * numbers, its rounding cleaned up, makes one valid solid.  regr01 keeps
+ * its shape outright; of the truck, what the union drops lies inside it. */
+static void test_repair_winding_union(void) {
+    const char *assets[] = {"broken/assimp_regr01.obj", "broken/igl_truck.obj"};
+    for (int a = 0; a < 2; a++) {
+        cg_mesh m, orig;
+        cg_repair_log lg;
+        cg_error err = {0};
+        if (!repair_asset(assets[a], &m, &orig, &lg)) continue;
+        CHECK(lg.selfint_before > 1000);
+        CHECK_EQ(lg.selfint_after, 0);
+        CHECK_EQ(count_si(&m), 0);
+        CHECK(lg.after.closed && lg.after.manifold && lg.after.oriented && lg.after.volume > 0);
+        double d = diag_of(&orig), kept = 0;
+        CHECK(cg_distance_fraction_kept(&orig, &m, 0.01 * d, &kept, &err) == CG_OK);
+        CHECK(kept >= 0.99);
+        if (a == 0) CHECK(frac_within(&orig, &m, 0.01 * d) >= 0.99);
+        cg_repair_log_free(&lg);
+        cg_mesh_free(&orig);
+        cg_mesh_free(&m);
+    }
 }
 
 /* Cut and refill on the beetle (hundreds of pairs within its shells):
@@ -643,6 +708,7 @@ int main(void) {
     RUN(test_repair_flat_strip);
     RUN(test_repair_cut_rounds);
     RUN(test_repair_chained_union);
+    RUN(test_repair_winding_union);
     RUN(test_counts);
     RUN(test_pairs_list);
     RUN(test_resolve_camel);
@@ -650,7 +716,7 @@ int main(void) {
     RUN(test_attributes);
     RUN(test_pipeline);
     RUN(test_union);
-    RUN(test_autorefine);
+    RUN(test_winding_union);
     RUN(test_repair_shallow_overlap);
     RUN(test_horse_timing);
     return TEST_RESULT();
