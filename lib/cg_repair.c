@@ -22,6 +22,9 @@
 #define CG_REPAIR_RESOLVE_MAX_FACES 100000u
 #define CG_REPAIR_RESOLVE_MAX_PAIRS 1000u
 #define CG_REPAIR_SELFINT_BUDGET 10.0 /* seconds for the cut-and-refill tries */
+/* The exact arrangement costs about 0.2 ms per pair (cycloidal's 53657
+ * pairs: 10 s): beyond this many the union is not tried. */
+#define CG_REPAIR_UNION_MAX_PAIRS 150000u
 
 static double now_s(void) {
     struct timespec ts;
@@ -1832,7 +1835,11 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                  * of the overlapping components, then cut and refill; 1:
                  * drop components stuck into larger ones, then cut; 2: cut
                  * and refill only */
-                static const int order[] = {3, 0, 1, 2};
+                /* the union first, except for a scan's few local defects
+                 * (the same test as for the larger budget), where a cut is
+                 * cheaper than a union of the whole surface */
+                static const int union_first[] = {3, 0, 1, 2}, cut_first[] = {0, 1, 2, 3};
+                const int *order = scale > 1 ? cut_first : union_first;
                 for (int oi = 0; oi < 4 && !local_done; oi++) {
                     int mode = order[oi];
                     cg_index_list pl = {0};
@@ -1841,7 +1848,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                     int dropped = 0;
                     if (mode == 0 && !o->selfint->unite) continue;
                     if (mode == 2 && !mode1_dropped) continue; /* the same cut as mode 1 */
-                    if (mode == 3 && !o->selfint->refine) continue;
+                    if (mode == 3 && (!o->selfint->refine || pl0.n > CG_REPAIR_UNION_MAX_PAIRS)) continue;
                     if (now_s() > deadline) break;
                     if (pl0.idx && (pl.idx = xmalloc(2 * (size_t)pl0.n * sizeof *pl.idx)) != NULL) {
                         pl.n = pl0.n;
