@@ -705,19 +705,46 @@ static void cut_triangle(Arrangement &ar, const std::array<uint32_t, 3> &t, cons
     }
 }
 
-typedef CGAL::AABB_triangle_primitive<EK, std::vector<ET>::const_iterator> Tri_primitive;
-typedef CGAL::AABB_tree<CGAL::AABB_traits<EK, Tri_primitive>> Tri_tree;
+// The input's triangles in doubles (they are floats: exact) for finding
+// candidates fast; every test that decides is exact.
+typedef CGAL::AABB_triangle_primitive<K, std::vector<K::Triangle_3>::const_iterator> Tri_primitive;
+typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Tri_primitive>> Tri_tree;
 
-// Winding numbers of the soup just behind and just in front of face (i, j,
-// k) at its centroid; false when no ray of the few tried avoids every edge
-// and vertex.
-static bool patch_winding(const Tri_tree &tree, const EP &i, const EP &j, const EP &k, int &back, int &front) {
+// Winding numbers of the soup (T exact, TK the same in doubles, tree over
+// TK) just behind and just in front of face (i, j, k) at its centroid p.
+// The triangles through p (those of p's own plane that contain it) make
+// the jump between the two sides.  A ray from p counts the others it
+// crosses; it is cast from p rounded to doubles, so each candidate is
+// tested again from p exactly, and a ray whose tests disagree, or that
+// grazes an edge or a vertex, is replaced by another (near an edge of a
+// closed surface the rounded ray meets the neighbour the exact one misses,
+// so a disagreement is always seen).  false when no ray of the few tried
+// is clean.
+static bool patch_winding(const Tri_tree &tree, const std::vector<ET> &T, const std::vector<K::Triangle_3> &TK,
+                          const EP &i, const EP &j, const EP &k, int &back, int &front) {
     static const int dirs[][3] = {{7919, 104729, 1299709}, {-3571, 2741, 9973}, {15485863, -7727, 3001},
                                   {-611953, -86243, 1033}, {4099, 611, -239}, {-7, 101, -1009},
                                   {32452843, 49979687, -50331653}, {3, -5, 7}};
     const EP p = CGAL::centroid(i, j, k);
     const EK::Vector_3 n = CGAL::normal(i, j, k);
+    const K::Point_3 pk(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
     std::vector<Tri_tree::Primitive_id> hits;
+    // the jump: triangles of p's plane that contain it
+    CGAL::Bbox_3 pb = pk.bbox();
+    double eps = 1e-9 * (1 + std::max({std::fabs(pk.x()), std::fabs(pk.y()), std::fabs(pk.z())}));
+    pb = CGAL::Bbox_3(pb.xmin() - eps, pb.ymin() - eps, pb.zmin() - eps, pb.xmax() + eps, pb.ymax() + eps, pb.zmax() + eps);
+    tree.all_intersected_primitives(pb, std::back_inserter(hits));
+    int jump = 0;
+    std::vector<uint32_t> through;
+    for (const auto &h : hits) {
+        const ET &t = T[h - TK.begin()];
+        if (CGAL::orientation(t[0], t[1], t[2], p) != CGAL::COPLANAR || !t.has_on(p)) continue;
+        const EK::Vector_3 nt = CGAL::normal(t[0], t[1], t[2]);
+        if (CGAL::cross_product(nt, n) != CGAL::NULL_VECTOR) return false;   // another plane through p
+        jump += CGAL::sign(nt * n) == CGAL::POSITIVE ? 1 : -1;
+        through.push_back((uint32_t)(h - TK.begin()));
+    }
+    std::sort(through.begin(), through.end());
     for (const auto &dv : dirs) {
         EK::Vector_3 d(dv[0], dv[1], dv[2]);
         CGAL::Sign s = CGAL::sign(d * n);
@@ -725,23 +752,30 @@ static bool patch_winding(const Tri_tree &tree, const EP &i, const EP &j, const 
         if (s == CGAL::NEGATIVE) d = -d;
         const EP q = p + d;
         hits.clear();
-        tree.all_intersected_primitives(EK::Ray_3(p, d), std::back_inserter(hits));
-        int w = 0, jump = 0;
+        tree.all_intersected_primitives(K::Ray_3(pk, K::Vector_3(s == CGAL::NEGATIVE ? -dv[0] : dv[0],
+                                                              s == CGAL::NEGATIVE ? -dv[1] : dv[1],
+                                                              s == CGAL::NEGATIVE ? -dv[2] : dv[2])),
+                                        std::back_inserter(hits));
+        int w = 0;
         bool ok = true;
         for (const auto &h : hits) {
-            const EP &a = h->vertex(0), &b = h->vertex(1), &c = h->vertex(2);
+            uint32_t ti = (uint32_t)(h - TK.begin());
+            if (std::binary_search(through.begin(), through.end(), ti)) continue;
+            const ET &t = T[ti];
+            const EP &a = t[0], &b = t[1], &c = t[2];
+            CGAL::Orientation side = CGAL::orientation(a, b, c, p);
+            CGAL::Orientation o1 = CGAL::orientation(p, q, a, b), o2 = CGAL::orientation(p, q, b, c),
+                              o3 = CGAL::orientation(p, q, c, a);
             const EK::Vector_3 nt = CGAL::normal(a, b, c);
-            if (CGAL::orientation(a, b, c, p) == CGAL::COPLANAR) {
-                // p is inside every triangle of its own plane that the ray meets
-                // (the arrangement cut along their boundaries); any other plane
-                // through p is a grazing contact
-                if (CGAL::cross_product(nt, n) != CGAL::NULL_VECTOR) { ok = false; break; }
-                jump += CGAL::sign(nt * n) == CGAL::POSITIVE ? 1 : -1;
-                continue;
+            CGAL::Sign dn = CGAL::sign(d * nt);
+            // a clean crossing: the line through the interior, p off the
+            // plane, the plane ahead of p
+            if (side == CGAL::COPLANAR || o1 == CGAL::COPLANAR || o2 == CGAL::COPLANAR || o3 == CGAL::COPLANAR ||
+                o1 != o2 || o2 != o3 || dn == CGAL::ZERO || (side == CGAL::POSITIVE) == (dn == CGAL::POSITIVE)) {
+                ok = false;
+                break;
             }
-            if (CGAL::orientation(p, q, a, b) == CGAL::COPLANAR || CGAL::orientation(p, q, b, c) == CGAL::COPLANAR ||
-                CGAL::orientation(p, q, c, a) == CGAL::COPLANAR) { ok = false; break; }
-            w += CGAL::sign(d * nt) == CGAL::POSITIVE ? 1 : -1;
+            w += dn == CGAL::POSITIVE ? 1 : -1;
         }
         if (!ok) continue;
         front = w;
@@ -827,14 +861,16 @@ static bool winding_union(const std::vector<Point> &P, const std::vector<std::ar
         double area = CGAL::to_double(CGAL::cross_product(b - a, c - a).squared_length());
         if (area > rep_area[r]) { rep_area[r] = area; rep[r] = (uint32_t)f; }
     }
-    Tri_tree tree(ET_of.begin(), ET_of.end());
+    std::vector<K::Triangle_3> TK(T.size());
+    for (size_t t = 0; t < T.size(); t++) TK[t] = K::Triangle_3(P[T[t][0]], P[T[t][1]], P[T[t][2]]);
+    Tri_tree tree(TK.begin(), TK.end());
     tree.build();
     std::vector<int> wb(nf, 0), wf(nf, 0);
     for (size_t r = 0; r < nf; r++) {
         if (rep[r] == UINT32_MAX) continue;
         st.patches++;
         const auto &F = ar.F[rep[r]];
-        if (!patch_winding(tree, ar.P[F[0]], ar.P[F[1]], ar.P[F[2]], wb[r], wf[r])) return false;
+        if (!patch_winding(tree, ET_of, TK, ar.P[F[0]], ar.P[F[1]], ar.P[F[2]], wb[r], wf[r])) return false;
     }
     // the boundary of the union, each location once
     std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> keys;
