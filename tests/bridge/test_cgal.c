@@ -478,8 +478,8 @@ static void check_exact_union(cg_mesh *m, double volume, double area, const char
 
 /* The union by winding numbers (an exact arrangement), with exact volumes
  * and areas: two boxes that overlap, two that share part of a face (the
- * shared part goes), a box pierced by two bars that cross each other
- * inside it; the two overlapping balls; then the Spider (legs through the
+ * shared part goes), two of the same height (their tops overlap in one
+ * plane), a box pierced by two bars that cross each other inside it; the two overlapping balls; then the Spider (legs through the
  * body, 18 shells) and regr01 (coplanar overlaps and triple points, which
  * CGAL 5.5's autorefinement refuses), whose unions come back closed. */
 static void test_winding_union(void) {
@@ -491,6 +491,12 @@ static void test_winding_union(void) {
     static const double lo2[2][3] = {{0, 0, 0}, {1, 0.25, 0}}, hi2[2][3] = {{1, 1, 1}, {2, 1.25, 1}};
     make_boxes(&m, lo2, hi2, 2);
     check_exact_union(&m, 2, 12 - 2 * 0.75, "boxes sharing part of a face");
+    cg_mesh_free(&m);
+    /* the same height: the top and bottom faces overlap in their plane,
+     * facing the same way (covered once in the union) */
+    static const double lo4[2][3] = {{0, 0, 0}, {0.5, 0.5, 0}}, hi4[2][3] = {{1, 1, 1}, {1.5, 1.5, 1}};
+    make_boxes(&m, lo4, hi4, 2);
+    check_exact_union(&m, 2 - 0.25, 2 * 1.75 + 6, "flush boxes");
     cg_mesh_free(&m);
     static const double lo3[3][3] = {{0, 0, 0}, {-0.5, 0.25, 0.25}, {0.25, -0.5, 0.25}},
                         hi3[3][3] = {{1, 1, 1}, {1.5, 0.75, 0.75}, {0.75, 1.5, 0.75}};
