@@ -91,6 +91,16 @@ if "$BIN/cg-check" --json --self-intersections "$B/cgal_cube-shuffled.off" 2>/de
   "$R" "$MB/igl_cow.off" -o "$T/cow.ply" 2>"$T/err"
   "$BIN/cg-check" --json --self-intersections "$T/cow.ply" >"$T/c.json"
   check "cow: no self-intersections" [ "$(json "$T/c.json" "j['self_intersections'], j['closed']")" = "0 True" ]
+  # three cylinders crossing through one point, in one file: one solid
+  C=$DATA/csg
+  if [ -f "$C/igl_xcylinder.obj" ]; then
+    awk 'FNR == 1 { base = nv } /^v / { nv++; print; next }
+         /^f / { printf "f"; for (i = 2; i <= NF; i++) { split($i, a, "/"); printf " %d", a[1] + base } print "" }' \
+      "$C/igl_xcylinder.obj" "$C/igl_ycylinder.obj" "$C/igl_zcylinder.obj" >"$T/cyl3.obj"
+    expect_exit 0 "$R" --closed "$T/cyl3.obj" -o "$T/cyl3.ply"
+    "$BIN/cg-check" --json --self-intersections "$T/cyl3.ply" >"$T/c.json"
+    check "three cylinders: one clean solid" [ "$(json "$T/c.json" "j['self_intersections'], j['closed'], j['manifold'], j['components'], j['volume'] > 0")" = "0 True True 1 True" ]
+  fi
 fi
 
 # concurrent runs under xargs -P2 never collide
