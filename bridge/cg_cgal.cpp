@@ -670,10 +670,15 @@ struct Vertex_id {
     uint32_t id = UINT32_MAX;   // arrangement vertex; none for a crossing of two constraints
 };
 
-// Triangle t = (a, b, c) of the arrangement's vertices, cut along its
-// constraints, appended to ar.F in t's orientation.
+// Triangles of one plane (mem: indices into T; two or more when they
+// overlap in it), cut along their edges and constraints in one
+// triangulation, so that where they overlap they get the same faces (then
+// merged as duplicates): each face goes to every member that contains it,
+// in that member's orientation.
 template <class PT>
-static void cut_triangle(Arrangement &ar, const std::array<uint32_t, 3> &t, const Constraints &cs) {
+static void cut_plane(Arrangement &ar, const std::vector<uint32_t> &mem, const std::vector<std::array<uint32_t, 3>> &T,
+                      const std::map<uint32_t, Constraints> &cons, const std::vector<ET> &ET_of,
+                      const std::vector<Point> &P) {
     typedef CGAL::Triangulation_vertex_base_with_info_2<Vertex_id, PT> Vb;
     typedef CGAL::Constrained_triangulation_face_base_2<PT> Fb;
     typedef CGAL::Triangulation_data_structure_2<Vb, Fb> Tds;
@@ -688,11 +693,19 @@ static void cut_triangle(Arrangement &ar, const std::array<uint32_t, 3> &t, cons
         vh.emplace(i, v);
         return v;
     };
-    for (int k = 0; k < 3; k++) ins(t[k]);
-    for (int k = 0; k < 3; k++) cdt.insert_constraint(ins(t[k]), ins(t[(k + 1) % 3]));
-    for (uint32_t i : cs.pts) ins(i);
-    for (auto &e : cs.segs) cdt.insert_constraint(ins(e.first), ins(e.second));
-    bool flip = PT().orientation_2_object()(ar.P[t[0]], ar.P[t[1]], ar.P[t[2]]) == CGAL::RIGHT_TURN;
+    std::vector<bool> flip(mem.size());
+    std::vector<CGAL::Bbox_3> box(mem.size());
+    for (size_t m = 0; m < mem.size(); m++) {
+        const std::array<uint32_t, 3> &t = T[mem[m]];
+        for (int k = 0; k < 3; k++) cdt.insert_constraint(ins(t[k]), ins(t[(k + 1) % 3]));
+        auto it = cons.find(mem[m]);
+        if (it != cons.end()) {
+            for (uint32_t i : it->second.pts) ins(i);
+            for (auto &e : it->second.segs) cdt.insert_constraint(ins(e.first), ins(e.second));
+        }
+        flip[m] = PT().orientation_2_object()(ar.P[t[0]], ar.P[t[1]], ar.P[t[2]]) == CGAL::RIGHT_TURN;
+        box[m] = P[t[0]].bbox() + P[t[1]].bbox() + P[t[2]].bbox();
+    }
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
         uint32_t q[3];
         for (int k = 0; k < 3; k++) {
@@ -700,8 +713,15 @@ static void cut_triangle(Arrangement &ar, const std::array<uint32_t, 3> &t, cons
             if (vi.id == UINT32_MAX) vi.id = ar.id(f->vertex(k)->point());
             q[k] = vi.id;
         }
-        if (flip) std::swap(q[1], q[2]);
-        ar.F.push_back({q[0], q[1], q[2]});
+        // one triangle: its triangulation covers it and nothing else
+        bool one = mem.size() == 1;
+        EP c = one ? EP() : CGAL::centroid(ar.P[q[0]], ar.P[q[1]], ar.P[q[2]]);
+        CGAL::Bbox_3 cb = one ? CGAL::Bbox_3() : c.bbox();
+        for (size_t m = 0; m < mem.size(); m++) {
+            if (!one && (!CGAL::do_overlap(cb, box[m]) || !ET_of[mem[m]].has_on(c))) continue;
+            if (flip[m]) ar.F.push_back({q[0], q[2], q[1]});
+            else ar.F.push_back({q[0], q[1], q[2]});
+        }
     }
 }
 
@@ -811,20 +831,36 @@ static bool winding_union(const std::vector<Point> &P, const std::vector<std::ar
     std::map<uint32_t, Constraints> cons;
     for (auto &pr : pairs) add_intersection(ar, ET_of[pr.first], ET_of[pr.second], cons[pr.first], cons[pr.second]);
     st.cut = (uint32_t)cons.size();
+    // triangles that overlap in one plane are cut together
+    std::vector<uint32_t> grp(T.size());
+    for (size_t t = 0; t < T.size(); t++) grp[t] = (uint32_t)t;
+    auto gfind = [&](uint32_t x) {
+        while (grp[x] != x) x = grp[x] = grp[grp[x]];
+        return x;
+    };
+    for (auto &pr : pairs) {
+        const std::array<uint32_t, 3> &a = T[pr.first], &b = T[pr.second];
+        bool coplanar = true;
+        for (int k = 0; k < 3 && coplanar; k++)
+            coplanar = CGAL::orientation(P[a[0]], P[a[1]], P[a[2]], P[b[k]]) == CGAL::COPLANAR;
+        if (!coplanar) continue;
+        uint32_t x = gfind(pr.first), y = gfind(pr.second);
+        if (x != y) grp[std::max(x, y)] = std::min(x, y);
+    }
+    std::map<uint32_t, std::vector<uint32_t>> members;
+    for (auto &c : cons) members[gfind(c.first)].push_back(c.first);
     // the arrangement's faces
-    for (size_t t = 0; t < T.size(); t++) {
-        auto it = cons.find((uint32_t)t);
-        if (it == cons.end()) {
-            ar.F.push_back(T[t]);
-            continue;
-        }
-        const Point &pa = P[T[t][0]], &pb = P[T[t][1]], &pc = P[T[t][2]];
+    for (size_t t = 0; t < T.size(); t++)
+        if (!cons.count((uint32_t)t)) ar.F.push_back(T[t]);
+    for (auto &g : members) {
+        const std::array<uint32_t, 3> &t = T[g.second[0]];
+        const Point &pa = P[t[0]], &pb = P[t[1]], &pc = P[t[2]];
         K::Vector_3 n = CGAL::cross_product(pb - pa, pc - pa);
         double ax[3] = {std::fabs(n.x()), std::fabs(n.y()), std::fabs(n.z())};
         int drop = ax[0] >= ax[1] && ax[0] >= ax[2] ? 0 : ax[1] >= ax[2] ? 1 : 2;
-        if (drop == 0) cut_triangle<CGAL::Projection_traits_yz_3<EK>>(ar, T[t], it->second);
-        else if (drop == 1) cut_triangle<CGAL::Projection_traits_xz_3<EK>>(ar, T[t], it->second);
-        else cut_triangle<CGAL::Projection_traits_xy_3<EK>>(ar, T[t], it->second);
+        if (drop == 0) cut_plane<CGAL::Projection_traits_yz_3<EK>>(ar, g.second, T, cons, ET_of, P);
+        else if (drop == 1) cut_plane<CGAL::Projection_traits_xz_3<EK>>(ar, g.second, T, cons, ET_of, P);
+        else cut_plane<CGAL::Projection_traits_xy_3<EK>>(ar, g.second, T, cons, ET_of, P);
     }
     cons.clear();
     // patches: faces joined across edges of exactly two faces, oriented alike
