@@ -1480,6 +1480,56 @@ static cg_result cleanup_again(work *w, const cg_repair_options *o, cg_error *er
     return rc;
 }
 
+/* The union by winding numbers of the components in pl's pairs, then up
+ * to three rounds of: the cleanup again (rounding the exact union to floats
+ * leaves slivers and edges where shells touch, which it splits), a count,
+ * and a cut of the few pairs that leaves (with time of its own: the union
+ * may have used the budget) or, where the cut fails, the union again (split
+ * sheets that cross are united rather than cut).  *left = pairs left
+ * (UINT64_MAX: not known); *merged = 0 when no union was made; *removed +=
+ * the faces the cuts removed.  pl is replaced by the last count. */
+static cg_result unite_rounds(work *w, const cg_repair_options *o, cg_index_list *pl, double deadline,
+                              uint64_t *left, uint32_t *merged, uint32_t *removed, cg_error *err) {
+    cg_mesh *m = w->m;
+    cg_error serr = {0};
+    *left = UINT64_MAX;
+    cg_result rc = selfint_unite(w, o, pl, 1, merged, err);
+    for (int round = 0; rc == CG_OK && *merged && round < 4; round++) {
+        if ((rc = cleanup_again(w, o, err)) != CG_OK) break;
+        free(pl->idx);
+        pl->idx = NULL;
+        pl->n = 0;
+        *left = UINT64_MAX;
+        if (o->selfint->pairs(m, pl, &serr) != CG_OK) break;
+        *left = pl->n;
+        if (*left == 0 || round == 3) break;
+        cg_mesh pre;
+        cg_mesh_init(&pre);
+        if ((rc = cg_mesh_copy(&pre, m, err)) != CG_OK) break;
+        uint32_t n = 0;
+        int dropped = 0;
+        rc = selfint_local(w, o, 0, pl, left, &n, &dropped, fmax(deadline, now_s() + 5), 0, err);
+        if (rc == CG_OK && *left == 0) {
+            *removed += n;
+            cg_mesh_free(&pre);
+            continue;
+        }
+        cg_mesh_free(m);
+        cg_mesh_move(m, &pre);
+        if (rc == CG_OK) rc = refresh_wid(w, err);
+        if (rc == CG_OK) rc = reset_dead(w, err);
+        free(pl->idx);
+        pl->idx = NULL;
+        pl->n = 0;
+        *left = UINT64_MAX;
+        if (rc != CG_OK || o->selfint->pairs(m, pl, &serr) != CG_OK) break;
+        uint32_t again = 0;
+        rc = selfint_unite(w, o, pl, 1, &again, err);
+        if (!again) break;
+    }
+    return rc;
+}
+
 /* Is m at least as good as ref: closed / manifold / oriented where ref was,
  * no new degenerate faces (for a union: none with repeated positions; it
  * keeps the slivers of its intersection curves), area and shape kept.
@@ -1828,16 +1878,15 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
             cg_report_options ro = {0};
             if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) { free(pl0.idx); goto fail; }
             if (cg_report_compute(&keep, &ro, &r0, &serr) == CG_OK) {
-                /* 3 (first): the union by winding numbers of the
-                 * components in pairs (it keeps all of the surface that
-                 * bounds the solid, and takes shells that cross
-                 * themselves, but drops the attributes' seams); 0: union
-                 * of the overlapping components, then cut and refill; 1:
-                 * drop components stuck into larger ones, then cut; 2: cut
-                 * and refill only */
-                /* the union first, except for a scan's few local defects
-                 * (the same test as for the larger budget), where a cut is
-                 * cheaper than a union of the whole surface */
+                /* 3: the union by winding numbers of the components in
+                 * pairs (it keeps all of the surface that bounds the solid,
+                 * and takes shells that cross themselves, but drops the
+                 * attributes' seams); 0: union of the overlapping
+                 * components, then cut and refill; 1: drop components
+                 * stuck into larger ones, then cut; 2: cut and refill
+                 * only.  The union first, except for a scan's few local
+                 * defects (the same test as for the larger budget), where
+                 * a cut is cheaper than a union of the whole surface. */
                 static const int union_first[] = {3, 0, 1, 2}, cut_first[] = {0, 1, 2, 3};
                 const int *order = scale > 1 ? cut_first : union_first;
                 for (int oi = 0; oi < 4 && !local_done; oi++) {
@@ -1854,46 +1903,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                         pl.n = pl0.n;
                         memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
                         if (mode == 3) {
-                            rc = selfint_unite(&w, o, &pl, 1, &merged, err);
-                            /* Rounding the exact union to floats leaves slivers and
-                             * edges where shells touch, which the cleanup splits:
-                             * the few pairs that makes are cut out, and the cut's
-                             * cracks welded shut by the cleanup again. */
-                            for (int round = 0; rc == CG_OK && merged && round < 4; round++) {
-                                rc = cleanup_again(&w, o, err);
-                                free(pl.idx);
-                                pl.idx = NULL;
-                                pl.n = 0;
-                                left = UINT64_MAX;
-                                if (rc == CG_OK && o->selfint->pairs(m, &pl, &serr) == CG_OK) left = pl.n;
-                                if (rc != CG_OK || left == 0 || left == UINT64_MAX || round == 3) break;
-                                /* a cut first (the pairs are few and small), with time
-                                 * of its own (the union may have used the budget);
-                                 * where it fails, the union again: the split sheets
-                                 * that cross are united rather than cut */
-                                cg_mesh pre;
-                                cg_mesh_init(&pre);
-                                if ((rc = cg_mesh_copy(&pre, m, err)) != CG_OK) break;
-                                uint32_t n2 = 0;
-                                rc = selfint_local(&w, o, 0, &pl, &left, &n2, &dropped, fmax(deadline, now_s() + 5), 0, err);
-                                if (rc == CG_OK && left == 0) {
-                                    nrm += n2;
-                                    cg_mesh_free(&pre);
-                                    continue;
-                                }
-                                cg_mesh_free(m);
-                                cg_mesh_move(m, &pre);
-                                if (rc == CG_OK) rc = refresh_wid(&w, err);
-                                if (rc == CG_OK) rc = reset_dead(&w, err);
-                                free(pl.idx);
-                                pl.idx = NULL;
-                                pl.n = 0;
-                                left = UINT64_MAX;
-                                if (rc == CG_OK && o->selfint->pairs(m, &pl, &serr) != CG_OK) break;
-                                uint32_t m2 = 0;
-                                if (rc == CG_OK) rc = selfint_unite(&w, o, &pl, 1, &m2, err);
-                                if (!m2) break;
-                            }
+                            rc = unite_rounds(&w, o, &pl, deadline, &left, &merged, &nrm, err);
                             if (rc == CG_OK && left == 0) local_merged = merged;
                         } else if (mode == 0) {
                             /* shells that intersect themselves first, then
