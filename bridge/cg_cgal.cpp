@@ -64,7 +64,7 @@ typedef CGAL::Surface_mesh<EK::Point_3> EMesh;
 
 static const uint32_t NONE = UINT32_MAX;
 static const double UNION_BUDGET_S = 4.0;
-static const int CG_UNION_ROUNDS = 4;   // cg_cgal_winding_union, see there
+static const int UNION_ROUNDS = 4;       // cg_cgal_winding_union, see there
 
 namespace {
 
@@ -536,9 +536,11 @@ static bool manifold_mesh(const cg_mesh *m, Mesh &sm) {
     return true;
 }
 
-// The meshes, one after another, as m's new content (positions only).
-static cg_result meshes_to_cg(const std::vector<Mesh *> &ms, cg_mesh *m, cg_error *err) {
-    uint32_t nv = 0, nf = 0;
+// A float triangle soup (may be empty), then the meshes, one after
+// another, as m's new content (positions only).
+static cg_result meshes_to_cg(const std::vector<Mesh *> &ms, cg_mesh *m, cg_error *err,
+                              const std::vector<float> &soup_pos = {}, const std::vector<uint32_t> &soup_tri = {}) {
+    uint32_t nv = (uint32_t)(soup_pos.size() / 3), nf = (uint32_t)(soup_tri.size() / 3);
     for (Mesh *a : ms) {
         a->collect_garbage();
         nv += (uint32_t)a->number_of_vertices();
@@ -547,7 +549,9 @@ static cg_result meshes_to_cg(const std::vector<Mesh *> &ms, cg_mesh *m, cg_erro
     cg_mesh r;
     cg_mesh_init(&r);
     if (cg_mesh_alloc(&r, nv, 0, nf, 3 * nf, 0, err) != CG_OK) return err ? err->code : CG_ERR_NOMEM;
-    uint32_t vb = 0, k = 0;
+    if (!soup_pos.empty()) memcpy(r.pos, soup_pos.data(), soup_pos.size() * sizeof(float));
+    if (!soup_tri.empty()) memcpy(r.corners, soup_tri.data(), soup_tri.size() * sizeof(uint32_t));
+    uint32_t vb = (uint32_t)(soup_pos.size() / 3), k = (uint32_t)soup_tri.size();
     for (Mesh *a : ms) {
         for (VI v : a->vertices()) {
             const Point &p = a->point(v);
@@ -607,8 +611,9 @@ static bool exact_union(const EMesh &a, const EMesh &b, EMesh &out) {
 // The arrangement of a triangle soup, exactly: every triangle that meets
 // another beyond a shared vertex or edge is retriangulated (a constrained
 // Delaunay triangulation in its own plane, projected on the axis plane it
-// is most parallel to, which keeps every coordinate exact) with the
-// intersection points and segments as constraints.  Faces of the
+// is most parallel to, which keeps every coordinate exact; triangles that
+// overlap in one plane share one) with the intersection points and
+// segments as constraints.  Faces of the
 // arrangement then meet only along edges.  A patch (faces joined across
 // edges with exactly two faces) does not cross anything, so the winding
 // number of the input is constant on each of its sides: one exact ray per
@@ -806,7 +811,7 @@ static bool patch_winding(const Tri_tree &tree, const std::vector<ET> &T, const 
 }
 
 struct Union_stats {
-    uint32_t cut = 0, patches = 0, kept = 0;
+    uint32_t cut = 0;   // triangles of the input cut by the arrangement
 };
 
 // Boundary of the positive-winding region of the closed, outward soup
@@ -904,7 +909,6 @@ static bool winding_union(const std::vector<Point> &P, const std::vector<std::ar
     std::vector<int> wb(nf, 0), wf(nf, 0);
     for (size_t r = 0; r < nf; r++) {
         if (rep[r] == UINT32_MAX) continue;
-        st.patches++;
         const auto &F = ar.F[rep[r]];
         if (!patch_winding(tree, ET_of, TK, ar.P[F[0]], ar.P[F[1]], ar.P[F[2]], wb[r], wf[r])) return false;
     }
@@ -934,7 +938,6 @@ static bool winding_union(const std::vector<Point> &P, const std::vector<std::ar
             }
             otri.push_back(vmap[v]);
         }
-        st.kept++;
     }
     return true;
 }
@@ -1344,7 +1347,7 @@ cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err) {
         std::vector<float> bpos;
         std::vector<uint32_t> btri;
         uint32_t best = UINT32_MAX;
-        for (int round = 0; round < CG_UNION_ROUNDS && best; round++) {
+        for (int round = 0; round < UNION_ROUNDS && best; round++) {
             soup_of_floats(opos, otri, tol, P, T);
             std::vector<float> p2;
             std::vector<uint32_t> t2;
@@ -1364,31 +1367,8 @@ cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err) {
         }
         if (best != UINT32_MAX) { opos.swap(bpos); otri.swap(btri); }
         step = "output";
-        Mesh u;
-        std::vector<VI> vs(opos.size() / 3);
-        for (size_t i = 0; i < vs.size(); i++) vs[i] = u.add_vertex(Point(opos[3 * i], opos[3 * i + 1], opos[3 * i + 2]));
-        std::vector<Mesh *> all;
-        cg_mesh r;
-        cg_mesh_init(&r);
-        uint32_t nv = (uint32_t)vs.size(), nf = (uint32_t)(otri.size() / 3);
-        for (Mesh *c : rest) {
-            c->collect_garbage();
-            nv += (uint32_t)c->number_of_vertices();
-            nf += (uint32_t)c->number_of_faces();
-        }
-        (void)u;
-        if (cg_mesh_alloc(&r, nv, 0, nf, 3 * nf, 0, err) != CG_OK) return err ? err->code : CG_ERR_NOMEM;
-        memcpy(r.pos, opos.data(), opos.size() * sizeof(float));
-        memcpy(r.corners, otri.data(), otri.size() * sizeof(uint32_t));
-        uint32_t vb = (uint32_t)vs.size(), k = (uint32_t)otri.size();
-        for (Mesh *c : rest) {
-            for (VI v : c->vertices())
-                for (int a = 0; a < 3; a++) r.pos[3 * (vb + v.idx()) + a] = (float)c->point(v)[a];
-            for (FI f : c->faces())
-                for (VI v : CGAL::vertices_around_face(c->halfedge(f), *c)) r.corners[k++] = vb + (uint32_t)v.idx();
-            vb += (uint32_t)c->number_of_vertices();
-        }
-        cg_mesh_move(m, &r);
+        cg_result rc = meshes_to_cg(rest, m, err, opos, otri);
+        if (rc != CG_OK) return rc;
         if (united) *united = 1;
         return CG_OK;
     } catch (const std::exception &e) {
