@@ -777,10 +777,8 @@ static bool patch_winding(const Tri_tree &tree, const std::vector<ET> &T, const 
         if (s == CGAL::NEGATIVE) d = -d;
         const EP q = p + d;
         hits.clear();
-        tree.all_intersected_primitives(K::Ray_3(pk, K::Vector_3(s == CGAL::NEGATIVE ? -dv[0] : dv[0],
-                                                              s == CGAL::NEGATIVE ? -dv[1] : dv[1],
-                                                              s == CGAL::NEGATIVE ? -dv[2] : dv[2])),
-                                        std::back_inserter(hits));
+        const K::Vector_3 dk(CGAL::to_double(d.x()), CGAL::to_double(d.y()), CGAL::to_double(d.z()));   // integers
+        tree.all_intersected_primitives(K::Ray_3(pk, dk), std::back_inserter(hits));
         int w = 0;
         bool ok = true;
         for (const auto &h : hits) {
@@ -819,11 +817,10 @@ struct Union_stats {
 static bool winding_union(const std::vector<Point> &P, const std::vector<std::array<uint32_t, 3>> &T,
                           std::vector<float> &opos, std::vector<uint32_t> &otri, Union_stats &st) {
     // pairs that meet beyond a shared element (exact predicates, both cores)
-    std::vector<Tri> tris(T.size());
-    for (size_t t = 0; t < T.size(); t++)
-        for (int k = 0; k < 3; k++) tris[t].c[k] = tris[t].w[k] = T[t][k], tris[t].src = (uint32_t)t;
     Soup s;
-    s.tris = tris;
+    s.tris.resize(T.size());
+    for (size_t t = 0; t < T.size(); t++)
+        for (int k = 0; k < 3; k++) s.tris[t].c[k] = s.tris[t].w[k] = T[t][k], s.tris[t].src = (uint32_t)t;
     std::vector<std::pair<uint32_t, uint32_t>> pairs;
     soup_pairs(s, P, 0, pairs);
     // their intersections, exactly (one thread: lazy exact numbers are not
