@@ -808,14 +808,17 @@ static bool patch_winding(const Tri_tree &tree, const std::vector<ET> &T, const 
     return false;
 }
 
-struct Union_stats {
-    uint32_t cut = 0;   // triangles of the input cut by the arrangement
-};
+// Union-find root with path halving (par[x] == x for a root).
+static uint32_t uf_root(std::vector<uint32_t> &par, uint32_t x) {
+    while (par[x] != x) x = par[x] = par[par[x]];
+    return x;
+}
 
 // Boundary of the positive-winding region of the closed, outward soup
-// (points P, triangles T); false when a patch's winding could not be found.
+// (points P, triangles T); cut = how many of T the arrangement cut.  false
+// when a patch's winding could not be found.
 static bool winding_union(const std::vector<Point> &P, const std::vector<std::array<uint32_t, 3>> &T,
-                          std::vector<float> &opos, std::vector<uint32_t> &otri, Union_stats &st) {
+                          std::vector<float> &opos, std::vector<uint32_t> &otri, uint32_t &cut) {
     // pairs that meet beyond a shared element (exact predicates, both cores)
     Soup s;
     s.tris.resize(T.size());
@@ -832,25 +835,21 @@ static bool winding_union(const std::vector<Point> &P, const std::vector<std::ar
     for (size_t t = 0; t < T.size(); t++) ET_of[t] = ET(ar.P[T[t][0]], ar.P[T[t][1]], ar.P[T[t][2]]);
     std::map<uint32_t, Constraints> cons;
     for (auto &pr : pairs) add_intersection(ar, ET_of[pr.first], ET_of[pr.second], cons[pr.first], cons[pr.second]);
-    st.cut = (uint32_t)cons.size();
+    cut = (uint32_t)cons.size();
     // triangles that overlap in one plane are cut together
     std::vector<uint32_t> grp(T.size());
     for (size_t t = 0; t < T.size(); t++) grp[t] = (uint32_t)t;
-    auto gfind = [&](uint32_t x) {
-        while (grp[x] != x) x = grp[x] = grp[grp[x]];
-        return x;
-    };
     for (auto &pr : pairs) {
         const std::array<uint32_t, 3> &a = T[pr.first], &b = T[pr.second];
         bool coplanar = true;
         for (int k = 0; k < 3 && coplanar; k++)
             coplanar = CGAL::orientation(P[a[0]], P[a[1]], P[a[2]], P[b[k]]) == CGAL::COPLANAR;
         if (!coplanar) continue;
-        uint32_t x = gfind(pr.first), y = gfind(pr.second);
+        uint32_t x = uf_root(grp, pr.first), y = uf_root(grp, pr.second);
         if (x != y) grp[std::max(x, y)] = std::min(x, y);
     }
     std::map<uint32_t, std::vector<uint32_t>> members;
-    for (auto &c : cons) members[gfind(c.first)].push_back(c.first);
+    for (auto &c : cons) members[uf_root(grp, c.first)].push_back(c.first);
     // the arrangement's faces
     for (size_t t = 0; t < T.size(); t++)
         if (!cons.count((uint32_t)t)) ar.F.push_back(T[t]);
@@ -877,10 +876,7 @@ static bool winding_union(const std::vector<Point> &P, const std::vector<std::ar
     std::sort(he.begin(), he.end());
     std::vector<uint32_t> par(nf);
     for (size_t f = 0; f < nf; f++) par[f] = (uint32_t)f;
-    auto find = [&](uint32_t x) {
-        while (par[x] != x) x = par[x] = par[par[x]];
-        return x;
-    };
+    auto find = [&](uint32_t x) { return uf_root(par, x); };
     for (size_t i = 0; i < he.size();) {
         size_t j = i;
         while (j < he.size() && he[j].first == he[i].first) j++;
@@ -949,10 +945,7 @@ static void soup_of_floats(const std::vector<float> &pos, const std::vector<uint
     std::vector<uint32_t> ord(nv), par(nv);
     for (uint32_t v = 0; v < nv; v++) ord[v] = par[v] = v;
     std::sort(ord.begin(), ord.end(), [&](uint32_t a, uint32_t b) { return pos[3 * a] < pos[3 * b]; });
-    auto find = [&](uint32_t x) {
-        while (par[x] != x) x = par[x] = par[par[x]];
-        return x;
-    };
+    auto find = [&](uint32_t x) { return uf_root(par, x); };
     for (uint32_t i = 0; i < nv; i++) {
         const float *a = &pos[3 * (size_t)ord[i]];
         for (uint32_t j = i + 1; j < nv && pos[3 * (size_t)ord[j]] - a[0] <= tol; j++) {
@@ -1324,8 +1317,8 @@ cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err) {
         step = "arrangement";
         std::vector<float> opos;
         std::vector<uint32_t> otri;
-        Union_stats st;
-        if (!winding_union(P, T, opos, otri, st) || otri.empty()) return CG_OK;
+        uint32_t cut = 0;
+        if (!winding_union(P, T, opos, otri, cut) || otri.empty()) return CG_OK;
         // Rounding to floats moves the new vertices by up to half a float
         // step: near-coincident intersection points merge and slivers can
         // cross their neighbours.  The rounded union is a closed cycle
@@ -1348,10 +1341,9 @@ cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err) {
             soup_of_floats(opos, otri, tol, P, T);
             std::vector<float> p2;
             std::vector<uint32_t> t2;
-            Union_stats s2;
-            if (!winding_union(P, T, p2, t2, s2) || t2.empty()) break;
-            if (s2.cut < best) {
-                best = s2.cut;
+            if (!winding_union(P, T, p2, t2, cut) || t2.empty()) break;
+            if (cut < best) {
+                best = cut;
                 bpos.resize(3 * P.size());
                 for (size_t v = 0; v < P.size(); v++)
                     for (int a = 0; a < 3; a++) bpos[3 * v + a] = (float)P[v][a];
