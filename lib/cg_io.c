@@ -24,7 +24,8 @@ static const cg_format formats[] = {
      cg_write_obj},
     {"stl", "stl", "STL (binary, ascii); variant stl-ascii; vertices welded on read", cg_probe_stl,
      cg_read_stl, cg_write_stl},
-    {"off", "off coff noff", "Object File Format (OFF, COFF, NOFF)", cg_probe_off, cg_read_off,
+    {"off", "off coff noff", "Object File Format (OFF, COFF, NOFF); written as plain OFF, variant off-ext keeps "
+     "normals, colours, uvs ([ST][C][N]OFF)", cg_probe_off, cg_read_off,
      cg_write_off},
     {"glb", "glb", "glTF 2.0 binary: read: default scene flattened, instances applied, KHR_draco_mesh_compression "
      "with the Draco bridge; write: one mesh", cg_probe_gltf, cg_read_gltf, cg_write_glb},
@@ -63,7 +64,8 @@ const cg_format *cg_format_by_name(const char *name) {
         /* only the variants we implement */
         int ok = (!strcmp(f->name, "ply") && (!strcasecmp(variant, "ascii") || !strcasecmp(variant, "be") ||
                                                !strcasecmp(variant, "le") || !strcasecmp(variant, "binary"))) ||
-                 (!strcmp(f->name, "stl") && (!strcasecmp(variant, "ascii") || !strcasecmp(variant, "binary")));
+                 (!strcmp(f->name, "stl") && (!strcasecmp(variant, "ascii") || !strcasecmp(variant, "binary"))) ||
+                 (!strcmp(f->name, "off") && !strcasecmp(variant, "ext"));
         if (!ok) return NULL;
     }
     return f;
@@ -147,12 +149,12 @@ void cg_file_release(uint8_t *data, size_t size, int mapped) {
 }
 
 /* The driver's reader with options: glTF and Draco always take them (the
- * Draco hook); the others only for allow_nonfinite, else their plain read. */
+ * Draco hook); the others when there are options, else their plain read. */
 static cg_result read_with(const cg_format *f, const uint8_t *buf, size_t n, const char *src,
                            const cg_read_options *opt, cg_mesh *out, cg_error *err) {
     if (f->read == cg_read_gltf) return cg_read_gltf_opts(buf, n, src, opt, out, err);
     if (f->read == cg_read_drc) return cg_read_drc_opts(buf, n, src, opt, out, err);
-    if (!opt || !opt->allow_nonfinite) return f->read(buf, n, src, out, err);
+    if (!opt) return f->read(buf, n, src, out, err);
     if (f->read == cg_read_obj) return cg_read_obj_opts(buf, n, src, opt, out, err);
     if (f->read == cg_read_ply) return cg_read_ply_opts(buf, n, src, opt, out, err);
     if (f->read == cg_read_stl) return cg_read_stl_opts(buf, n, src, opt, out, err);
@@ -244,7 +246,9 @@ static cg_result pick_writer(const char *path, const char *format, const cg_writ
     if (variant) {
         if (!strcasecmp(variant, "ascii")) o->ascii = 1;
         if (!strcasecmp(variant, "be")) o->big_endian = 1;
+        if (!strcasecmp(variant, "ext")) o->off_variants = 1;
     }
+    if (!o->path) o->path = path; /* for writers that look beside the output (OBJ's mtllib) */
     return CG_OK;
 }
 

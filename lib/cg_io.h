@@ -39,6 +39,15 @@ typedef struct cg_write_options {
      * the faces.  cg_strip.h makes such lists. */
     const uint32_t *tristrips;
     size_t ntristrips;
+    /* OFF only: write the header variants [ST][C][N]OFF that carry uvs,
+     * colours and normals (format name "off-ext" sets it).  By default a
+     * plain "OFF" (positions and faces) is written, the one header every
+     * OFF reader takes (Open3D and meshio refuse NOFF, CNOFF, STOFF...). */
+    int off_variants;
+    /* Where the output goes, for writers that refer to files beside it (the
+     * OBJ writer's mtllib check).  cg_write_file sets it from its path when
+     * NULL; NULL for a stream means the current directory. */
+    const char *path;
 } cg_write_options;
 
 /* Zeroed options mean defaults: the strict reader every cg_read_* is. */
@@ -58,6 +67,15 @@ typedef struct cg_read_options {
      * .drc file: the first POSITION, NORMAL, TEX_COORD, COLOR attribute). */
     cg_result (*draco_decode)(const uint8_t *buf, size_t n, const char *src, const int32_t *ids,
                               cg_mesh *out, cg_error *err);
+    /* Notes: things a reader skipped or changed that the input is still
+     * valid without, one complete line of text each (no trailing newline),
+     * naming the source and the line or byte, e.g.
+     *     "x.obj: line 3: unknown OBJ statement 'foo' skipped (2 lines)".
+     * Called from the reading thread, after the parse, in input order,
+     * only when the read succeeds; msg is valid during the call only.  NULL
+     * = no notes.  Commands print them on stderr unless --quiet. */
+    void (*note)(void *note_ctx, const char *msg);
+    void *note_ctx;
 } cg_read_options;
 
 /* Index of each semantic in cg_read_options.draco_decode's ids. */
@@ -101,7 +119,17 @@ cg_result cg_read_memory_opts(const uint8_t *buf, size_t n, const char *src, con
 /* Write to path ("-" = stdout).  format NULL = from the extension; for
  * stdout (or an unknown extension) the default is binary little-endian PLY,
  * the stream format between cg commands.  Format names may carry a variant:
- * "ply-ascii", "ply-be", "stl-ascii". */
+ * "ply-ascii", "ply-be", "stl-ascii", "off-ext" (opt->off_variants).
+ *
+ * Dropping attributes (opt->no_normals, no_uvs, no_colors, or a format that
+ * cannot store them, as plain OFF) welds the vertices that only the dropped
+ * attributes had split (cg_mesh_drop_attributes): a uv seam written without
+ * uvs is not a crack.
+ *
+ * OBJ: the mesh's mtllib line is written only when the .mtl it names exists
+ * (relative to the output file's directory for cg_write_file; to the current
+ * directory for a stream, where cg cannot know): cg never writes .mtl files,
+ * and a dangling mtllib makes other tools fail or warn. */
 cg_result cg_write_file(const cg_mesh *m, const char *path, const char *format,
                         const cg_write_options *opt, cg_error *err);
 cg_result cg_write_stream(const cg_mesh *m, FILE *f, const char *format,

@@ -290,3 +290,122 @@ uint32_t cg_weld_exact(const float *pos, uint32_t nv, uint32_t *remap) {
     free(table);
     return distinct;
 }
+
+/* ---- dropping attributes ------------------------------------------------------ */
+
+/* ids[i] = class of record i (records of w words, equal bit for bit),
+ * classes numbered in order of first appearance.  Returns the class count,
+ * or UINT32_MAX when out of memory. */
+static uint32_t dedupe_records(const uint32_t *rec, uint32_t n, unsigned w, uint32_t *ids) {
+    size_t cap = 16;
+    while (cap < 2 * (size_t)n) cap <<= 1;
+    uint32_t *table = cg_alloc_big(cap * sizeof *table), *first = malloc((n ? n : 1) * sizeof *first);
+    if (!table || !first) {
+        free(table);
+        free(first);
+        return UINT32_MAX;
+    }
+    memset(table, 0xff, cap * sizeof *table);
+    uint32_t k = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t *r = rec + (size_t)i * w;
+        uint64_t h = 0x84222325cbf29ce4ull;
+        for (unsigned j = 0; j < w; j++) h = (h ^ r[j]) * 0x100000001b3ull, h ^= h >> 29;
+        size_t s = (size_t)h & (cap - 1);
+        for (;;) {
+            uint32_t u = table[s];
+            if (u == UINT32_MAX) {
+                table[s] = k;
+                first[k] = i;
+                ids[i] = k++;
+                break;
+            }
+            if (!memcmp(rec + (size_t)first[u] * w, r, w * sizeof *r)) {
+                ids[i] = u;
+                break;
+            }
+            s = (s + 1) & (cap - 1);
+        }
+    }
+    free(table);
+    free(first);
+    return k;
+}
+
+/* Append the bit patterns of n floats (or nothing for a NULL array). */
+static uint32_t *put_bits(uint32_t *r, const float *a, size_t v, unsigned n) {
+    if (!a) return r;
+    memcpy(r, a + (size_t)n * v, n * sizeof *r);
+    return r + n;
+}
+
+cg_result cg_mesh_drop_attributes(cg_mesh *dst, const cg_mesh *src, unsigned drop, cg_error *err) {
+    const int dn = (drop & CG_ATTR_NORMAL) && src->nrm, dt = (drop & CG_ATTR_UV) && src->uv,
+              dc = (drop & CG_ATTR_COLOR) && src->col;
+    const float *kn = dn ? NULL : src->nrm, *kt = dt ? NULL : src->uv, *kc = dc ? NULL : src->col;
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_result r = cg_mesh_copy(&m, src, err);
+    if (r != CG_OK || !(dn || dt || dc)) {
+        if (r == CG_OK) cg_mesh_move(dst, &m);
+        return r;
+    }
+    if (dn) free(m.nrm), m.nrm = NULL;
+    if (dt) free(m.uv), m.uv = NULL;
+    if (dc) free(m.col), m.col = NULL;
+    for (uint32_t c = 0; c < src->ncorners; c++)
+        if (src->corners[c] >= src->nv) { /* nothing sensible to weld: the writer reports it */
+            cg_mesh_move(dst, &m);
+            return CG_OK;
+        }
+    const uint32_t nv = src->nv;
+    /* full records: every attribute; kept records: position, the kept
+     * attributes, the repeat number of the full record (so whole duplicates
+     * stay apart: they are not seams) and, for a vertex no face uses, its
+     * own index (it stays alone, still reported as unreferenced). */
+    const unsigned wf = 3 + (src->nrm ? 3 : 0) + (src->uv ? 2 : 0) + (src->col ? 4 : 0);
+    const unsigned wk = 3 + (kn ? 3 : 0) + (kt ? 2 : 0) + (kc ? 4 : 0) + 2;
+    size_t big = nv ? nv : 1;
+    uint32_t *rec = calloc(big * (wf > wk ? wf : wk), sizeof *rec), *full = malloc(big * sizeof *full);
+    uint32_t *seen = calloc(big, sizeof *seen), *ids = malloc(big * sizeof *ids);
+    uint8_t *used = calloc(big, 1);
+    uint32_t nk = 0, nfull = 0;
+    if (!rec || !full || !seen || !ids || !used) goto oom;
+    for (uint32_t c = 0; c < src->ncorners; c++) used[src->corners[c]] = 1;
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t *q = put_bits(rec + (size_t)v * wf, src->pos, v, 3);
+        q = put_bits(q, src->nrm, v, 3);
+        q = put_bits(q, src->uv, v, 2);
+        put_bits(q, src->col, v, 4);
+    }
+    if ((nfull = dedupe_records(rec, nv, wf, full)) == UINT32_MAX) goto oom;
+    for (uint32_t v = 0; v < nv; v++) {
+        uint32_t *q = put_bits(rec + (size_t)v * wk, src->pos, v, 3);
+        q = put_bits(q, kn, v, 3);
+        q = put_bits(q, kt, v, 2);
+        q = put_bits(q, kc, v, 4);
+        q[0] = seen[full[v]]++;
+        q[1] = used[v] ? 0 : v + 1;
+    }
+    if ((nk = dedupe_records(rec, nv, wk, ids)) == UINT32_MAX) goto oom;
+    if (nk < nv) {
+        /* classes are numbered in order of first appearance: compact in place */
+        for (uint32_t v = 0, next = 0; v < nv; v++)
+            if (ids[v] == next) {
+                memcpy(m.pos + 3 * (size_t)next, src->pos + 3 * (size_t)v, 3 * sizeof(float));
+                if (kn) memcpy(m.nrm + 3 * (size_t)next, kn + 3 * (size_t)v, 3 * sizeof(float));
+                if (kt) memcpy(m.uv + 2 * (size_t)next, kt + 2 * (size_t)v, 2 * sizeof(float));
+                if (kc) memcpy(m.col + 4 * (size_t)next, kc + 4 * (size_t)v, 4 * sizeof(float));
+                next++;
+            }
+        m.nv = nk;
+        for (uint32_t c = 0; c < m.ncorners; c++) m.corners[c] = ids[m.corners[c]];
+    }
+    free(rec); free(full); free(seen); free(ids); free(used);
+    cg_mesh_move(dst, &m);
+    return CG_OK;
+oom:
+    free(rec); free(full); free(seen); free(ids); free(used);
+    cg_mesh_free(&m);
+    return cg_error_set(err, CG_ERR_NOMEM, "out of memory welding %u vertices", nv);
+}

@@ -125,6 +125,18 @@ uint32_t cg_names_intern(char ***names, uint32_t *n, const char *name, size_t le
  * O(n) expected, hashing. */
 uint32_t cg_weld_exact(const float *pos, uint32_t nv, uint32_t *remap);
 
+/* A deep copy of src without the attributes in drop (CG_ATTR_* flags), with
+ * the vertices that only those attributes had split joined again: vertices
+ * whose positions and remaining attributes are all bit-identical become one
+ * (a uv seam without uvs is no seam).  Vertices that were already whole
+ * duplicates of each other (every attribute equal) stay apart, the k-th copy
+ * joining the k-th copies of its split siblings, and vertices no face uses
+ * stay alone: so only seams are closed, never cracks or defects.  Vertex
+ * order is kept (each joined vertex takes the place of its first member);
+ * faces, groups and materials are copied.  dst may not be src.  Dropping
+ * attributes src does not have is a plain copy. */
+cg_result cg_mesh_drop_attributes(cg_mesh *dst, const cg_mesh *src, unsigned drop, cg_error *err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -6,6 +6,8 @@
  *    (inputs may be mmapped): cg_parse_i64, cg_parse_f64, cg_parse_f32,
  *    cg_text_parse_f32, whitespace skipping, cg_line_of for error messages.
  *  - cg_format_f32: shortest "%g" text that reads back bit-exactly.
+ *  - cg__write_mesh: the mesh a writer writes (dropped attributes welded).
+ *  - cg__write_error: "write error: <strerror(errno)>" for the writers.
  *
  * Conventions for the parsers: they read one number starting exactly at *pp
  * (no leading whitespace skipped), never read at or past end, and on success
@@ -25,6 +27,9 @@
 #ifndef CG_IO_INTERNAL_H
 #define CG_IO_INTERNAL_H
 
+#include "cg_io.h"
+
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -286,6 +291,36 @@ static inline int cg_format_f32(char *buf, float x) {
         if (strtof(buf, NULL) == x) return len;
     }
     return snprintf(buf, 32, "%.9g", (double)x);
+}
+
+/* ---- writing -------------------------------------------------------------------- */
+
+/* The mesh a writer should write: m itself, or, when opt drops attributes
+ * m has (or the format cannot store them: the CG_ATTR_* flags in cannot),
+ * a copy in *tmp without them and with the vertices they alone had split
+ * joined (cg_mesh_drop_attributes).  The writer frees *tmp (cg_mesh_free)
+ * in every case; *tmp is initialised here. */
+static inline cg_result cg__write_mesh(const cg_mesh *m, const cg_write_options *opt, unsigned cannot, cg_mesh *tmp,
+                                       const cg_mesh **use, cg_error *err) {
+    unsigned drop = cannot;
+    cg_mesh_init(tmp);
+    *use = m;
+    if (opt && opt->no_normals) drop |= CG_ATTR_NORMAL;
+    if (opt && opt->no_uvs) drop |= CG_ATTR_UV;
+    if (opt && opt->no_colors) drop |= CG_ATTR_COLOR;
+    if (!((drop & CG_ATTR_NORMAL) && m->nrm) && !((drop & CG_ATTR_UV) && m->uv) && !((drop & CG_ATTR_COLOR) && m->col))
+        return CG_OK;
+    cg_result r = cg_mesh_drop_attributes(tmp, m, drop, err);
+    if (r == CG_OK) *use = tmp;
+    return r;
+}
+
+/* A writer's I/O failure, naming the reason: "write error: No space left on
+ * device" (cg_write_file puts the path in front).  e: errno as left by the
+ * failing call (saved by the caller when other calls came between); 0 when
+ * the stream's error flag was all there was (reported as EIO). */
+static inline cg_result cg__write_error(cg_error *err, int e) {
+    return cg_error_set(err, CG_ERR_IO, "write error: %s", strerror(e ? e : EIO));
 }
 
 #endif

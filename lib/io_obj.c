@@ -4,7 +4,14 @@
  * colours), vt (u [v [w]]), vn, f (v, v/vt, v//vn, v/vt/vn; negative indices
  * count back from the last v/vt/vn seen; polygons of any size), g/o (per-face
  * group), usemtl (per-face material), mtllib (the first one is kept).  l, p,
- * s, comments and unknown statements are skipped.  A trailing backslash
+ * s, the free-form and display statements of the OBJ spec (vp, cstype, curv,
+ * surf, lod, ...) and comments are skipped silently; any other statement
+ * (a vendor keyword, a typo) is skipped too, with one note per keyword
+ * through cg_read_options.note ("x.obj: line 3: unknown OBJ statement 'foo'
+ * skipped (2 lines)").  Lines that do not start with a keyword (digits,
+ * punctuation, binary) are an error.  A file without any v statement is an
+ * empty mesh (cg writes an empty mesh so), unless it has unknown statements:
+ * then it is most likely not OBJ, and an error.  A trailing backslash
  * continues a logical line; \r\n endings are fine.
  *
  * VERTICES.  cg_mesh stores attributes per vertex, so:
@@ -35,6 +42,13 @@
  * plain dedupe would merge wrongly keep their own v line (identical
  * duplicates, unreferenced vertices), so OBJ -> mesh -> OBJ -> mesh gives the
  * identical mesh.  Numbers are the shortest text that reads back exactly.
+ * Dropped attributes (opt->no_uvs ...) are welded away first (cg__write_mesh).
+ * The mesh's mtllib is written only when the library exists beside the
+ * output (opt->path's directory; the current one for a stream): cg writes no
+ * .mtl, and a dangling mtllib breaks other readers.  Otherwise a comment says
+ * it was left out; usemtl lines are written either way (a reader without the
+ * library uses its default material).  An empty mesh is the header comment
+ * alone, which the reader takes back as an empty mesh.
  */
 #include "cg_alloc_internal.h"
 #include "cg_io.h"
@@ -43,6 +57,8 @@
 
 #include <pthread.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
+#include <errno.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -163,6 +179,15 @@ static void token_text(char *out, size_t cap, const uint8_t *p, const uint8_t *e
 
 typedef struct obj_ctx obj_ctx;
 
+/* An unknown statement keyword: where it first appears and how often. */
+typedef struct unknown_kw {
+    const uint8_t *s;
+    size_t len;
+    unsigned long line;
+    size_t count;
+} unknown_kw;
+#define OBJ_MAX_UNKNOWN 16 /* distinct keywords noted one by one; the rest summed */
+
 typedef struct obj_chunk {
     obj_ctx *ctx;
     const uint8_t *beg, *end;
@@ -182,6 +207,10 @@ typedef struct obj_chunk {
     size_t ngnames, nmnames, gcap, mcap;
     uint32_t gcur, mcur;
     name_ref mtllib;
+    unknown_kw unk[OBJ_MAX_UNKNOWN];
+    unsigned nunk;
+    size_t unk_more;            /* statements of further unknown keywords */
+    unsigned long unk_more_line;
     cg_result rc;
     char msg[400];
 } obj_chunk;
@@ -343,6 +372,35 @@ static int add_name(name_ref **names, size_t *n, size_t *cap, name_ref r) {
 
 #define OOM(c, line) chunk_fail((c), (line), CG_ERR_NOMEM, "out of memory")
 
+/* Statements of the OBJ spec (and mg/maplib/usemap) that cg reads or skips
+ * on purpose; anything else is unknown. */
+static int known_keyword(const uint8_t *p, size_t len) {
+    static const char *const known[] = {"v", "vt", "vn", "vp", "f", "fo", "l", "p", "o", "g", "s", "mg", "mtllib",
+                                        "usemtl", "maplib", "usemap", "cstype", "deg", "bmat", "step", "curv",
+                                        "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con", "bevel",
+                                        "c_interp", "d_interp", "lod", "shadow_obj", "trace_obj", "ctech", "stech",
+                                        "call", "csh", "res", NULL};
+    for (int i = 0; known[i]; i++)
+        if (strlen(known[i]) == len && !memcmp(known[i], p, len)) return 1;
+    return 0;
+}
+
+/* Count a skipped statement whose keyword is p[0..len). */
+static void note_unknown(obj_chunk *c, const uint8_t *p, size_t len, unsigned long line) {
+    if (known_keyword(p, len)) return;
+    for (unsigned i = 0; i < c->nunk; i++)
+        if (c->unk[i].len == len && !memcmp(c->unk[i].s, p, len)) {
+            c->unk[i].count++;
+            return;
+        }
+    if (c->nunk < OBJ_MAX_UNKNOWN) {
+        unknown_kw u = {p, len, line, 1};
+        c->unk[c->nunk++] = u;
+    } else if (c->unk_more++ == 0) {
+        c->unk_more_line = line;
+    }
+}
+
 static void *parse_chunk(void *arg) {
     obj_chunk *c = arg;
     obj_ctx *x = c->ctx;
@@ -420,7 +478,8 @@ static void *parse_chunk(void *arg) {
                 dst[2] = vals[2];
                 lvn++;
             } else {
-                p = skip_logical_line(beg, p, e, &line); /* vp and friends */
+                note_unknown(c, p, klen, line); /* vp is known */
+                p = skip_logical_line(beg, p, e, &line);
                 continue;
             }
             p = k;
@@ -505,6 +564,7 @@ static void *parse_chunk(void *arg) {
             continue;
         } else if (k0 == '#' || ((k0 | 0x20) >= 'a' && (k0 | 0x20) <= 'z') || k0 == '_') {
             /* comments, l, p, s, and statements we do not use */
+            if (k0 != '#') note_unknown(c, p, klen, line);
             p = skip_logical_line(beg, p, e, &line);
             continue;
         } else {
@@ -628,7 +688,50 @@ static void run_chunks(obj_chunk *ch, unsigned nch, void *(*fn)(void *)) {
 
 static cg_result build_mesh(obj_ctx *x, obj_chunk *ch, unsigned nch, cg_mesh *m, cg_error *err);
 
-static cg_result read_obj(const uint8_t *buf, size_t n, const char *src, int allow_nonfinite, cg_mesh *out,
+/* The notes for the unknown statements of all chunks, in file order: one
+ * per keyword (first line, count), then one for the keywords beyond
+ * OBJ_MAX_UNKNOWN.  Returns whether there were any. */
+static int unknown_notes(const obj_ctx *x, obj_chunk *ch, unsigned nch, const cg_read_options *opt) {
+    unknown_kw all[OBJ_MAX_UNKNOWN];
+    unsigned nall = 0;
+    size_t more = 0;
+    unsigned long more_line = 0;
+    for (unsigned k = 0; k < nch; k++) {
+        const obj_chunk *c = &ch[k];
+        for (unsigned i = 0; i < c->nunk; i++) {
+            const unknown_kw *u = &c->unk[i];
+            unsigned j = 0;
+            while (j < nall && !(all[j].len == u->len && !memcmp(all[j].s, u->s, u->len))) j++;
+            if (j < nall) all[j].count += u->count;
+            else if (nall < OBJ_MAX_UNKNOWN) all[nall++] = *u;
+            else {
+                if (!more) more_line = u->line;
+                more += u->count;
+            }
+        }
+        if (c->unk_more) {
+            if (!more) more_line = c->unk_more_line;
+            more += c->unk_more;
+        }
+    }
+    if (opt && opt->note) {
+        char msg[512], t[32];
+        for (unsigned j = 0; j < nall; j++) {
+            token_text(t, sizeof t, all[j].s, all[j].s + all[j].len);
+            snprintf(msg, sizeof msg, "%s: line %lu: unknown OBJ statement '%s'%s skipped (%zu line%s)", x->src,
+                     all[j].line, t, all[j].len > 24 ? "..." : "", all[j].count, all[j].count == 1 ? "" : "s");
+            opt->note(opt->note_ctx, msg);
+        }
+        if (more) {
+            snprintf(msg, sizeof msg, "%s: line %lu: %zu more statements of other unknown OBJ keywords skipped",
+                     x->src, more_line, more);
+            opt->note(opt->note_ctx, msg);
+        }
+    }
+    return nall > 0 || more > 0;
+}
+
+static cg_result read_obj(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt, cg_mesh *out,
                           cg_error *err, unsigned nthreads) {
     obj_ctx x;
     obj_chunk ch[OBJ_MAX_THREADS];
@@ -643,7 +746,7 @@ static cg_result read_obj(const uint8_t *buf, size_t n, const char *src, int all
     x.buf = buf;
     x.n = n;
     x.src = src;
-    x.allow_nonfinite = allow_nonfinite;
+    x.allow_nonfinite = opt && opt->allow_nonfinite;
 
     unsigned nch = nthreads;
     if (nch == 0) {
@@ -704,16 +807,35 @@ static cg_result read_obj(const uint8_t *buf, size_t n, const char *src, int all
             rc = cg_error_set(err, ch[k].rc, "%s", ch[k].msg);
             goto done;
         }
-    /* after the parse, so that garbage is reported as such */
+    /* after the parse, so that garbage is reported as such.  No vertex at
+     * all is an empty mesh, unless unknown statements say "not OBJ". */
     if (x.tv == 0) {
-        rc = cg_error_set(err, CG_ERR_PARSE, "%s: line %lu: no vertices (no 'v' statement in the file)", src,
-                          lines ? lines : 1);
-        goto done;
+        int unknown = 0;
+        for (unsigned k = 0; k < nch; k++) unknown |= ch[k].nunk > 0 || ch[k].unk_more > 0;
+        if (unknown) {
+            const obj_chunk *c = ch;
+            while (!c->nunk) c++; /* a chunk has unk_more only beyond OBJ_MAX_UNKNOWN keywords */
+            char t[32];
+            token_text(t, sizeof t, c->unk[0].s, c->unk[0].s + c->unk[0].len);
+            rc = cg_error_set(err, CG_ERR_PARSE,
+                              "%s: line %lu: unknown statement '%s' and no vertices (no 'v' statement in the file): "
+                              "not an OBJ file?", src, c->unk[0].line, t);
+            goto done;
+        }
     }
 
     rc = build_mesh(&x, ch, nch, &m, err);
+    if (rc == CG_OK && m.nv == 0) { /* an empty mesh is a zeroed one */
+        char *lib = m.mtllib;
+        m.mtllib = NULL;
+        cg_mesh_free(&m);
+        m.mtllib = lib;
+    }
     if (rc == CG_OK) rc = cg_mesh_validate(&m, err);
-    if (rc == CG_OK) cg_mesh_move(out, &m);
+    if (rc == CG_OK) {
+        cg_mesh_move(out, &m);
+        unknown_notes(&x, ch, nch, opt);
+    }
 
 done:
     cg_mesh_free(&m);
@@ -726,16 +848,16 @@ done:
 
 cg_result cg_read_obj_threads(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err,
                               unsigned nthreads) {
-    return read_obj(buf, n, src, 0, out, err, nthreads);
+    return read_obj(buf, n, src, NULL, out, err, nthreads);
 }
 
 cg_result cg_read_obj(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
-    return read_obj(buf, n, src, 0, out, err, 0);
+    return read_obj(buf, n, src, NULL, out, err, 0);
 }
 
 cg_result cg_read_obj_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
                            cg_mesh *out, cg_error *err) {
-    return read_obj(buf, n, src, opt && opt->allow_nonfinite, out, err, 0);
+    return read_obj(buf, n, src, opt, out, err, 0);
 }
 
 static cg_result build_mesh(obj_ctx *x, obj_chunk *ch, unsigned nch, cg_mesh *m, cg_error *err) {
@@ -905,12 +1027,15 @@ oom:
 
 /* ---- probe -------------------------------------------------------------------- */
 
+/* By the statements present, not by the absence of others (the reader
+ * skips unknown ones): v or f in the first 64 lines is OBJ; only comments
+ * and other known statements is a weak guess; unknown keywords alone, or
+ * any line that does not start with a keyword (as the reader would refuse
+ * it), is not OBJ. */
 int cg_probe_obj(const uint8_t *buf, size_t n, size_t total) {
-    static const char *const known[] = {"v", "vt", "vn", "vp", "f", "l", "p", "o", "g", "s", "mtllib", "usemtl",
-                                        "mg", "cstype", "deg", "curv", "curv2", "surf", "parm", "end", NULL};
     (void)total;
     const uint8_t *p = buf, *e = buf + (n < 4096 ? n : 4096);
-    int geometry = 0, lines = 0;
+    int geometry = 0, lines = 0, known = 0, comments = 0;
     if (e - p >= 3 && !memcmp(p, "\xEF\xBB\xBF", 3)) p += 3; /* UTF-8 byte order mark */
     while (p < e && lines < 64) {
         while (p < e && (is_ws(*p) || *p == '\n')) p++;
@@ -920,18 +1045,21 @@ int cg_probe_obj(const uint8_t *buf, size_t n, size_t total) {
         const uint8_t *le = q ? q : e;
         for (const uint8_t *s = p; s < le; s++)
             if (*s == 0) return 0; /* binary */
-        if (*p != '#') {
+        if (*p == '#') {
+            comments++;
+        } else {
+            if (!(((*p | 0x20) >= 'a' && (*p | 0x20) <= 'z') || *p == '_')) return 0;
             const uint8_t *k = keyword_end(p, le);
             size_t len = (size_t)(k - p);
-            int ok = 0;
-            for (int i = 0; known[i] && !ok; i++) ok = strlen(known[i]) == len && !memcmp(known[i], p, len);
-            if (!ok) return 0;
-            geometry |= (len == 1 && (*p == 'v' || *p == 'f'));
+            if (known_keyword(p, len)) {
+                known++;
+                geometry |= (len == 1 && (*p == 'v' || *p == 'f'));
+            }
         }
         lines++;
         p = q ? q + 1 : e;
     }
-    return geometry ? 40 : lines ? 5 : 0;
+    return geometry ? 40 : known || (comments && comments == lines) ? 5 : 0;
 }
 
 /* ---- writer ------------------------------------------------------------------- */
@@ -940,17 +1068,22 @@ typedef struct obj_out {
     FILE *f;
     char buf[1 << 15];
     size_t n;
-    int fail;
+    int fail; /* errno of the first failed write (EIO when it left none) */
 } obj_out;
 
+static void out_put(obj_out *o, const char *s, size_t len) {
+    if (o->fail) return;
+    errno = 0;
+    if (fwrite(s, 1, len, o->f) != len) o->fail = errno ? errno : EIO;
+}
 static void out_flush(obj_out *o) {
-    if (o->n && fwrite(o->buf, 1, o->n, o->f) != o->n) o->fail = 1;
+    if (o->n) out_put(o, o->buf, o->n);
     o->n = 0;
 }
 static void out_str(obj_out *o, const char *s, size_t len) {
     if (o->n + len > sizeof o->buf) out_flush(o);
     if (len > sizeof o->buf) {
-        if (fwrite(s, 1, len, o->f) != len) o->fail = 1;
+        out_put(o, s, len);
         return;
     }
     memcpy(o->buf + o->n, s, len);
@@ -1018,7 +1151,43 @@ static uint32_t dedupe(const uint32_t *rec, uint32_t n, unsigned w, uint32_t *id
     return k;
 }
 
+/* 1 when every library named by mtllib (space separated, or the whole
+ * text as one name) is a file relative to the directory of out (NULL or
+ * "-": the current directory). */
+static int mtllib_exists(const char *mtllib, const char *out) {
+    size_t dl = 0;
+    const char *slash = out && strcmp(out, "-") ? strrchr(out, '/') : NULL;
+    if (slash) dl = (size_t)(slash - out) + 1;
+    struct stat st;
+    char path[4096];
+    if (!*mtllib) return 0;
+    if (snprintf(path, sizeof path, "%.*s%s", (int)(mtllib[0] == '/' ? 0 : dl), out ? out : "", mtllib) <
+            (int)sizeof path && stat(path, &st) == 0 && S_ISREG(st.st_mode))
+        return 1;
+    for (const char *s = mtllib; *s;) {
+        while (*s == ' ' || *s == '\t') s++;
+        size_t len = strcspn(s, " \t");
+        if (!len) break;
+        if (snprintf(path, sizeof path, "%.*s%.*s", (int)(s[0] == '/' ? 0 : dl), out ? out : "", (int)len, s) >=
+                (int)sizeof path || stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+            return 0;
+        s += len;
+    }
+    return 1;
+}
+
+static cg_result write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+
 cg_result cg_write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err) {
+    cg_mesh tmp;
+    const cg_mesh *use;
+    cg_result r = cg__write_mesh(m, opt, 0, &tmp, &use, err);
+    if (r == CG_OK) r = write_obj(use, f, opt, err);
+    cg_mesh_free(&tmp);
+    return r;
+}
+
+static cg_result write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err) {
     cg_write_options none;
     if (!opt) memset(&none, 0, sizeof none), opt = &none;
     const float *uv = opt->no_uvs ? NULL : m->uv, *nrm = opt->no_normals ? NULL : m->nrm;
@@ -1043,7 +1212,8 @@ cg_result cg_write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
             s += len + (s[len] == '\n');
         }
     }
-    if (m->mtllib) out_line(o, "mtllib ", m->mtllib);
+    if (m->mtllib && mtllib_exists(m->mtllib, opt->path)) out_line(o, "mtllib ", m->mtllib);
+    else if (m->mtllib) out_line(o, "# not written (no such file beside this one): mtllib ", m->mtllib);
 
     uint32_t nvt = 0, nvn = 0;
     if (!uv && !nrm) {
@@ -1153,9 +1323,11 @@ cg_result cg_write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
         out_str(o, "\n", 1);
     }
     out_flush(o);
-    int fail = o->fail || ferror(f);
+    errno = 0;
+    if (!o->fail && (fflush(f) != 0 || ferror(f))) o->fail = errno ? errno : EIO;
+    int fail = o->fail;
     free(vid); free(tid); free(nid); free(used); free(rec); free(full); free(o);
-    if (fail) return cg_error_set(err, CG_ERR_IO, "obj writer: write failed");
+    if (fail) return cg__write_error(err, fail);
     return CG_OK;
 oom:
     free(vid); free(tid); free(nid); free(used); free(rec); free(full); free(o);

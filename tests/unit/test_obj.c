@@ -4,12 +4,39 @@
 #include "io_obj_internal.h"
 #include "test_mesh.h"
 
+#include <errno.h>
 #include <stdint.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 /* The driver under test, for the shared helpers (test_mesh.h). */
 #define read_corpus(rel, m) t_read_corpus(cg_read_obj, rel, m)
 #define write_mem(m, n) t_write_mem(cg_write_obj, m, NULL, n)
 #define round_trip(m, what) t_round_trip(cg_read_obj, cg_write_obj, m, NULL, what)
+
+/* round_trip as if written to path: the mesh's mtllib is kept when its
+ * library is beside path (the corpus file itself, for corpus meshes), and
+ * left out when not (so the round trip is exact without it). */
+static void round_trip_beside(cg_mesh *m, const char *what, const char *path) {
+    cg_write_options o;
+    memset(&o, 0, sizeof o);
+    o.path = path;
+    if (m->mtllib) {
+        char lib[2048];
+        const char *slash = strrchr(path, '/');
+        struct stat st;
+        snprintf(lib, sizeof lib, "%.*s%s", slash ? (int)(slash - path + 1) : 0, path, m->mtllib);
+        if (stat(lib, &st) != 0) free(m->mtllib), m->mtllib = NULL;
+    }
+    t_round_trip(cg_read_obj, cg_write_obj, m, &o, what);
+}
+
+static int has_text(const uint8_t *b, size_t n, const char *s) {
+    size_t k = strlen(s);
+    for (size_t i = 0; i + k <= n; i++)
+        if (!memcmp(b + i, s, k)) return 1;
+    return 0;
+}
 
 static cg_result read_str(const char *text, cg_mesh *m, cg_error *err) {
     return cg_read_obj((const uint8_t *)text, strlen(text), "t.obj", m, err);
@@ -297,7 +324,7 @@ static void test_round_trips(void) {
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         cg_mesh m;
         cg_mesh_init(&m);
-        if (read_corpus(files[i], &m)) round_trip(&m, files[i]);
+        if (read_corpus(files[i], &m)) round_trip_beside(&m, files[i], t_data(files[i]));
         cg_mesh_free(&m);
     }
     /* seams with identical duplicate vertices and unreferenced ones */
@@ -314,7 +341,16 @@ static void test_round_trips(void) {
                     "f 1 2 3 4\ng a\nusemtl m1\nf 1 2 3\ng b c\nf 1 3 4\nusemtl m2\nf 2 3 4\n";
     CHECK(read_str(g, &m, &err) == CG_OK);
     CHECK(m.group_names && !strcmp(m.group_names[m.group[2]], "b c"));
-    round_trip(&m, "groups");
+    char dir[] = "/tmp/cgobjXXXXXX", lib[64], out[64];
+    REQUIRE(mkdtemp(dir));
+    snprintf(lib, sizeof lib, "%s/a.mtl", dir);
+    snprintf(out, sizeof out, "%s/out.obj", dir);
+    FILE *fl = fopen(lib, "w");
+    REQUIRE(fl);
+    fclose(fl);
+    round_trip_beside(&m, "groups", out); /* a.mtl is beside out.obj */
+    unlink(lib);
+    rmdir(dir);
     /* a mesh not from OBJ: attributes zeroed in places, -0 */
     cg_mesh_free(&m);
     REQUIRE(cg_mesh_alloc(&m, 4, CG_ATTR_NORMAL | CG_ATTR_UV, 2, 6, 0, &err) == CG_OK);
@@ -340,8 +376,8 @@ static void test_round_trips(void) {
 
 static void test_bad_input(void) {
     static const char *bad[] = {
-        "",                                   /* no vertices */
-        "# only a comment\n\n",               /* no vertices */
+        "hello world\n",                      /* no vertices, unknown statement: not OBJ */
+        "# c\nfoo 1 2\nbar\n",                /* the same */
         "f 1 2 3\n",                          /* no vertices */
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
@@ -386,7 +422,8 @@ static void test_bad_input(void) {
     CHECK(strstr(err.msg, "t.obj: line 5:") != NULL && strstr(err.msg, "7") != NULL);
     CHECK(read_str("v 0 0 0\nv 1 0 \\\n0\nv 0 nan 0\n", &m, &err) == CG_ERR_PARSE);
     CHECK(strstr(err.msg, "line 4:") != NULL);
-    CHECK(read_str("", &m, &err) == CG_ERR_PARSE && strstr(err.msg, "no vertices"));
+    CHECK(read_str("# c\n\nfoo 1\n", &m, &err) == CG_ERR_PARSE && strstr(err.msg, "line 3: unknown statement 'foo'") &&
+          strstr(err.msg, "no vertices"));
 }
 
 /* Every prefix of a valid file either parses or fails with a message. */
@@ -475,6 +512,202 @@ static void test_probe(void) {
     CHECK(weak > 0 && weak < cg_probe_obj((const uint8_t *)yes[0], strlen(yes[0]), strlen(yes[0])));
 }
 
+
+/* ---- issue 12: tolerant reading, notes, empty meshes, mtllib, welding, errors ---- */
+
+typedef struct notes {
+    int n;
+    char msg[8][256];
+} notes;
+static void on_note(void *ctx, const char *msg) {
+    notes *ns = ctx;
+    if (ns->n < 8) snprintf(ns->msg[ns->n], sizeof ns->msg[0], "%s", msg);
+    ns->n++;
+}
+
+/* An OBJ with statements cg does not know is still OBJ (the probe used to
+ * say "not a mesh format"); each unknown keyword is one note with its first
+ * line and count, and the spec's statements that cg skips give none. */
+static void test_unknown_statements(void) {
+    const char *s = "# vendor file\nv 0 0 0\nfoo bar\nv 1 0 0\nfoo baz\nv 0 1 0\ns 1\nl 1 2\nvp 0.5\n"
+                    "vendor_x 1 2 3\nvq 1\nf 1 2 3\n";
+    size_t n = strlen(s);
+    CHECK(cg_probe_obj((const uint8_t *)s, n, n) >= 40);
+    const cg_format *f = cg_format_probe((const uint8_t *)s, n);
+    CHECK(f && !strcmp(f->name, "obj"));
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+    CHECK(cg_read_memory((const uint8_t *)s, n, "x.obj", NULL, &m, &err) == CG_OK); /* probed */
+    CHECK_EQ(m.nv, 3);
+    CHECK_EQ(m.nf, 1);
+    cg_mesh_free(&m);
+    notes ns = {0};
+    cg_read_options o;
+    memset(&o, 0, sizeof o);
+    o.note = on_note;
+    o.note_ctx = &ns;
+    CHECK(cg_read_memory_opts((const uint8_t *)s, n, "x.obj", NULL, &o, &m, &err) == CG_OK);
+    CHECK_EQ(m.nf, 1);
+    CHECK_EQ(ns.n, 3);
+    CHECK(!strcmp(ns.msg[0], "x.obj: line 3: unknown OBJ statement 'foo' skipped (2 lines)"));
+    CHECK(!strcmp(ns.msg[1], "x.obj: line 10: unknown OBJ statement 'vendor_x' skipped (1 line)"));
+    CHECK(!strcmp(ns.msg[2], "x.obj: line 11: unknown OBJ statement 'vq' skipped (1 line)"));
+    cg_mesh_free(&m);
+    /* the same notes whatever the thread count (cg_read_obj_opts picks it by
+     * size; a big file with the keyword in several chunks) */
+    size_t cap = 1 << 22, k = 0;
+    char *big = malloc(cap);
+    REQUIRE(big);
+    for (int i = 0; i < 150000; i++) {
+        k += (size_t)snprintf(big + k, cap - k, "v %d 0 0\n", i);
+        if (i % 1000 == 999) k += (size_t)snprintf(big + k, cap - k, "zzz %d\n", i);
+    }
+    ns.n = 0;
+    CHECK(cg_read_obj_opts((const uint8_t *)big, k, "big.obj", &o, &m, &err) == CG_OK);
+    CHECK_EQ(ns.n, 1);
+    CHECK(!strcmp(ns.msg[0], "big.obj: line 1001: unknown OBJ statement 'zzz' skipped (150 lines)"));
+    cg_mesh_free(&m);
+    free(big);
+    /* no notes without a callback, and none on failure */
+    ns.n = 0;
+    CHECK(cg_read_memory_opts((const uint8_t *)"foo\nv 0 0 0\nf 1 2 3\n", 19, "x.obj", "obj", &o, &m, &err) ==
+          CG_ERR_PARSE);
+    CHECK_EQ(ns.n, 0);
+}
+
+/* An empty mesh written as OBJ reads back as an empty mesh (it used to be
+ * "no vertices"), through the probe too. */
+static void test_empty(void) {
+    cg_mesh e, r;
+    cg_mesh_init(&e);
+    cg_mesh_init(&r);
+    cg_error err = {0};
+    size_t len;
+    uint8_t *t = write_mem(&e, &len);
+    REQUIRE(t);
+    CHECK(cg_read_memory(t, len, "empty.obj", NULL, &r, &err) == CG_OK);
+    CHECK(r.nv == 0 && r.nf == 0 && r.pos == NULL && r.corners == NULL);
+    CHECK(t_mesh_equal(&e, &r));
+    free(t);
+    cg_mesh_free(&r);
+    CHECK(read_str("", &r, &err) == CG_OK && r.nv == 0);
+    CHECK(read_str("# only a comment\n\ng x\ns off\n", &r, &err) == CG_OK && r.nv == 0 && r.nf == 0);
+    cg_mesh_free(&r);
+}
+
+/* mtllib only with its library: written when the .mtl is beside the output,
+ * left out (as a comment) when it is not. */
+static void test_mtllib(void) {
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+    CHECK(read_str("mtllib lib.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n", &m, &err) == CG_OK);
+    REQUIRE(m.mtllib);
+    char dir[] = "/tmp/cgmtlXXXXXX", lib[64], out[64];
+    REQUIRE(mkdtemp(dir));
+    snprintf(lib, sizeof lib, "%s/lib.mtl", dir);
+    snprintf(out, sizeof out, "%s/out.obj", dir);
+    cg_mesh r;
+    cg_mesh_init(&r);
+    REQUIRE(cg_write_file(&m, out, NULL, NULL, &err) == CG_OK);
+    size_t n;
+    uint8_t *b = t_slurp(out, &n);
+    REQUIRE(b);
+    CHECK(!has_text(b, n, "\nmtllib "));
+    CHECK(has_text(b, n, "# not written (no such file beside this one): mtllib lib.mtl\n"));
+    CHECK(has_text(b, n, "usemtl red"));
+    free(b);
+    CHECK(cg_read_file(out, NULL, &r, &err) == CG_OK && r.mtllib == NULL && r.nf == 1);
+    cg_mesh_free(&r);
+    FILE *fl = fopen(lib, "w");
+    REQUIRE(fl);
+    fputs("newmtl red\nKd 1 0 0\n", fl);
+    fclose(fl);
+    REQUIRE(cg_write_file(&m, out, NULL, NULL, &err) == CG_OK);
+    CHECK(cg_read_file(out, NULL, &r, &err) == CG_OK && r.mtllib && !strcmp(r.mtllib, "lib.mtl"));
+    cg_mesh_free(&r);
+    unlink(out);
+    unlink(lib);
+    rmdir(dir);
+    cg_mesh_free(&m);
+}
+
+/* Without uvs and normals, the vertices only they had split are one again:
+ * a quad cut by a uv seam is 4 vertices, not 6 (and identical duplicates
+ * and unused vertices are kept). */
+static void test_drop_weld(void) {
+    const char *s = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 7 7 7\n"
+                    "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\nvt 0.2 0.2\n"
+                    "vn 0 0 1\n"
+                    "f 1/1/1 2/2/1 3/3/1\nf 1/5/1 3/6/1 4/4/1\n";
+    cg_mesh m, r;
+    cg_mesh_init(&m);
+    cg_mesh_init(&r);
+    cg_error err = {0};
+    REQUIRE(read_str(s, &m, &err) == CG_OK);
+    CHECK_EQ(m.nv, 7); /* 6 corners' triples + the unused v */
+    cg_write_options o;
+    memset(&o, 0, sizeof o);
+    o.no_uvs = o.no_normals = 1;
+    size_t len;
+    uint8_t *t = t_write_mem(cg_write_obj, &m, &o, &len);
+    REQUIRE(t);
+    CHECK(cg_read_obj(t, len, "w.obj", &r, &err) == CG_OK);
+    CHECK_EQ(r.nv, 5);
+    CHECK_EQ(r.nf, 2);
+    CHECK(!r.uv && !r.nrm);
+    free(t);
+    cg_mesh_free(&r);
+    /* only the uvs: the normal is the same everywhere, so the same weld */
+    o.no_normals = 0;
+    t = t_write_mem(cg_write_obj, &m, &o, &len);
+    REQUIRE(t);
+    CHECK(cg_read_obj(t, len, "w.obj", &r, &err) == CG_OK);
+    CHECK_EQ(r.nv, 5);
+    CHECK(r.nrm && !r.uv);
+    free(t);
+    cg_mesh_free(&r);
+    /* the library function: whole duplicates stay apart */
+    cg_mesh d;
+    cg_mesh_init(&d);
+    REQUIRE(cg_mesh_alloc(&d, 4, CG_ATTR_UV, 2, 6, 0, &err) == CG_OK);
+    float pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0};
+    float uv[8] = {0, 0, 1, 0, 0, 1, 0, 0}; /* vertex 3 is a whole copy of 0 */
+    uint32_t c[6] = {0, 1, 2, 3, 2, 1};
+    memcpy(d.pos, pos, sizeof pos);
+    memcpy(d.uv, uv, sizeof uv);
+    memcpy(d.corners, c, sizeof c);
+    CHECK(cg_mesh_drop_attributes(&r, &d, CG_ATTR_UV, &err) == CG_OK);
+    CHECK_EQ(r.nv, 4);
+    CHECK(r.uv == NULL);
+    cg_mesh_free(&r);
+    d.uv[6] = 0.5f; /* now a seam: welded */
+    CHECK(cg_mesh_drop_attributes(&r, &d, CG_ATTR_UV, &err) == CG_OK);
+    CHECK_EQ(r.nv, 3);
+    CHECK_EQ(r.corners[3], 0);
+    cg_mesh_free(&r);
+    CHECK(cg_mesh_drop_attributes(&r, &d, CG_ATTR_NORMAL, &err) == CG_OK); /* nothing to drop: a copy */
+    CHECK(t_mesh_equal(&r, &d));
+    cg_mesh_free(&r);
+    cg_mesh_free(&d);
+    cg_mesh_free(&m);
+}
+
+/* A failed write names the reason. */
+static void test_write_error(void) {
+    FILE *f = fopen("/dev/full", "w");
+    if (!f) { fprintf(stderr, "   no /dev/full: skipped\n"); return; }
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+    REQUIRE(read_str("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", &m, &err) == CG_OK);
+    CHECK(cg_write_obj(&m, f, NULL, &err) == CG_ERR_IO);
+    CHECK(strstr(err.msg, "write error: No space left on device") != NULL);
+    fclose(f);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_corpus);
     RUN(test_corpus_details);
@@ -485,5 +718,10 @@ int main(void) {
     RUN(test_truncation);
     RUN(test_threads);
     RUN(test_probe);
+    RUN(test_unknown_statements);
+    RUN(test_empty);
+    RUN(test_mtllib);
+    RUN(test_drop_weld);
+    RUN(test_write_error);
     return TEST_RESULT();
 }
