@@ -13,10 +13,18 @@
  * colour vertices and face colours are line based because their length
  * varies.  Counts are checked against the bytes left before anything is
  * allocated.
+ *
+ * Writer: plain "OFF" (positions and faces) by default, the header every
+ * OFF reader takes (Open3D and meshio refuse NOFF, COFF-with-normals and
+ * friends); the seams that uvs and normals split are welded away first
+ * (cg__write_mesh), so what is written is the surface, not its cracks.
+ * opt->off_variants (format "off-ext") writes [ST][C][N]OFF with the
+ * attributes the mesh has, losslessly.
  */
 #include "cg_io.h"
 #include "io_internal.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -358,54 +366,70 @@ static int colours_are_bytes(const float *col, uint32_t nv) {
     return 1;
 }
 
+static cg_result write_off(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+
 cg_result cg_write_off(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err) {
+    cg_mesh tmp;
+    const cg_mesh *use;
+    int ext = opt && opt->off_variants;
+    cg_result r = cg__write_mesh(m, opt, ext ? 0 : CG_ATTR_NORMAL | CG_ATTR_UV | CG_ATTR_COLOR, &tmp, &use, err);
+    if (r == CG_OK) r = write_off(use, f, opt, err);
+    cg_mesh_free(&tmp);
+    return r;
+}
+
+/* ok &= OP, keeping the errno of the first failure in *e. */
+#define OFF_PUT(ok, e, op) do { if (ok) { errno = 0; if (!(op)) { (ok) = 0; (e) = errno ? errno : EIO; } } } while (0)
+
+static cg_result write_off(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err) {
     cg_write_options none;
     if (!opt) memset(&none, 0, sizeof none), opt = &none;
     const float *uv = opt->no_uvs ? NULL : m->uv, *nrm = opt->no_normals ? NULL : m->nrm;
     const float *col = opt->no_colors ? NULL : m->col;
-    int ok = 1;
-    fprintf(f, "%s%s%sOFF\n", uv ? "ST" : "", col ? "C" : "", nrm ? "N" : "");
+    int ok = 1, e = 0;
+    OFF_PUT(ok, e, fprintf(f, "%s%s%sOFF\n", uv ? "ST" : "", col ? "C" : "", nrm ? "N" : "") > 0);
     if (opt->comment) {
         const char *s = opt->comment;
         while (*s) {
             size_t len = strcspn(s, "\n");
-            fprintf(f, "# %.*s\n", (int)len, s);
+            OFF_PUT(ok, e, fprintf(f, "# %.*s\n", (int)len, s) > 0);
             s += len + (s[len] == '\n');
         }
     }
-    fprintf(f, "%u %u 0\n", m->nv, m->nf);
+    OFF_PUT(ok, e, fprintf(f, "%u %u 0\n", m->nv, m->nf) > 0);
     int bytes = col && colours_are_bytes(col, m->nv);
     for (uint32_t v = 0; v < m->nv && ok; v++) {
         const float *p = m->pos + 3 * (size_t)v;
         /* the first number has no leading space */
         char t[40];
         int len = cg_format_f32(t, p[0]);
-        ok &= fwrite(t, 1, (size_t)len, f) == (size_t)len;
-        ok &= put_float(f, p[1], 0) & put_float(f, p[2], 0);
+        OFF_PUT(ok, e, fwrite(t, 1, (size_t)len, f) == (size_t)len);
+        OFF_PUT(ok, e, put_float(f, p[1], 0) && put_float(f, p[2], 0));
         if (nrm)
-            for (int j = 0; j < 3; j++) ok &= put_float(f, nrm[3 * (size_t)v + j], 0);
+            for (int j = 0; j < 3; j++) OFF_PUT(ok, e, put_float(f, nrm[3 * (size_t)v + j], 0));
         if (col)
             for (int j = 0; j < 4; j++) {
                 float c = col[4 * (size_t)v + j];
-                if (bytes) ok &= fprintf(f, " %ld", (long)(c * 255.0f + 0.5f)) > 0;
-                else ok &= put_float(f, c, 1); /* a '.' marks 0..1 floats */
+                if (bytes) OFF_PUT(ok, e, fprintf(f, " %ld", (long)(c * 255.0f + 0.5f)) > 0);
+                else OFF_PUT(ok, e, put_float(f, c, 1)); /* a '.' marks 0..1 floats */
             }
         if (uv)
-            for (int j = 0; j < 2; j++) ok &= put_float(f, uv[2 * (size_t)v + j], 0);
-        ok &= fputc('\n', f) != EOF;
+            for (int j = 0; j < 2; j++) OFF_PUT(ok, e, put_float(f, uv[2 * (size_t)v + j], 0));
+        OFF_PUT(ok, e, fputc('\n', f) != EOF);
     }
     for (uint32_t fc = 0; fc < m->nf && ok; fc++) {
         uint32_t k = cg_mesh_face_size(m, fc);
         const uint32_t *fv = cg_mesh_face(m, fc);
-        ok &= fprintf(f, "%u", k) > 0;
+        OFF_PUT(ok, e, fprintf(f, "%u", k) > 0);
         for (uint32_t j = 0; j < k; j++) {
             if (fv[j] >= m->nv)
                 return cg_error_set(err, CG_ERR_INVALID, "off writer: face %u has vertex %u out of range (%u)", fc,
                                     fv[j], m->nv);
-            ok &= fprintf(f, " %u", fv[j]) > 0;
+            OFF_PUT(ok, e, fprintf(f, " %u", fv[j]) > 0);
         }
-        ok &= fputc('\n', f) != EOF;
+        OFF_PUT(ok, e, fputc('\n', f) != EOF);
     }
-    if (!ok || ferror(f)) return cg_error_set(err, CG_ERR_IO, "off writer: write failed");
+    OFF_PUT(ok, e, fflush(f) == 0 && !ferror(f));
+    if (!ok) return cg__write_error(err, e);
     return CG_OK;
 }

@@ -7,6 +7,9 @@
 
 /* The driver under test, for the shared helpers (test_mesh.h). */
 #define round_trip(m, what) t_round_trip(cg_read_off, cg_write_off, m, NULL, what)
+/* The [ST][C][N]OFF variants are written only when asked for (off-ext). */
+static const cg_write_options ext = {.off_variants = 1};
+#define round_trip_ext(m, what) t_round_trip(cg_read_off, cg_write_off, m, &ext, what)
 
 static cg_result read_str(const char *text, cg_mesh *m, cg_error *err) {
     return cg_read_off((const uint8_t *)text, strlen(text), "t.off", m, err);
@@ -98,24 +101,24 @@ static void test_variants(void) {
     CHECK(m.col[0] == 1.0f && m.col[1] == 0.0f && m.col[3] == 1.0f);
     CHECK(m.col[5] == 1.0f && m.col[7] == 128 / 255.0f);
     CHECK(m.col[8] == 0.5f && m.col[9] == 0.25f && m.col[10] == 1.0f && m.col[11] == 0.75f);
-    round_trip(&m, "coff");
+    round_trip_ext(&m, "coff");
 
     /* NOFF, CNOFF, STOFF */
     CHECK(read_str("NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 -1\n3 0 1 2\n", &m, &err) == CG_OK);
     REQUIRE(m.nrm);
     CHECK(m.nrm[2] == 1.0f && m.nrm[8] == -1.0f);
-    round_trip(&m, "noff");
+    round_trip_ext(&m, "noff");
     CHECK(read_str("CNOFF\n3 1 0\n0 0 0 0 0 1 10 20 30\n1 0 0 0 0 1 1 2 3 4\n0 1 0 0 0 1 0 0 0\n3 0 1 2\n", &m,
                    &err) == CG_OK);
     CHECK(m.nrm && m.col && m.col[0] == 10 / 255.0f && m.col[7] == 4 / 255.0f);
-    round_trip(&m, "cnoff");
+    round_trip_ext(&m, "cnoff");
     CHECK(read_str("STOFF\n3 1 0\n0 0 0 0.5 1\n1 0 0 1 0\n0 1 0 0 1\n3 0 1 2\n", &m, &err) == CG_OK);
     CHECK(m.uv && m.uv[0] == 0.5f && m.uv[1] == 1.0f);
-    round_trip(&m, "stoff");
+    round_trip_ext(&m, "stoff");
     CHECK(read_str("STCOFF\n3 1 0\n0 0 0 1 2 3 0.5 1\n1 0 0 1 2 3 1 0\n0 1 0 1 2 3 0 1\n3 0 1 2\n", &m, &err) ==
           CG_OK);
     CHECK(m.uv && m.col && m.uv[0] == 0.5f && m.col[0] == 1 / 255.0f);
-    round_trip(&m, "stcoff");
+    round_trip_ext(&m, "stcoff");
 
     /* float colours that print as integers still round-trip */
     cg_mesh_free(&m);
@@ -124,7 +127,7 @@ static void test_variants(void) {
     memcpy(m.pos, p, sizeof p);
     memcpy(m.col, c, sizeof c);
     for (uint32_t i = 0; i < 3; i++) m.corners[i] = i;
-    round_trip(&m, "float colours");
+    round_trip_ext(&m, "float colours");
 
     /* an empty mesh */
     CHECK(read_str("OFF\n0 0 0\n", &m, &err) == CG_OK);
@@ -196,11 +199,64 @@ static void test_probe(void) {
         CHECK_EQ(cg_probe_off((const uint8_t *)no[i], strlen(no[i]), strlen(no[i])), 0);
 }
 
+/* Plain OFF by default (Open3D and meshio read nothing else), the seams the
+ * dropped attributes split welded; the variants behind "off-ext". */
+static void test_plain_default(void) {
+    cg_mesh m, r;
+    cg_mesh_init(&m);
+    cg_mesh_init(&r);
+    cg_error err = {0};
+    /* a quad with a normal seam along its diagonal: 6 vertices, 4 points */
+    REQUIRE(read_str("NOFF\n6 2 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n1 1 0 0 0 1\n0 0 0 0 1 0\n1 1 0 0 1 0\n0 1 0 0 1 0\n"
+                     "3 0 1 2\n3 3 4 5\n", &m, &err) == CG_OK);
+    size_t len;
+    char *t = (char *)t_write_mem(cg_write_off, &m, NULL, &len);
+    REQUIRE(t);
+    CHECK(len > 4 && !memcmp(t, "OFF\n", 4));
+    CHECK(strstr(t, "\n4 2 0\n") != NULL);
+    CHECK(cg_read_off((const uint8_t *)t, len, "p.off", &r, &err) == CG_OK);
+    CHECK(r.nv == 4 && r.nf == 2 && !r.nrm);
+    free(t);
+    cg_mesh_free(&r);
+    /* "off-ext" reaches the writer: NOFF, lossless */
+    CHECK(cg_format_by_name("off-ext") != NULL && cg_format_by_name("off-bogus") == NULL);
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&buf, &n);
+    REQUIRE(f);
+    CHECK(cg_write_stream(&m, f, "off-ext", NULL, &err) == CG_OK);
+    fclose(f);
+    CHECK(n > 5 && !memcmp(buf, "NOFF\n", 5));
+    CHECK(cg_read_off((const uint8_t *)buf, n, "e.off", &r, &err) == CG_OK);
+    CHECK(t_mesh_equal(&m, &r));
+    free(buf);
+    cg_mesh_free(&r);
+    /* and plain through the stream too, with colours and uvs dropped */
+    REQUIRE(read_str("STCOFF\n3 1 0\n0 0 0 1 2 3 0.5 1\n1 0 0 1 2 3 1 0\n0 1 0 1 2 3 0 1\n3 0 1 2\n", &m, &err) ==
+            CG_OK);
+    buf = NULL;
+    f = open_memstream(&buf, &n);
+    REQUIRE(f);
+    CHECK(cg_write_stream(&m, f, "off", NULL, &err) == CG_OK);
+    fclose(f);
+    CHECK(n > 4 && !memcmp(buf, "OFF\n3 1 0\n0 0 0\n", 16));
+    free(buf);
+    /* a failed write names the reason */
+    f = fopen("/dev/full", "w");
+    if (f) {
+        CHECK(cg_write_off(&m, f, NULL, &err) == CG_ERR_IO);
+        CHECK(strstr(err.msg, "write error: No space left on device") != NULL);
+        fclose(f);
+    }
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_corpus);
     RUN(test_variants);
     RUN(test_bad_input);
     RUN(test_truncation);
     RUN(test_probe);
+    RUN(test_plain_default);
     return TEST_RESULT();
 }
