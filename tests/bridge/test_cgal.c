@@ -19,9 +19,10 @@
 #include <time.h>
 
 #ifndef CG_HAVE_CGAL_BRIDGE
+static void test_bridge(void) { NEED_BRIDGE("CGAL", 0); }
 int main(void) {
-    printf("CGAL bridge not built: skipped\n");
-    return 0;
+    RUN(test_bridge);
+    return TEST_RESULT();
 }
 #else
 
@@ -31,17 +32,8 @@ static double now(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int load(const char *rel, cg_mesh *m) {
-    const char *p = t_data(rel);
-    if (!p) { fprintf(stderr, "   %s: not in the corpus, skipped\n", rel); return 0; }
-    cg_error err = {0};
-    if (cg_read_file(p, NULL, m, &err) != CG_OK) {
-        fprintf(stderr, "   %s: %s\n", rel, err.msg);
-        t_fail++;
-        return 0;
-    }
-    return 1;
-}
+/* the corpus file rel: 1 read; 0 absent (skip recorded) or unreadable (failure recorded) */
+static int load(const char *rel, cg_mesh *m) { return T_LOAD(rel, m); }
 
 static int64_t count_si(const cg_mesh *m) {
     uint64_t n = 0;

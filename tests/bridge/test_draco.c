@@ -9,9 +9,10 @@
 #include <stdint.h>
 
 #ifndef CG_HAVE_DRACO
+static void test_bridge(void) { NEED_BRIDGE("Draco", 0); }
 int main(void) {
-    printf("Draco bridge not built: skipped\n");
-    return 0;
+    RUN(test_bridge);
+    return TEST_RESULT();
 }
 #else
 #include "cg_draco.h"
@@ -39,7 +40,7 @@ static void test_counts(void) {
     for (size_t i = 0; i < sizeof meshes / sizeof meshes[0]; i++) {
         const expect *e = &meshes[i];
         const char *p = t_data(e->file);
-        if (!p) { fprintf(stderr, "   %s: not in the corpus, skipped\n", e->file); continue; }
+        if (!p) { NOTE_SKIP_DATA(e->file); continue; }
         cg_mesh m;
         cg_error err = {0};
         if (cg_read_file_opts(p, NULL, &ro, &m, &err) != CG_OK) {
@@ -57,8 +58,7 @@ static void test_counts(void) {
 
 /* Box_Draco is the unit cube centred at the origin. */
 static void test_box(void) {
-    const char *p = t_data("formats/gltf/Box_Draco.glb");
-    if (!p) return;
+    NEED_DATA(p, "formats/gltf/Box_Draco.glb");
     cg_mesh m;
     cg_error err = {0};
     REQUIRE(cg_read_file_opts(p, NULL, &ro, &m, &err) == CG_OK);
@@ -78,8 +78,8 @@ static void test_box(void) {
 
 /* cube_att.drc decodes to the positions of its OBJ source (within quantisation). */
 static void test_cube_matches_obj(void) {
-    const char *pd = t_data("formats/draco/cube_att.drc"), *po = t_data("formats/draco/cube_att.obj");
-    if (!pd || !po) return;
+    NEED_DATA(pd, "formats/draco/cube_att.drc");
+    NEED_DATA(po, "formats/draco/cube_att.obj");
     cg_mesh d, o;
     cg_error err = {0};
     REQUIRE(cg_read_file_opts(pd, NULL, &ro, &d, &err) == CG_OK);
@@ -105,14 +105,13 @@ static void test_errors(void) {
     cg_error err = {0};
     for (int i = 0; i < 2; i++) {
         const char *p = t_data(pcs[i]);
-        if (!p) continue;
+        if (!p) { NOTE_SKIP_DATA(pcs[i]); continue; }
         CHECK(cg_read_file_opts(p, NULL, &ro, &m, &err) == CG_ERR_PARSE);
         CHECK(strstr(err.msg, "no faces") != NULL);
         CHECK(m.pos == NULL);
     }
     /* truncated and damaged bitstreams: an error or a valid mesh, never a crash */
-    const char *p = t_data("formats/draco/cube_att.drc");
-    if (!p) return;
+    NEED_DATA(p, "formats/draco/cube_att.drc");
     FILE *f = fopen(p, "rb");
     REQUIRE(f);
     uint8_t buf[4096];

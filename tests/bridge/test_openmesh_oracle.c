@@ -101,8 +101,7 @@ typedef struct {
 } corpus_mesh;
 
 static void check_mesh(const corpus_mesh *cm) {
-    const char *path = t_data(cm->rel);
-    if (!path) { fprintf(stderr, "   skip %s (corpus absent)\n", cm->rel); return; }
+    NEED_DATA(path, cm->rel);
     fprintf(stderr, "   %s\n", cm->rel);
 
     cg_mesh ours, om;
@@ -199,8 +198,7 @@ static void check_mesh(const corpus_mesh *cm) {
  * faces, so OpenMesh accepts every face: topology only, from our reader.
  * Boundary loops differ by definition at pinched vertices (cg_openmesh.h). */
 static void check_topology(const char *rel) {
-    const char *path = t_data(rel);
-    if (!path) { fprintf(stderr, "   skip %s (corpus absent)\n", rel); return; }
+    NEED_DATA(path, rel);
     fprintf(stderr, "   %s\n", rel);
     cg_mesh m;
     cg_error err = {0};
@@ -363,7 +361,7 @@ int main(void) {
     if (g_manifest) {
         RUN(test_corpus);
         RUN(test_open_meshes);
-    } else fprintf(stderr, "corpus absent: skipping corpus checks\n");
+    } else NOTE_SKIP_DATA("MANIFEST.metrics.json (corpus checks)");
     free(g_manifest);
     return TEST_RESULT();
 }

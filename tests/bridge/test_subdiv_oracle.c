@@ -93,8 +93,7 @@ static double diag_of(const cg_mesh *m) {
 }
 
 static void compare(const char *rel, cg_subdiv_scheme scheme, int om_scheme, unsigned levels) {
-    const char *path = t_data(rel);
-    if (!path) { fprintf(stderr, "skip %s (no corpus)\n", rel); return; }
+    NEED_DATA(path, rel);
     cg_mesh m, ours, theirs;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);

@@ -44,7 +44,7 @@ expect_exit 2 "$D" - -
 check "deterministic" test "$(json "$T/a.json" "j['max_ab']")" = "$(json "$T/b.json" "j['max_ab']")"
 
 # corpus: a mesh with holes vs the closed original, within 3% (the holes)
-if [ -f "$DATA/broken/cgal_elephant-with-holes.off" ] && [ -f "$DATA/scans/cgal_elephant.off" ]; then
+if have_data broken/cgal_elephant-with-holes.off scans/cgal_elephant.off; then
   expect_exit 0 "$D" --json --samples 20000 "$DATA/broken/cgal_elephant-with-holes.off" "$DATA/scans/cgal_elephant.off"
   check "holes: A lies on B" test "$(json "$T/out" "j['max_ab_rel'] < 1e-6")" = True
   check "holes: B reaches 0.5..5% away" test "$(json "$T/out" "0.005 < j['max_ba_rel'] < 0.05")" = True

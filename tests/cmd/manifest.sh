@@ -2,8 +2,10 @@
 # (../shared/checks/report-vs-manifest: boundary edges, non-manifold edges
 # and components on every OBJ/PLY/STL/OFF file), plus more fields here.
 . "$(dirname "$0")/common.bash"
-CHECKS=${CG_DATA:+$CG_DATA/../checks}
-if [ ! -d "$DATA" ]; then echo "corpus not found; skipped"; echo "0 passed, 0 failed"; exit 0; fi
+need_data MANIFEST.metrics.json
+need_bin cg-check cg-info
+CHECKS=$DATA/../checks
+[ -f "$CHECKS/report-vs-manifest" ] || _missing data "$CHECKS/report-vs-manifest absent"
 # Files with NaN/Inf coordinates are rejected by our readers (exit 3, by
 # design), so the checker sees no JSON for them; every other file must agree.
 python3 "$CHECKS/report-vs-manifest" "$BIN" > "$T/rvm.txt" 2>&1

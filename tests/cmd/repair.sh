@@ -3,15 +3,15 @@
 # file among good ones, concurrent runs under xargs -P.
 . "$(dirname "$0")/common.bash"
 R=$BIN/cg-repair
-[ -x "$R" ] || { echo "skip: $R not built"; exit 0; }
+need_bin cg-repair cg-check cg-distance
 B=$DATA/broken
-[ -d "$B" ] || { echo "skip: corpus absent"; exit 0; }
+need_data broken more/broken
 
 # one file: a cracked CAD STL comes out clean (cg-check exit 0)
 expect_exit 0 "$R" "$B/trimesh_featuretype.STL" -o "$T/feat.ply"
-[ -x "$BIN/cg-check" ] && expect_exit 0 "$BIN/cg-check" "$T/feat.ply"
+expect_exit 0 "$BIN/cg-check" "$T/feat.ply"
 expect_exit 0 "$R" --closed "$B/admesh_block_fill-holes-bad.stl" -o "$T/block.stl"
-[ -x "$BIN/cg-check" ] && expect_exit 0 "$BIN/cg-check" "$T/block.stl"
+expect_exit 0 "$BIN/cg-check" "$T/block.stl"
 
 # pipes: stdin -> binary PLY on stdout
 "$R" < "$B/cgal_cube-shuffled.off" > "$T/pipe.ply" 2>"$T/err"
@@ -30,8 +30,8 @@ check "inf/nan: result empty" [ "$(json "$T/j.json" "j['result']")" = "empty" ]
 expect_exit 1 "$R" --closed "$B/draco_inf_nan.obj" -o "$T/nan.ply"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv nan 0 inf\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 1 2 5\n' >"$T/tetnan.obj"
 expect_exit 0 "$R" --closed "$T/tetnan.obj" -o "$T/tetnan.ply"
-[ -x "$BIN/cg-check" ] && expect_exit 0 "$BIN/cg-check" "$T/tetnan.ply"
-[ -x "$BIN/cg-check" ] && expect_exit 3 "$BIN/cg-check" "$T/tetnan.obj"
+expect_exit 0 "$BIN/cg-check" "$T/tetnan.ply"
+expect_exit 3 "$BIN/cg-check" "$T/tetnan.obj"
 expect_exit 2 "$R" --max-hole x "$B/trimesh_soup.stl"
 
 # --report on stderr, --json on stdout
@@ -69,8 +69,8 @@ expect_exit 2 "$R" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl"
 
 # self-intersections (bridged builds only: cg-check knows --self-intersections)
 MB=$DATA/more/broken
-if "$BIN/cg-check" --json --self-intersections "$B/cgal_cube-shuffled.off" 2>/dev/null | grep -q self_intersections &&
-   [ -d "$MB" ]; then
+si_built() { "$BIN/cg-check" --json --self-intersections "$B/cgal_cube-shuffled.off" 2>/dev/null | grep -q self_intersections; }
+if have_bridge CGAL si_built; then
   # coplanar overlapping faces of a CAD part: cut out and refilled
   "$R" --json "$MB/admesh_conveyor_basic_reference.stl" -o "$T/conv.ply" >"$T/j.json"
   check "conveyor: pairs found, none left" [ "$(json "$T/j.json" "j['self_intersections_before'] > 0, j['self_intersections_after']")" = "True 0" ]
@@ -80,8 +80,8 @@ if "$BIN/cg-check" --json --self-intersections "$B/cgal_cube-shuffled.off" 2>/de
   "$R" "$MB/trimesh_chair_model.obj" -o "$T/chair.ply" 2>"$T/err"
   "$BIN/cg-check" --json --self-intersections "$T/chair.ply" >"$T/c.json"
   check "chair: clean closed solid" [ "$(json "$T/c.json" "j['self_intersections'], j['closed'], j['manifold'], j['volume'] > 0")" = "0 True True True" ]
-  [ -x "$BIN/cg-distance" ] && { "$BIN/cg-distance" --json "$MB/trimesh_chair_model.obj" "$T/chair.ply" >"$T/d.json"
-    check "chair: shape kept" [ "$(json "$T/d.json" "j['fraction_a_within'] >= 0.99")" = "True" ]; }
+  "$BIN/cg-distance" --json "$MB/trimesh_chair_model.obj" "$T/chair.ply" >"$T/d.json"
+  check "chair: shape kept" [ "$(json "$T/d.json" "j['fraction_a_within'] >= 0.99")" = "True" ]
   # beetle: patches over its wide openings cross the surface; filled by the
   # self-intersection step instead, the result is a clean solid
   "$R" "$B/beetle.obj" -o "$T/beetle.ply" 2>"$T/err"
@@ -93,7 +93,7 @@ if "$BIN/cg-check" --json --self-intersections "$B/cgal_cube-shuffled.off" 2>/de
   check "cow: no self-intersections" [ "$(json "$T/c.json" "j['self_intersections'], j['closed']")" = "0 True" ]
   # three cylinders crossing through one point, in one file: one solid
   C=$DATA/csg
-  if [ -f "$C/igl_xcylinder.obj" ]; then
+  if have_data csg/igl_xcylinder.obj csg/igl_ycylinder.obj csg/igl_zcylinder.obj; then
     awk 'FNR == 1 { base = nv } /^v / { nv++; print; next }
          /^f / { printf "f"; for (i = 2; i <= NF; i++) { split($i, a, "/"); printf " %d", a[1] + base } print "" }' \
       "$C/igl_xcylinder.obj" "$C/igl_ycylinder.obj" "$C/igl_zcylinder.obj" >"$T/cyl3.obj"

@@ -12,7 +12,7 @@ print(j['welded_vertices'], j['faces'] if '$2'!='tri' else j['triangles'], j['ed
 for src in "$LOCAL/spot.obj" "$LOCAL/block_hole.stl" "$LOCAL/elephant_holes.off" \
            "$DATA/formats/ply/draco_test_pos_color.ply" "$DATA/formats/obj/rabbit.obj" \
            "$DATA/scans/horse.ply"; do
-  [ -f "$src" ] || continue
+  case $src in "$DATA"/*) have_data "${src#"$DATA"/}" || continue;; esac
   ref=$(summary "$src")
   for a in $formats; do
     out="$T/a.$(ext $a)"
@@ -31,8 +31,12 @@ for src in "$LOCAL/spot.obj" "$LOCAL/block_hole.stl" "$LOCAL/elephant_holes.off"
   done
 done
 # binary PLY -> binary PLY is byte-identical (the writer is deterministic)
-"$BIN/cg-convert" "$DATA/scans/horse.ply" -o "$T/h1.ply" && "$BIN/cg-convert" "$T/h1.ply" -o "$T/h2.ply"
+"$BIN/cg-convert" "$LOCAL/spot.obj" -o "$T/h1.ply" && "$BIN/cg-convert" "$T/h1.ply" -o "$T/h2.ply"
 check "ply idempotent" cmp -s "$T/h1.ply" "$T/h2.ply"
+if have_data scans/horse.ply; then
+  "$BIN/cg-convert" "$DATA/scans/horse.ply" -o "$T/h1.ply" && "$BIN/cg-convert" "$T/h1.ply" -o "$T/h2.ply"
+  check "ply idempotent (horse)" cmp -s "$T/h1.ply" "$T/h2.ply"
+fi
 "$BIN/cg-convert" "$LOCAL/spot.obj" -o "$T/s1.obj" && "$BIN/cg-convert" "$T/s1.obj" -o "$T/s2.obj"
 check "obj idempotent" cmp -s "$T/s1.obj" "$T/s2.obj"
 finish

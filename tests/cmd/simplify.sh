@@ -10,7 +10,7 @@ expect_exit 2 "$BIN/cg-simplify" --ratio abc "$LOCAL/bunny_lowres.obj"
 expect_exit 3 "$BIN/cg-simplify" "$T/does-not-exist.ply" -o "$T/x.ply"
 
 BUN=$DATA/scans/cgal_bunny00_closed.off
-if [ -f "$BUN" ]; then
+if have_data scans/cgal_bunny00_closed.off; then
   expect_exit 0 "$BIN/cg-simplify" --ratio 0.1 "$BUN" -o "$T/b10.ply" --json
   check "json names faces" grep -q '"faces": 754[0-9]' "$T/out"
   "$BIN/cg-info" --json "$T/b10.ply" > "$T/info.json"
@@ -44,7 +44,7 @@ check "preview is a PNG" test "$(head -c 4 "$T/lodp/preview.png" | tail -c 3)" =
 check "no temporary manifest" test -z "$(ls -A "$T/lodp" | grep '^\.')"
 
 SPOT=$DATA/scans/spot_triangulated.obj
-if [ -f "$SPOT" ]; then
+if have_data scans/spot_triangulated.obj; then
   expect_exit 0 "$BIN/cg-simplify" --ratio 0.25 "$SPOT" -o "$T/spot.obj" -q
   "$BIN/cg-info" --json "$T/spot.obj" > "$T/info.json"
   check "spot: seams stitched (closed when welded)" test "$(json "$T/info.json" "j['closed'] and j['manifold']")" = True

@@ -2,7 +2,7 @@
 # cg-strip: PLY tristrips out, read back as the same triangles by cg-info / cg-convert.
 . "$(dirname "$0")/common.bash"
 M=$DATA/scans/stanford_bunny_bun_zipper.ply
-[ -f "$M" ] || { echo "skip: no corpus"; exit 0; }
+need_data scans/stanford_bunny_bun_zipper.ply
 expect_exit 0 "$BIN/cg-strip" "$M" -o "$T/s.ply"
 check "tristrips element written" grep -aq "element tristrips 1" "$T/s.ply"
 "$BIN/cg-info" --json "$M" > "$T/a.json"; "$BIN/cg-info" --json "$T/s.ply" > "$T/b.json"

@@ -3,7 +3,7 @@
 . "$(dirname "$0")/common.bash"
 M=$DATA/scans/bunny_npm_lowres.obj
 C=$DATA/scans/spot_control_mesh.obj
-[ -f "$M" ] || { echo "skip: no corpus"; exit 0; }
+need_data scans/bunny_npm_lowres.obj scans/spot_control_mesh.obj scans/cgal_fandisk.off
 "$BIN/cg-info" --json "$M" > "$T/a.json"
 nf=$(json "$T/a.json" "j['faces']")
 for s in loop:16 butterfly:16 midpoint:16 sqrt3:9; do

@@ -337,8 +337,7 @@ static void test_polygons_and_bad_input(void) {
 }
 
 static void test_dragon(void) {
-    const char *path = t_data("large/stanford_dragon_vrip.ply");
-    if (!path) { fprintf(stderr, "  (dragon absent, skipped)\n"); return; }
+    NEED_DATA(path, "large/stanford_dragon_vrip.ply");
     cg_mesh m;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);
@@ -414,8 +413,7 @@ static double winding(const cg_mesh *m, const float pf[3]) {
 /* Inside test against the winding number on a real closed mesh (spot),
  * at random points of its box and at points just off the surface. */
 static void test_inside(void) {
-    const char *path = t_data("scans/spot_triangulated.obj");
-    if (!path) { fprintf(stderr, "  (spot absent, skipped)\n"); return; }
+    NEED_DATA(path, "scans/spot_triangulated.obj");
     cg_mesh m;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);

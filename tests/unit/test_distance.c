@@ -150,8 +150,7 @@ static void test_one_sided_and_empty(void) {
 
 static void test_corpus_polygons(void) {
     /* a quad mesh file against its own fan triangulation written back */
-    const char *path = t_data("scans/horse.ply");
-    if (!path) return;
+    NEED_DATA(path, "scans/horse.ply");
     cg_mesh m;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);
@@ -163,8 +162,7 @@ static void test_corpus_polygons(void) {
 }
 
 static void test_dragon(void) {
-    const char *path = t_data("large/stanford_dragon_vrip.ply");
-    if (!path) { fprintf(stderr, "  (dragon absent, skipped)\n"); return; }
+    NEED_DATA(path, "large/stanford_dragon_vrip.ply");
     cg_mesh a, b;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &a, &err) == CG_OK);

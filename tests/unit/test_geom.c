@@ -175,8 +175,7 @@ static void test_transform(void) {
 }
 
 static void test_corpus(void) {
-    const char *path = t_data("scans/bunny_npm_lowres.obj");
-    if (!path) { fprintf(stderr, "   corpus absent, skipped\n"); return; }
+    NEED_DATA(path, "scans/bunny_npm_lowres.obj");
     cg_mesh m;
     cg_error err = {0};
     cg_mesh_init(&m);

@@ -94,7 +94,7 @@ static void test_corpus(void) {
     for (size_t i = 0; i < sizeof corpus / sizeof corpus[0]; i++) {
         const expect *e = &corpus[i];
         const char *p = t_data(e->file);
-        if (!p) { fprintf(stderr, "   %s: not in the corpus, skipped\n", e->file); continue; }
+        if (!p) { NOTE_SKIP_DATA(e->file); continue; }
         cg_mesh m;
         cg_error err = {0};
         if (cg_read_file(p, NULL, &m, &err) != CG_OK) {
@@ -118,7 +118,8 @@ static void test_corpus(void) {
      * (one of them translated by +2 y, one by +-2 x): the four instances'
      * extents along x are 1, 4, 2, 3 in file order */
     const char *p = t_data("formats/gltf/CubeScaledInstances/cube_att.gltf");
-    if (p) {
+    if (!p) NOTE_SKIP_DATA("formats/gltf/CubeScaledInstances/cube_att.gltf");
+    else {
         cg_mesh m;
         cg_error err = {0};
         REQUIRE(cg_read_file(p, NULL, &m, &err) == CG_OK);
@@ -140,6 +141,8 @@ static void test_corpus(void) {
 /* Draco without the bridge: a clear error, not a crash. */
 static void test_no_draco(void) {
     const char *p = t_data("formats/gltf/Box_Draco.glb"), *q = t_data("formats/draco/cube_att.drc");
+    if (!p) NOTE_SKIP_DATA("formats/gltf/Box_Draco.glb");
+    if (!q) NOTE_SKIP_DATA("formats/draco/cube_att.drc");
     cg_mesh m;
     cg_error err = {0};
     if (p) {
@@ -478,10 +481,9 @@ static void test_writer(void) {
                            "formats/gltf/CesiumMilkTruck/CesiumMilkTruck.gltf"};
     for (int i = 0; i < 3; i++) {
         const char *p = t_data(files[i]);
-        if (!p) continue;
+        if (!p) { NOTE_SKIP_DATA(files[i]); continue; }
         cg_mesh m;
-        cg_error err = {0};
-        REQUIRE(cg_read_file(p, NULL, &m, &err) == CG_OK);
+        REQUIRE_READ(p, &m);
         size_t nglb, ngltf;
         roundtrip(&m, "glb", &nglb);
         roundtrip(&m, "gltf", &ngltf);

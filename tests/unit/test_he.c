@@ -379,21 +379,8 @@ static void test_degenerate_and_isolated(void) {
 
 /* ---- corpus ---------------------------------------------------------------- */
 
-static int load(const char *rel, cg_mesh *m) {
-    const char *path = t_data(rel);
-    cg_error err = {0};
-    cg_mesh_init(m);
-    if (!path) {
-        fprintf(stderr, "   %s absent, skipped\n", rel);
-        return 0;
-    }
-    if (cg_read_file(path, NULL, m, &err) != CG_OK) {
-        fprintf(stderr, "   %s: %s\n", rel, err.msg);
-        t_fail++;
-        return 0;
-    }
-    return 1;
-}
+/* the corpus file rel: 1 read; 0 absent (skip recorded) or unreadable (failure recorded) */
+static int load(const char *rel, cg_mesh *m) { return T_LOAD(rel, m); }
 
 static void test_corpus_manifold(void) {
     cg_mesh m;

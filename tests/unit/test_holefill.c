@@ -252,7 +252,10 @@ static double punch_and_fill(const char *path, uint32_t seed_vertex, double rel_
     cg_mesh m;
     cg_error err;
     cg_mesh_init(&m);
-    if (cg_read_file(path, NULL, &m, &err) != CG_OK) return -1;
+    if (cg_read_file(path, NULL, &m, &err) != CG_OK) {
+        fprintf(stderr, "   %s: %s\n", path, err.msg);
+        return -1;
+    }
     cg_report r0;
     memset(&r0, 0, sizeof r0);
     if (cg_report_compute(&m, NULL, &r0, &err) != CG_OK) return -1;
@@ -326,14 +329,14 @@ static void test_punched(void) {
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         const char *p = t_data(cases[i].file);
-        if (!p) continue;
+        if (!p) { NOTE_SKIP_DATA(cases[i].file); continue; }
         uint32_t added, added_flat;
         double ms, ms_flat;
         double d = punch_and_fill(p, cases[i].seed, cases[i].radius, 0, &added, &ms);
         double dflat = punch_and_fill(p, cases[i].seed, cases[i].radius, 1, &added_flat, &ms_flat);
         fprintf(stderr, "   %s seed %u r %.2f: patch %u vertices, max dist %.3f R (unfaired %.3f R), %.1f ms\n",
                 cases[i].file, cases[i].seed, cases[i].radius, added, d, dflat, ms);
-        CHECK(d >= 0);
+        CHECK(d >= 0 && dflat >= 0); /* -1: the file did not read or the fill failed */
         CHECK(d <= cases[i].tol);
         CHECK(d <= dflat + 0.01); /* fairing brings the patch closer, never further */
     }
@@ -342,11 +345,7 @@ static void test_punched(void) {
 /* ---- corpus meshes with real holes --------------------------------------- */
 
 static void fill_corpus(const char *rel, uint32_t holes, int64_t euler) {
-    const char *p = t_data(rel);
-    if (!p) {
-        fprintf(stderr, "   %s absent: skipped\n", rel);
-        return;
-    }
+    NEED_DATA(p, rel);
     cg_mesh m;
     cg_error err;
     cg_fill_stats st;
@@ -403,11 +402,7 @@ static void test_big_hole(void) {
  * plain triangulation of their loop (else the plain one is kept), and
  * ordinary holes are still refined. */
 static void area_bound(const char *rel) {
-    const char *p = t_data(rel);
-    if (!p) {
-        fprintf(stderr, "   %s absent: skipped\n", rel);
-        return;
-    }
+    NEED_DATA(p, rel);
     cg_mesh a, b;
     cg_error err;
     cg_fill_stats sa, sb;

@@ -87,7 +87,7 @@ static void test_corpus(void) {
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const corpus_case *c = &cases[i];
         const char *path = t_data(c->path);
-        if (!path) continue;
+        if (!path) { NOTE_SKIP_DATA(c->path); continue; }
         size_t n;
         uint8_t *buf = t_slurp(path, &n);
         REQUIRE(buf);
@@ -171,7 +171,8 @@ static void test_corpus_details(void) {
 
     /* NaN / Inf coordinates */
     const char *p = t_data("broken/draco_inf_nan.obj");
-    if (p) {
+    if (!p) NOTE_SKIP_DATA("broken/draco_inf_nan.obj");
+    else {
         size_t n;
         uint8_t *buf = t_slurp(p, &n);
         cg_mesh_init(&m);
@@ -467,7 +468,7 @@ static void test_threads(void) {
                                   "more/broken/trimesh_chair_model.obj"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         const char *p = t_data(files[i]);
-        if (!p) continue;
+        if (!p) { NOTE_SKIP_DATA(files[i]); continue; }
         size_t n;
         uint8_t *b = t_slurp(p, &n);
         REQUIRE(b);

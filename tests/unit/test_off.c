@@ -41,7 +41,7 @@ static const corpus_case cases[] = {
 static void test_corpus(void) {
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         const char *path = t_data(cases[i].path);
-        if (!path) continue;
+        if (!path) { NOTE_SKIP_DATA(cases[i].path); continue; }
         size_t n;
         uint8_t *b = t_slurp(path, &n);
         REQUIRE(b);

@@ -363,8 +363,7 @@ static void golden(const char *name, const cg_image *img) {
 
 static void test_golden(void) {
 #ifndef CG_HAVE_PNG
-    fprintf(stderr, "no libpng: golden images skipped\n");
-    return;
+    NEED_BRIDGE("libpng (golden images)", 0);
 #endif
     cg_mesh m;
     make_sphere(&m, 20, 10, 1.0f);
@@ -382,7 +381,8 @@ static void test_golden(void) {
     cg_mesh_free(&m);
 
     const char *spot = t_local("spot.obj");
-    if (cg_read_file(spot, NULL, &m, &err) == CG_OK) {
+    REQUIRE_READ(spot, &m);
+    {
         if (!m.nrm) cg_mesh_compute_normals(&m, 0, &err);
         cg_scene_from_mesh(&s, &m);
         double r, dir2[3] = {0.6, 0.3, 1};
@@ -393,8 +393,6 @@ static void test_golden(void) {
         golden("spot_ggx_128.png", &img);
         cg_image_free(&img);
         cg_mesh_free(&m);
-    } else {
-        fprintf(stderr, "skip spot golden: %s\n", err.msg);
     }
 }
 

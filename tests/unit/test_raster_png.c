@@ -30,8 +30,7 @@ static void fill(uint8_t *px, int w, int h, int ch, int kind, uint32_t seed) {
 
 static void test_round_trip(void) {
 #ifndef CG_HAVE_PNG
-    fprintf(stderr, "no libpng: skipped\n");
-    return;
+    NEED_BRIDGE("libpng", 0);
 #endif
     char path[64];
     snprintf(path, sizeof path, "/tmp/cg_test_png_%ld.png", (long)getpid());

@@ -10,28 +10,48 @@
 #include "cg_repair.h"
 #include "cg_report.h"
 
-static int load(const char *rel, cg_mesh *m) {
-    const char *p = t_data(rel);
-    if (!p) { fprintf(stderr, "   skip %s (corpus absent)\n", rel); return 0; }
-    cg_error err = {0};
-    if (cg_read_file(p, NULL, m, &err) != CG_OK) { fprintf(stderr, "   %s: %s\n", rel, err.msg); return 0; }
-    return 1;
+/* the corpus file rel: 1 read; 0 absent (skip recorded) or unreadable (failure recorded) */
+static int load(const char *rel, cg_mesh *m) { return T_LOAD(rel, m); }
+
+/* Surface area measured here, not by the code under test: each face's
+ * vector area (Newell's formula, so polygons count too), in double, from
+ * the raw arrays; degenerate faces add zero. */
+static double own_area(const cg_mesh *m) {
+    double a = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t b = m->offsets ? m->offsets[f] : 3 * f, e = m->offsets ? m->offsets[f + 1] : 3 * f + 3;
+        double n[3] = {0, 0, 0};
+        for (uint32_t i = b; i < e; i++) {
+            const float *p = m->pos + 3 * (size_t)m->corners[i];
+            const float *q = m->pos + 3 * (size_t)m->corners[i + 1 < e ? i + 1 : b];
+            n[0] += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
+            n[1] += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
+            n[2] += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
+        }
+        double x = 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (x == x) a += x; /* non-finite positions (dropped by the repair) add nothing */
+    }
+    return a;
 }
 
-/* Repair rel with default options; r gets the report of the result. */
-static int repair(const char *rel, cg_report *r, cg_repair_log *lg) {
+/* Repair rel with default options; r gets the report of the result and
+ * area[0], area[1] (when given) the input's and the result's own_area. */
+static int repair_areas(const char *rel, cg_report *r, cg_repair_log *lg, double *area) {
     cg_mesh m;
     cg_error err = {0};
     if (!load(rel, &m)) return 0;
+    if (area) area[0] = own_area(&m);
     cg_result rc = cg_repair(&m, NULL, lg, &err);
     if (rc != CG_OK) fprintf(stderr, "   %s: %s\n", rel, err.msg);
     CHECK(rc == CG_OK);
     CHECK(cg_mesh_is_triangles(&m));
+    if (area) area[1] = own_area(&m);
     cg_report_options ro = {0};
     CHECK(cg_report_compute(&m, &ro, r, &err) == CG_OK);
     cg_mesh_free(&m);
     return rc == CG_OK;
 }
+static int repair(const char *rel, cg_report *r, cg_repair_log *lg) { return repair_areas(rel, r, lg, NULL); }
 
 /* Every broken asset cg can read.  Assets that cannot become a manifold
  * without defects are listed with the reason. */
@@ -92,15 +112,19 @@ static void test_closed_outward(void) {
     for (size_t i = 0; i < sizeof closed / sizeof closed[0]; i++) {
         cg_report r;
         cg_repair_log lg;
-        if (!repair(closed[i], &r, &lg)) continue;
+        double area[2];
+        if (!repair_areas(closed[i], &r, &lg, area)) continue;
         if (!r.closed || !r.manifold || !r.oriented || !(r.volume > 0))
             fprintf(stderr, "   %s: closed %d manifold %d oriented %d volume %g boundary %llu\n", closed[i], r.closed,
                     r.manifold, r.oriented, r.volume, (unsigned long long)r.boundary_edges);
         CHECK(r.closed && r.manifold && r.oriented);
         CHECK(r.volume > 0);
         CHECK(r.degenerate_faces == 0);
-        /* shape kept: at least 90% of the area */
-        CHECK(lg.area_after >= 0.9 * lg.area_before);
+        /* shape kept: at least 90% of the area, measured here on both meshes
+         * (the log's own figures must agree with that measure) */
+        if (area[1] < 0.9 * area[0]) fprintf(stderr, "   %s: area %g -> %g\n", closed[i], area[0], area[1]);
+        CHECK(area[1] >= 0.9 * area[0]);
+        CHECK_NEAR(lg.area_after, area[1], 1e-6 * area[1]);
         cg_report_free(&r);
         cg_repair_log_free(&lg);
     }

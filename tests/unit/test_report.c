@@ -424,7 +424,7 @@ static void test_corpus(void) {
     for (size_t i = 0; i < sizeof corpus / sizeof *corpus; i++) {
         const expect *x = &corpus[i];
         const char *path = t_data(x->file);
-        if (!path) continue;
+        if (!path) { NOTE_SKIP_DATA(x->file); continue; }
         cg_mesh m;
         cg_error err = {0};
         cg_mesh_init(&m);

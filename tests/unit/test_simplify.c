@@ -252,7 +252,8 @@ static void test_collapse_primitive(void) {
 
 static void test_corpus(void) {
     const char *spot = t_data("scans/spot_triangulated.obj");
-    if (spot) {
+    if (!spot) NOTE_SKIP_DATA("scans/spot_triangulated.obj");
+    else {
         cg_mesh m, out;
         cg_error err;
         REQUIRE(cg_read_file(spot, NULL, &m, &err) == CG_OK);
@@ -277,7 +278,8 @@ static void test_corpus(void) {
         cg_mesh_free(&m);
     }
     const char *bun = t_data("scans/stanford_bunny_bun_zipper.ply");
-    if (bun) {
+    if (!bun) NOTE_SKIP_DATA("scans/stanford_bunny_bun_zipper.ply");
+    else {
         cg_mesh m, out;
         cg_error err;
         REQUIRE(cg_read_file(bun, NULL, &m, &err) == CG_OK);

@@ -218,14 +218,16 @@ static void test_truncations(void) {
 static void test_probe(void) {
     size_t n;
     const char *p = t_data("formats/stl/openscad_import_bin_solid.stl");
-    if (p) {
+    if (!p) NOTE_SKIP_DATA("formats/stl/openscad_import_bin_solid.stl");
+    else {
         uint8_t *b = t_slurp(p, &n);
         CHECK_EQ(cg_probe_stl(b, n, n), 90);
         CHECK_EQ(cg_probe_ply(b, n, n), 0);
         free(b);
     }
     p = t_data("formats/stl/openscad_import_ascii.stl");
-    if (p) {
+    if (!p) NOTE_SKIP_DATA("formats/stl/openscad_import_ascii.stl");
+    else {
         uint8_t *b = t_slurp(p, &n);
         CHECK_EQ(cg_probe_stl(b, n < 4096 ? n : 4096, n), 80);
         free(b);

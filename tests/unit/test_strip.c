@@ -50,7 +50,12 @@ static int same(const uint32_t *a, size_t na, const uint32_t *b, size_t nb) {
 static void roundtrip_mesh(const char *path) {
     cg_mesh m;
     cg_error err = {0};
-    if (cg_read_file(path, NULL, &m, &err) != CG_OK) return; /* broken inputs that do not read */
+    if (cg_read_file(path, NULL, &m, &err) != CG_OK) { /* only the inputs known not to read may fail */
+        int known = strstr(path, "inf_nan") != NULL;
+        if (!known) fprintf(stderr, "   %s does not read: %s\n", path, err.msg);
+        CHECK(known);
+        return;
+    }
     size_t n;
     uint32_t *t = tris_of(&m, &n);
     uint32_t *s = malloc(cg_stripify_bound(n) * sizeof *s), *d = malloc((3 * n + 3) * sizeof *d);
@@ -100,7 +105,11 @@ static int walk(const char *dir) {
 static void test_corpus_roundtrip(void) {
     const char *root = getenv("CG_DATA");
     if (!root) root = "../shared/data";
+    DIR *dp = opendir(root);
+    if (!dp) SKIP_DATA(root);
+    closedir(dp);
     int n = walk(root);
+    CHECK(n > 100); /* the corpus holds well over a hundred meshes */
     fprintf(stderr, "round trip on %d corpus files\n", n);
 }
 
@@ -123,8 +132,7 @@ static void test_small(void) {
 }
 
 static void test_ply_tristrips(void) {
-    const char *path = t_data("scans/horse.ply");
-    if (!path) return;
+    NEED_DATA(path, "scans/horse.ply");
     cg_mesh m, back;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);

@@ -14,8 +14,7 @@ static void topo(const cg_mesh *m, cg_report *r) {
 }
 
 static void check_scheme(const char *rel, cg_subdiv_scheme s, unsigned levels) {
-    const char *path = t_data(rel);
-    if (!path) return;
+    NEED_DATA(path, rel);
     cg_mesh m, o;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);
@@ -80,8 +79,7 @@ static void test_counts_topology(void) {
 }
 
 static void test_polygons_rejected(void) {
-    const char *path = t_data("scans/spot_control_mesh.obj");
-    if (!path) return;
+    NEED_DATA(path, "scans/spot_control_mesh.obj");
     cg_mesh m, o;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);
@@ -93,8 +91,7 @@ static void test_polygons_rejected(void) {
 
 /* Creases on fandisk: a 30 degree crease keeps the corners where they are. */
 static void test_creases(void) {
-    const char *path = t_data("scans/cgal_fandisk.off");
-    if (!path) return;
+    NEED_DATA(path, "scans/cgal_fandisk.off");
     cg_mesh m, a, b;
     cg_error err = {0};
     REQUIRE(cg_read_file(path, NULL, &m, &err) == CG_OK);
