@@ -3,7 +3,12 @@
  * Binary vs ascii is decided by size, not by the word "solid": many binary
  * STLs have a header starting with "solid".  A buffer of exactly
  * 84 + 50*count bytes is binary; otherwise text starting with "solid" is
- * ascii; otherwise a binary STL with trailing bytes is accepted.
+ * ascii; otherwise a binary STL with trailing bytes is accepted.  A binary
+ * STL shorter than its count says (cut off, or a count too big for the
+ * file) is still taken for binary STL, by the probe too when the bytes look
+ * binary, so that the reader can say exactly that: "truncated binary STL",
+ * with the byte offset, the triangle count and the expected and actual
+ * sizes, instead of "not a mesh format".
  *
  * STL stores a triangle soup; the reader welds corners whose positions are
  * bit-equal (-0 folded onto +0) so the result is an indexed mesh, keeping
@@ -42,6 +47,15 @@ static int starts_with_solid(const uint8_t *buf, size_t n) {
     const uint8_t *p = cg_skip_space(buf, buf + n);
     return (size_t)(buf + n - p) >= 5 && strncasecmp((const char *)p, "solid", 5) == 0 &&
            ((size_t)(buf + n - p) == 5 || cg_is_space(p[5]));
+}
+
+/* Control bytes other than whitespace (NUL above all) in the first bytes:
+ * binary data, not text (high bytes may be UTF-8 text: not counted). */
+static int has_binary_bytes(const uint8_t *buf, size_t n) {
+    if (n > 4096) n = 4096;
+    for (size_t i = 0; i < n; i++)
+        if ((buf[i] < 0x20 && !cg_is_space(buf[i])) || buf[i] == 0x7f) return 1;
+    return 0;
 }
 
 static int contains_word(const uint8_t *buf, size_t n, const char *w) {
@@ -93,11 +107,24 @@ static cg_result weld_into(float *raw, uint32_t ncorners, uint32_t *offsets, uin
 
 static cg_result read_binary(const uint8_t *buf, size_t n, const char *src, int allow_nonfinite, cg_mesh *out,
                              cg_error *err) {
-    uint32_t nt = cg_load_u32le(buf + 80);
-    if ((uint64_t)nt * 50 + 84 > n)
+    if (n < 84)
         return cg_error_set(err, CG_ERR_PARSE,
-                            "%s: byte 80: binary STL header declares %u facets (%" PRIu64 " bytes) but the input has %zu bytes",
-                            src_name(src), nt, (uint64_t)nt * 50 + 84, n);
+                            "%s: byte %zu: truncated binary STL: the file ends inside the 84-byte header (%zu bytes)",
+                            src_name(src), n, n);
+    uint32_t nt = cg_load_u32le(buf + 80);
+    uint64_t need = (uint64_t)nt * 50 + 84;
+    if (need > n) {
+        size_t whole = (n - 84) / 50;
+        if ((n - 84) % 50)
+            return cg_error_set(err, CG_ERR_PARSE,
+                                "%s: byte %zu: truncated binary STL: the file ends inside triangle %zu; the header's "
+                                "%u triangles need %" PRIu64 " bytes, the file has %zu",
+                                src_name(src), 84 + 50 * whole, whole, nt, need, n);
+        return cg_error_set(err, CG_ERR_PARSE,
+                            "%s: byte 80: truncated binary STL: the header declares %u triangles (%" PRIu64
+                            " bytes) but the file has %zu bytes, room for %zu",
+                            src_name(src), nt, need, n, whole);
+    }
     if (nt > UINT32_MAX / 3)
         return cg_error_set(err, CG_ERR_PARSE, "%s: byte 80: %u facets is more than cg can index", src_name(src), nt);
     float *raw = cg_alloc_big(((size_t)nt * 9 + 1) * sizeof *raw);
@@ -260,12 +287,24 @@ cg_result cg_read_stl_opts(const uint8_t *buf, size_t n, const char *src, const 
         size_t head = n < 4096 ? n : 4096;
         int text = memchr(buf, 0, head < 84 ? head : 84) == NULL &&
                    (contains_word(buf, head, "facet") || contains_word(buf, head, "endsolid"));
-        if (text || n < 84 || (uint64_t)cg_load_u32le(buf + 80) * 50 + 84 > n) return read_ascii(buf, n, src, lax, out, err);
+        /* not ascii, but too short or not binary either: the ascii reader's message */
+        if (text || n < 84 || !has_binary_bytes(buf, n)) return read_ascii(buf, n, src, lax, out, err);
     }
     if (n < 84)
         return cg_error_set(err, CG_ERR_PARSE, "%s: byte %zu: not an STL file (no \"solid\", and shorter than the 84-byte binary header)",
                             src_name(src), n);
     return read_binary(buf, n, src, lax, out, err); /* reports a truncated body */
+}
+
+/* Bytes that start other binary files the probe should not call STL. */
+static int other_magic(const uint8_t *b, size_t n) {
+    static const char *const magic[] = {"\x89PNG", "PK\x03\x04", "\x1f\x8b", "\x7f" "ELF", "\xff\xd8\xff", "%PDF",
+                                        "glTF", "DRACO", "ply", "GIF8", NULL};
+    for (int i = 0; magic[i]; i++) {
+        size_t k = strlen(magic[i]);
+        if (n >= k && !memcmp(b, magic[i], k)) return 1;
+    }
+    return 0;
 }
 
 int cg_probe_stl(const uint8_t *buf, size_t n, size_t total) {
@@ -274,6 +313,18 @@ int cg_probe_stl(const uint8_t *buf, size_t n, size_t total) {
         size_t head = n < 4096 ? n : 4096;
         if (contains_word(buf, head, "facet")) return 80;
         if (contains_word(buf, head, "endsolid")) return 20;
+    }
+    /* A header and a count, and a size that does not match (cut off, or
+     * trailing bytes): binary STL when the bytes are binary and the first
+     * triangle (when there) is 12 finite numbers of sane size.  A weak
+     * guess, so the reader can say what is wrong with it. */
+    if (n >= 84 && total >= 84 && cg_load_u32le(buf + 80) > 0 && has_binary_bytes(buf, n) && !other_magic(buf, n)) {
+        if (n >= 84 + 48)
+            for (int k = 0; k < 12; k++) {
+                float x = cg_load_f32le(buf + 84 + 4 * k);
+                if (!cg_finite_f32(x) || fabsf(x) > 1e30f) return 0;
+            }
+        return 10;
     }
     return 0;
 }
@@ -358,7 +409,6 @@ cg_result cg_write_stl(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
         if (nb && !failed && fwrite(out, 50, nb, f) != nb) failed = 1;
         free(out);
     }
-    if (failed || fflush(f) != 0 || ferror(f))
-        return cg_error_set(err, CG_ERR_IO, "stl: write failed: %s", strerror(errno));
+    if (failed || fflush(f) != 0 || ferror(f)) return cg__write_error(err, errno);
     return CG_OK;
 }

@@ -182,7 +182,9 @@ static void test_bad_inputs(void) {
     CHECK_EQ(m.nf, 2);
     cg_mesh_free(&m);
     b[80] = 3; /* claims 3 facets, holds 2 */
-    expect_parse_error(b, sizeof b, "byte 80: binary STL header declares 3 facets");
+    expect_parse_error(b, sizeof b,
+                       "byte 80: truncated binary STL: the header declares 3 triangles (234 bytes) but the file has "
+                       "184 bytes, room for 2");
     b[80] = 200;
     b[83] = 200; /* ~3.4e9 facets in a 184-byte file: fails before allocating */
     expect_parse_error(b, sizeof b, "byte 80");
@@ -237,6 +239,64 @@ static void test_probe(void) {
     CHECK_EQ(cg_probe_stl((const uint8_t *)"ply\n", 4, 4), 0);
 }
 
+/* A truncated binary STL is found by the probe (it used to be "not a mesh
+ * format") and the reader says where and by how much; a count bigger than
+ * the file is named. */
+static void test_truncated_binary(void) {
+    uint8_t b[84 + 50 * 3];
+    memset(b, 0, sizeof b);
+    memcpy(b, "exported by a CAD tool", 22);
+    b[80] = 3;
+    float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    for (int t = 0; t < 3; t++)
+        for (int k = 0; k < 9; k++) {
+            v[0] = (float)t;
+            memcpy(b + 84 + 50 * t + 12 + 4 * k, &v[k], 4);
+        }
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+    for (int solid = 0; solid < 2; solid++) {
+        if (solid) memcpy(b, "solid part", 10); /* the header trap too */
+        size_t cut = 84 + 50 * 2 + 17;    /* inside the third triangle */
+        const cg_format *f = cg_format_probe(b, cut);
+        CHECK(f && !strcmp(f->name, "stl"));
+        CHECK(cg_read_memory(b, cut, "cut.stl", NULL, &m, &err) == CG_ERR_PARSE);
+        CHECK(strstr(err.msg, "cut.stl: byte 184: truncated binary STL: the file ends inside triangle 2; the "
+                              "header's 3 triangles need 234 bytes, the file has 201") != NULL);
+        if (!strstr(err.msg, "byte 184")) fprintf(stderr, "   got: %s\n", err.msg);
+        /* cut at a triangle boundary: the count is more than the file holds */
+        CHECK(cg_read_memory(b, 84 + 50, "short.stl", NULL, &m, &err) == CG_ERR_PARSE);
+        CHECK(strstr(err.msg, "short.stl: byte 80: truncated binary STL: the header declares 3 triangles (234 "
+                              "bytes) but the file has 134 bytes, room for 1") != NULL);
+        /* a header only, no triangle at all */
+        CHECK(cg_read_memory(b, 84, "hdr.stl", NULL, &m, &err) == CG_ERR_PARSE);
+        CHECK(strstr(err.msg, "truncated binary STL") != NULL);
+    }
+    /* an absurd count names itself */
+    b[83] = 0x7f;
+    CHECK(cg_read_memory(b, sizeof b, "big.stl", NULL, &m, &err) == CG_ERR_PARSE);
+    CHECK(strstr(err.msg, "2130706435 triangles") != NULL);
+    /* other binary files are still nobody's */
+    uint8_t png[200] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    CHECK(cg_format_probe(png, sizeof png) == NULL);
+    /* trailing bytes after a whole binary STL: read, as before, and probed now */
+    b[83] = 0;
+    b[80] = 2;
+    CHECK(cg_read_memory(b, sizeof b, "trail.stl", NULL, &m, &err) == CG_OK);
+    CHECK_EQ(m.nf, 2);
+    cg_mesh_free(&m);
+    /* a failed write names the reason */
+    FILE *f = fopen("/dev/full", "w");
+    if (f) {
+        REQUIRE(cg_read_memory(b, 84 + 100, "ok.stl", NULL, &m, &err) == CG_OK);
+        CHECK(cg_write_stl(&m, f, NULL, &err) == CG_ERR_IO);
+        CHECK(strstr(err.msg, "write error: No space left on device") != NULL);
+        fclose(f);
+        cg_mesh_free(&m);
+    }
+}
+
 int main(void) {
     RUN(test_corpus_welds);
     RUN(test_same_mesh_three_ways);
@@ -246,5 +306,6 @@ int main(void) {
     RUN(test_bad_inputs);
     RUN(test_truncations);
     RUN(test_probe);
+    RUN(test_truncated_binary);
     return TEST_RESULT();
 }
