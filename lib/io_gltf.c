@@ -47,7 +47,9 @@
 #include "cg_json.h"
 #include "io_internal.h"
 
+#include <errno.h>
 #include <float.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1203,8 +1205,60 @@ int cg_probe_gltf(const uint8_t *buf, size_t n, size_t total) {
  * RGBA) as present and not dropped by the options, and indices (uint16 when
  * every index fits, else uint32).  Polygons are fan-triangulated; groups
  * and materials are not written.  The BIN data is the GLB's second chunk
- * (glb) or a base64 data: URI (gltf). */
+ * (glb) or a base64 data: URI (gltf).  glTF wants unit normals (the
+ * validator's ACCESSOR_VECTOR3_NON_UNIT is an error): each is normalised
+ * (kept bit for bit when already unit to 1e-5), and a zero one replaced by the area-weighted normal of the
+ * vertex's triangles (+z for a vertex no triangle with area uses).  Dropped
+ * attributes are welded away first (cg__write_mesh). */
+static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err);
+
 static cg_result write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err) {
+    cg_mesh tmp;
+    const cg_mesh *use;
+    cg_result r = cg__write_mesh(m, opt, 0, &tmp, &use, err);
+    if (r == CG_OK) r = write_gltf_mesh(use, f, opt, binary, err);
+    cg_mesh_free(&tmp);
+    return r;
+}
+
+/* Unit normals for the nv vertices into out (3 floats each), from nrm where
+ * it has a usable direction, else from the triangles tris[0..3nt). */
+static void unit_normals(const cg_mesh *m, const uint32_t *tris, uint32_t nt, float *out) {
+    uint32_t bad = 0;
+    for (size_t v = 0; v < m->nv; v++) {
+        const float *n = m->nrm + 3 * v;
+        double x = n[0], y = n[1], z = n[2], l = sqrt(x * x + y * y + z * z);
+        if (fabs(l - 1) <= 1e-5) { /* unit already (to float rounding): kept bit for bit */
+            memcpy(out + 3 * v, n, 3 * sizeof *n);
+        } else if (l > 1e-30 && isfinite(l)) {
+            out[3 * v] = (float)(x / l), out[3 * v + 1] = (float)(y / l), out[3 * v + 2] = (float)(z / l);
+        } else {
+            out[3 * v] = out[3 * v + 1] = out[3 * v + 2] = NAN; /* to compute */
+            bad++;
+        }
+    }
+    if (!bad) return;
+    double *acc = calloc(3 * (size_t)m->nv, sizeof *acc);
+    for (size_t t = 0; acc && t < nt; t++) {
+        const uint32_t *c = tris + 3 * t;
+        const float *a = m->pos + 3 * (size_t)c[0], *b = m->pos + 3 * (size_t)c[1], *d = m->pos + 3 * (size_t)c[2];
+        double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+        double cr[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+        for (int k = 0; k < 3; k++)
+            if (isnan(out[3 * (size_t)c[k]]))
+                for (int j = 0; j < 3; j++) acc[3 * (size_t)c[k] + j] += cr[j];
+    }
+    for (size_t v = 0; v < m->nv; v++) {
+        if (!isnan(out[3 * v])) continue;
+        double x = acc ? acc[3 * v] : 0, y = acc ? acc[3 * v + 1] : 0, z = acc ? acc[3 * v + 2] : 0;
+        double l = sqrt(x * x + y * y + z * z);
+        if (l > 1e-300 && isfinite(l)) out[3 * v] = (float)(x / l), out[3 * v + 1] = (float)(y / l), out[3 * v + 2] = (float)(z / l);
+        else out[3 * v] = 0.0f, out[3 * v + 1] = 0.0f, out[3 * v + 2] = 1.0f;
+    }
+    free(acc);
+}
+
+static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err) {
     static const cg_write_options none = {0};
     if (!opt) opt = &none;
     const int wn = m->nrm && !opt->no_normals, wt = m->uv && !opt->no_uvs, wc = m->col && !opt->no_colors;
@@ -1242,7 +1296,13 @@ static cg_result write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *o
     if (!(bin = cg_alloc_big((size_t)padded))) goto oom;
     memset(bin + total, 0, (size_t)(padded - total));
     for (size_t i = 0; i < 3 * (size_t)m->nv; i++) cg_store_f32le(bin + 4 * i, m->pos[i]);
-    if (wn) for (size_t i = 0; i < 3 * (size_t)m->nv; i++) cg_store_f32le(bin + offs[1] + 4 * i, m->nrm[i]);
+    if (wn) {
+        float *un = malloc(3 * (size_t)m->nv * sizeof *un);
+        if (!un) goto oom;
+        unit_normals(m, tris, nt, un);
+        for (size_t i = 0; i < 3 * (size_t)m->nv; i++) cg_store_f32le(bin + offs[1] + 4 * i, un[i]);
+        free(un);
+    }
     if (wt)
         for (size_t i = 0; i < (size_t)m->nv; i++) {
             cg_store_f32le(bin + offs[2] + 8 * i, m->uv[2 * i]);
@@ -1304,9 +1364,11 @@ static cg_result write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *o
     fputs("}]}", js);
     if (fclose(js) != 0 || !json) goto oom;
 
+    int e = 0;
+#define GLTF_PUT(op) do { if (!e) { errno = 0; if (!(op)) e = errno ? errno : EIO; } } while (0)
     if (!binary) {
-        fwrite(json, 1, njson, f);
-        fputc('\n', f);
+        GLTF_PUT(fwrite(json, 1, njson, f) == njson);
+        GLTF_PUT(fputc('\n', f) != EOF);
     } else {
         uint64_t pj = (njson + 3) & ~(size_t)3, len = 12 + 8 + pj + 8 + padded;
         if (len > UINT32_MAX) {
@@ -1320,15 +1382,17 @@ static cg_result write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *o
         cg_store_u32le(h + 8, (uint32_t)len);
         cg_store_u32le(h + 12, (uint32_t)pj);
         cg_store_u32le(h + 16, GLB_JSON);
-        fwrite(h, 1, 20, f);
-        fwrite(json, 1, njson, f);
-        fwrite("   ", 1, (size_t)(pj - njson), f);
+        GLTF_PUT(fwrite(h, 1, 20, f) == 20);
+        GLTF_PUT(fwrite(json, 1, njson, f) == njson);
+        GLTF_PUT(fwrite("   ", 1, (size_t)(pj - njson), f) == (size_t)(pj - njson));
         cg_store_u32le(h, (uint32_t)padded);
         cg_store_u32le(h + 4, GLB_BIN);
-        fwrite(h, 1, 8, f);
-        fwrite(bin, 1, (size_t)padded, f);
+        GLTF_PUT(fwrite(h, 1, 8, f) == 8);
+        GLTF_PUT(fwrite(bin, 1, (size_t)padded, f) == (size_t)padded);
     }
-    r = ferror(f) ? cg_error_set(err, CG_ERR_IO, "glTF writer: write error") : CG_OK;
+    GLTF_PUT(fflush(f) == 0 && !ferror(f));
+#undef GLTF_PUT
+    r = e ? cg__write_error(err, e) : CG_OK;
 done:
     free(json);
     free(bin);

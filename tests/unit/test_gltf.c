@@ -524,6 +524,74 @@ static void test_writer(void) {
     cg_mesh_free(&q);
 }
 
+/* Written normals are unit length (the validator's NON_UNIT error): scaled
+ * ones normalised, zero ones from the faces; unit ones kept exactly.  And
+ * a failed write names the reason. */
+static void test_writer_normals(void) {
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+    REQUIRE(cg_mesh_alloc(&m, 4, CG_ATTR_NORMAL, 2, 6, 0, &err) == CG_OK);
+    float pos[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5};
+    float nrm[12] = {0, 0, 6.283185f, 0, 0, 0, 0.6f, 0.8f, 0, 0, 0, 0};
+    uint32_t c[6] = {0, 1, 2, 2, 1, 0};
+    memcpy(m.pos, pos, sizeof pos);
+    memcpy(m.nrm, nrm, sizeof nrm);
+    memcpy(m.corners, c, sizeof c);
+    m.nf = 1, m.ncorners = 3; /* vertex 3 unused, the second face dropped */
+    for (int binary = 0; binary < 2; binary++) {
+        char *buf = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&buf, &len);
+        REQUIRE(f);
+        CHECK(cg_write_stream(&m, f, binary ? "glb" : "gltf", NULL, &err) == CG_OK);
+        fclose(f);
+        cg_mesh back;
+        REQUIRE(cg_read_memory((const uint8_t *)buf, len, "n.glb", NULL, &back, &err) == CG_OK);
+        REQUIRE(back.nrm && back.nv == 4);
+        for (uint32_t v = 0; v < 4; v++) {
+            const float *n = back.nrm + 3 * v;
+            CHECK_NEAR(sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]), 1.0, 1e-6);
+        }
+        CHECK(back.nrm[2] == 1.0f);                       /* 2 pi z -> z */
+        CHECK(back.nrm[3] == 0 && back.nrm[4] == 0 && back.nrm[5] == 1.0f); /* zero: the face's normal */
+        CHECK(back.nrm[6] == 0.6f && back.nrm[7] == 0.8f); /* unit: as stored */
+        CHECK(back.nrm[11] == 1.0f);                      /* unused and zero: +z */
+        cg_mesh_free(&back);
+        free(buf);
+    }
+    FILE *f = fopen("/dev/full", "w");
+    if (f) {
+        CHECK(cg_write_glb(&m, f, NULL, &err) == CG_ERR_IO);
+        CHECK(strstr(err.msg, "write error: No space left on device") != NULL);
+        fclose(f);
+    }
+    /* no normals, no uvs: the seams they split are one vertex again */
+    cg_mesh_free(&m);
+    REQUIRE(cg_mesh_alloc(&m, 4, CG_ATTR_UV, 2, 6, 0, &err) == CG_OK);
+    float p2[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0}, uv[8] = {0, 0, 1, 0, 0, 1, 0.5f, 0.5f};
+    uint32_t c2[6] = {0, 1, 2, 3, 2, 1};
+    memcpy(m.pos, p2, sizeof p2);
+    memcpy(m.uv, uv, sizeof uv);
+    memcpy(m.corners, c2, sizeof c2);
+    cg_write_options o;
+    memset(&o, 0, sizeof o);
+    o.no_uvs = 1;
+    char *buf = NULL;
+    size_t len = 0;
+    f = open_memstream(&buf, &len);
+    REQUIRE(f);
+    CHECK(cg_write_stream(&m, f, "glb", &o, &err) == CG_OK);
+    fclose(f);
+    cg_mesh back;
+    REQUIRE(cg_read_memory((const uint8_t *)buf, len, "w.glb", NULL, &back, &err) == CG_OK);
+    CHECK_EQ(back.nv, 3);
+    CHECK(back.uv == NULL);
+    cg_mesh_free(&back);
+    free(buf);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_json);
     RUN(test_corpus);
@@ -531,5 +599,6 @@ int main(void) {
     RUN(test_synthetic);
     RUN(test_corrupt);
     RUN(test_writer);
+    RUN(test_writer_normals);
     return TEST_RESULT();
 }
