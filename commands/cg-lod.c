@@ -135,29 +135,28 @@ int main(int argc, char **argv) {
     if (!a.n) { memcpy(a.v, defaults, sizeof defaults); a.n = 5; }
     if (c.ninputs != 1) cli_usage_error(&c, "expected one input file");
     if (!c.output || !strcmp(c.output, "-")) cli_usage_error(&c, "-o DIR is required");
-    if (mkdir(c.output, 0777) != 0 && errno != EEXIST) {
-        cli_error(&c, "%s: cannot create directory: %s", c.output, strerror(errno));
-        return CG_EXIT_OUTPUT;
-    }
     const char *fmt = c.format ? c.format : "ply";
     const char *ext = !strncmp(fmt, "ply", 3) ? "ply" : !strncmp(fmt, "stl", 3) ? "stl" : fmt;
     cg_mesh orig, prev;
     cli_read(&c, c.inputs[0], &orig);
+    cli_make_dir(&c, c.output);
     cg_mesh_init(&prev);
+    /* Every level and the manifest are written under temporary names and
+     * renamed only when all are complete: a failure, a full disk or a
+     * signal leaves no part of a chain (and no folder this run made). */
+    static cg_out lv[64];
+    cg_out mo;
     char path[4096];
-    /* the manifest is written beside and renamed into place at the end */
-    char manifest[4096], tmp[4096];
-    snprintf(manifest, sizeof manifest, "%s/manifest.json", c.output);
-    snprintf(tmp, sizeof tmp, "%s/.manifest.json.%ld", c.output, (long)getpid());
-    FILE *mf = fopen(tmp, "w");
-    if (!mf) { cli_error(&c, "%s: cannot write: %s", tmp, strerror(errno)); return CG_EXIT_OUTPUT; }
+    snprintf(path, sizeof path, "%s/manifest.json", c.output);
+    cli_out_open(&c, path, &mo);
+    FILE *mf = mo.f;
     fputs("{\n  \"schema\": \"cg.lod/1\",\n  \"source\": ", mf);
     cg_json_string(mf, c.inputs[0]);
     fputs(",\n  \"levels\": [\n", mf);
-    int status = CG_EXIT_OK;
+    int status = CG_EXIT_OK, nopen = 0;
     uint32_t tri = 0;
     for (uint32_t f = 0; f < orig.nf; f++) tri += cg_mesh_face_size(&orig, f) >= 3 ? cg_mesh_face_size(&orig, f) - 2 : 0;
-    for (int i = 0; i < a.n; i++) {
+    for (int i = 0; i < a.n && status == CG_EXIT_OK; i++) {
         cg_simplify_options o = {0};
         if (a.errors) o.max_error = a.v[i];
         else o.target_faces = (uint32_t)fmax(1, floor(a.v[i] * tri + 0.5));
@@ -168,11 +167,11 @@ int main(int argc, char **argv) {
         cg_mesh_init(&from_prev);
         cg_simplify_stats s1, s2;
         cg_error err = {0};
+        if (c.progress) fprintf(stderr, "\r%s: level %d of %d\033[K", c.prog, i + 1, a.n);
         if (cg_simplify(&orig, &from_orig, &o, &s1, &err) != CG_OK) {
             cli_error(&c, "%s: level %d: %s", c.inputs[0], i, err.msg);
-            fclose(mf);
-            unlink(tmp);
-            return CG_EXIT_INPUT;
+            status = CG_EXIT_INPUT;
+            break;
         }
         double e1 = (a.errors || a.v[i] < 1) ? distance_to(&orig, &from_orig, &a) : 0, e2 = INFINITY;
         if (i > 0 && prev.nf > 0 && (a.errors || a.v[i] < 1)) {
@@ -182,10 +181,14 @@ int main(int argc, char **argv) {
         cg_mesh *lvl = use_prev ? &from_prev : &from_orig;
         double e = use_prev ? e2 : e1;
         snprintf(path, sizeof path, "%s/lod%d.%s", c.output, i, ext);
-        if (cg_write_file(lvl, path, c.format, NULL, &err) != CG_OK) {
+        cg_result r = cli_out_begin(&c, path, &lv[i], &err);
+        if (r == CG_OK) {
+            nopen++;
+            if ((r = cg_write_out(lvl, &lv[i], c.format, NULL, &err)) == CG_OK) r = cg_out_close(&lv[i], &err);
+        }
+        if (r != CG_OK) {
             cli_error(&c, "%s", err.msg);
             status = CG_EXIT_OUTPUT;
-            break;
         }
         const char *base = strrchr(path, '/') ? strrchr(path, '/') + 1 : path;
         fprintf(mf, "    {\"level\": %d, \"file\": \"%s\", \"faces\": %u, \"vertices\": %u, ", i, base, lvl->nf, lvl->nv);
@@ -197,18 +200,34 @@ int main(int argc, char **argv) {
         if (e > 0 && isfinite(e)) fprintf(mf, "\"switch_below_px\": %.1f}", 1.0 / e);
         else fprintf(mf, "\"switch_below_px\": null}");
         fprintf(mf, "%s\n", i + 1 < a.n ? "," : "");
-        if (!c.quiet)
-            fprintf(stderr, "%s: level %d: %u faces, error %.3g (from %s)\n", c.prog, i, lvl->nf, e,
-                    use_prev ? "previous" : "original");
+        if (!c.quiet && status == CG_EXIT_OK)
+            fprintf(stderr, "%s%s: level %d: %u faces, error %.3g (from %s)\n", c.progress ? "\r\033[K" : "",
+                    c.prog, i, lvl->nf, e, use_prev ? "previous" : "original");
         cg_mesh_move(&prev, lvl);
         cg_mesh_free(&from_orig);
         cg_mesh_free(&from_prev);
     }
+    if (c.progress) fputs("\r\033[K", stderr);
     fprintf(mf, "  ]\n}\n");
-    if (fclose(mf) != 0 || status != CG_EXIT_OK || rename(tmp, manifest) != 0) {
-        if (status == CG_EXIT_OK) cli_error(&c, "%s: write failed: %s", manifest, strerror(errno));
+    cg_error err = {0};
+    if (status == CG_EXIT_OK && cg_out_close(&mo, &err) != CG_OK) {
+        cli_error(&c, "%s", err.msg);
         status = CG_EXIT_OUTPUT;
-        unlink(tmp);
+    }
+    /* all complete: rename the levels, then the manifest that lists them */
+    int ndone = 0;
+    while (ndone < nopen && status == CG_EXIT_OK)
+        if ((status = cli_out_commit(&c, &lv[ndone])) == CG_EXIT_OK) ndone++;
+    if (status == CG_EXIT_OK) status = cli_out_commit(&c, &mo);
+    if (status != CG_EXIT_OK) {
+        for (int i = 0; i < nopen; i++) {
+            if (i < ndone) unlink(lv[i].path); /* renamed before a later one failed */
+            cli_out_abort(&lv[i]);
+        }
+        cli_out_abort(&mo);
+        cli_unmake_dir();
+    } else {
+        cli_keep_dir();
     }
     cg_mesh_free(&prev);
     cg_mesh_free(&orig);

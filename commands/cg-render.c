@@ -346,11 +346,14 @@ static int render_one(const cli *c, opts *o, cg_mesh *m, const char *view, int w
 
 static int write_png(const cli *c, const char *path, int w, int h, int ch, const uint8_t *px, int level) {
     cg_error err = {0};
-    if (cg_png_write(path, w, h, ch, px, 0, level, &err) != CG_OK) {
+    cg_out o;
+    cli_out_open(c, path, &o);
+    if (cg_png_write_stream(o.f, path, w, h, ch, px, 0, level, &err) != CG_OK) {
+        cli_out_abort(&o);
         cli_error(c, "%s", err.msg);
         return CG_EXIT_OUTPUT;
     }
-    return CG_EXIT_OK;
+    return cli_out_commit(c, &o);
 }
 
 /* Interleave rgb and alpha for --transparent. */

@@ -297,8 +297,7 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
     double t0 = now_s();
     cg_mesh m;
     cg_error err = {0};
-    struct stat si, so;
-    if (stat(in, &si) == 0 && stat(out, &so) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
+    if (!b->c->force && cg_same_file(in, out)) {
         json_line(f, in, out, "failed", "output would overwrite the input", NULL, 0);
         return CG_EXIT_OUTPUT;
     }
@@ -315,7 +314,11 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
         return CG_EXIT_INPUT;
     }
     cg_write_options wo = {0};
-    if (cg_write_file(&m, out, b->c->format, &wo, &err) != CG_OK) {
+    cg_out o;
+    cg_result r = cli_out_begin(b->c, out, &o, &err);
+    if (r == CG_OK && (r = cg_write_out(&m, &o, b->c->format, &wo, &err)) != CG_OK) cli_out_abort(&o);
+    else if (r == CG_OK) r = cli_out_end(&o, &err);
+    if (r != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, &lg, now_s() - t0);
         return CG_EXIT_OUTPUT;
     }

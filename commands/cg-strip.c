@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static const char usage[] =
     "Usage: cg-strip [options] [IN] [-o OUT]\n"
@@ -91,9 +92,9 @@ static uint32_t *load_bin(const cli *c, const char *path, size_t *n) {
 }
 
 static int write_index(const cli *c, const char *fmt, const char *prim, const uint32_t *idx, size_t n, uint32_t nv) {
-    const char *out = c->output ? c->output : "-";
-    FILE *f = strcmp(out, "-") ? fopen(out, "wb") : stdout;
-    if (!f) { cli_error(c, "%s: %s", out, strerror(errno)); return CG_EXIT_OUTPUT; }
+    cg_out o;
+    cli_out_open(c, c->output ? c->output : "-", &o);
+    FILE *f = o.f;
     if (!strcmp(fmt, "bin")) fwrite(idx, 4, n, f);
     else {
         fprintf(f, "{\"primitive\": \"%s\", \"restart\": %u, \"vertex_count\": %u, \"index_count\": %zu, \"indices\": [",
@@ -101,10 +102,7 @@ static int write_index(const cli *c, const char *fmt, const char *prim, const ui
         for (size_t i = 0; i < n; i++) fprintf(f, i ? ",%u" : "%u", idx[i]);
         fprintf(f, "]}\n");
     }
-    int bad = fflush(f) != 0 || ferror(f);
-    if (f != stdout) bad |= fclose(f) != 0;
-    if (bad) { cli_error(c, "%s: write failed", out); return CG_EXIT_OUTPUT; }
-    return CG_EXIT_OK;
+    return cli_out_commit(c, &o);
 }
 
 int main(int argc, char **argv) {
@@ -171,13 +169,17 @@ int main(int argc, char **argv) {
     if (o.index_fmt) rc = write_index(&c, o.index_fmt, prim, out, n, m.nv);
     else if (c.output || !c.json) {
         const char *path = c.output ? c.output : "-";
-        FILE *f = strcmp(path, "-") ? fopen(path, "wb") : stdout;
-        if (!f) { cli_error(&c, "%s: %s", path, strerror(errno)); return CG_EXIT_OUTPUT; }
-        if (cg_write_ply_tristrips(&m, out, n, f, &wo, &err) != CG_OK) {
+        if (!strcmp(path, "-") && isatty(1))
+            cli_usage_error(&c, "refusing to write binary PLY to a terminal; use -o FILE or a pipe");
+        cg_out po;
+        cli_out_open(&c, path, &po);
+        if (cg_write_ply_tristrips(&m, out, n, po.f, &wo, &err) != CG_OK) {
+            cli_out_abort(&po);
             cli_error(&c, "%s: %s", path, err.msg);
             rc = CG_EXIT_OUTPUT;
+        } else {
+            rc = cli_out_commit(&c, &po);
         }
-        if (f != stdout && fclose(f) != 0) rc = CG_EXIT_OUTPUT;
     }
     free(t); free(out); free(dec);
     cg_mesh_free(&m);

@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -52,6 +53,9 @@ int cli_parse_uint(const char *s, unsigned long *out) {
     *out = v;
     return 0;
 }
+
+static void install_signal_handlers(void);
+static void cli_check_output_early(const cli *c);
 
 static const char *basename_of(const char *p) {
     const char *s = strrchr(p, '/');
@@ -116,6 +120,8 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
     if (c->in_format && !cg_format_by_name(c->in_format))
         cli_usage_error(c, "unknown input format '%s'", c->in_format);
     c->progress = !c->quiet && isatty(2);
+    install_signal_handlers();
+    cli_check_output_early(c);
 }
 
 cg_read_options cli_read_options(void) {
@@ -139,22 +145,142 @@ int cli_read(const cli *c, const char *path, cg_mesh *m) {
     return 0;
 }
 
+/* ---- outputs: refused over an input, removed on a signal ---------------- */
+
+/* The outputs in flight, for the signal handler: it unlinks their temporary
+ * files (fixed arrays inside cg_out, so reading them there is safe). */
+enum { MAX_INFLIGHT = 80 };
+static cg_out *volatile inflight[MAX_INFLIGHT];
+static char made_dir[CG_OUT_PATH_MAX]; /* an output folder this run created */
+
+static void on_fatal_signal(int sig) {
+    for (int i = 0; i < MAX_INFLIGHT; i++) {
+        cg_out *o = inflight[i];
+        if (o && o->tmp[0]) unlink(o->tmp);
+    }
+    if (made_dir[0]) rmdir(made_dir); /* only when still empty */
+    /* die of the signal itself, so the caller sees what happened (the shell
+     * reports 128+sig: 130 for SIGINT, 141 for a broken pipe, 143 for SIGTERM) */
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+static void install_signal_handlers(void) {
+    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT};
+    for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
+        struct sigaction old, sa;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_fatal_signal;
+        sigemptyset(&sa.sa_mask);
+        /* a signal ignored by our parent (nohup, a background job) stays ignored */
+        if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_IGN) continue;
+        sigaction(sigs[i], &sa, NULL);
+    }
+}
+
+static void track(cg_out *o, int on) {
+    for (int i = 0; i < MAX_INFLIGHT; i++)
+        if (on ? !inflight[i] : inflight[i] == o) {
+            inflight[i] = on ? o : NULL;
+            return;
+        }
+}
+
+/* The input path names, or NULL when none is. */
+static const char *input_named(const cli *c, const char *path) {
+    if (c->force || !path || !strcmp(path, "-")) return NULL;
+    struct stat so, si;
+    if (stat(path, &so) != 0) return NULL;
+    for (int i = 0; i < c->ninputs; i++) {
+        int same = strcmp(c->inputs[i], "-") ? cg_same_file(path, c->inputs[i])
+                                             : fstat(0, &si) == 0 && S_ISREG(si.st_mode) &&
+                                                   si.st_dev == so.st_dev && si.st_ino == so.st_ino;
+        if (same) return c->inputs[i];
+    }
+    return NULL;
+}
+
+void cli_check_output(const cli *c, const char *path) {
+    const char *in = input_named(c, path);
+    if (in) {
+        cli_error(c, "%s: refusing to overwrite the input %s (use --force)", path, in);
+        exit(CG_EXIT_OUTPUT);
+    }
+}
+
+/* Refuse before any work is done (cli_out_open checks again). */
+static void cli_check_output_early(const cli *c) { cli_check_output(c, c->output); }
+
+cg_result cli_out_begin(const cli *c, const char *path, cg_out *o, cg_error *err) {
+    const char *in = input_named(c, path);
+    if (in) return cg_error_set(err, CG_ERR_IO, "%s: refusing to overwrite the input %s (use --force)", path, in);
+    cg_result r = cg_out_open(o, path, err);
+    if (r == CG_OK) track(o, 1);
+    return r;
+}
+
+cg_result cli_out_end(cg_out *o, cg_error *err) {
+    cg_result r = cg_out_commit(o, err);
+    track(o, 0);
+    return r;
+}
+
+void cli_out_open(const cli *c, const char *path, cg_out *o) {
+    cg_error err = {0};
+    if (cli_out_begin(c, path, o, &err) != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        exit(CG_EXIT_OUTPUT);
+    }
+}
+
+int cli_out_commit(const cli *c, cg_out *o) {
+    cg_error err = {0};
+    if (cli_out_end(o, &err) != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        return CG_EXIT_OUTPUT;
+    }
+    return CG_EXIT_OK;
+}
+
+void cli_out_abort(cg_out *o) {
+    cg_out_abort(o);
+    track(o, 0);
+}
+
+int cli_make_dir(const cli *c, const char *path) {
+    struct stat st;
+    if (stat(path, &st) == 0) {
+        if (S_ISDIR(st.st_mode)) return 0;
+        cli_error(c, "%s: exists and is not a folder", path);
+        exit(CG_EXIT_OUTPUT);
+    }
+    if (strlen(path) >= sizeof made_dir || mkdir(path, 0777) != 0) {
+        cli_error(c, "%s: cannot create the folder: %s", path, errno ? strerror(errno) : "name too long");
+        exit(CG_EXIT_OUTPUT);
+    }
+    memcpy(made_dir, path, strlen(path) + 1);
+    return 1;
+}
+
+void cli_unmake_dir(void) {
+    if (made_dir[0]) rmdir(made_dir);
+    made_dir[0] = 0;
+}
+
+void cli_keep_dir(void) { made_dir[0] = 0; }
+
 int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt) {
     cg_error err = {0};
     const char *out = c->output ? c->output : "-";
     if (!strcmp(out, "-") && !c->format && isatty(1))
         cli_usage_error(c, "refusing to write binary PLY to a terminal; use -o FILE or a pipe");
-    struct stat so, si;
-    if (strcmp(out, "-") && !c->force && stat(out, &so) == 0)
-        for (int i = 0; i < c->ninputs; i++)
-            if (strcmp(c->inputs[i], "-") && stat(c->inputs[i], &si) == 0 && si.st_dev == so.st_dev &&
-                si.st_ino == so.st_ino) {
-                cli_error(c, "%s: refusing to overwrite an input file (use --force)", out);
-                exit(CG_EXIT_OUTPUT);
-            }
-    if (cg_write_file(m, out, c->format, opt, &err) != CG_OK) {
+    cg_out o;
+    cli_out_open(c, out, &o);
+    if (cg_write_out(m, &o, c->format, opt, &err) != CG_OK) {
+        cli_out_abort(&o);
         cli_error(c, "%s", err.msg);
         exit(CG_EXIT_OUTPUT);
     }
+    if (cli_out_commit(c, &o) != CG_EXIT_OK) exit(CG_EXIT_OUTPUT);
     return 0;
 }

@@ -6,6 +6,7 @@
 #define CG_CLI_H
 #include "cg_mesh.h"
 #include "cg_io.h"
+#include "cg_out.h"
 
 enum {
     CG_EXIT_OK = 0,       /* success */
@@ -54,6 +55,28 @@ int cli_usage_error(const cli *c, const char *fmt, ...)
 cg_read_options cli_read_options(void);
 /* Read input i ("-" when absent) or exit 3 with the reader's message. */
 int cli_read(const cli *c, const char *path, cg_mesh *m);
+/* Exit 4 with a message when path names one of the inputs (through a
+ * symlink or a hard link too; stdin when it is that file), unless --force. */
+void cli_check_output(const cli *c, const char *path);
+/* Every file a command writes goes through these: cli_out_open checks the
+ * path, opens a temporary file beside it (cg_out.h) and registers it so a
+ * fatal signal removes it; it exits 4 on failure.  cli_out_commit renames
+ * it into place and returns CG_EXIT_OK, or prints why and returns
+ * CG_EXIT_OUTPUT (the temporary file is gone).  cli_out_abort drops it. */
+void cli_out_open(const cli *c, const char *path, cg_out *o);
+int cli_out_commit(const cli *c, cg_out *o);
+void cli_out_abort(cg_out *o);
+/* The same without printing or exiting (for batch workers): the message
+ * goes to err. */
+cg_result cli_out_begin(const cli *c, const char *path, cg_out *o, cg_error *err);
+cg_result cli_out_end(cg_out *o, cg_error *err);
+/* An output folder: made when missing (1) or already there (0); exits 4
+ * when it cannot be.  A folder this run made is removed again, when still
+ * empty, on a fatal signal or by cli_unmake_dir (after a failure);
+ * cli_keep_dir says the outputs are in place. */
+int cli_make_dir(const cli *c, const char *path);
+void cli_unmake_dir(void);
+void cli_keep_dir(void);
 /* Write the mesh to -o (stdout when absent) or exit 4. */
 int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt);
 /* Parse numbers strictly; return 0 on success. */

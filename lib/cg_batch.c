@@ -5,6 +5,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <poll.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -12,6 +13,9 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 
 int cg_batch_default_workers(void) {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
@@ -35,7 +39,15 @@ typedef struct slot {
 } slot;
 
 static void child(const char *const *inputs, size_t index, cg_batch_job_fn job, void *ctx, slot *s, int nw,
-                  int fd) {
+                  int fd, pid_t parent) {
+#ifdef __linux__
+    /* a job never outlives the pool: when the parent dies (a signal, a
+     * crash), the kernel sends the job SIGTERM, whose handler (the
+     * command's) removes its temporary files; a parent already gone before
+     * this line is caught by getppid */
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+#endif
+    if (getppid() != parent) _exit(128 + SIGTERM);
     /* the other jobs' pipes are not ours to hold */
     for (int k = 0; k < nw; k++)
         if (s[k].fd >= 0) close(s[k].fd);
@@ -102,13 +114,13 @@ cg_result cg_batch_run(const char *const *inputs, size_t n, cg_batch_job_fn job,
             int p[2];
             if (pipe(p) != 0) { rc = cg_error_set(err, CG_ERR_IO, "pipe: %s", strerror(errno)); break; }
             s[k].t0 = now_s();
-            pid_t pid = fork();
+            pid_t self = getpid(), pid = fork();
             if (pid < 0) {
                 rc = cg_error_set(err, CG_ERR_IO, "fork: %s", strerror(errno));
                 close(p[0]); close(p[1]);
                 break;
             }
-            if (pid == 0) { close(p[0]); child(inputs, next, job, ctx, s, nw, p[1]); }
+            if (pid == 0) { close(p[0]); child(inputs, next, job, ctx, s, nw, p[1], self); }
             close(p[1]);
             s[k].index = next++;
             s[k].pid = pid;

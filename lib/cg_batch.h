@@ -4,7 +4,10 @@
  * one file never stops or taints the others.  The job writes whatever it wants
  * to report (a line of JSON, a struct) to a stream that the pool collects;
  * the pool reports each job's exit status and those bytes, in input order,
- * and optionally as each job ends.  POSIX only (fork, pipe, poll). */
+ * and optionally as each job ends.  POSIX only (fork, pipe, poll).  On
+ * Linux a job is sent SIGTERM when the pool's process dies, so stopping the
+ * parent (Ctrl-C, timeout(1)) stops every job: give the process a SIGTERM
+ * handler that removes the job's temporary files (commands/cli.c has one). */
 #ifndef CG_BATCH_H
 #define CG_BATCH_H
 #include "cg_mesh.h"

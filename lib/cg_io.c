@@ -2,11 +2,12 @@
  *
  * Reading: the input is brought into memory whole (mmap for regular files,
  * a growing buffer for pipes), then the probe picks a driver from the bytes.
- * Writing: into "<dir>/.<name>.XXXXXX" beside the target, fsync-free but
- * flushed and checked, then rename(2) over the target, so readers of the
- * target see either the old file or the complete new one.
+ * Writing: through cg_out (a temporary file beside the target, checked,
+ * fsynced and renamed over it), so readers of the target see either the old
+ * file or the complete new one.
  */
 #include "cg_io.h"
+#include "cg_out.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -264,64 +265,33 @@ cg_result cg_write_stream(const cg_mesh *m, FILE *fp, const char *format, const 
     return r;
 }
 
+cg_result cg_write_out(const cg_mesh *m, cg_out *out, const char *format, const cg_write_options *opt,
+                       cg_error *err) {
+    const cg_format *f;
+    cg_write_options o;
+    const char *path = out->path;
+    cg_result r = pick_writer(strcmp(path, "-") ? path : NULL, format, opt, &f, &o, err);
+    if (r != CG_OK) return r;
+    if ((r = f->write(m, out->f, &o, err)) != CG_OK && err && !strstr(err->msg, path)) {
+        char msg[sizeof err->msg];
+        memcpy(msg, err->msg, sizeof msg);
+        cg_error_set(err, r, "%.200s: %.300s", path, msg);
+    }
+    return r;
+}
+
 cg_result cg_write_file(const cg_mesh *m, const char *path, const char *format, const cg_write_options *opt,
                         cg_error *err) {
     const cg_format *f;
     cg_write_options o;
-    cg_result r = pick_writer(path, format, opt, &f, &o, err);
+    /* a bad format name fails before anything is created */
+    cg_result r = pick_writer(strcmp(path, "-") ? path : NULL, format, opt, &f, &o, err);
     if (r != CG_OK) return r;
-    if (!strcmp(path, "-")) {
-        r = f->write(m, stdout, &o, err);
-        if (r == CG_OK && (fflush(stdout) != 0 || ferror(stdout)))
-            r = cg_error_set(err, CG_ERR_IO, "<stdout>: write error: %s", strerror(errno));
+    cg_out out;
+    if ((r = cg_out_open(&out, path, err)) != CG_OK) return r;
+    if ((r = cg_write_out(m, &out, format, opt, err)) != CG_OK) {
+        cg_out_abort(&out);
         return r;
     }
-
-    /* temporary file in the target's directory, so rename is atomic */
-    size_t len = strlen(path);
-    char *tmp = malloc(len + 16);
-    if (!tmp) return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory", path);
-    const char *slash = strrchr(path, '/');
-    size_t dirlen = slash ? (size_t)(slash - path + 1) : 0;
-    snprintf(tmp, len + 16, "%.*s.%s.XXXXXX", (int)dirlen, path, path + dirlen);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        r = cg_error_set(err, CG_ERR_IO, "%s: cannot create a temporary file beside it: %s", path, strerror(errno));
-        free(tmp);
-        return r;
-    }
-    /* mkstemp makes 0600; give the file the usual permissions */
-    mode_t um = umask(0);
-    umask(um);
-    fchmod(fd, 0666 & ~um);
-    FILE *fp = fdopen(fd, "wb");
-    if (!fp) {
-        r = cg_error_set(err, CG_ERR_IO, "%s: %s", path, strerror(errno));
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        return r;
-    }
-    static const size_t bufsize = 1 << 20;
-    char *iobuf = malloc(bufsize);
-    if (iobuf) setvbuf(fp, iobuf, _IOFBF, bufsize);
-    r = f->write(m, fp, &o, err);
-    if (r == CG_OK && (fflush(fp) != 0 || ferror(fp)))
-        r = cg_error_set(err, CG_ERR_IO, "%s: write error: %s", path, strerror(errno));
-    if (fclose(fp) != 0 && r == CG_OK)
-        r = cg_error_set(err, CG_ERR_IO, "%s: write error: %s", path, strerror(errno));
-    free(iobuf);
-    if (r == CG_OK && rename(tmp, path) != 0)
-        r = cg_error_set(err, CG_ERR_IO, "%s: cannot rename the temporary file into place: %s", path,
-                         strerror(errno));
-    if (r != CG_OK) {
-        unlink(tmp);
-        if (err && !strstr(err->msg, path)) {
-            char msg[sizeof err->msg];
-            memcpy(msg, err->msg, sizeof msg);
-            cg_error_set(err, r, "%.200s: %.300s", path, msg);
-        }
-    }
-    free(tmp);
-    return r;
+    return cg_out_commit(&out, err);
 }

@@ -14,8 +14,9 @@
  * hold.  On error the output mesh is left empty.
  *
  * Writers are lossless for what the format carries.  cg_write_file writes
- * to a temporary file next to the target and renames it into place, so a
- * failure never leaves a half-written file and never clobbers the old one.
+ * through cg_out (cg_out.h): a temporary file next to the target, renamed
+ * into place, so a failure never leaves a half-written file and never
+ * clobbers the old one.
  */
 #ifndef CG_IO_H
 #define CG_IO_H
@@ -134,6 +135,11 @@ cg_result cg_write_file(const cg_mesh *m, const char *path, const char *format,
                         const cg_write_options *opt, cg_error *err);
 cg_result cg_write_stream(const cg_mesh *m, FILE *f, const char *format,
                           const cg_write_options *opt, cg_error *err);
+/* Write into an output opened with cg_out_open (cg_out.h), the format from
+ * format or else out's target name; the caller commits or aborts. */
+struct cg_out;
+cg_result cg_write_out(const cg_mesh *m, struct cg_out *out, const char *format,
+                       const cg_write_options *opt, cg_error *err);
 
 /* Individual drivers (also reachable through the table). */
 cg_result cg_read_obj(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);

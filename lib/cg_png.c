@@ -1,5 +1,6 @@
 /* cg_png.c - PNG writer and reader over libpng (see cg_png.h). */
 #include "cg_png.h"
+#include "cg_out.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -421,45 +422,32 @@ static int write_any(FILE *f, int width, int height, int channels, const uint8_t
     return write_png_stream(f, width, height, channels, px, stride, level, ectx);
 }
 
-cg_result cg_png_write(const char *path, int width, int height, int channels, const uint8_t *px,
-                       size_t stride, int level, cg_error *err) {
+cg_result cg_png_write_stream(FILE *f, const char *name, int width, int height, int channels, const uint8_t *px,
+                              size_t stride, int level, cg_error *err) {
     if (width <= 0 || height <= 0 || channels < 1 || channels > 4 || !px)
-        return cg_error_set(err, CG_ERR_INVALID, "%s: bad image %dx%d with %d channels", path, width,
+        return cg_error_set(err, CG_ERR_INVALID, "%s: bad image %dx%d with %d channels", name, width,
                             height, channels);
     if (!stride) stride = (size_t)width * channels;
     if (level < 0 || level > 9) level = 1;
     png_err_ctx ectx = {{0}};
-    if (!strcmp(path, "-")) {
-        if (write_any(stdout, width, height, channels, px, stride, level, &ectx) || fflush(stdout))
-            return cg_error_set(err, CG_ERR_IO, "<stdout>: PNG write failed: %s",
-                                ectx.msg[0] ? ectx.msg : strerror(errno));
-        return CG_OK;
-    }
-    size_t n = strlen(path);
-    char *tmp = malloc(n + 32);
-    if (!tmp) return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory", path);
-    /* Temporary name in the same directory so rename() is atomic. */
-    const char *slash = strrchr(path, '/');
-    size_t dir = slash ? (size_t)(slash - path) + 1 : 0;
-    snprintf(tmp, n + 32, "%.*s.%s.%ld.tmp", (int)dir, path, path + dir, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
-    if (!f) {
-        cg_error_set(err, CG_ERR_IO, "%s: cannot create: %s", path, strerror(errno));
-        free(tmp);
-        return CG_ERR_IO;
-    }
-    int bad = write_any(f, width, height, channels, px, stride, level, &ectx);
-    int saved = errno;
-    if (fclose(f)) bad = 1;
-    if (bad || rename(tmp, path)) {
-        if (!bad) saved = errno;
-        remove(tmp);
-        free(tmp);
-        return cg_error_set(err, CG_ERR_IO, "%s: PNG write failed: %s", path,
-                            ectx.msg[0] ? ectx.msg : strerror(saved));
-    }
-    free(tmp);
+    errno = 0;
+    if (write_any(f, width, height, channels, px, stride, level, &ectx) || fflush(f) || ferror(f))
+        return cg_error_set(err, CG_ERR_IO, "%s: PNG write failed: %s", name,
+                            errno ? strerror(errno) : ectx.msg[0] ? ectx.msg : "I/O error");
     return CG_OK;
+}
+
+cg_result cg_png_write(const char *path, int width, int height, int channels, const uint8_t *px,
+                       size_t stride, int level, cg_error *err) {
+    cg_out o;
+    cg_result r = cg_out_open(&o, path, err);
+    if (r != CG_OK) return r;
+    r = cg_png_write_stream(o.f, path, width, height, channels, px, stride, level, err);
+    if (r != CG_OK) {
+        cg_out_abort(&o);
+        return r;
+    }
+    return cg_out_commit(&o, err);
 }
 
 static int read_png_stream(FILE *f, int *w, int *h, uint8_t **out, png_err_ctx *ectx) {
@@ -518,6 +506,11 @@ cg_result cg_png_write(const char *path, int width, int height, int channels, co
                        size_t stride, int level, cg_error *err) {
     (void)width, (void)height, (void)channels, (void)px, (void)stride, (void)level;
     return cg_error_set(err, CG_ERR_UNSUPPORTED, "%s: cg was built without libpng", path);
+}
+cg_result cg_png_write_stream(FILE *f, const char *name, int width, int height, int channels, const uint8_t *px,
+                              size_t stride, int level, cg_error *err) {
+    (void)f, (void)width, (void)height, (void)channels, (void)px, (void)stride, (void)level;
+    return cg_error_set(err, CG_ERR_UNSUPPORTED, "%s: cg was built without libpng", name);
 }
 cg_result cg_png_read_rgb(const char *path, int *width, int *height, uint8_t **rgb, cg_error *err) {
     (void)width, (void)height;

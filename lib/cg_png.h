@@ -11,6 +11,7 @@
 #define CG_PNG_H
 
 #include "cg_mesh.h"
+#include <stdio.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -22,6 +23,9 @@ extern "C" {
  * level: 0..9 as zlib's levels, or -1 for the fast default (1). */
 cg_result cg_png_write(const char *path, int width, int height, int channels, const uint8_t *px,
                        size_t stride, int level, cg_error *err);
+/* The same into an open stream (name is for messages); checks every write. */
+cg_result cg_png_write_stream(FILE *f, const char *name, int width, int height, int channels, const uint8_t *px,
+                              size_t stride, int level, cg_error *err);
 /* Read any PNG as 8-bit RGB (alpha composited onto black is NOT done: alpha
  * is dropped).  *rgb is malloc'ed, 3*w*h bytes. */
 cg_result cg_png_read_rgb(const char *path, int *width, int *height, uint8_t **rgb, cg_error *err);
