@@ -17,6 +17,16 @@
  * Writer: binary little-endian by default, opt->big_endian, opt->ascii.
  * Attributes: nx ny nz, s t, red green blue alpha (uchar when every colour
  * is exactly k/255, float otherwise, so colours always round-trip).
+ * Dropped attributes (opt->no_uvs ...) are welded away first
+ * (cg__write_mesh), except under opt->tristrips, whose indices are the
+ * mesh's own.
+ *
+ * UV NAMES.  "s t" are written, as Blender's exporter does: every Blender
+ * importer reads them (the Python one before 3.6 reads nothing else; the
+ * C++ one also takes u v and texture_u texture_v), and so do Assimp and
+ * trimesh; meshio keeps any property as point data under its own name;
+ * Open3D reads no PLY uvs at all.  MeshLab reads texture_u/texture_v only,
+ * the one notable reader missed; the reader here takes all of those names.
  */
 #include "cg_alloc_internal.h"
 #include "cg_io.h"
@@ -941,8 +951,14 @@ typedef struct wbuf {
     int failed;
 } wbuf;
 
+/* failed: the errno of the first failed write (EIO when it left none) */
+static void wb_put(wbuf *w, const void *s, size_t len) {
+    if (w->failed) return;
+    errno = 0;
+    if (fwrite(s, 1, len, w->f) != len) w->failed = errno ? errno : EIO;
+}
 static void wb_flush(wbuf *w) {
-    if (w->n && !w->failed && fwrite(w->b, 1, w->n, w->f) != w->n) w->failed = 1;
+    if (w->n) wb_put(w, w->b, w->n);
     w->n = 0;
 }
 static inline uint8_t *wb_reserve(wbuf *w, size_t k) {
@@ -952,7 +968,7 @@ static inline uint8_t *wb_reserve(wbuf *w, size_t k) {
     return p;
 }
 static void wb_str(wbuf *w, const char *s, size_t len) {
-    if (len > w->cap) { wb_flush(w); if (!w->failed && fwrite(s, 1, len, w->f) != len) w->failed = 1; return; }
+    if (len > w->cap) { wb_flush(w); wb_put(w, s, len); return; }
     memcpy(wb_reserve(w, len), s, len);
 }
 static inline void put32(uint8_t *p, uint32_t u, int swap) {
@@ -975,7 +991,19 @@ static int colors_are_bytes(const cg_mesh *m) {
     return 1;
 }
 
+static cg_result write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+
 cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err) {
+    if (opt && opt->tristrips) return write_ply(m, f, opt, err);
+    cg_mesh tmp;
+    const cg_mesh *use;
+    cg_result r = cg__write_mesh(m, opt, 0, &tmp, &use, err);
+    if (r == CG_OK) r = write_ply(use, f, opt, err);
+    cg_mesh_free(&tmp);
+    return r;
+}
+
+static cg_result write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err) {
     static const cg_write_options defaults;
     if (!opt) opt = &defaults;
     cg_result rc = cg_mesh_validate(m, err);
@@ -1081,7 +1109,7 @@ cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
         const size_t vsize = 12 + (wn ? 12 : 0) + (wt ? 8 : 0) + (wc ? (cbytes ? 4 : 16) : 0);
         if (vsize == 12 && !swap) {
             wb_flush(&w);
-            if (!w.failed && m->nv && fwrite(m->pos, 12, m->nv, f) != m->nv) w.failed = 1;
+            if (m->nv) wb_put(&w, m->pos, 12 * (size_t)m->nv);
         } else {
             for (size_t i = 0; i < m->nv; i++) {
                 uint8_t *p = wb_reserve(&w, vsize);
@@ -1127,7 +1155,8 @@ cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
     }
     wb_flush(&w);
     free(w.b);
-    if (w.failed || fflush(f) != 0 || ferror(f))
-        return cg_error_set(err, CG_ERR_IO, "ply: write failed: %s", strerror(errno));
+    errno = 0;
+    if (!w.failed && (fflush(f) != 0 || ferror(f))) w.failed = errno ? errno : EIO;
+    if (w.failed) return cg__write_error(err, w.failed);
     return CG_OK;
 }

@@ -490,6 +490,43 @@ static void test_number_parsers(void) {
     CHECK_EQ(cg_line_of(text, text), 1);
 }
 
+/* --no-uvs --no-normals welds the seams they split (the assimp cube: 24
+ * vertices on 8 corners), the uv names are Blender's s t, and a failed write says why. */
+static void test_drop_weld_and_errors(void) {
+    cg_mesh m;
+    cg_mesh_init(&m);
+    cg_error err = {0};
+    if (read_corpus("formats/ply/assimp_cube_uv.ply", &m)) {
+        CHECK_EQ(m.nv, 24);
+        REQUIRE(m.uv);
+        cg_write_options o;
+        memset(&o, 0, sizeof o);
+        size_t n;
+        char *b = (char *)write_mem(&m, &o, &n);
+        REQUIRE(b);
+        CHECK(strstr(b, "property float s\nproperty float t\n") != NULL);
+        free(b);
+        o.no_uvs = o.no_normals = 1; /* it has face normals too */
+        uint8_t *w = write_mem(&m, &o, &n);
+        REQUIRE(w);
+        cg_mesh back;
+        cg_mesh_init(&back);
+        CHECK_EQ(cg_read_ply(w, n, "w.ply", &back, &err), CG_OK);
+        CHECK_EQ(back.nv, 8);
+        CHECK_EQ(back.nf, 6);
+        CHECK(back.uv == NULL);
+        cg_mesh_free(&back);
+        free(w);
+        FILE *f = fopen("/dev/full", "w");
+        if (f) {
+            CHECK(cg_write_ply(&m, f, NULL, &err) == CG_ERR_IO);
+            CHECK(strstr(err.msg, "write error: No space left on device") != NULL);
+            fclose(f);
+        }
+    }
+    cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_number_parsers);
     RUN(test_corpus_counts);
@@ -501,5 +538,6 @@ int main(void) {
     RUN(test_bad_inputs);
     RUN(test_truncations);
     RUN(test_probe);
+    RUN(test_drop_weld_and_errors);
     return TEST_RESULT();
 }
