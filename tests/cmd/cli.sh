@@ -41,6 +41,14 @@ cp "$LOCAL/bunny_lowres.obj" "$T/in.obj"
 expect_exit 4 "$BIN/cg-convert" "$T/in.obj" -o "$T/in.obj"
 check "input untouched" cmp -s "$T/in.obj" "$LOCAL/bunny_lowres.obj"
 expect_exit 0 "$BIN/cg-convert" --force "$T/in.obj" -o "$T/in.obj"
+# --force really replaced it: the file is now what cg writes for that input
+expect_exit 0 "$BIN/cg-convert" "$LOCAL/bunny_lowres.obj" -o "$T/ref.obj"
+check "--force replaced the input with the converted mesh" cmp -s "$T/in.obj" "$T/ref.obj"
+cp "$LOCAL/bunny_lowres.obj" "$T/in2.obj"
+expect_exit 0 "$BIN/cg-convert" --force -f stl "$T/in2.obj" -o "$T/in2.obj"
+check "--force -f stl: the input is now a binary STL of its 3674 triangles" python3 -c "
+import struct, sys; d = open(sys.argv[1], 'rb').read(); n = struct.unpack('<I', d[80:84])[0]
+sys.exit(not (n >= 3674 and len(d) == 84 + 50 * n))" "$T/in2.obj"
 
 # unwritable output: exit 4
 expect_exit 4 "$BIN/cg-convert" "$LOCAL/bunny_lowres.obj" -o /nonexistent-dir/x.ply

@@ -28,6 +28,21 @@ if have_data scans/cgal_bunny00_closed.off; then
   check "sloppy under target" test "$(json "$T/info.json" "0 < j['faces'] <= 3771")" = True
   expect_exit 0 "$BIN/cg-simplify" --error 0.002 "$BUN" -o "$T/e.ply" --json
   check "error limit respected" python3 -c "import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j['error'] <= 0.002 and j['faces'] < 75408 else 1)" "$T/out"
+  # ... as measured by cg-distance, not by the simplifier's own figure.  E
+  # bounds the RMS distance to the quadric planes (man cg-simplify), not the
+  # Hausdorff distance, which the page says is "typically a few times
+  # larger": the measured RMS distance to the input is within E, the
+  # measured two-sided Hausdorff distance within 4 E (3.3 E and 2.3 E here
+  # today: a Hausdorff-bounded --error would need the simplifier to check
+  # real distances)
+  for e in 0.002 0.01; do
+    expect_exit 0 "$BIN/cg-simplify" --error $e "$BUN" -o "$T/e$e.ply" -q
+    "$BIN/cg-distance" --json --samples 100000 "$BUN" "$T/e$e.ply" > "$T/d.json"
+    check "--error $e: measured RMS $(json "$T/d.json" "j['rms_rel']") <= $e" \
+      test "$(json "$T/d.json" "j['rms_rel'] <= $e")" = True
+    check "--error $e: measured Hausdorff $(json "$T/d.json" "j['hausdorff_rel']") <= 4 x $e" \
+      test "$(json "$T/d.json" "j['hausdorff_rel'] <= 4 * $e")" = True
+  done
   # the LoD chain
   expect_exit 0 "$BIN/cg-lod" "$BUN" --levels 1,0.25,0.05 -o "$T/lod" --samples 20000
   check "manifest" test "$(json "$T/lod/manifest.json" "len(j['levels'])")" = 3
