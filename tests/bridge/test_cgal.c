@@ -315,8 +315,9 @@ static void test_horse_timing(void) {
     fprintf(stderr, "   horse %u faces: self_intersections %lld pairs %.3f s; resolve %s (%llu left) %.3f s; "
             "fill %s (%u holes) %.3f s\n", m.nf, (long long)n, t1 - t0, rr == CG_OK ? "ok" : err.msg,
             (unsigned long long)after, t2 - t1, rf == CG_OK ? "ok" : err.msg, st.holes, t3 - t2);
-    CHECK(n >= 0);
+    CHECK(n >= 0); /* -1: the detection failed */
     CHECK(rr == CG_OK);
+    CHECK_EQ(after, 0);
     CHECK(rf == CG_OK);
     cg_mesh_free(&m);
 }
@@ -362,9 +363,31 @@ static int load_balls(cg_mesh *m, double *va, double *vb, double apart) {
     return 1;
 }
 
+/* The union of the two balls (apart as in load_balls) by the other exact
+ * method: by_winding 0 = CGAL's corefinement (cg_cgal_union_components),
+ * 1 = the union by winding numbers.  Its volume and area (measured on the
+ * result) are the oracle for the first method's: two independent exact
+ * algorithms must agree up to the rounding of the output to floats.
+ * Returns 0 when the union fails (a failure recorded). */
+static int ball_union_by(int by_winding, double apart, double *vol, double *area) {
+    cg_mesh m;
+    double va, vb;
+    if (!load_balls(&m, &va, &vb, apart)) return 0;
+    cg_error err = {0};
+    uint32_t n = 0;
+    cg_result rc = by_winding ? cg_cgal_winding_union(&m, &n, &err) : cg_cgal_union_components(&m, &n, &err);
+    CHECK(rc == CG_OK);
+    *vol = cg_mesh_signed_volume(&m);
+    *area = cg_mesh_area(&m);
+    cg_mesh_free(&m);
+    return rc == CG_OK;
+}
+
 /* What a correct union of the balls is: one closed shell without
- * self-intersections, its volume between the larger ball's and the sum. */
-static void check_ball_union(const cg_mesh *m, double va, double vb) {
+ * self-intersections, its volume between the larger ball's and the sum,
+ * and equal (to 1e-6) to the union's volume and area by the other exact
+ * method (by_winding: which one that is). */
+static void check_ball_union(const cg_mesh *m, double va, double vb, int other_by_winding) {
     cg_error err = {0};
     CHECK_EQ(count_si(m), 0);
     cg_report r;
@@ -374,6 +397,14 @@ static void check_ball_union(const cg_mesh *m, double va, double vb) {
         CHECK_EQ(r.components, 1);
         CHECK(r.volume > (va > vb ? va : vb) && r.volume < va + vb);
         cg_report_free(&r);
+    }
+    double v = cg_mesh_signed_volume(m), a = cg_mesh_area(m), vo = 0, ao = 0;
+    if (ball_union_by(other_by_winding, 0, &vo, &ao)) {
+        fprintf(stderr, "   ball union: volume %.9g (other method %.9g), area %.9g (%.9g)\n", v, vo, a, ao);
+        CHECK_NEAR(v, vo, 1e-6 * vo);
+        CHECK_NEAR(a, ao, 1e-6 * ao);
+        /* the overlap is a real share of the balls, not a sliver */
+        CHECK(v < 0.95 * (va + vb));
     }
 }
 
@@ -388,7 +419,7 @@ static void test_union(void) {
     CHECK(cg_cgal_union_components(&m, &merged, &err) == CG_OK);
     if (before > 0) {
         CHECK_EQ(merged, 1);
-        check_ball_union(&m, va, vb);
+        check_ball_union(&m, va, vb, 1);
     }
     CHECK(cg_cgal_union_components(NULL, &merged, &err) == CG_ERR_INVALID);
     cg_mesh_free(&m);
@@ -504,7 +535,7 @@ static void test_winding_union(void) {
     if (load_balls(&m, &va, &vb, 0)) {
         CHECK(cg_cgal_winding_union(&m, &united, &err) == CG_OK);
         CHECK_EQ(united, 1);
-        check_ball_union(&m, va, vb);
+        check_ball_union(&m, va, vb, 0);
         cg_mesh_free(&m);
     }
     const char *assets[] = {"broken/assimp_Spider_binary.stl", "broken/assimp_regr01.obj"};
@@ -568,6 +599,9 @@ static void test_repair_shallow_overlap(void) {
     REQUIRE(cg_mesh_copy(&orig, &m, &err) == CG_OK);
     int64_t before = count_si(&m);
     CHECK(before > 0);
+    double uv = 0, ua = 0;
+    if (!ball_union_by(0, 0.98, &uv, &ua)) uv = 0;
+    fprintf(stderr, "   shallow overlap: balls %.9g + %.9g, exact union %.9g\n", va, vb, uv);
     /* all hooks, as cg-repair has them; then without the union, so the
      * union by winding numbers (or a cut) has to do it */
     for (int run = 0; run < 2; run++) {
@@ -588,6 +622,10 @@ static void test_repair_shallow_overlap(void) {
         CHECK(lg.after.closed && lg.after.manifold && lg.after.oriented);
         CHECK(lg.after.volume > va && lg.after.volume > vb);
         CHECK(lg.after.area > 0.9 * lg.before.area);
+        /* the exact union's volume (CGAL's corefinement of the same input),
+         * measured on the result, not taken from the repair's report; the
+         * repair's cleanup may move a few rounded points */
+        if (uv > 0) CHECK_NEAR(cg_mesh_signed_volume(&m), uv, 1e-4 * uv);
         double d = diag_of(&orig);
         CHECK(frac_within(&orig, &m, 0.01 * d) >= 0.99);
         cg_repair_log_free(&lg);

@@ -103,7 +103,10 @@ static void test_cube(void) {
     CHECK(st.faces_added >= 2);
     CHECK_EQ(m.nf, 10 + st.faces_added);
     check_closed(&m, 2, "cube");
-    CHECK_NEAR(cg_mesh_signed_volume(&m), 1.0, 0.05);
+    /* the patch of a planar square lies in its plane: the unit cube exactly
+     * (volume 1, area 6, up to float rounding), not merely close */
+    CHECK_NEAR(cg_mesh_signed_volume(&m), 1.0, 1e-6);
+    CHECK_NEAR(cg_mesh_area(&m), 6.0, 1e-6);
     /* The old faces are untouched and first. */
     CHECK(memcmp(m.corners, T + 6, 30 * sizeof(uint32_t)) == 0);
     /* Filling again finds nothing. */
@@ -136,7 +139,8 @@ static void test_cube(void) {
     CHECK_EQ(m.nf, 5 + st.faces_added);
     CHECK(m.offsets != NULL && m.offsets[m.nf] == m.ncorners);
     check_closed(&m, 2, "quad cube");
-    CHECK_NEAR(cg_mesh_signed_volume(&m), 1.0, 0.05);
+    CHECK_NEAR(cg_mesh_signed_volume(&m), 1.0, 1e-6);
+    CHECK_NEAR(cg_mesh_area(&m), 6.0, 1e-6);
     cg_mesh_free(&m);
 
     /* Non-manifold input is refused and left alone. */
