@@ -26,12 +26,14 @@ Success for an output (all must hold):
 A second count, "solid-aware shape", replaces the shape rule by: >= 99% of
 the input's vertices within 1% of the result or inside it (a correct union
 of interpenetrating shells drops the parts inside the solid, such as a
-handle's end inside a pot), and >= 50% of the result's area within 1% of
-the input (so a hull that swallows the input does not pass); and the area
+handle's end inside a pot), and >= 90% of the result's area within 1% of
+the input (a true union's surface lies almost entirely on the input's; a
+hull that swallows the input, or a result with invented sheets, does not
+pass); and the area
 rule by a coverage: >= 90% of the input's area that does not lie inside the
 result (area samples farther than 1% from it and inside it are left out)
-lies within 1% of it, again only for a result with >= 50% of its area on
-the input.  (Comparing area totals would count coincident sheets twice,
+lies within 1% of it, again only for a result with >= 90% of its area on
+the input (ON_INPUT_MIN).  (Comparing area totals would count coincident sheets twice,
 such as a liquid filling a mug or two CSG operands sharing a face: the
 result has them once.)  Every other rule is the same.  In the table "s:" marks a failure that passes it.
 Failure codes in the table: noout (no output / unreadable), exit=N (tool
@@ -51,6 +53,9 @@ import sys
 import tempfile
 import time
 
+# solid-aware rules: the share of the result's area that must lie within 1%
+# of the input (a true union's surface lies almost entirely on the input's)
+ON_INPUT_MIN = 0.9
 EXTS = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 SUBDIRS = ("broken", "more/broken")
 
@@ -210,7 +215,7 @@ class Judge:
         # both only for a result that lies mostly on the input
         hidden = d.get("area_fraction_a_inside") if d else None
         covered = d.get("area_fraction_a_within") if d else None
-        on_surface = on_input is not None and on_input >= 0.5
+        on_surface = on_input is not None and on_input >= ON_INPUT_MIN
         solid_area = "area" not in fails or (on_surface and hidden is not None and covered is not None and
                                              hidden < 1 and covered >= 0.9 * (1 - hidden))
         solid_shape = "shape" not in fails or (on_surface and kept is not None and kept >= 0.99)
