@@ -454,7 +454,8 @@ static void read_mesh(const cli *c, const char *path, int huge_heap, cg_mesh *m)
         close(fd);
         if (buf && got == n) {
             cg_error err = {0};
-            cg_result rc = cg_read_memory(buf, n, path, c->in_format, m, &err);
+            cg_read_options ro = cli_read_options(c);
+            cg_result rc = cg_read_memory_opts(buf, n, path, c->in_format, &ro, m, &err);
             free(buf);
             if (rc != CG_OK) {
                 cli_error(c, "%s", err.msg);

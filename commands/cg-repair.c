@@ -2,6 +2,7 @@
  * or many.  Batch mode runs each file in its own worker process (cg_batch, two
  * at a time by default), so a crash or error in one file never stops the others. */
 #include "cli.h"
+#include "cg_verdict.h"
 #include "cg_batch.h"
 #include "cg_repair.h"
 #include "cg_report.h"
@@ -155,12 +156,17 @@ static void json_report(FILE *f, const cg_report *r) {
     fputc('}', f);
 }
 
-static int repaired_ok(const cg_report *r) {
-    return r->faces > 0 && r->closed && r->oriented && r->manifold && r->degenerate_faces == 0 && r->volume > 0;
-}
-
-static const char *result_word(const cg_repair_log *lg) {
-    return repaired_ok(&lg->after) ? "ok" : lg->after.faces ? "open" : "empty"; /* empty: no finite face, say */
+/* The verdict of cg_verdict.h; the shape (a distance query) is measured
+ * only for a result that passes every other rule. */
+static const char *result_word(const cg_mesh *input, const cg_mesh *result, const cg_repair_log *lg) {
+    cg_verdict_facts f = {.after = &lg->after, .selfint_checked = lg->selfint_checked,
+                          .selfint_left = lg->selfint_after, .shape_kept = -1};
+    cg_verdict v = cg_verdict_of(&f);
+    if (v == CG_VERDICT_OK) {
+        f.shape_kept = cg_verdict_shape_kept(input, result);
+        v = f.shape_kept < 0 ? CG_VERDICT_SHAPE_LOST : cg_verdict_of(&f);
+    }
+    return cg_verdict_word(v);
 }
 
 /* One JSON object, one line. */
@@ -199,9 +205,9 @@ static void json_line(FILE *f, const char *file, const char *output, const char 
     fputs("}\n", f);
 }
 
-static void text_report(FILE *f, const char *name, const cg_repair_log *lg) {
+static void text_report(FILE *f, const char *name, const char *word, const cg_repair_log *lg) {
     const cg_report *a = &lg->before, *b = &lg->after;
-    fprintf(f, "%s: repaired in %.3f s (%s)\n", name, lg->seconds, result_word(lg));
+    fprintf(f, "%s: repaired in %.3f s (%s)\n", name, lg->seconds, word);
     fprintf(f, "  %-24s %12s %12s\n", "", "before", "after");
 #define ROW(label, x, y) fprintf(f, "  %-24s %12llu %12llu\n", label, (unsigned long long)(x), (unsigned long long)(y))
     ROW("vertices", a->vertices, b->vertices);
@@ -245,32 +251,37 @@ static int single(cli *c, opts *o) {
     cg_mesh m;
     cg_repair_log lg;
     cg_error err = {0};
-    if (!strcmp(in, "-") && isatty(0)) cli_usage_error(c, "no input file given and stdin is a terminal");
     /* as cli_read, but "any mesh": NaN/Inf positions are read, then the
      * pipeline drops the faces that use them */
-    cg_read_options ropt = cli_read_options();
+    cg_read_options ropt = cli_read_options(c);
     ropt.allow_nonfinite = 1;
-    if (cg_read_file_opts(in, c->in_format, &ropt, &m, &err) != CG_OK) {
+    if (cli_load(c, in, &ropt, &m, &err) != CG_OK) {
         cli_error(c, "%s", err.msg);
+        return CG_EXIT_INPUT;
+    }
+    cg_mesh input;
+    if (cg_mesh_copy(&input, &m, &err) != CG_OK) {
+        cli_error(c, "%s: %s", name, err.msg);
         return CG_EXIT_INPUT;
     }
     if (cg_repair(&m, &o->ro, &lg, &err) != CG_OK) {
         cli_error(c, "%s: %s", name, err.msg);
         cg_mesh_free(&m);
+        cg_mesh_free(&input);
         return CG_EXIT_INPUT;
     }
     cg_write_options wo = {0};
     cli_write(c, &m, &wo);
-    if (o->report) text_report(stderr, name, &lg);
+    const char *word = result_word(&input, &m, &lg);
+    if (o->report) text_report(stderr, name, word, &lg);
     if (c->json) json_line(strcmp(out, "-") ? stdout : stderr, name, strcmp(out, "-") ? out : NULL,
-                           result_word(&lg), NULL, &lg, lg.seconds);
-    int ok = repaired_ok(&lg.after);
+                           word, NULL, &lg, lg.seconds);
+    int ok = !strcmp(word, "ok");
     if (!ok && !c->quiet && !o->report && !c->json)
-        fprintf(stderr, "%s: %s: result is %s%s%s\n", c->prog, name,
-                !lg.after.faces ? "empty" : lg.after.closed ? "closed" : "open",
-                lg.after.manifold ? "" : ", non-manifold", lg.after.oriented ? "" : ", not oriented");
+        fprintf(stderr, "%s: %s: result is %s\n", c->prog, name, word);
     cg_repair_log_free(&lg);
     cg_mesh_free(&m);
+    cg_mesh_free(&input);
     return o->closed && !ok ? CG_EXIT_DEFECTS : CG_EXIT_OK;
 }
 
@@ -302,14 +313,16 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
         return CG_EXIT_OUTPUT;
     }
     /* "any mesh": NaN/Inf positions are read, then the pipeline drops their faces */
-    cg_read_options ropt = cli_read_options();
+    cg_read_options ropt = cli_read_options(b->c);
+    ropt.note = NULL; /* a worker reports through its JSON line only */
     ropt.allow_nonfinite = 1;
-    if (cg_read_file_opts(in, b->c->in_format, &ropt, &m, &err) != CG_OK) {
+    if (cli_load(b->c, in, &ropt, &m, &err) != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
         return CG_EXIT_INPUT;
     }
     cg_repair_log lg;
-    if (cg_repair(&m, &b->o->ro, &lg, &err) != CG_OK) {
+    cg_mesh input;
+    if (cg_mesh_copy(&input, &m, &err) != CG_OK || cg_repair(&m, &b->o->ro, &lg, &err) != CG_OK) {
         json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
         return CG_EXIT_INPUT;
     }
@@ -322,7 +335,7 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
         json_line(f, in, NULL, "failed", err.msg, &lg, now_s() - t0);
         return CG_EXIT_OUTPUT;
     }
-    json_line(f, in, out, result_word(&lg), NULL, &lg, now_s() - t0);
+    json_line(f, in, out, result_word(&input, &m, &lg), NULL, &lg, now_s() - t0);
     return 0;
 }
 
@@ -352,7 +365,7 @@ static void report_file(size_t i, const cg_batch_result *r, size_t ndone, void *
     batch_ctx *b = ctx;
     const cli *c = b->c;
     const char *in = b->files[i];
-    char res[16] = "failed", why[600] = "", fb[32] = "-", fa[32] = "-", holes[32] = "0";
+    char res[24] = "failed", why[600] = "", fb[32] = "-", fa[32] = "-", holes[32] = "0";
     if (r->output_len && jfield(r->output, "result", res, sizeof res)) {
         jfield(r->output, "error", why, sizeof why);
         const char *bp = strstr(r->output, "\"before\":"), *ap = strstr(r->output, "\"after\":");
@@ -373,7 +386,7 @@ static void report_file(size_t i, const cg_batch_result *r, size_t ndone, void *
         }
     } else if (strcmp(res, "ok")) b->notok = 1;
     if (!c->json)
-        printf("%-40s %-7s %10s %10s %6s %8.3f\n", in, res, fb, fa, holes, r->seconds);
+        printf("%-40s %-17s %10s %10s %6s %8.3f\n", in, res, fb, fa, holes, r->seconds);
     fflush(stdout);
     if (c->progress) fprintf(stderr, "\r[%zu/%zu] %s\033[K", ndone, b->nfiles, in);
 }
@@ -389,11 +402,7 @@ static int batch(cli *c, opts *o) {
         if (r != CG_OK) { cli_error(c, "%s", err.msg); b.failed = 1; }
     }
     const char *dir = c->output;
-    struct stat sd;
-    if ((mkdir(dir, 0777) != 0 && errno != EEXIST) || stat(dir, &sd) != 0 || !S_ISDIR(sd.st_mode)) {
-        cli_error(c, "%s: cannot create output directory: %s", dir, errno ? strerror(errno) : "not a directory");
-        return CG_EXIT_OUTPUT;
-    }
+    cli_make_dir(c, dir);
     b.files = files.paths;
     b.nfiles = files.n;
     b.outs = calloc(files.n ? files.n : 1, sizeof *b.outs);
@@ -408,7 +417,7 @@ static int batch(cli *c, opts *o) {
     fflush(stdout);
     fflush(stderr);
     if (!c->json)
-        printf("%-40s %-7s %10s %10s %6s %8s\n", "file", "result", "faces", "after", "holes", "seconds");
+        printf("%-40s %-17s %10s %10s %6s %8s\n", "file", "result", "faces", "after", "holes", "seconds");
     fflush(stdout);
     cg_batch_options bo = {.workers = o->jobs ? o->jobs : 2, .done = report_file, .done_ctx = &b};
     if (cg_batch_run((const char *const *)files.paths, files.n, repair_job, &b, &bo, res, &err) != CG_OK) {
@@ -416,6 +425,7 @@ static int batch(cli *c, opts *o) {
         return err.code == CG_ERR_NOMEM ? CG_EXIT_INPUT : CG_EXIT_OUTPUT;
     }
     if (c->progress) fputs("\r\033[K", stderr);
+    cli_unmake_dir(); /* only when nothing was written into it */
     cg_batch_results_free(res, files.n);
     for (size_t i = 0; i < files.n; i++) free(b.outs[i]);
     free(b.outs);

@@ -62,6 +62,28 @@ static const char *basename_of(const char *p) {
     return s ? s + 1 : p;
 }
 
+/* "-j2" and "--ratio=0.5": the value attached to an option that takes one,
+ * as getopt accepts them.  Returns what fn returned for the split pair (1
+ * when it took the value), 0 when the option is unknown either way. */
+static int attached_value(cli *c, const char *a, cli_option_fn fn, void *user) {
+    char name[128];
+    const char *val;
+    const char *eq = strchr(a, '=');
+    if (a[1] == '-' && eq && (size_t)(eq - a) < sizeof name) {
+        memcpy(name, a, (size_t)(eq - a));
+        name[eq - a] = 0;
+        val = eq + 1;
+    } else if (a[1] != '-' && a[2]) {
+        name[0] = '-', name[1] = a[1], name[2] = 0;
+        val = a + 2;
+    } else {
+        return 0;
+    }
+    char *pair[3] = {name, (char *)val, NULL};
+    int used = fn(c, 2, pair, 0, user);
+    return used == 2 ? 1 : used < 0 ? -1 : 0;
+}
+
 void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
     const char *usage = c->usage;
     memset(c, 0, sizeof *c);
@@ -109,8 +131,15 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
             continue;
         }
         if (!strncmp(a, "--output=", 9)) { c->output = a + 9; continue; }
+        if (a[1] != '-' && a[2] && strchr("ofi", a[1])) { /* -oFILE, -fply */
+            if (a[1] == 'o') c->output = a + 2;
+            else if (a[1] == 'f') c->format = a + 2;
+            else c->in_format = a + 2;
+            continue;
+        }
         if (!strncmp(a, "--format=", 9)) { c->format = a + 9; continue; }
         int used = fn ? fn(c, argc, argv, i, user) : 0;
+        if (used == 0 && fn) used = attached_value(c, a, fn, user);
         if (used < 0) exit(CG_EXIT_USAGE);
         if (used == 0) cli_usage_error(c, "unknown option '%s'", a);
         i += used - 1;
@@ -124,21 +153,32 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
     cli_check_output_early(c);
 }
 
-cg_read_options cli_read_options(void) {
+static void print_note(void *ctx, const char *msg) {
+    const cli *c = ctx;
+    if (!c->quiet) fprintf(stderr, "%s: note: %s\n", c->prog, msg);
+}
+
+cg_read_options cli_read_options(const cli *c) {
     cg_read_options o = {0};
 #ifdef CG_HAVE_DRACO
     o.draco_decode = cg_draco_decode;
 #endif
+    o.note = print_note;
+    o.note_ctx = (void *)c;
     return o;
+}
+
+cg_result cli_load(const cli *c, const char *path, const cg_read_options *ro, cg_mesh *m, cg_error *err) {
+    if (!path) path = "-";
+    if (!strcmp(path, "-") && isatty(0))
+        cli_usage_error(c, "no input file given and stdin is a terminal");
+    cg_read_options d = cli_read_options(c);
+    return cg_read_file_opts(path, c->in_format, ro ? ro : &d, m, err);
 }
 
 int cli_read(const cli *c, const char *path, cg_mesh *m) {
     cg_error err = {0};
-    cg_read_options ro = cli_read_options();
-    if (!path) path = "-";
-    if (!strcmp(path, "-") && isatty(0))
-        cli_usage_error(c, "no input file given and stdin is a terminal");
-    if (cg_read_file_opts(path, c->in_format, &ro, m, &err) != CG_OK) {
+    if (cli_load(c, path, NULL, m, &err) != CG_OK) {
         cli_error(c, "%s", err.msg);
         exit(CG_EXIT_INPUT);
     }

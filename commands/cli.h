@@ -51,8 +51,12 @@ int cli_usage_error(const cli *c, const char *fmt, ...)
 #endif
     ;
 /* Reader options for commands: the defaults plus, when cg is built with
- * the Draco bridge, the Draco decoder (.drc and glTF Draco primitives). */
-cg_read_options cli_read_options(void);
+ * the Draco bridge, the Draco decoder (.drc and glTF Draco primitives), and
+ * the readers' notes printed on stderr unless --quiet. */
+cg_read_options cli_read_options(const cli *c);
+/* Read path ("-" or NULL: stdin, refused with usage when it is a terminal)
+ * with ro (NULL: cli_read_options). */
+cg_result cli_load(const cli *c, const char *path, const cg_read_options *ro, cg_mesh *m, cg_error *err);
 /* Read input i ("-" when absent) or exit 3 with the reader's message. */
 int cli_read(const cli *c, const char *path, cg_mesh *m);
 /* Exit 4 with a message when path names one of the inputs (through a
