@@ -53,11 +53,12 @@ static void fuzz_roundtrip(const cg_mesh *m) {
     free(buf);
 }
 
-static int fuzz_read(const char *format, const uint8_t *data, size_t size) {
+/* format NULL: probed (fuzz_probe). */
+static int fuzz_read_opts(const char *format, const cg_read_options *ro, const uint8_t *data, size_t size) {
     cg_mesh m;
     cg_error err = {0};
     cg_mesh_init(&m);
-    cg_result r = cg_read_memory(data, size, "fuzz", format, &m, &err);
+    cg_result r = cg_read_memory_opts(data, size, "fuzz", format, ro, &m, &err);
     if (r != CG_OK) {
         FUZZ_ASSERT(err.msg[0] != 0, "an error comes with a message");
         FUZZ_ASSERT(m.nv == 0 && m.nf == 0 && !m.pos && !m.corners, "on error the mesh is left empty");
@@ -77,6 +78,10 @@ static int fuzz_read(const char *format, const uint8_t *data, size_t size) {
     fuzz_roundtrip(&m);
     cg_mesh_free(&m);
     return 0;
+}
+
+static inline int fuzz_read(const char *format, const uint8_t *data, size_t size) {
+    return fuzz_read_opts(format, NULL, data, size);
 }
 
 #endif

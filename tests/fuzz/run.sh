@@ -1,22 +1,30 @@
 #!/usr/bin/env bash
 # tests/fuzz/run.sh [SECONDS] - build the libFuzzer harnesses in their own
-# clang build directory and run each for SECONDS (default 20).
+# clang build directory and run each for SECONDS (default 20).  CI runs
+# 15 s each (scripts/test.sh, CG_FUZZ_SECONDS); longer runs on demand, e.g.
+#   CG_FUZZ_TARGETS="gltf pipeline" bash tests/fuzz/run.sh 600
 #
+# Harnesses: one per reader (ply obj stl off glb), gltf (JSON text), drc
+# (Draco, through the bridge's decoder compiled into the harness), probe (no
+# format forced) and pipeline (any format, then report, repair, simplify).
 # Seeds: small files (<= 64 KiB) of the matching format from the shared
-# corpus (../shared/data, or $CG_DATA) and the repository's data/; nothing is
-# copied into the repository.  Exits non-zero when a harness crashes, leaks
+# corpus (../shared/data, or $CG_DATA) and the repository's data/ -- for
+# gltf, .gltf files with their external buffers embedded as data: URIs; for
+# probe and pipeline, every format; nothing is copied into the repository.  Exits non-zero when a harness crashes, leaks
 # or times out, and prints the reproducer path; reproduce with
 #   build-fuzz/tests/fuzz/fuzz_<fmt> <reproducer>
 #
 # Environment: CG_FUZZ_BUILD (build dir, default <repo>/build-fuzz),
 # CG_FUZZ_CC (default clang-14, else clang), CG_FUZZ_TARGETS (default
-# "ply obj stl off glb"), CG_DATA (corpus root).
+# "ply obj stl off glb gltf drc probe pipeline"), CG_DATA (corpus root).
+# A harness this configuration cannot build (drc without libdraco-dev or
+# clang++) is skipped with a note, or fails under CG_REQUIRE_BRIDGES=1.
 set -u
 secs=${1:-20}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${CG_FUZZ_BUILD:-$root/build-fuzz}
 data=${CG_DATA:-$root/../shared/data}
-targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb"}
+targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb gltf drc probe pipeline"}
 cc=${CG_FUZZ_CC:-}
 if [ -z "$cc" ]; then
   if command -v clang-14 >/dev/null 2>&1; then cc=clang-14
@@ -24,30 +32,70 @@ if [ -z "$cc" ]; then
   else echo "fuzz: no clang found (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 2; fi
 fi
 
-echo "fuzz: configuring $build with $cc"
-cmake -S "$root" -B "$build" -DCMAKE_C_COMPILER="$cc" -DCMAKE_BUILD_TYPE=Release \
+cxx=${CG_FUZZ_CXX:-$(echo "$cc" | sed 's/clang/clang++/')}
+command -v "$cxx" >/dev/null 2>&1 || cxx=
+echo "fuzz: configuring $build with $cc${cxx:+ and $cxx}"
+cmake -S "$root" -B "$build" -DCMAKE_C_COMPILER="$cc" ${cxx:+-DCMAKE_CXX_COMPILER="$cxx"} -DCMAKE_BUILD_TYPE=Release \
       -DCG_FUZZ=ON -DCG_BRIDGES=OFF -DCG_BENCH=OFF -DBUILD_TESTING=ON >"$build.configure.log" 2>&1 \
   || { cat "$build.configure.log" >&2; echo "fuzz: configure failed" >&2; exit 2; }
-fuzzers=""
-for t in $targets; do fuzzers="$fuzzers fuzz_$t"; done
+status=0
+built=$(cat "$build/tests/fuzz/fuzzers.txt" 2>/dev/null)
+fuzzers="" run_targets=""
+for t in $targets; do
+  case ";$built;" in
+    *";fuzz_$t;"*) fuzzers="$fuzzers fuzz_$t" run_targets="$run_targets $t";;
+    *) echo "fuzz: fuzz_$t is not built in this configuration (see $build.configure.log): skipped" >&2
+       case "${CG_REQUIRE_BRIDGES:-0}" in 0|'') ;; *) echo "fuzz: CG_REQUIRE_BRIDGES=1: fuzz_$t is required" >&2; status=1;; esac;;
+  esac
+done
+[ -n "$fuzzers" ] || { echo "fuzz: nothing to build" >&2; exit 2; }
 # shellcheck disable=SC2086
 cmake --build "$build" -j2 --target $fuzzers || { echo "fuzz: build failed" >&2; exit 2; }
 
 work=$build/fuzz-work
 rm -rf "$work/seeds"
-status=0
-for t in $targets; do
+# .gltf seeds: external buffers embedded as data: URIs (the harness has no directory)
+gltf_seeds() { # gltf_seeds OUTDIR DIR...
+  python3 - "$@" <<'PY'
+import base64, hashlib, json, os, sys
+out = sys.argv[1]
+for d in sys.argv[2:]:
+    for root, _, files in os.walk(d):
+        for f in files:
+            if not f.lower().endswith(".gltf"): continue
+            p = os.path.join(root, f)
+            try:
+                j = json.load(open(p, encoding="utf-8"))
+                for b in j.get("buffers", []):
+                    u = b.get("uri", "")
+                    if u and not u.startswith("data:"):
+                        raw = open(os.path.join(root, u), "rb").read()
+                        b["uri"] = "data:application/octet-stream;base64," + base64.b64encode(raw).decode()
+                j.pop("images", None)
+                for m in j.get("materials", []): m.pop("pbrMetallicRoughness", None)
+                t = json.dumps(j, separators=(",", ":")).encode()
+            except (OSError, ValueError):
+                continue
+            if len(t) <= 65536:
+                open(os.path.join(out, hashlib.md5(p.encode()).hexdigest()[:12] + "-" + f), "wb").write(t)
+PY
+}
+for t in $run_targets; do
   bin=$build/tests/fuzz/fuzz_$t
   seeds=$work/seeds/$t corpus=$work/corpus/$t artifacts=$work/artifacts/$t
   mkdir -p "$seeds" "$corpus" "$artifacts"
   # seeds by extension (case-insensitive: .STL exists in the corpus)
+  case $t in probe|pipeline) exts="ply obj stl off glb";; gltf) exts="";; *) exts=$t;; esac
   for dir in "$data" "$root/data"; do
     [ -d "$dir" ] || continue
-    find "$dir" -type f -iname "*.$t" -size -65537c -print0 2>/dev/null |
-      while IFS= read -r -d '' f; do
-        cp "$f" "$seeds/$(printf '%s' "$f" | md5sum | cut -c1-12)-$(basename "$f")"
-      done
+    for x in $exts; do
+      find "$dir" -type f -iname "*.$x" -size -65537c -print0 2>/dev/null |
+        while IFS= read -r -d '' f; do
+          cp "$f" "$seeds/$(printf '%s' "$f" | md5sum | cut -c1-12)-$(basename "$f")"
+        done
+    done
   done
+  case $t in gltf|probe|pipeline) gltf_seeds "$seeds" "$data" "$root/data";; esac
   nseeds=$(find "$seeds" -type f | wc -l)
   dict=""
   [ -f "$root/tests/fuzz/$t.dict" ] && dict="-dict=$root/tests/fuzz/$t.dict"
