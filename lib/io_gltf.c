@@ -963,6 +963,7 @@ static cg_result flatten(gltf *G, cg_mesh *out) {
     if (nv >= UINT32_MAX || nt >= UINT32_MAX / 3)
         return gfail(G, CG_ERR_UNSUPPORTED, "the flattened scene has %llu vertices and %llu triangles: too many",
                      (unsigned long long)nv, (unsigned long long)nt);
+    if (!nt && G->ninst == 0) return CG_OK; /* no mesh in the scene: an empty mesh (cg writes one so) */
     if (!nt) return gfail(G, CG_ERR_PARSE, "no triangles in the scene (points, lines or empty meshes only)");
     cg_result r = cg_mesh_alloc(out, (uint32_t)nv, attrs, (uint32_t)nt, (uint32_t)(3 * nt), 0, G->err);
     if (r != CG_OK) return r;
@@ -1209,7 +1210,8 @@ int cg_probe_gltf(const uint8_t *buf, size_t n, size_t total) {
  * validator's ACCESSOR_VECTOR3_NON_UNIT is an error): each is normalised
  * (kept bit for bit when already unit to 1e-5), and a zero one replaced by the area-weighted normal of the
  * vertex's triangles (+z for a vertex no triangle with area uses).  Dropped
- * attributes are welded away first (cg__write_mesh). */
+ * attributes are welded away first (cg__write_mesh).  An empty mesh is a
+ * scene without nodes (no buffer); vertices without triangles are an error. */
 static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err);
 
 static cg_result write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err) {
@@ -1268,9 +1270,32 @@ static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_optio
     uint8_t *bin = NULL;
     cg_result r = cg_mesh_fan_triangles(m, &tris, NULL, &nt, err);
     if (r != CG_OK) return r;
-    if (!nt || !m->nv) {
+    if (!nt && !m->nv) { /* an empty mesh: a scene without nodes, which the reader takes back as empty */
         free(tris);
-        return cg_error_set(err, CG_ERR_INVALID, "glTF writer: the mesh has no triangles (glTF cannot store that)");
+        static const char doc[] = "{\"asset\":{\"version\":\"2.0\",\"generator\":\"cg " CG_VERSION "\"},"
+                                  "\"scene\":0,\"scenes\":[{}]}";
+        size_t nj = sizeof doc - 1, pj = (nj + 3) & ~(size_t)3;
+        uint8_t h[20];
+        int e = 0;
+        errno = 0;
+        if (binary) {
+            memcpy(h, "glTF", 4);
+            cg_store_u32le(h + 4, 2);
+            cg_store_u32le(h + 8, (uint32_t)(20 + pj));
+            cg_store_u32le(h + 12, (uint32_t)pj);
+            cg_store_u32le(h + 16, GLB_JSON);
+            if (fwrite(h, 1, 20, f) != 20 || fwrite(doc, 1, nj, f) != nj || fwrite("   ", 1, pj - nj, f) != pj - nj)
+                e = errno ? errno : EIO;
+        } else if (fwrite(doc, 1, nj, f) != nj || fputc('\n', f) == EOF) {
+            e = errno ? errno : EIO;
+        }
+        if (!e && (fflush(f) != 0 || ferror(f))) e = errno ? errno : EIO;
+        return e ? cg__write_error(err, e) : CG_OK;
+    }
+    if (!nt) {
+        free(tris);
+        return cg_error_set(err, CG_ERR_INVALID,
+                            "glTF writer: the mesh has %u vertices but no triangles (cg writes no POINTS primitive)", m->nv);
     }
     float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
     for (size_t i = 0; i < 3 * (size_t)m->nv; i++) {

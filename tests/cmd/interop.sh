@@ -89,8 +89,9 @@ v.validateBytes(new Uint8Array(fs.readFileSync(f)), {maxIssues: 0}).then(r => {
   const e = r.issues.messages.filter(m => m.severity === 0).slice(0, 5).map(m => m.code + ' ' + (m.pointer || '') + ' ' + m.message);
   const bad = [];
   if (r.issues.numErrors) bad.push(r.issues.numErrors + ' errors: ' + e.join('; '));
-  if (r.info.totalVertexCount != V) bad.push('totalVertexCount ' + r.info.totalVertexCount + ', cg ' + V);
-  if (r.info.totalTriangleCount != T) bad.push('totalTriangleCount ' + r.info.totalTriangleCount + ', cg ' + T);
+  const nv = r.info.totalVertexCount || 0, nt = r.info.totalTriangleCount || 0;
+  if (nv != V) bad.push('totalVertexCount ' + nv + ', cg ' + V);
+  if (nt != T) bad.push('totalTriangleCount ' + nt + ', cg ' + T);
   if (bad.length) { console.log(f + ': ' + bad.join(', ')); process.exit(1); }
 }, err => { console.log(f + ': validator failed: ' + err); process.exit(1); });
 EOF
@@ -153,6 +154,11 @@ fi
 printf '# nothing\n' >"$T/empty.obj"
 check "empty OBJ converts" "$BIN/cg-convert" "$T/empty.obj" -o "$T/empty2.obj"
 check "empty OBJ written by cg reads back" test "$(counts "$T/empty2.obj")" = "0 0 0"
+for f in glb gltf; do
+  check "empty mesh as $f" "$BIN/cg-convert" "$T/empty.obj" -o "$T/empty.$f"
+  check "empty $f reads back" test "$(counts "$T/empty.$f")" = "0 0 0"
+  [ $have_val = 1 ] && check "gltf-validator on the empty $f" node "$T/val.js" "$T/empty.$f" 0 0
+done
 printf 'v 0 0 0\nv 1 0 0\nfoo bar\nv 0 1 0\nf 1 2 3\n' >"$T/vendor.obj"
 check "OBJ with an unknown statement is read" test "$(counts "$T/vendor.obj")" = "3 1 1"
 # a truncated binary STL is named as such

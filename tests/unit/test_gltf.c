@@ -592,6 +592,27 @@ static void test_writer_normals(void) {
     cg_mesh_free(&m);
 }
 
+/* An empty mesh is written (a scene without nodes) and read back empty;
+ * the validator accepts it (tests/cmd/interop.sh). */
+static void test_writer_empty(void) {
+    cg_mesh e, back;
+    cg_mesh_init(&e);
+    cg_error err = {0};
+    for (int binary = 0; binary < 2; binary++) {
+        char *buf = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&buf, &len);
+        REQUIRE(f);
+        CHECK(cg_write_stream(&e, f, binary ? "glb" : "gltf", NULL, &err) == CG_OK);
+        fclose(f);
+        if (binary) CHECK(len % 4 == 0 && len >= 20 && !memcmp(buf, "glTF", 4));
+        CHECK(cg_read_memory((const uint8_t *)buf, len, "e.glb", NULL, &back, &err) == CG_OK);
+        CHECK(back.nv == 0 && back.nf == 0);
+        cg_mesh_free(&back);
+        free(buf);
+    }
+}
+
 int main(void) {
     RUN(test_json);
     RUN(test_corpus);
@@ -600,5 +621,6 @@ int main(void) {
     RUN(test_corrupt);
     RUN(test_writer);
     RUN(test_writer_normals);
+    RUN(test_writer_empty);
     return TEST_RESULT();
 }
