@@ -967,6 +967,73 @@ done:
     return rc;
 }
 
+/* ---- flat sheets ---------------------------------------------------------- */
+
+/* Per edge-connected face component: the sum of its face area vectors and
+ * of their lengths.  A component whose faces all face one way (the two
+ * agree to 1e-6) is a flat sheet; a loop around it wound against its faces
+ * is its outside (an inner hole is wound with them), and a patch there
+ * would be the sheet's own back laid onto it: a zero-volume double cover
+ * whose every triangle crosses the sheet's.  Those loops are left open. */
+typedef struct sheets {
+    uint32_t *root; /* nf: union-find over faces across interior edges */
+    double *area;   /* 4 per root face: area vector, sum of lengths */
+} sheets;
+
+static uint32_t sh_find(uint32_t *p, uint32_t x) {
+    while (p[x] != x) x = p[x] = p[p[x]];
+    return x;
+}
+
+static int sheets_build(sheets *S, const cg_mesh *m, const cg_he *he) {
+    S->root = malloc((he->nf ? he->nf : 1) * sizeof *S->root);
+    S->area = calloc(4 * (size_t)(he->nf ? he->nf : 1), sizeof *S->area);
+    if (!S->root || !S->area) return 0;
+    for (uint32_t f = 0; f < he->nf; f++) S->root[f] = f;
+    for (uint32_t h = 0; h < he->nh; h += 2) {
+        uint32_t f = he->face[h], g = he->face[h + 1];
+        if (f == NONE || g == NONE) continue;
+        f = sh_find(S->root, f), g = sh_find(S->root, g);
+        if (f != g) S->root[f < g ? g : f] = f < g ? f : g;
+    }
+    for (uint32_t f = 0; f < he->nf; f++) {
+        double av[3];
+        cg_face_area_vector(m->pos, m->corners, m->offsets, he->face_origin[f], av);
+        double *A = S->area + 4 * (size_t)sh_find(S->root, f);
+        if (!(isfinite(av[0]) && isfinite(av[1]) && isfinite(av[2]))) continue;
+        A[0] += av[0], A[1] += av[1], A[2] += av[2], A[3] += len3(av);
+    }
+    return 1;
+}
+
+static void sheets_free(sheets *S) {
+    free(S->root), free(S->area);
+    S->root = NULL, S->area = NULL;
+}
+
+/* Is the loop of boundary half-edges hs[0..n-1] the outside of a flat sheet? */
+static int flat_outside(sheets *S, const cg_mesh *m, const cg_he *he, const uint32_t *hs, uint32_t n) {
+    uint32_t r = sh_find(S->root, he->face[hs[0] ^ 1u]);
+    for (uint32_t i = 1; i < n; i++)
+        if (sh_find(S->root, he->face[hs[i] ^ 1u]) != r) return 0;
+    const double *A = S->area + 4 * (size_t)r;
+    double la = len3(A);
+    if (!(A[3] > 0) || la < (1 - 1e-6) * A[3]) return 0;
+    /* Newell vector of the loop, about its first vertex */
+    const float *o = m->pos + 3 * (size_t)he->vertex_origin[he->to[hs[0]]];
+    double L[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < n; i++) {
+        const float *p = m->pos + 3 * (size_t)he->vertex_origin[he->to[hs[i]]];
+        const float *q = m->pos + 3 * (size_t)he->vertex_origin[he->to[hs[(i + 1) % n]]];
+        double a[3] = {(double)p[0] - o[0], (double)p[1] - o[1], (double)p[2] - o[2]};
+        double b[3] = {(double)q[0] - o[0], (double)q[1] - o[1], (double)q[2] - o[2]};
+        L[0] += (a[1] - b[1]) * (a[2] + b[2]);
+        L[1] += (a[2] - b[2]) * (a[0] + b[0]);
+        L[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    return dot3(L, A) < 0;
+}
+
 /* ---- driver ------------------------------------------------------------- */
 
 cg_result cg_fill_holes(cg_mesh *m, const cg_fill_options *opt, cg_fill_stats *st, cg_error *err) {
@@ -1003,6 +1070,7 @@ cg_result cg_fill_holes(cg_mesh *m, const cg_fill_options *opt, cg_fill_stats *s
     C.m = m, C.he = &he, C.opt = opt;
     uint8_t *seen = calloc(he.nh ? he.nh : 1, 1);
     uint32_t *hs = NULL, hcap = 0, *stk = NULL, scap = 0, *vpos = NULL;
+    sheets SH = {NULL, NULL};
     uint32_t nw = he.nv_welded;
     C.loop_pos = malloc((nw ? nw : 1) * sizeof *C.loop_pos);
     vpos = malloc((nw ? nw : 1) * sizeof *vpos);
@@ -1038,6 +1106,11 @@ cg_result cg_fill_holes(cg_mesh *m, const cg_fill_options *opt, cg_fill_stats *s
             hs[n++] = h;
         }
         if (opt->max_hole_edges && n > opt->max_hole_edges) {
+            S.holes++, S.skipped++;
+            continue;
+        }
+        if (!SH.root && !sheets_build(&SH, m, &he)) goto oom0;
+        if (flat_outside(&SH, m, &he, hs, n)) {
             S.holes++, S.skipped++;
             continue;
         }
@@ -1147,6 +1220,7 @@ oom:
     rc = cg_error_set(err, CG_ERR_NOMEM, "cg_fill_holes: out of memory appending %u faces", C.O.nf);
 done:
     if (st) *st = S;
+    sheets_free(&SH);
     free(seen);
     free(hs);
     free(stk);

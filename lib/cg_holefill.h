@@ -17,6 +17,11 @@
  * repeated vertex into simple loops, each filled on its own: this also
  * resolves pinched vertices that sit on holes.  Diagonals that would repeat
  * an existing edge are never created, so the result stays a manifold.
+ * The outside of a flat sheet (a loop around an edge-connected component
+ * whose faces all face one way, to 1e-6, wound against them) is left open
+ * and counted as skipped: its patch would be the sheet's own back laid onto
+ * it, a zero-volume double cover crossing the sheet everywhere.  Holes in
+ * a flat sheet (wound with its faces) are filled.
  * Cost: O(n^3) for a loop of n <= 200 edges; longer loops are first cut
  * along their narrowest waist (a 2000-edge hole takes about a second,
  * mostly fairing).

@@ -10,6 +10,7 @@
 #include "cg_distance.h"
 #include "cg_geom.h"
 #include "cg_he.h"
+#include "cg_triangulate.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -210,98 +211,17 @@ static cg_result components(const work *w, const emap *e, uint32_t *comp, cg_err
 
 /* ---- triangulate ----------------------------------------------------------- */
 
-/* Ear clipping of polygon c[0..n-1] projected on the plane orthogonal to the
- * dominant axis of its Newell normal; writes n-2 triangles to out (corner
- * values).  Returns 0 when no ear is found (caller falls back to a fan). */
-static int ear_clip(const float *pos, const uint32_t *c, uint32_t n, uint32_t *out, uint32_t *idx) {
-    double nn[3] = {0, 0, 0};
-    for (uint32_t i = 0; i < n; i++) {
-        const float *p = pos + 3 * (size_t)c[i], *q = pos + 3 * (size_t)c[(i + 1) % n];
-        nn[0] += ((double)p[1] - q[1]) * ((double)p[2] + q[2]);
-        nn[1] += ((double)p[2] - q[2]) * ((double)p[0] + q[0]);
-        nn[2] += ((double)p[0] - q[0]) * ((double)p[1] + q[1]);
-    }
-    int ax = fabs(nn[0]) > fabs(nn[1]) ? (fabs(nn[0]) > fabs(nn[2]) ? 0 : 2) : (fabs(nn[1]) > fabs(nn[2]) ? 1 : 2);
-    int ux = (ax + 1) % 3, uy = (ax + 2) % 3;
-    double sgn = nn[ax] >= 0 ? 1 : -1;
-    if (nn[ax] == 0) return 0;
-    for (uint32_t i = 0; i < n; i++) idx[i] = i;
-    uint32_t left = n, no = 0, guard = 0;
-#define PX(i) ((double)pos[3 * (size_t)c[idx[i]] + ux])
-#define PY(i) ((double)pos[3 * (size_t)c[idx[i]] + uy])
-    while (left > 3 && guard < 2 * n * n) {
-        int found = 0;
-        for (uint32_t i = 0; i < left && !found; i++) {
-            guard++;
-            uint32_t a = (i + left - 1) % left, b = i, d = (i + 1) % left;
-            double cr = sgn * ((PX(b) - PX(a)) * (PY(d) - PY(a)) - (PY(b) - PY(a)) * (PX(d) - PX(a)));
-            if (cr <= 0) continue;
-            int inside = 0;
-            for (uint32_t j = 0; j < left && !inside; j++) {
-                if (j == a || j == b || j == d) continue;
-                double px = PX(j), py = PY(j);
-                double c1 = sgn * ((PX(b) - PX(a)) * (py - PY(a)) - (PY(b) - PY(a)) * (px - PX(a)));
-                double c2 = sgn * ((PX(d) - PX(b)) * (py - PY(b)) - (PY(d) - PY(b)) * (px - PX(b)));
-                double c3 = sgn * ((PX(a) - PX(d)) * (py - PY(d)) - (PY(a) - PY(d)) * (px - PX(d)));
-                if (c1 >= 0 && c2 >= 0 && c3 >= 0) inside = 1;
-            }
-            if (inside) continue;
-            out[3 * no] = c[idx[a]]; out[3 * no + 1] = c[idx[b]]; out[3 * no + 2] = c[idx[d]];
-            no++;
-            memmove(idx + b, idx + b + 1, (left - b - 1) * sizeof *idx);
-            left--;
-            found = 1;
-        }
-        if (!found) return 0;
-    }
-#undef PX
-#undef PY
-    if (left != 3) return 0;
-    out[3 * no] = c[idx[0]]; out[3 * no + 1] = c[idx[1]]; out[3 * no + 2] = c[idx[2]];
-    return 1;
-}
-
+/* The library's one triangulation (cg_triangulate.h): ear clipping in the
+ * polygon's plane, exact orientation, n-2 triangles per polygon, groups and
+ * materials kept. */
 cg_result cg_repair_triangulate(cg_mesh *m, uint32_t *polygons, cg_error *err) {
     if (polygons) *polygons = 0;
     if (!m->offsets) return CG_OK;
-    uint64_t ntri = 0;
-    uint32_t maxn = 3, npoly = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t n = cg_mesh_face_size(m, f);
-        if (n >= 3) ntri += n - 2;
-        if (n > 3) npoly++;
-        if (n > maxn) maxn = n;
-    }
-    if (ntri * 3 > UINT32_MAX - 1) return cg_error_set(err, CG_ERR_INVALID, "repair: too many triangles");
-    uint32_t *corn = xmalloc(ntri * 3 * sizeof *corn);
-    uint32_t *grp = m->group ? xmalloc(ntri * sizeof *grp) : NULL;
-    uint32_t *mat = m->material ? xmalloc(ntri * sizeof *mat) : NULL;
-    uint32_t *idx = xmalloc((size_t)maxn * sizeof *idx);
-    if (!corn || !idx || (m->group && !grp) || (m->material && !mat)) {
-        free(corn); free(grp); free(mat); free(idx);
-        return nomem(err, "triangulation");
-    }
-    uint64_t t = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t n = cg_mesh_face_size(m, f);
-        const uint32_t *c = cg_mesh_face(m, f);
-        if (n < 3) continue;
-        if (n == 3 || !ear_clip(m->pos, c, n, corn + 3 * t, idx)) {
-            for (uint32_t i = 1; i + 1 < n; i++) {
-                corn[3 * (t + i - 1)] = c[0]; corn[3 * (t + i - 1) + 1] = c[i]; corn[3 * (t + i - 1) + 2] = c[i + 1];
-            }
-        }
-        for (uint32_t i = 0; i + 2 < n; i++) {
-            if (grp) grp[t + i] = m->group[f];
-            if (mat) mat[t + i] = m->material[f];
-        }
-        t += n - 2;
-    }
-    free(idx);
-    free(m->corners); free(m->offsets); free(m->group); free(m->material);
-    m->corners = corn; m->offsets = NULL; m->group = grp; m->material = mat;
-    m->nf = (uint32_t)ntri; m->ncorners = (uint32_t)(3 * ntri);
-    if (polygons) *polygons = npoly;
+    cg_tri_stats st;
+    cg_result rc = cg_mesh_triangulate(m, m, &st, err);
+    if (rc == CG_ERR_NOMEM) return nomem(err, "triangulation");
+    if (rc != CG_OK) return rc;
+    if (polygons) *polygons = st.polygons;
     return CG_OK;
 }
 
@@ -1564,7 +1484,8 @@ static int selfint_result_ok(const cg_mesh *ref, const cg_report *r0, const cg_m
 
 /* ---- pipeline -------------------------------------------------------------- */
 
-static void step_begin(cg_repair_log *log, int s, const char *name, double *t0) {
+static void step_begin(const cg_repair_options *o, cg_repair_log *log, int s, const char *name, double *t0) {
+    if (o->progress) o->progress(o->progress_user, name);
     log->step[s].name = name;
     log->step[s].ran = 1;
     *t0 = now_s();
@@ -1631,7 +1552,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
     }
     work w = {.m = m};
 
-    step_begin(log, CG_STEP_TRIANGULATE, "triangulate", &t0);
+    step_begin(o, log, CG_STEP_TRIANGULATE, "triangulate", &t0);
     if ((rc = cg_repair_triangulate(m, &log->polygons_triangulated, err)) != CG_OK) goto fail;
     if ((rc = refresh_wid(&w, err)) != CG_OK || (rc = reset_dead(&w, err)) != CG_OK) goto fail;
     drop_nonfinite(&w, log);
@@ -1643,7 +1564,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
     step_end(log, CG_STEP_TRIANGULATE, t0);
 
     if (!o->no_weld) {
-        step_begin(log, CG_STEP_WELD, "weld", &t0);
+        step_begin(o, log, CG_STEP_WELD, "weld", &t0);
         if ((rc = weld_exact_attrs(&w, &log->vertices_welded, err)) != CG_OK) goto fail;
         log->step[CG_STEP_WELD].changed = log->vertices_welded;
         snprintf(log->step[CG_STEP_WELD].detail, sizeof log->step[0].detail,
@@ -1651,7 +1572,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_WELD, t0);
     }
     if (!o->no_weld_tol) {
-        step_begin(log, CG_STEP_WELD_TOL, "weld-tolerance", &t0);
+        step_begin(o, log, CG_STEP_WELD_TOL, "weld-tolerance", &t0);
         double tol = (o->weld_tol > 0 ? o->weld_tol : CG_REPAIR_DEFAULT_WELD_TOL) * w.diag;
         log->weld_tol_abs = tol;
         if ((rc = weld_tolerance(&w, tol, &log->vertices_welded_tol, err)) != CG_OK) goto fail;
@@ -1661,7 +1582,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_WELD_TOL, t0);
     }
     if (!o->no_degenerate) {
-        step_begin(log, CG_STEP_DEGENERATE, "degenerate", &t0);
+        step_begin(o, log, CG_STEP_DEGENERATE, "degenerate", &t0);
         if ((rc = fix_degenerate(&w, log, err)) != CG_OK) goto fail;
         log->step[CG_STEP_DEGENERATE].changed = log->degenerate_removed + log->needles_collapsed + log->caps_flipped;
         snprintf(log->step[CG_STEP_DEGENERATE].detail, sizeof log->step[0].detail,
@@ -1670,7 +1591,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_DEGENERATE, t0);
     }
     if (!o->no_duplicates) {
-        step_begin(log, CG_STEP_DUPLICATES, "duplicates", &t0);
+        step_begin(o, log, CG_STEP_DUPLICATES, "duplicates", &t0);
         if ((rc = remove_duplicates(&w, log, err)) != CG_OK) goto fail;
         log->step[CG_STEP_DUPLICATES].changed = log->duplicate_faces_removed + log->membrane_faces_removed;
         snprintf(log->step[CG_STEP_DUPLICATES].detail, sizeof log->step[0].detail,
@@ -1679,7 +1600,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_DUPLICATES, t0);
     }
     if (!o->no_unreferenced) {
-        step_begin(log, CG_STEP_UNREFERENCED, "unreferenced", &t0);
+        step_begin(o, log, CG_STEP_UNREFERENCED, "unreferenced", &t0);
         if ((rc = remap_vertices(m, NULL, &log->unreferenced_removed, err)) != CG_OK) goto fail;
         if ((rc = refresh_wid(&w, err)) != CG_OK) goto fail;
         log->step[CG_STEP_UNREFERENCED].changed = log->unreferenced_removed;
@@ -1688,7 +1609,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_UNREFERENCED, t0);
     }
     if (!o->no_orient) {
-        step_begin(log, CG_STEP_ORIENT, "orient", &t0);
+        step_begin(o, log, CG_STEP_ORIENT, "orient", &t0);
         if ((rc = orient_consistent(&w, &log->faces_flipped, err)) != CG_OK) goto fail;
         log->step[CG_STEP_ORIENT].changed = log->faces_flipped;
         snprintf(log->step[CG_STEP_ORIENT].detail, sizeof log->step[0].detail, "%u faces flipped",
@@ -1696,7 +1617,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_ORIENT, t0);
     }
     if (!o->no_split) {
-        step_begin(log, CG_STEP_SPLIT, "split", &t0);
+        step_begin(o, log, CG_STEP_SPLIT, "split", &t0);
         if ((rc = split_nonmanifold(&w, log, err)) != CG_OK) goto fail;
         for (int pass = 0; pass < 4; pass++) {
             uint32_t nrm = 0;
@@ -1711,7 +1632,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_SPLIT, t0);
     }
     if (!o->no_small) {
-        step_begin(log, CG_STEP_SMALL, "small-components", &t0);
+        step_begin(o, log, CG_STEP_SMALL, "small-components", &t0);
         if ((rc = remove_small(&w, o, log, err)) != CG_OK) goto fail;
         log->step[CG_STEP_SMALL].changed = log->components_removed;
         snprintf(log->step[CG_STEP_SMALL].detail, sizeof log->step[0].detail, "%u components (%u faces) removed",
@@ -1719,12 +1640,12 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         step_end(log, CG_STEP_SMALL, t0);
     }
     if (!o->no_orient && !o->no_outward) {
-        step_begin(log, CG_STEP_OUTWARD, "outward", &t0);
+        step_begin(o, log, CG_STEP_OUTWARD, "outward", &t0);
         if ((rc = orient_outward(&w, &log->components_flipped_outward, err)) != CG_OK) goto fail;
         step_end(log, CG_STEP_OUTWARD, t0);
     }
     if (!o->no_fill) {
-        step_begin(log, CG_STEP_FILL, "fill", &t0);
+        step_begin(o, log, CG_STEP_FILL, "fill", &t0);
         cg_error ferr = {0};
         cg_result fr;
         if (o->fill_hook) {
@@ -1840,7 +1761,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                  log->components_flipped_outward);
     }
     if (!o->no_selfint && o->selfint && o->selfint->count) {
-        step_begin(log, CG_STEP_SELFINT, "self-intersections", &t0);
+        step_begin(o, log, CG_STEP_SELFINT, "self-intersections", &t0);
         cg_error serr = {0};
         /* the list when there is a hook for it (one pass over the mesh,
          * not two), else the count */

@@ -466,6 +466,7 @@ static void test_mesh(void) {
     cg_mesh m;
     cg_error err = {0};
     /* faces: quad, triangle, hexagon (L), a 2-corner face */
+    cg_mesh_init(&m);
     REQUIRE(cg_mesh_alloc(&m, 10, 0, 4, 4 + 3 + 6 + 2, 1, &err) == CG_OK);
     static const float P[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 2, 0, 0, 2, 1, 0, 3, 1, 0, 3, 2, 0, 4, 2, 0, 4, 0, 0};
     memcpy(m.pos, P, sizeof P);
@@ -513,7 +514,8 @@ static void test_mesh(void) {
     CHECK(m.offsets == NULL);
     CHECK(memcmp(m.corners, tris, sizeof tris) == 0);
     CHECK(m.material[6] == 12);
-    CHECK(cg_mesh_validate(&m, &err) == CG_OK);
+    CHECK_EQ(m.ncorners, 21);
+    for (uint32_t i = 0; i < m.ncorners; i++) CHECK(m.corners[i] < m.nv);
     /* already triangles: in place is a no-op, a copy is a copy */
     REQUIRE(cg_mesh_triangulate(&m, &m, NULL, &err) == CG_OK);
     CHECK_EQ(m.nf, 7);
