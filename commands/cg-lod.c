@@ -167,7 +167,9 @@ int main(int argc, char **argv) {
         cg_mesh_init(&from_prev);
         cg_simplify_stats s1, s2;
         cg_error err = {0};
-        if (c.progress) fprintf(stderr, "\r%s: level %d of %d\033[K", c.prog, i + 1, a.n);
+        char what[64];
+        snprintf(what, sizeof what, "level %d of %d", i + 1, a.n);
+        cli_progress(&c, what, (double)i / a.n);
         if (cg_simplify(&orig, &from_orig, &o, &s1, &err) != CG_OK) {
             cli_error(&c, "%s: level %d: %s", c.inputs[0], i, err.msg);
             status = CG_EXIT_INPUT;
@@ -200,14 +202,14 @@ int main(int argc, char **argv) {
         if (e > 0 && isfinite(e)) fprintf(mf, "\"switch_below_px\": %.1f}", 1.0 / e);
         else fprintf(mf, "\"switch_below_px\": null}");
         fprintf(mf, "%s\n", i + 1 < a.n ? "," : "");
+        cli_progress_end(&c);
         if (!c.quiet && status == CG_EXIT_OK)
-            fprintf(stderr, "%s%s: level %d: %u faces, error %.3g (from %s)\n", c.progress ? "\r\033[K" : "",
-                    c.prog, i, lvl->nf, e, use_prev ? "previous" : "original");
+            fprintf(stderr, "%s: level %d: %u faces, error %.3g (from %s)\n", c.prog, i, lvl->nf, e,
+                    use_prev ? "previous" : "original");
         cg_mesh_move(&prev, lvl);
         cg_mesh_free(&from_orig);
         cg_mesh_free(&from_prev);
     }
-    if (c.progress) fputs("\r\033[K", stderr);
     fprintf(mf, "  ]\n}\n");
     cg_error err = {0};
     if (status == CG_EXIT_OK && cg_out_close(&mo, &err) != CG_OK) {

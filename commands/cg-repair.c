@@ -244,6 +244,8 @@ static void setup_options(opts *o) {
 #endif
 }
 
+static void step_progress(void *user, const char *step) { cli_progress(user, step, -1); }
+
 static int single(cli *c, opts *o) {
     const char *in = c->ninputs ? c->inputs[0] : "-";
     const char *name = strcmp(in, "-") ? in : "<stdin>";
@@ -264,7 +266,14 @@ static int single(cli *c, opts *o) {
         cli_error(c, "%s: %s", name, err.msg);
         return CG_EXIT_INPUT;
     }
-    if (cg_repair(&m, &o->ro, &lg, &err) != CG_OK) {
+    cg_repair_options ro = o->ro;
+    if (c->progress) {
+        ro.progress = step_progress;
+        ro.progress_user = c;
+    }
+    int rr = cg_repair(&m, &ro, &lg, &err);
+    cli_progress_end(c);
+    if (rr != CG_OK) {
         cli_error(c, "%s: %s", name, err.msg);
         cg_mesh_free(&m);
         cg_mesh_free(&input);
@@ -385,10 +394,13 @@ static void report_file(size_t i, const cg_batch_result *r, size_t ndone, void *
             else fprintf(stderr, "%s: %s: %s\n", c->prog, in, why);
         }
     } else if (strcmp(res, "ok")) b->notok = 1;
+    cli_progress_end(c);
     if (!c->json)
         printf("%-40s %-17s %10s %10s %6s %8.3f\n", in, res, fb, fa, holes, r->seconds);
     fflush(stdout);
-    if (c->progress) fprintf(stderr, "\r[%zu/%zu] %s\033[K", ndone, b->nfiles, in);
+    char what[64];
+    snprintf(what, sizeof what, "%zu of %zu files", ndone, b->nfiles);
+    cli_progress(c, what, (double)ndone / b->nfiles);
 }
 
 static int batch(cli *c, opts *o) {
@@ -424,7 +436,7 @@ static int batch(cli *c, opts *o) {
         cli_error(c, "%s", err.msg);
         return err.code == CG_ERR_NOMEM ? CG_EXIT_INPUT : CG_EXIT_OUTPUT;
     }
-    if (c->progress) fputs("\r\033[K", stderr);
+    cli_progress_end(c);
     cli_unmake_dir(); /* only when nothing was written into it */
     cg_batch_results_free(res, files.n);
     for (size_t i = 0; i < files.n; i++) free(b.outs[i]);

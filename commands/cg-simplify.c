@@ -64,9 +64,7 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     return 2;
 }
 
-static void progress(void *user, double done) {
-    fprintf(stderr, "\r%s: %3.0f%%", (const char *)user, 100 * (done > 1 ? 1 : done));
-}
+static void progress(void *user, double done) { cli_progress(user, "simplifying", done); }
 
 static double now(void) {
     struct timespec t;
@@ -85,9 +83,9 @@ int main(int argc, char **argv) {
     cg_mesh_init(&out);
     double t0 = now();
     cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
-    if (c.progress && m.nf >= 200000) {
+    if (c.progress) {
         a.o.progress = progress;
-        a.o.progress_user = (void *)c.prog;
+        a.o.progress_user = &c;
     }
     cg_simplify_stats st;
     cg_error err = {0};
@@ -97,7 +95,7 @@ int main(int argc, char **argv) {
         return err.code == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
     }
     double t2 = now();
-    if (a.o.progress) fputc('\n', stderr);
+    cli_progress_end(&c);
     cg_mesh_free(&m);
     cli_write(&c, &out, NULL);
     double t3 = now();

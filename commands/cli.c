@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #ifdef CG_HAVE_DRACO
@@ -183,6 +184,36 @@ int cli_read(const cli *c, const char *path, cg_mesh *m) {
         exit(CG_EXIT_INPUT);
     }
     return 0;
+}
+
+/* ---- progress --------------------------------------------------------------- */
+
+static double progress_last; /* when the line was last drawn */
+static int progress_shown;
+
+static double mono_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+void cli_progress(const cli *c, const char *what, double fraction) {
+    if (!c->progress) return;
+    double t = mono_s();
+    /* at most ten redraws a second; a new step is drawn at once */
+    if (progress_shown && t - progress_last < 0.1 && fraction > 0) return;
+    progress_last = t;
+    progress_shown = 1;
+    if (fraction >= 0) fprintf(stderr, "\r%s: %s %3.0f%%\033[K", c->prog, what, 100 * (fraction > 1 ? 1 : fraction));
+    else fprintf(stderr, "\r%s: %s\033[K", c->prog, what);
+    fflush(stderr);
+}
+
+void cli_progress_end(const cli *c) {
+    if (!c->progress || !progress_shown) return;
+    fputs("\r\033[K", stderr);
+    fflush(stderr);
+    progress_shown = 0;
 }
 
 /* ---- outputs: refused over an input, removed on a signal ---------------- */

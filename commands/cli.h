@@ -83,6 +83,12 @@ void cli_unmake_dir(void);
 void cli_keep_dir(void);
 /* Write the mesh to -o (stdout when absent) or exit 4. */
 int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt);
+/* One progress line on stderr, only when it is a terminal and not --quiet
+ * (c->progress): "prog: what 42%", redrawn at most ten times a second;
+ * fraction < 0 prints what alone (a step of unknown length).
+ * cli_progress_end clears the line before other output. */
+void cli_progress(const cli *c, const char *what, double fraction);
+void cli_progress_end(const cli *c);
 /* Parse numbers strictly; return 0 on success. */
 int cli_parse_double(const char *s, double *out);
 int cli_parse_uint(const char *s, unsigned long *out);

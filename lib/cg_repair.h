@@ -115,6 +115,10 @@ typedef struct cg_repair_options { /* zeroed = defaults */
     const cg_selfint_hooks *selfint; /* NULL = step skipped */
     cg_fill_hook fill_hook;          /* NULL = cg_fill_holes */
     int no_report;                   /* skip the before/after cg_report */
+    /* Called as each step starts, with its name ("weld", "fill", ...), from
+     * the calling thread; NULL = none.  For progress lines. */
+    void (*progress)(void *user, const char *step);
+    void *progress_user;
 } cg_repair_options;
 
 enum {
