@@ -13,6 +13,7 @@
 #include "cg_raster.h"
 #include "cg_raster_internal.h"
 #include "cg_bvh.h"
+#include "cg_triangulate.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -1484,7 +1485,9 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
     out->depth = NULL;
     double t0 = now_ms();
 
-    /* Triangles: the corners themselves, or a fan triangulation of polygons. */
+    /* Triangles: the corners themselves, or the library's triangulation of
+     * polygons (cg_triangulate: a big polygon as a strip of short
+     * triangles, not a fan whose every triangle spans it). */
     uint32_t *owned = NULL;
     if (!s->offsets) {
         c->tris = s->corners;
@@ -1499,11 +1502,18 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
         owned = malloc((nt ? nt : 1) * 3 * sizeof *owned);
         if (!owned) return fail(c, NULL, NULL, err, CG_ERR_NOMEM, "out of memory for triangles");
         uint32_t *w = owned;
+        cg_tri_scratch ts = {NULL, 0};
         for (uint32_t f = 0; f < s->nf; f++) {
             const uint32_t *fc = s->corners + s->offsets[f];
             uint32_t k = s->offsets[f + 1] - s->offsets[f];
-            for (uint32_t i = 1; i + 1 < k; i++) *w++ = fc[0], *w++ = fc[i], *w++ = fc[i + 1];
+            if (k < 3) continue;
+            int inside = 1; /* indices out of range are dropped later, triangle by triangle */
+            for (uint32_t i = 0; i < k && inside; i++) inside = fc[i] < s->nv;
+            if (k == 3 || !inside || cg_triangulate_polygon(s->pos, fc, k, w, &ts, NULL, NULL) == (size_t)-1)
+                for (uint32_t i = 1; i + 1 < k; i++) w[3 * (i - 1)] = fc[0], w[3 * (i - 1) + 1] = fc[i], w[3 * (i - 1) + 2] = fc[i + 1];
+            w += 3 * (size_t)(k - 2);
         }
+        cg_tri_scratch_free(&ts);
         c->tris = owned;
         c->ntris = (uint32_t)nt;
     }
@@ -1607,7 +1617,9 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
 
     run_parallel(c, vertex_pass);
     cull_ctx cu = {c, NULL, 0, 0, 0};
-    if (s->bvh && s->bvh->ntris == c->ntris && c->ntris) {
+    /* the tree's triangles are the scene's only when the scene is all
+     * triangles (cg_bvh_build_mesh fans polygons; we do not) */
+    if (s->bvh && !s->offsets && s->bvh->ntris == c->ntris && c->ntris) {
         cg_bvh_traverse(s->bvh, cull_test, cull_leaf, &cu);
         if (cu.nomem) {
             free(cu.vis);

@@ -110,12 +110,14 @@ typedef struct cg_scene {
     uint32_t nlines;
     const cg_points *points;
     uint32_t npoints;
-    /* Optional AABB tree over the same (fan) triangles, e.g. from
+    /* Optional AABB tree over the same triangles, e.g. from
      * cg_bvh_build_mesh: subtrees outside the frustum are skipped, and so
      * are subtrees whose projected box holds no sample centre (small-feature
      * culling that changes no pixel).  Pays off for huge meshes seen in part
      * or from afar, over many frames; ignored when its triangle count
-     * differs from the scene's. */
+     * differs from the scene's, and for scenes with polygons (offsets set:
+     * they are cut by cg_triangulate, the tree's fan triangles are not the
+     * same). */
     const struct cg_bvh *bvh;
 } cg_scene;
 
