@@ -394,6 +394,29 @@ static const xtri *get_xtri(const ctx *c, uint32_t k) {
     return NULL;
 }
 
+/* The samples 0..n of a row (offsets from its first) where every edge
+ * function e[k] + t * sx[k] is >= 0: [*lo, *hi], or 0 when none. */
+static inline int row_span(const int64_t e[3], const int64_t sx[3], int n, int *lo, int *hi) {
+    int64_t a = 0, b = n;
+    for (int k = 0; k < 3; k++) {
+        if (sx[k] > 0) {
+            if (e[k] < 0) {
+                int64_t t = (-e[k] + sx[k] - 1) / sx[k];
+                if (t > a) a = t;
+            }
+        } else if (sx[k] < 0) {
+            if (e[k] < 0) return 0;
+            int64_t t = e[k] / -sx[k];
+            if (t < b) b = t;
+        } else if (e[k] < 0) {
+            return 0;
+        }
+    }
+    if (a > b) return 0;
+    *lo = (int)a, *hi = (int)b;
+    return 1;
+}
+
 /* Rasterize into tg the part of a triangle inside the tile at (tx0, ty0). */
 static void raster_tri(const ctx *c, const target *tg, int tx0, int ty0, const int32_t Xi[3],
                        const int32_t Yi[3], const float di[3], uint32_t id) {
@@ -503,12 +526,12 @@ static void raster_tri(const ctx *c, const target *tg, int tx0, int ty0, const i
     }
     if (c->count) {
         for (int j = j0; j <= j1; j++) {
-            int64_t e0 = e[0], e1 = e[1], e2 = e[2];
-            for (int i = i0; i <= i1; i++) {
-                uint8_t *n = &c->count[(size_t)j * c->W + i];
-                if ((e0 | e1 | e2) >= 0 && *n < 255) (*n)++;
-                e0 += sx[0], e1 += sx[1], e2 += sx[2];
-            }
+            int lo, hi;
+            if (row_span(e, sx, i1 - i0, &lo, &hi))
+                for (int i = i0 + lo; i <= i0 + hi; i++) {
+                    uint8_t *n = &c->count[(size_t)j * c->W + i];
+                    if (*n < 255) (*n)++;
+                }
             e[0] += sy[0], e[1] += sy[1], e[2] += sy[2];
         }
         return;
@@ -529,21 +552,25 @@ static void raster_tri(const ctx *c, const target *tg, int tx0, int ty0, const i
         }
         return;
     }
+    /* Row by row, only over the samples inside (row_span: the same edge
+     * functions, solved for the row's first and last covered sample), so a
+     * long thin triangle across a tile costs its rows, not the tile. */
     for (int j = j0; j <= j1; j++) {
-        int64_t e0 = e[0], e1 = e[1], e2 = e[2];
-        float z = zrow;
-        float *zb = tg->z + (size_t)(j - tg->oy) * stride - tg->ox;
-        uint32_t *ib = tg->id + (size_t)(j - tg->oy) * stride - tg->ox;
-        for (int i = i0; i <= i1; i++) {
-            /* Branch-free: inside/outside and the depth test are data
-             * the predictor cannot learn on small triangles. */
-            float zo = zb[i];
-            uint32_t io = ib[i];
-            int m = ((e0 | e1 | e2) >= 0) & (z > zo);
-            zb[i] = m ? z : zo;
-            ib[i] = m ? id : io;
-            e0 += sx[0], e1 += sx[1], e2 += sx[2];
-            z += dzdx;
+        int lo, hi;
+        if (row_span(e, sx, i1 - i0, &lo, &hi)) {
+            float z = zrow + dzdx * (float)lo;
+            float *zb = tg->z + (size_t)(j - tg->oy) * stride - tg->ox;
+            uint32_t *ib = tg->id + (size_t)(j - tg->oy) * stride - tg->ox;
+            for (int i = i0 + lo; i <= i0 + hi; i++) {
+                /* Branch-free: the depth test is data the predictor
+                 * cannot learn on small triangles. */
+                float zo = zb[i];
+                uint32_t io = ib[i];
+                int m = z > zo;
+                zb[i] = m ? z : zo;
+                ib[i] = m ? id : io;
+                z += dzdx;
+            }
         }
         e[0] += sy[0], e[1] += sy[1], e[2] += sy[2];
         zrow += dzdy;
