@@ -262,11 +262,14 @@ static const char *input_named(const cli *c, const char *path) {
     if (c->force || !path || !strcmp(path, "-")) return NULL;
     struct stat so, si;
     if (stat(path, &so) != 0) return NULL;
-    for (int i = 0; i < c->ninputs; i++) {
-        int same = strcmp(c->inputs[i], "-") ? cg_same_file(path, c->inputs[i])
-                                             : fstat(0, &si) == 0 && S_ISREG(si.st_mode) &&
-                                                   si.st_dev == so.st_dev && si.st_ino == so.st_ino;
-        if (same) return c->inputs[i];
+    /* no input named: stdin is the input */
+    int n = c->ninputs ? c->ninputs : 1;
+    for (int i = 0; i < n; i++) {
+        const char *in = c->ninputs ? c->inputs[i] : "-";
+        int same = strcmp(in, "-") ? cg_same_file(path, in)
+                                   : fstat(0, &si) == 0 && S_ISREG(si.st_mode) && si.st_dev == so.st_dev &&
+                                         si.st_ino == so.st_ino;
+        if (same) return strcmp(in, "-") ? in : "on stdin";
     }
     return NULL;
 }
