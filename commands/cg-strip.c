@@ -2,6 +2,7 @@
  * reordering and statistics.  The algorithms are in lib/cg_strip.c. */
 #include "cli.h"
 #include "cg_strip.h"
+#include "cg_triangulate.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -62,18 +63,18 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
 }
 
 /* Fan-triangulate polygons into a plain triangle list. */
+/* The mesh's triangles, polygons cut by the library's one triangulation
+ * (cg_triangulate.h), as every command cuts them. */
 static uint32_t *triangles_of(const cg_mesh *m, size_t *ntri) {
-    size_t n = 0;
-    for (uint32_t f = 0; f < m->nf; f++) n += cg_mesh_face_size(m, f) >= 3 ? cg_mesh_face_size(m, f) - 2 : 0;
-    uint32_t *t = malloc((3 * n + 1) * sizeof *t);
+    uint64_t n = cg_triangulated_count(m->offsets, m->nf);
+    uint32_t *t = n <= SIZE_MAX / 12 - 1 ? malloc((3 * (size_t)n + 1) * sizeof *t) : NULL;
     if (!t) return NULL;
-    size_t k = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t s = cg_mesh_face_size(m, f);
-        const uint32_t *c = cg_mesh_face(m, f);
-        for (uint32_t j = 1; j + 1 < s; j++) { t[k++] = c[0]; t[k++] = c[j]; t[k++] = c[j + 1]; }
+    cg_error err = {0};
+    if (cg_triangulate_faces(m->pos, m->corners, m->offsets, m->nf, t, NULL, NULL, &err) != CG_OK) {
+        free(t);
+        return NULL;
     }
-    *ntri = n;
+    *ntri = (size_t)n;
     return t;
 }
 

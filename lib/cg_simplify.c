@@ -5,6 +5,7 @@
  * Metrics", SIGGRAPH 1997, and meshoptimizer's simplifier (pass structure,
  * sloppy clustering). */
 #include "cg_simplify.h"
+#include "cg_triangulate.h"
 #include "cg_he.h"
 #include "cg_he_edit.h"
 #include "cg_geom.h"
@@ -492,39 +493,12 @@ static uint32_t hash32(uint32_t x) {
 }
 
 /* ---- input preparation ---------------------------------------------------- */
-/* Fan-triangulate polygons into t (attributes shared: they are per vertex). */
+/* Triangulate polygons into t with the library's one triangulation
+ * (cg_triangulate.h; attributes shared: they are per vertex). */
 static cg_result triangulate(const cg_mesh *m, cg_mesh *t, cg_error *err) {
-    uint64_t ntri = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        if (k >= 3) ntri += k - 2;
-    }
-    if (ntri > UINT32_MAX / 3) return cg_error_set(err, CG_ERR_INVALID, "simplify: too many triangles");
-    cg_result r = cg_mesh_copy(t, m, err);
-    if (r) return r;
-    uint32_t *cn = work_alloc((size_t)(3 * ntri + 1) * sizeof *cn);
-    uint32_t *gr = m->group ? malloc((size_t)(ntri + 1) * sizeof *gr) : NULL;
-    uint32_t *ma = m->material ? malloc((size_t)(ntri + 1) * sizeof *ma) : NULL;
-    if (!cn || (m->group && !gr) || (m->material && !ma)) {
-        free(cn); free(gr); free(ma);
-        cg_mesh_free(t);
-        return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory triangulating");
-    }
-    uint32_t n = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        const uint32_t *fc = cg_mesh_face(m, f);
-        for (uint32_t i = 1; i + 1 < k; i++) {
-            cn[3 * n] = fc[0]; cn[3 * n + 1] = fc[i]; cn[3 * n + 2] = fc[i + 1];
-            if (gr) gr[n] = m->group[f];
-            if (ma) ma[n] = m->material[f];
-            n++;
-        }
-    }
-    free(t->corners); free(t->offsets); free(t->group); free(t->material);
-    t->corners = cn; t->offsets = NULL; t->group = gr; t->material = ma;
-    t->nf = n; t->ncorners = 3 * n;
-    return CG_OK;
+    cg_result r = cg_mesh_triangulate(m, t, NULL, err);
+    if (r == CG_ERR_NOMEM) return cg_error_set(err, r, "simplify: out of memory triangulating");
+    return r;
 }
 
 static void ctx_free(ctx *c) {
