@@ -104,14 +104,15 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
             fputs(c->usage, stdout);
             fputs("\nCommon options:\n"
                   "  -o FILE        write to FILE ('-' = stdout; default stdout)\n"
-                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off, glb, gltf)\n"
+                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off, off-ext, glb, gltf)\n"
                   "  -i NAME        input format, when the bytes cannot tell\n"
                   "  --json         machine-readable output on stdout\n"
                   "  -q, --quiet    no progress or notes on stderr\n"
                   "  --force        allow -o to replace one of the input files\n"
                   "  -h, --help     this help\n"
                   "  --version      print the version\n"
-                  "Exit codes: 0 ok, 1 defects found / target not met, 2 usage, 3 bad input, 4 output error.\n"
+                  "Exit codes: 0 ok, 1 defects found / target not met, 2 usage, 3 bad input, 4 output error\n"
+                  "(also: -o names an input), 128+N killed by signal N (temporary files removed).\n"
                   "See the manual page and cg(7).\n", stdout);
             exit(CG_EXIT_OK);
         }
