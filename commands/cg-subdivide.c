@@ -78,6 +78,18 @@ static int read_pairs(const cli *c, const char *path, uint32_t **out, uint32_t *
     return 0;
 }
 
+typedef struct progress_ctx {
+    const cli *c;
+    unsigned levels;
+} progress_ctx;
+
+static void progress(void *user, unsigned level, uint32_t faces) {
+    const progress_ctx *p = user;
+    char what[64];
+    snprintf(what, sizeof what, "level %u of %u (%u faces)", level + 1, p->levels, faces);
+    cli_progress(p->c, what, -1);
+}
+
 int main(int argc, char **argv) {
     cli c = {.usage = usage};
     opts o = {.so = {.scheme = CG_SUBDIV_LOOP, .levels = 1}};
@@ -93,7 +105,13 @@ int main(int argc, char **argv) {
     cg_error err = {0};
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
+    progress_ctx pc = {&c, o.so.levels};
+    if (c.progress) {
+        o.so.progress = progress;
+        o.so.progress_user = &pc;
+    }
     cg_result rc = cg_subdivide(&m, &o.so, &out, &err);
+    cli_progress_end(&c);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     free(pairs);
     if (rc != CG_OK) {

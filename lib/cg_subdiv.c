@@ -735,6 +735,7 @@ cg_result cg_subdivide(const cg_mesh *m, const cg_subdiv_options *opt, cg_mesh *
     uint32_t *creases = NULL, ncreases = 0;
     for (unsigned l = 0; l < opt->levels; l++) {
         uint32_t *nc = NULL, nnc = 0;
+        if (opt->progress) opt->progress(opt->progress_user, l, src->nf);
         rc = refine(src, opt->scheme, l, l == 0 ? opt->crease_angle : 0.0, l == 0 ? opt->crease_edges : creases,
                     l == 0 ? opt->ncrease_edges : ncreases, l == 0, &next, &nc, &nnc, err);
         free(creases);

@@ -69,6 +69,10 @@ typedef struct cg_subdiv_options {
     double crease_angle;          /* degrees; <= 0 = no angle creases */
     const uint32_t *crease_edges; /* ncrease_edges pairs of input vertex indices, or NULL */
     uint32_t ncrease_edges;
+    /* Called before each level with the levels done so far and the face
+     * count about to be refined, from the calling thread; NULL = none. */
+    void (*progress)(void *user, unsigned level, uint32_t faces);
+    void *progress_user;
 } cg_subdiv_options;
 
 /* Subdivide m into out (overwritten; left empty on error).  Fails with
