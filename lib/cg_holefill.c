@@ -974,10 +974,15 @@ done:
  * agree to 1e-6) is a flat sheet; a loop around it wound against its faces
  * is its outside (an inner hole is wound with them), and a patch there
  * would be the sheet's own back laid onto it: a zero-volume double cover
- * whose every triangle crosses the sheet's.  Those loops are left open. */
+ * whose every triangle crosses the sheet's (a 16000-gon's: 34 million
+ * pairs).  Such a loop is left open when the sheet is all there is (a
+ * lone flat polygon or grid: nothing to close) or when it is long (more
+ * than DP_MAX edges: the crossings grow with its square).  A small flat
+ * piece of a larger asset is filled as before: the repair's later steps
+ * deal with its two sides. */
 typedef struct sheets {
     uint32_t *root; /* nf: union-find over faces across interior edges */
-    double *area;   /* 4 per root face: area vector, sum of lengths */
+    double *area;   /* 5 per root face: area vector, sum of lengths, faces */
 } sheets;
 
 static uint32_t sh_find(uint32_t *p, uint32_t x) {
@@ -987,7 +992,7 @@ static uint32_t sh_find(uint32_t *p, uint32_t x) {
 
 static int sheets_build(sheets *S, const cg_mesh *m, const cg_he *he) {
     S->root = malloc((he->nf ? he->nf : 1) * sizeof *S->root);
-    S->area = calloc(4 * (size_t)(he->nf ? he->nf : 1), sizeof *S->area);
+    S->area = calloc(5 * (size_t)(he->nf ? he->nf : 1), sizeof *S->area);
     if (!S->root || !S->area) return 0;
     for (uint32_t f = 0; f < he->nf; f++) S->root[f] = f;
     for (uint32_t h = 0; h < he->nh; h += 2) {
@@ -999,7 +1004,8 @@ static int sheets_build(sheets *S, const cg_mesh *m, const cg_he *he) {
     for (uint32_t f = 0; f < he->nf; f++) {
         double av[3];
         cg_face_area_vector(m->pos, m->corners, m->offsets, he->face_origin[f], av);
-        double *A = S->area + 4 * (size_t)sh_find(S->root, f);
+        double *A = S->area + 5 * (size_t)sh_find(S->root, f);
+        A[4] += 1;
         if (!(isfinite(av[0]) && isfinite(av[1]) && isfinite(av[2]))) continue;
         A[0] += av[0], A[1] += av[1], A[2] += av[2], A[3] += len3(av);
     }
@@ -1016,7 +1022,8 @@ static int flat_outside(sheets *S, const cg_mesh *m, const cg_he *he, const uint
     uint32_t r = sh_find(S->root, he->face[hs[0] ^ 1u]);
     for (uint32_t i = 1; i < n; i++)
         if (sh_find(S->root, he->face[hs[i] ^ 1u]) != r) return 0;
-    const double *A = S->area + 4 * (size_t)r;
+    const double *A = S->area + 5 * (size_t)r;
+    if (!(n > DP_MAX || A[4] == he->nf)) return 0;
     double la = len3(A);
     if (!(A[3] > 0) || la < (1 - 1e-6) * A[3]) return 0;
     /* Newell vector of the loop, about its first vertex */

@@ -19,9 +19,11 @@
  * an existing edge are never created, so the result stays a manifold.
  * The outside of a flat sheet (a loop around an edge-connected component
  * whose faces all face one way, to 1e-6, wound against them) is left open
- * and counted as skipped: its patch would be the sheet's own back laid onto
- * it, a zero-volume double cover crossing the sheet everywhere.  Holes in
- * a flat sheet (wound with its faces) are filled.
+ * and counted as skipped when the sheet is the whole mesh or the loop has
+ * more than 200 edges: its patch would be the sheet's own back laid onto
+ * it, a zero-volume double cover crossing the sheet everywhere (34 million
+ * crossing pairs for a 16000-gon).  Holes in a flat sheet (wound with its
+ * faces) are filled, and so is a small flat piece of a larger mesh.
  * Cost: O(n^3) for a loop of n <= 200 edges; longer loops are first cut
  * along their narrowest waist (a 2000-edge hole takes about a second,
  * mostly fairing).

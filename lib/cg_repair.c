@@ -43,6 +43,8 @@ typedef struct work {
     uint32_t *wid;       /* nv: position class (smallest vertex index) */
     uint8_t *dead;       /* nf: face removed, compacted by compact_faces */
     double diag;
+    int strict_budget;   /* the retry: no step may run past the deadline */
+    int budget_hit;      /* a step stopped (or skipped a try) for its time budget */
 } work;
 
 static cg_result nomem(cg_error *err, const char *what) {
@@ -1179,7 +1181,8 @@ static cg_result selfint_local(work *w, const cg_repair_options *o, int drop_com
     for (int round = 0; round < 7 && pl->n; round++) {
         /* a cut that has eaten a tenth of the surface will not keep the
          * shape; and the step has a time budget */
-        if (*removed > nf0 / 10 || now_s() > deadline) { *left = UINT64_MAX; break; }
+        if (*removed > nf0 / 10) { *left = UINT64_MAX; break; }
+        if (now_s() > deadline) { *left = UINT64_MAX; w->budget_hit = 1; break; }
         if (intra_only) {
             /* only the pairs within one component (a union needs each
              * shell free of self-intersections first) */
@@ -1415,6 +1418,7 @@ static cg_result unite_rounds(work *w, const cg_repair_options *o, cg_index_list
     *left = UINT64_MAX;
     cg_result rc = selfint_unite(w, o, pl, 1, merged, err);
     for (int round = 0; rc == CG_OK && *merged && round < 4; round++) {
+        if (w->strict_budget && now_s() > deadline) { w->budget_hit = 1; break; }
         if ((rc = cleanup_again(w, o, err)) != CG_OK) break;
         free(pl->idx);
         pl->idx = NULL;
@@ -1428,7 +1432,10 @@ static cg_result unite_rounds(work *w, const cg_repair_options *o, cg_index_list
         if ((rc = cg_mesh_copy(&pre, m, err)) != CG_OK) break;
         uint32_t n = 0;
         int dropped = 0;
-        rc = selfint_local(w, o, 0, pl, left, &n, &dropped, fmax(deadline, now_s() + 5), 0, err);
+        /* (the first run gives the cut 5 s of its own; the retry keeps to
+         * its deadline) */
+        rc = selfint_local(w, o, 0, pl, left, &n, &dropped, w->strict_budget ? deadline : fmax(deadline, now_s() + 5), 0,
+                           err);
         if (rc == CG_OK && *left == 0) {
             *removed += n;
             cg_mesh_free(&pre);
@@ -1449,6 +1456,10 @@ static cg_result unite_rounds(work *w, const cg_repair_options *o, cg_index_list
     }
     return rc;
 }
+
+/* Seconds the exact union takes per intersecting pair (see
+ * CG_REPAIR_UNION_MAX_PAIRS), for the retry's estimate. */
+#define CG_REPAIR_UNION_SECONDS_PER_PAIR 2e-4
 
 /* Is m at least as good as ref: closed / manifold / oriented where ref was,
  * no new degenerate faces (for a union: none with repeated positions; it
@@ -1550,7 +1561,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
     } else {
         log->area_before = cg_mesh_area(m);
     }
-    work w = {.m = m};
+    work w = {.m = m, .strict_budget = budget > 0};
 
     step_begin(o, log, CG_STEP_TRIANGULATE, "triangulate", &t0);
     if ((rc = cg_repair_triangulate(m, &log->polygons_triangulated, err)) != CG_OK) goto fail;
@@ -1780,6 +1791,7 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
         if (sr == CG_OK && give_up_at && log->selfint_before >= give_up_at)
             sr = cg_error_set(&serr, CG_ERR_UNSUPPORTED, "not resolved: no fewer pairs than with the holes filled");
         int reverted = 0, local_done = 0;
+        double sbudget = 0; /* the cut-and-refill tries' budget, seconds */
         uint32_t local_removed = 0, local_merged = 0;
         int local_refined = 0;
         if (sr == CG_OK && log->selfint_before && o->selfint->pairs) {
@@ -1794,7 +1806,8 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
              * mesh); not for assemblies crossing everywhere, which the
              * cut does not fix anyway */
             double scale = log->selfint_before < m->nf / 100 ? 1 + m->nf / 250000.0 : 1;
-            double deadline = now_s() + (budget > 0 ? budget : CG_REPAIR_SELFINT_BUDGET) * scale;
+            sbudget = (budget > 0 ? budget : CG_REPAIR_SELFINT_BUDGET) * scale;
+            double deadline = now_s() + sbudget;
             cg_report r0;
             cg_report_options ro = {0};
             if ((rc = cg_mesh_copy(&keep, m, err)) != CG_OK) { free(pl0.idx); goto fail; }
@@ -1819,7 +1832,11 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                     if (mode == 0 && !o->selfint->unite) continue;
                     if (mode == 2 && !mode1_dropped) continue; /* the same cut as mode 1 */
                     if (mode == 3 && (!o->selfint->refine || pl0.n > CG_REPAIR_UNION_MAX_PAIRS)) continue;
-                    if (now_s() > deadline) break;
+                    if (now_s() > deadline) { w.budget_hit = 1; break; }
+                    if (mode == 3 && w.strict_budget && now_s() + pl0.n * CG_REPAIR_UNION_SECONDS_PER_PAIR > deadline) {
+                        w.budget_hit = 1; /* the union alone would take longer than the retry may */
+                        continue;
+                    }
                     if (pl0.idx && (pl.idx = xmalloc(2 * (size_t)pl0.n * sizeof *pl.idx)) != NULL) {
                         pl.n = pl0.n;
                         memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
@@ -1841,7 +1858,8 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                                 pl.n = pl0.n;
                                 memcpy(pl.idx, pl0.idx, 2 * (size_t)pl0.n * sizeof *pl.idx);
                             }
-                            if (rc == CG_OK && pl.n && now_s() <= deadline) rc = selfint_unite(&w, o, &pl, 0, &merged, err);
+                            if (rc == CG_OK && pl.n && now_s() > deadline) w.budget_hit = 1;
+                            else if (rc == CG_OK && pl.n) rc = selfint_unite(&w, o, &pl, 0, &merged, err);
                             if (rc == CG_OK && merged) {
                                 free(pl.idx);
                                 pl.idx = NULL;
@@ -1950,6 +1968,12 @@ static cg_result repair_once(cg_mesh *m, const cg_repair_options *opt, cg_repair
                      "%llu intersecting face pairs, %llu left%s", (unsigned long long)log->selfint_before,
                      (unsigned long long)log->selfint_after, note);
         }
+        if (w.budget_hit) {
+            size_t k = strlen(log->step[CG_STEP_SELFINT].detail);
+            snprintf(log->step[CG_STEP_SELFINT].detail + k, sizeof log->step[0].detail - k,
+                     " (tries stopped at their %.3g s time budget)", sbudget);
+            log->step[CG_STEP_SELFINT].budget_hit = 1;
+        }
         step_end(log, CG_STEP_SELFINT, t0);
     }
     free(w.wid);
@@ -2024,8 +2048,11 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
     cg_repair_log l2;
     cg_error e2 = {0};
     uint64_t first_left = log->selfint_after;
-    int better = 0;
+    int better = 0, ran2 = 0, hit2 = 0;
+    double t2 = now_s(), first_seconds = log->seconds;
     if (repair_once(&orig, &o2, &l2, first_left, budget, &e2) == CG_OK) {
+        ran2 = 1;
+        hit2 = l2.step[CG_STEP_SELFINT].budget_hit;
         cg_report r1, r2;
         int own1 = 0, own2 = 0;
         if (l2.selfint_checked && l2.selfint_after == 0 && final_report(m, log, &r1, &own1, &e2) == CG_OK) {
@@ -2050,12 +2077,24 @@ cg_result cg_repair(cg_mesh *m, const cg_repair_options *opt, cg_repair_log *log
             cg_mesh_move(m, &orig);
             log->step[CG_STEP_FILL].ran = 1;
             snprintf(log->step[CG_STEP_FILL].detail, sizeof log->step[0].detail,
-                     "left to the self-intersection step (filling first left %llu intersecting pairs)",
-                     (unsigned long long)first_left);
+                     "left to the self-intersection step (filling first left %llu intersecting pairs; that run took "
+                     "%.2f s)", (unsigned long long)first_left, first_seconds);
         } else {
             cg_repair_log_free(&l2);
         }
     }
+    /* the retry, kept or not, is in the report */
+    log->retried = 1;
+    log->retry_kept = better;
+    log->retry_budget_hit = hit2;
+    log->retry_seconds = now_s() - t2;
+    if (!better) {
+        cg_repair_step *fs = &log->step[CG_STEP_FILL];
+        size_t k = strlen(fs->detail);
+        snprintf(fs->detail + k, sizeof fs->detail - k, "; retried with the filling left to the cut: %s (%.2f s%s)",
+                 !ran2 ? "failed" : "not better", log->retry_seconds, hit2 ? ", stopped at its budget" : "");
+    }
+    if (hit2) log->step[CG_STEP_FILL].budget_hit = 1;
     log->seconds = now_s() - tstart; /* both runs */
     cg_mesh_free(&orig);
     if (log == &lg) cg_repair_log_free(&lg);

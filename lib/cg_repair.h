@@ -3,8 +3,9 @@
  *
  * cg_repair runs these steps in this order (each can be switched off; a
  * zeroed cg_repair_options runs them all with measured defaults):
- *   triangulate   polygons -> triangles (ear clipping in the Newell plane,
- *                 fan when that fails); faces with NaN/Inf corners dropped
+ *   triangulate   polygons -> triangles (cg_triangulate.h: the library's
+ *                 one ear clipping, n-2 triangles per polygon, strips across
+ *                 big convex ones); faces with NaN/Inf corners dropped
  *   weld          exact: merge vertices with bit-identical position AND
  *                 attributes (seams stay split); tolerance: boundary vertices
  *                 closer than weld_tol * bbox diagonal snap onto one
@@ -28,7 +29,8 @@
  *   outward       closed (and nearly closed) components with negative signed
  *                 volume about their centroid flipped
  *   fill          cg_fill_holes (or opt->fill_hook) on holes of at most
- *                 max_hole_edges edges
+ *                 max_hole_edges edges (cg_fill_holes leaves the outside
+ *                 of a flat sheet open: its patch would double the sheet)
  *   selfint       opt->selfint hooks (the CGAL bridge): count; then, with
  *                 the pairs hook, these tries, the first clean one kept:
  *                 (3) the union of the shells in pairs by winding numbers
@@ -47,7 +49,18 @@
  *                 clean, a union is kept if its surface lies on the
  *                 input's and 99% of the input's vertices are near it or
  *                 inside it (a union drops the shells' inner parts).  Else
- *                 resolve (meshes up to 100k faces and 1000 pairs)
+ *                 resolve (meshes up to 100k faces and 1000 pairs).
+ *                 A try the budget stops or skips is said in the step's
+ *                 detail (and step.budget_hit).
+ *   retry         (cg_repair) when the filled mesh keeps pairs the tries
+ *                 could not remove, the whole pipeline once more with the
+ *                 filling left to the cut and refill, within 0.5-2 s for
+ *                 its tries (a quarter of the first run), strictly: no
+ *                 union that would take longer (0.2 ms a pair), no extra
+ *                 time for the cut after a union.  Kept when clean and no
+ *                 worse; either way the fill step's detail says so, with
+ *                 its time (log.retried, retry_kept, retry_seconds,
+ *                 retry_budget_hit)
  * Topology is judged on positions welded when exactly equal, as cg_report
  * does; attributes follow the vertices, so uvs/normals/colours, groups and
  * materials survive on every kept face.  The output is all triangles.
@@ -132,6 +145,7 @@ typedef struct cg_repair_step {
     int ran;           /* 0 when switched off or not applicable */
     uint64_t changed;  /* main count: vertices welded, faces removed, ... */
     double seconds;
+    int budget_hit;    /* the step stopped (or skipped a try) at its time budget; the detail says so */
     char detail[160];  /* one line: what the count means and the secondary counts */
 } cg_repair_step;
 
@@ -152,7 +166,11 @@ typedef struct cg_repair_log {
     int selfint_checked;
     uint64_t selfint_before, selfint_after;
     double area_before, area_after;       /* area_after / area_before = kept */
-    double seconds;
+    double seconds;                       /* the whole repair, retry included */
+    /* cg_repair's retry (see there): run, kept, its seconds, and whether it
+     * stopped at its time budget (also in the fill step's detail) */
+    int retried, retry_kept, retry_budget_hit;
+    double retry_seconds;
     int have_reports;
     cg_report before, after;              /* cg_report_compute on input and output */
 } cg_repair_log;
