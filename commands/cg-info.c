@@ -21,7 +21,10 @@ int main(int argc, char **argv) {
         cg_mesh m;
         cg_error err = {0};
         cg_report r;
-        if (cli_load(&c, path, NULL, &m, &err) != CG_OK) {
+        /* a NaN or Inf vertex is a defect to report, not a reason to refuse */
+        cg_read_options ropt = cli_read_options(&c);
+        ropt.allow_nonfinite = 1;
+        if (cli_load(&c, path, &ropt, &m, &err) != CG_OK) {
             cli_error(&c, "%s", err.msg);
             status = CG_EXIT_INPUT;
             continue;

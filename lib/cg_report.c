@@ -204,6 +204,7 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
         r->bbox_max[i] = -INFINITY;
     }
     uint32_t nref = 0;
+    double fmin[3] = {INFINITY, INFINITY, INFINITY}, fmax[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (uint32_t v = 0; v < nv; v++) {
         if (remap[v] != v && keep) vec_push(&ldupv, v);
         if (!(vflag[v] & V_USED_RAW)) {
@@ -213,8 +214,14 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
         }
         nref++;
         const float *p = m->pos + 3 * (size_t)v;
+        int finite = isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+        if (!finite) r->nonfinite_vertices++;
         for (int i = 0; i < 3; i++) {
             double x = p[i];
+            if (finite) {
+                if (x < fmin[i]) fmin[i] = x;
+                if (x > fmax[i]) fmax[i] = x;
+            }
             /* NaN poisons the box, as it does for numpy: the caller sees it. */
             if (isnan(x) || isnan(r->bbox_min[i])) { r->bbox_min[i] = r->bbox_max[i] = NAN; continue; }
             if (x < r->bbox_min[i]) r->bbox_min[i] = x;
@@ -223,8 +230,11 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
     }
     if (!nref)
         for (int i = 0; i < 3; i++) r->bbox_min[i] = r->bbox_max[i] = 0.0;
-    double dx = r->bbox_max[0] - r->bbox_min[0], dy = r->bbox_max[1] - r->bbox_min[1],
-           dz = r->bbox_max[2] - r->bbox_min[2];
+    /* the zero-area threshold from the finite vertices' box, so one NaN
+     * corner does not switch the degeneracy test off for the rest */
+    if (nref == r->nonfinite_vertices)
+        for (int i = 0; i < 3; i++) fmin[i] = fmax[i] = 0.0;
+    double dx = fmax[0] - fmin[0], dy = fmax[1] - fmin[1], dz = fmax[2] - fmin[2];
     const double zthr = zrel * (dx * dx + dy * dy + dz * dz);
 
     /* Fan-triangulate over welded indices; area, volume, degeneracy. */
@@ -526,9 +536,10 @@ void cg_report_print_json(const cg_report *r, const char *source, FILE *f) {
             (unsigned long long)r->nonmanifold_edges, (unsigned long long)r->nonmanifold_vertices,
             (unsigned long long)r->orientation_conflicts);
     fprintf(f, "  \"degenerate_faces\": %u,\n  \"repeated_index_faces\": %u,\n  \"zero_area_faces\": %u,\n"
-               "  \"duplicate_faces\": %u,\n  \"duplicate_vertices\": %u,\n  \"unreferenced_vertices\": %u,\n",
+               "  \"duplicate_faces\": %u,\n  \"duplicate_vertices\": %u,\n  \"unreferenced_vertices\": %u,\n"
+               "  \"nonfinite_vertices\": %u,\n",
             r->degenerate_faces, r->repeated_index_faces, r->zero_area_faces, r->duplicate_faces,
-            r->duplicate_vertices, r->unreferenced_vertices);
+            r->duplicate_vertices, r->unreferenced_vertices, r->nonfinite_vertices);
     fprintf(f, "  \"components\": %u,\n  \"closed_components\": %u,\n  \"euler\": %lld,\n  \"genus\": %lld,\n",
             r->components, r->closed_components, (long long)r->euler, (long long)r->genus);
     fprintf(f, "  \"closed\": %s,\n  \"oriented\": %s,\n  \"manifold\": %s,\n  \"inside_out\": %s,\n",
@@ -572,7 +583,8 @@ void cg_report_print_json(const cg_report *r, const char *source, FILE *f) {
  * stored (see cg_mesh.h). */
 int cg_report_has_defects(const cg_report *r) {
     return r->boundary_edges || r->nonmanifold_edges || r->nonmanifold_vertices || r->orientation_conflicts ||
-           r->degenerate_faces || r->duplicate_faces || r->unreferenced_vertices || inside_out(r);
+           r->degenerate_faces || r->duplicate_faces || r->unreferenced_vertices || r->nonfinite_vertices ||
+           inside_out(r);
 }
 
 static const char *yes_no(int b) { return b ? "yes" : "no"; }
@@ -617,6 +629,7 @@ void cg_report_print_text(const cg_report *r, const char *source, int defects_on
         DEFECT(r->unreferenced_vertices, &r->unreferenced_vertex_list, 0, "%u unreferenced vertices",
                r->unreferenced_vertices);
         static const cg_index_list none = {0, NULL};
+        DEFECT(r->nonfinite_vertices, &none, 0, "%u vertices with NaN or Inf coordinates", r->nonfinite_vertices);
         DEFECT(inside_out(r), &none, 0, "inside-out (closed and oriented, negative volume %.9g)", r->volume);
 #undef DEFECT
         if (!any) fprintf(f, "%s: no defects found\n", src);

@@ -86,6 +86,7 @@ typedef struct cg_report {
     uint32_t duplicate_faces;
     uint32_t duplicate_vertices;
     uint32_t unreferenced_vertices;
+    uint32_t nonfinite_vertices;    /* referenced, with a NaN or Inf coordinate */
     uint32_t components;
     uint32_t closed_components;
     int64_t euler;
@@ -113,7 +114,8 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
 void cg_report_free(cg_report *r);
 /* 1 when the mesh has any defect cg-check reports: boundary, non-manifold
  * edges or vertices, orientation conflicts, degenerate or duplicate faces,
- * unreferenced vertices, or inside-out (closed, oriented, volume < 0).
+ * unreferenced or non-finite vertices, or inside-out (closed, oriented,
+ * volume < 0).
  * Duplicate vertices are not defects: they are how seams are stored. */
 int cg_report_has_defects(const cg_report *r);
 

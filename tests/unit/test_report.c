@@ -79,6 +79,29 @@ static void test_tetrahedron(void) {
 }
 
 /* Inside-out tetrahedron: closed, oriented, negative volume. */
+/* A NaN vertex is counted and is a defect; it does not switch off the
+ * zero-area test of the finite faces (the threshold comes from their box). */
+static void test_nonfinite(void) {
+    static const float pos[] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, NAN, 0, 0, 2, 0, 0};
+    /* the tetrahedron, a face through the NaN vertex, a zero-area sliver 0-1-5 */
+    static const uint32_t idx[] = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3, 4, 1, 2, 0, 1, 5};
+    cg_mesh m = {0};
+    cg_report r;
+    make(&m, pos, 6, idx, NULL, 6);
+    REQUIRE(report(&m, &r, 0));
+    CHECK_EQ(r.nonfinite_vertices, 1);
+    CHECK_EQ(r.zero_area_faces, 1);
+    CHECK(cg_report_has_defects(&r));
+    CHECK(isnan(r.bbox_min[0]));
+    cg_report_free(&r);
+    cg_mesh_free(&m);
+    make(&m, tet_pos, 4, tet_idx, NULL, 4);
+    REQUIRE(report(&m, &r, 0));
+    CHECK_EQ(r.nonfinite_vertices, 0);
+    cg_report_free(&r);
+    cg_mesh_free(&m);
+}
+
 static void test_inside_out(void) {
     uint32_t idx[12];
     for (int f = 0; f < 4; f++) {
@@ -478,6 +501,7 @@ static void test_corpus(void) {
 
 int main(void) {
     RUN(test_tetrahedron);
+    RUN(test_nonfinite);
     RUN(test_inside_out);
     RUN(test_open_cube);
     RUN(test_split_cube);
