@@ -31,7 +31,8 @@ expect_exit 1 "$R" --closed "$B/draco_inf_nan.obj" -o "$T/nan.ply"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv nan 0 inf\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 1 2 5\n' >"$T/tetnan.obj"
 expect_exit 0 "$R" --closed "$T/tetnan.obj" -o "$T/tetnan.ply"
 expect_exit 0 "$BIN/cg-check" "$T/tetnan.ply"
-expect_exit 3 "$BIN/cg-check" "$T/tetnan.obj"
+expect_exit 1 "$BIN/cg-check" "$T/tetnan.obj"   # read, and the NaN vertex reported as a defect
+check "cg-check names the NaN vertex" grep -q "1 vertices with NaN or Inf" "$T/out"
 expect_exit 2 "$R" --max-hole x "$B/trimesh_soup.stl"
 
 # --report on stderr, --json on stdout
