@@ -182,6 +182,21 @@ static inline int is_ear(const ec *E, uint32_t b) {
     return E->cls[b] > 0 && ear_free(E, E->prev[b], b, E->next[b]);
 }
 
+static inline double len2(const ec *E, uint32_t a, uint32_t b) {
+    double dx = E->x[b] - E->x[a], dy = E->y[b] - E->y[a];
+    return dx * dx + dy * dy;
+}
+
+/* The strip goes on at b when b is an ear whose new diagonal is at most
+ * 1.5 times as long as the last one (a round stretch's chords grow by at
+ * most that: 2 edges, 3, 4, ...).  Beyond it the strip would reach across
+ * the polygon (from one spike of a star to the next) or double its chord
+ * (the every-other-vertex pattern of tiny caps), and the scan's nearby
+ * ears are better. */
+static inline int strip_ear(const ec *E, uint32_t b, double last2) {
+    return len2(E, E->prev[b], E->next[b]) <= 2.25 * last2 && is_ear(E, b);
+}
+
 /* Cut the ear at b: emit (prev, b, next), unlink b, reclassify its
  * neighbours. */
 static void clip(ec *E, uint32_t b) {
@@ -227,7 +242,8 @@ static void ear_clip(ec *E, uint32_t n, uint32_t start) {
             /* continue the strip: the ear beyond the new diagonal, on the
              * side not taken last time first */
             uint32_t first = fwd_first ? sc : sa, second = fwd_first ? sa : sc;
-            uint32_t pick = is_ear(E, first) ? first : is_ear(E, second) ? second : NONE;
+            double last2 = len2(E, sa, sc);
+            uint32_t pick = strip_ear(E, first, last2) ? first : strip_ear(E, second, last2) ? second : NONE;
             if (pick != NONE) {
                 int fwd = pick == sc;
                 sa = E->prev[pick], sc = E->next[pick];

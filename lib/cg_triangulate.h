@@ -24,7 +24,8 @@
  *     mapbox/earcut serves the same purpose).  A convex polygon has none:
  *     every test is O(1).
  *   - order: after an ear (a, b, c) is cut, the next ears are tried at c
- *     and a in turn, so a convex stretch becomes a strip across the polygon
+ *     and a in turn (while the new diagonal is at most 1.5 times as long
+ *     as a-c), so a convex stretch becomes a strip across the polygon
  *     (triangles of height ~ the edge length), not a fan (one vertex of
  *     valence n, triangles reaching across the whole polygon) nor the
  *     "every other vertex" pattern (n/2 triangles of three neighbouring
