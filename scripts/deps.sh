@@ -5,7 +5,8 @@ pkgs=(build-essential cmake pkg-config python3 clang-14 libclang-rt-14-dev
       libpng-dev libcgal-dev libgmp-dev libmpfr-dev libeigen3-dev libboost-dev
       libopenmesh-dev libopenvdb-dev libtbb-dev libtet1.5-dev libdraco-dev
       libassimp-dev libtinyobjloader-dev libmeshoptimizer-dev libosmesa6-dev libosd-dev
-      admesh parallel)
+      admesh parallel
+      python3-numpy python3-open3d python3-meshio)   # independent readers of cg's outputs (tests)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -15,4 +16,17 @@ if [ ${#missing[@]} -gt 0 ]; then
   SUDO=; [ "$(id -u)" = 0 ] || SUDO=sudo
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+# The Khronos glTF validator, for tests/cmd/interop.sh: from npm, into
+# build-node/ (node from Debian when the machine has none).
+root=$(cd "$(dirname "$0")/.." && pwd)
+node_dir=${CG_NODE_DIR:-$root/build-node}
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  SUDO=; [ "$(id -u)" = 0 ] || SUDO=sudo
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm >&2
+fi
+if [ ! -d "$node_dir/node_modules/gltf-validator" ]; then
+  echo "deps: npm install gltf-validator into $node_dir" >&2
+  npm install -s --no-audit --no-fund --prefix "$node_dir" gltf-validator@2.0.0-dev.3.10 >&2
 fi

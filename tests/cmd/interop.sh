@@ -20,15 +20,22 @@
 need_data
 need_bin cg-convert cg-info
 PY=${PYTHON:-/usr/bin/python3}
-export NODE_PATH=${NODE_PATH:-/tmp/cgnode/node_modules}
+# scripts/deps.sh installs the validator into build-node/
+src=${CG_SRC:-$(cd "$(dirname "$0")/../.." && pwd)}
+if [ -z "${NODE_PATH:-}" ]; then
+  NODE_PATH=$src/build-node/node_modules; [ -d "$NODE_PATH" ] || NODE_PATH=/tmp/cgnode/node_modules
+fi
+export NODE_PATH
 
+# a missing reader skips its part, and fails under CI (CG_REQUIRE_BRIDGES=1:
+# scripts/deps.sh installs all three)
 have_o3d=0; have_meshio=0; have_val=0
 if "$PY" -c 'import open3d' >/dev/null 2>&1; then have_o3d=1
-else echo "SKIP (part): Open3D: '$PY -c \"import open3d\"' fails (apt install python3-open3d)" >&2; skipped=$((skipped+1)); fi
+else _part_missing bridge "Open3D: '$PY -c \"import open3d\"' fails (apt install python3-open3d)"; fi
 if "$PY" -c 'import meshio' >/dev/null 2>&1; then have_meshio=1
-else echo "SKIP (part): meshio: '$PY -c \"import meshio\"' fails (apt install python3-meshio)" >&2; skipped=$((skipped+1)); fi
+else _part_missing bridge "meshio: '$PY -c \"import meshio\"' fails (apt install python3-meshio)"; fi
 if command -v node >/dev/null 2>&1 && node -e "require('gltf-validator')" >/dev/null 2>&1; then have_val=1
-else echo "SKIP (part): glTF validator: node or gltf-validator under NODE_PATH=$NODE_PATH missing (npm install --prefix DIR gltf-validator)" >&2; skipped=$((skipped+1)); fi
+else _part_missing bridge "glTF validator: node or gltf-validator under NODE_PATH=$NODE_PATH missing (npm install --prefix DIR gltf-validator)"; fi
 [ $((have_o3d + have_meshio + have_val)) = 0 ] && skip "no independent reader (Open3D, meshio, gltf-validator) is installed"
 
 # The checker: one python process per source mesh (importing Open3D is slow).
