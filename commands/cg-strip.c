@@ -2,7 +2,6 @@
  * reordering and statistics.  The algorithms are in lib/cg_strip.c. */
 #include "cli.h"
 #include "cg_strip.h"
-#include "cg_triangulate.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -62,19 +61,13 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     return 1;
 }
 
-/* Fan-triangulate polygons into a plain triangle list. */
 /* The mesh's triangles, polygons cut by the library's one triangulation
- * (cg_triangulate.h), as every command cuts them. */
+ * (cg_mesh_triangle_list), as every command cuts them. */
 static uint32_t *triangles_of(const cg_mesh *m, size_t *ntri) {
-    uint64_t n = cg_triangulated_count(m->offsets, m->nf);
-    uint32_t *t = n <= SIZE_MAX / 12 - 1 ? malloc((3 * (size_t)n + 1) * sizeof *t) : NULL;
-    if (!t) return NULL;
+    uint32_t *t, n;
     cg_error err = {0};
-    if (cg_triangulate_faces(m->pos, m->corners, m->offsets, m->nf, t, NULL, NULL, &err) != CG_OK) {
-        free(t);
-        return NULL;
-    }
-    *ntri = (size_t)n;
+    if (cg_mesh_triangle_list(m, &t, NULL, &n, &err) != CG_OK) return NULL;
+    *ntri = n;
     return t;
 }
 

@@ -340,7 +340,7 @@ cg_result cg_bvh_build(cg_bvh *b, const float *pos, uint32_t nv, const uint32_t 
 cg_result cg_bvh_build_mesh(cg_bvh *b, const cg_mesh *m, const cg_bvh_options *opt, cg_error *err) {
     memset(b, 0, sizeof *b);
     uint32_t *tris, *face_of, nt;
-    cg_result rc = cg_mesh_fan_triangles(m, &tris, &face_of, &nt, err);
+    cg_result rc = cg_mesh_triangle_list(m, &tris, &face_of, &nt, err);
     if (rc != CG_OK) return rc;
     rc = cg_bvh_build(b, m->pos, m->nv, tris, nt, opt, err);
     free(tris);

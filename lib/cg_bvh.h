@@ -58,8 +58,8 @@ typedef struct cg_bvh_options {
 
 cg_result cg_bvh_build(cg_bvh *b, const float *pos, uint32_t nv, const uint32_t *tris,
                        uint32_t ntris, const cg_bvh_options *opt, cg_error *err);
-/* Fan-triangulates every face of m; triangle ids then number the fan
- * triangles in face order and face_of maps them to faces. */
+/* Triangulates every face of m (cg_mesh_triangle_list); triangle ids then
+ * number those triangles in face order and face_of maps them to faces. */
 cg_result cg_bvh_build_mesh(cg_bvh *b, const cg_mesh *m, const cg_bvh_options *opt, cg_error *err);
 void cg_bvh_free(cg_bvh *b);
 

@@ -23,7 +23,7 @@ static int finite3(const float *p) {
 }
 
 cg_result cg_distance_triangulate(const cg_mesh *m, uint32_t **tris, uint32_t *ntris, cg_error *err) {
-    return cg_mesh_fan_triangles(m, tris, NULL, ntris, err);
+    return cg_mesh_triangle_list(m, tris, NULL, ntris, err);
 }
 
 typedef struct job {

@@ -85,8 +85,8 @@ cg_result cg_distance_fraction_within(const cg_mesh *ref, const cg_mesh *m, doub
 cg_result cg_distance_fraction_kept(const cg_mesh *ref, const cg_mesh *m, double tol, double *fraction,
                                     cg_error *err);
 
-/* Fan-triangulate a mesh into 3 indices per triangle (malloc'ed; caller
- * frees); *ntris gets the count. */
+/* A mesh's triangles (cg_mesh_triangle_list), 3 indices each (malloc'ed;
+ * caller frees); *ntris gets the count. */
 cg_result cg_distance_triangulate(const cg_mesh *m, uint32_t **tris, uint32_t *ntris, cg_error *err);
 
 #ifdef __cplusplus

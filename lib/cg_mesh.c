@@ -1,5 +1,6 @@
 /* cg_mesh.c - lifetime, validation and exact welding of cg_mesh. */
 #include "cg_mesh.h"
+#include "cg_triangulate.h"
 #include "cg_alloc_internal.h"
 
 #include <math.h>
@@ -154,13 +155,9 @@ int cg_mesh_is_triangles(const cg_mesh *m) {
     return 1;
 }
 
-cg_result cg_mesh_fan_triangles(const cg_mesh *m, uint32_t **tris, uint32_t **face_of, uint32_t *ntris,
+cg_result cg_mesh_triangle_list(const cg_mesh *m, uint32_t **tris, uint32_t **face_of, uint32_t *ntris,
                                 cg_error *err) {
-    uint64_t nt = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        if (k >= 3) nt += k - 2;
-    }
+    uint64_t nt = cg_triangulated_count(m->offsets, m->nf);
     *tris = NULL;
     if (face_of) *face_of = NULL;
     if (nt > UINT32_MAX / 3)
@@ -172,16 +169,11 @@ cg_result cg_mesh_fan_triangles(const cg_mesh *m, uint32_t **tris, uint32_t **fa
         free(fo);
         return cg_error_set(err, CG_ERR_NOMEM, "out of memory for %llu triangles", (unsigned long long)nt);
     }
-    size_t j = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        uint32_t k = cg_mesh_face_size(m, f);
-        const uint32_t *c = cg_mesh_face(m, f);
-        for (uint32_t i = 1; i + 1 < k; i++, j++) {
-            t[3 * j] = c[0];
-            t[3 * j + 1] = c[i];
-            t[3 * j + 2] = c[i + 1];
-            if (fo) fo[j] = f;
-        }
+    cg_result r = cg_triangulate_faces(m->pos, m->corners, m->offsets, m->nf, t, fo, NULL, err);
+    if (r != CG_OK) {
+        free(t);
+        free(fo);
+        return r;
     }
     *tris = t;
     if (face_of) *face_of = fo;
@@ -293,10 +285,7 @@ uint32_t cg_weld_exact(const float *pos, uint32_t nv, uint32_t *remap) {
 
 /* ---- dropping attributes ------------------------------------------------------ */
 
-/* ids[i] = class of record i (records of w words, equal bit for bit),
- * classes numbered in order of first appearance.  Returns the class count,
- * or UINT32_MAX when out of memory. */
-static uint32_t dedupe_records(const uint32_t *rec, uint32_t n, unsigned w, uint32_t *ids) {
+uint32_t cg_dedupe_records(const uint32_t *rec, uint32_t n, unsigned w, uint32_t *ids) {
     size_t cap = 16;
     while (cap < 2 * (size_t)n) cap <<= 1;
     uint32_t *table = cg_alloc_big(cap * sizeof *table), *first = malloc((n ? n : 1) * sizeof *first);
@@ -378,7 +367,7 @@ cg_result cg_mesh_drop_attributes(cg_mesh *dst, const cg_mesh *src, unsigned dro
         q = put_bits(q, src->uv, v, 2);
         put_bits(q, src->col, v, 4);
     }
-    if ((nfull = dedupe_records(rec, nv, wf, full)) == UINT32_MAX) goto oom;
+    if ((nfull = cg_dedupe_records(rec, nv, wf, full)) == UINT32_MAX) goto oom;
     for (uint32_t v = 0; v < nv; v++) {
         uint32_t *q = put_bits(rec + (size_t)v * wk, src->pos, v, 3);
         q = put_bits(q, kn, v, 3);
@@ -387,7 +376,7 @@ cg_result cg_mesh_drop_attributes(cg_mesh *dst, const cg_mesh *src, unsigned dro
         q[0] = seen[full[v]]++;
         q[1] = used[v] ? 0 : v + 1;
     }
-    if ((nk = dedupe_records(rec, nv, wk, ids)) == UINT32_MAX) goto oom;
+    if ((nk = cg_dedupe_records(rec, nv, wk, ids)) == UINT32_MAX) goto oom;
     if (nk < nv) {
         /* classes are numbered in order of first appearance: compact in place */
         for (uint32_t v = 0, next = 0; v < nv; v++)

@@ -103,10 +103,12 @@ static inline const uint32_t *cg_mesh_face(const cg_mesh *m, uint32_t f) {
     return m->corners + (m->offsets ? m->offsets[f] : 3u * f);
 }
 int cg_mesh_is_triangles(const cg_mesh *m);
-/* Fan-triangulate every face (c0, ci, ci+1) into a new array of 3*ntris
- * vertex indices; face_of (may be NULL) receives each triangle's source
- * face.  Faces with fewer than 3 corners give none.  Caller frees both. */
-cg_result cg_mesh_fan_triangles(const cg_mesh *m, uint32_t **tris, uint32_t **face_of, uint32_t *ntris,
+/* Every face as triangles, by the one polygon triangulation of
+ * cg_triangulate.h (triangles copied, polygons ear-clipped), into a new
+ * array of 3*ntris vertex indices; face_of (may be NULL) receives each
+ * triangle's source face.  Faces with fewer than 3 corners give none.
+ * Caller frees both. */
+cg_result cg_mesh_triangle_list(const cg_mesh *m, uint32_t **tris, uint32_t **face_of, uint32_t *ntris,
                                 cg_error *err);
 /* Drop offsets if every face is a triangle (keeps the representation canonical). */
 void cg_mesh_compact_offsets(cg_mesh *m);
@@ -124,6 +126,10 @@ uint32_t cg_names_intern(char ***names, uint32_t *n, const char *name, size_t le
  * remap[remap[v]] == remap[v].  Returns the number of distinct positions.
  * O(n) expected, hashing. */
 uint32_t cg_weld_exact(const float *pos, uint32_t nv, uint32_t *remap);
+/* ids[i] = class of record i of n records of w 32-bit words (records equal
+ * bit for bit share a class), classes numbered in order of first
+ * appearance.  Returns the class count, or UINT32_MAX when out of memory. */
+uint32_t cg_dedupe_records(const uint32_t *rec, uint32_t n, unsigned w, uint32_t *ids);
 
 /* A deep copy of src without the attributes in drop (CG_ATTR_* flags), with
  * the vertices that only those attributes had split joined again: vertices

@@ -1268,7 +1268,7 @@ static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_optio
     char *json = NULL;
     size_t njson = 0;
     uint8_t *bin = NULL;
-    cg_result r = cg_mesh_fan_triangles(m, &tris, NULL, &nt, err);
+    cg_result r = cg_mesh_triangle_list(m, &tris, NULL, &nt, err);
     if (r != CG_OK) return r;
     if (!nt && !m->nv) { /* an empty mesh: a scene without nodes, which the reader takes back as empty */
         free(tris);

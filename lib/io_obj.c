@@ -1112,45 +1112,6 @@ static void out_line(obj_out *o, const char *key, const char *s) {
     out_str(o, "\n", 1);
 }
 
-/* ids[i] = class of record i (records of w words equal bit for bit), classes
- * numbered in order of first appearance.  Returns the class count or
- * UINT32_MAX when out of memory. */
-static uint32_t dedupe(const uint32_t *rec, uint32_t n, unsigned w, uint32_t *ids) {
-    size_t cap = 16;
-    while (cap < 2 * (size_t)n) cap <<= 1;
-    uint32_t *table = malloc(cap * sizeof *table), *first = malloc((n ? n : 1) * sizeof *first);
-    if (!table || !first) {
-        free(table);
-        free(first);
-        return UINT32_MAX;
-    }
-    memset(table, 0xff, cap * sizeof *table);
-    uint32_t k = 0;
-    for (uint32_t i = 0; i < n; i++) {
-        const uint32_t *r = rec + (size_t)i * w;
-        uint64_t h = 0x84222325cbf29ce4ull;
-        for (unsigned j = 0; j < w; j++) h = (h ^ r[j]) * 0x100000001b3ull, h ^= h >> 29;
-        size_t s = (size_t)h & (cap - 1);
-        for (;;) {
-            uint32_t u = table[s];
-            if (u == NONE) {
-                table[s] = k;
-                first[k] = i;
-                ids[i] = k++;
-                break;
-            }
-            if (!memcmp(rec + (size_t)first[u] * w, r, w * sizeof *r)) {
-                ids[i] = u;
-                break;
-            }
-            s = (s + 1) & (cap - 1);
-        }
-    }
-    free(table);
-    free(first);
-    return k;
-}
-
 /* 1 when every library named by mtllib (space separated, or the whole
  * text as one name) is a file relative to the directory of out (NULL or
  * "-": the current directory). */
@@ -1245,7 +1206,7 @@ static cg_result write_obj(const cg_mesh *m, FILE *f, const cg_write_options *op
             if (uv) memcpy(r, uv + 2 * (size_t)v, 8), r += 2;
             if (nrm) memcpy(r, nrm + 3 * (size_t)v, 12);
         }
-        uint32_t nfull = dedupe(rec, nv, wf, full);
+        uint32_t nfull = cg_dedupe_records(rec, nv, wf, full);
         if (nfull == UINT32_MAX) goto oom;
         uint32_t *seen = calloc(nfull ? nfull : 1, sizeof *seen);
         if (!seen) goto oom;
@@ -1257,7 +1218,7 @@ static cg_result write_obj(const cg_mesh *m, FILE *f, const cg_write_options *op
             r[wp - 1] = used[v] ? 0 : v + 1;       /* unreferenced: alone */
         }
         free(seen);
-        uint32_t npos = dedupe(rec, nv, wp, vid);
+        uint32_t npos = cg_dedupe_records(rec, nv, wp, vid);
         if (npos == UINT32_MAX) goto oom;
         for (uint32_t v = 0, next = 0; v < nv; v++)
             if (vid[v] == next) {
@@ -1269,7 +1230,7 @@ static cg_result write_obj(const cg_mesh *m, FILE *f, const cg_write_options *op
                 out_str(o, "\n", 1);
             }
         if (uv) {
-            if ((nvt = dedupe((const uint32_t *)uv, nv, 2, tid)) == UINT32_MAX) goto oom;
+            if ((nvt = cg_dedupe_records((const uint32_t *)uv, nv, 2, tid)) == UINT32_MAX) goto oom;
             for (uint32_t v = 0, next = 0; v < nv; v++)
                 if (tid[v] == next) {
                     next++;
@@ -1280,7 +1241,7 @@ static cg_result write_obj(const cg_mesh *m, FILE *f, const cg_write_options *op
                 }
         }
         if (nrm) {
-            if ((nvn = dedupe((const uint32_t *)nrm, nv, 3, nid)) == UINT32_MAX) goto oom;
+            if ((nvn = cg_dedupe_records((const uint32_t *)nrm, nv, 3, nid)) == UINT32_MAX) goto oom;
             for (uint32_t v = 0, next = 0; v < nv; v++)
                 if (nid[v] == next) {
                     next++;
