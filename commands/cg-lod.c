@@ -5,6 +5,7 @@
 #include "cg_distance.h"
 #include "cg_report.h"
 #include "cg_simplify.h"
+#include "cg_simplify_within.h"
 
 #include <errno.h>
 #include <math.h>
@@ -158,8 +159,7 @@ int main(int argc, char **argv) {
     for (uint32_t f = 0; f < orig.nf; f++) tri += cg_mesh_face_size(&orig, f) >= 3 ? cg_mesh_face_size(&orig, f) - 2 : 0;
     for (int i = 0; i < a.n && status == CG_EXIT_OK; i++) {
         cg_simplify_options o = {0};
-        if (a.errors) o.max_error = a.v[i];
-        else o.target_faces = (uint32_t)fmax(1, floor(a.v[i] * tri + 0.5));
+        if (!a.errors) o.target_faces = (uint32_t)fmax(1, floor(a.v[i] * tri + 0.5));
         if (a.lock) o.flags |= CG_SIMPLIFY_LOCK_BOUNDARY;
         if (!a.errors && a.v[i] < a.sloppy_below) o.flags |= CG_SIMPLIFY_SLOPPY;
         cg_mesh from_orig, from_prev;
@@ -170,13 +170,18 @@ int main(int argc, char **argv) {
         char what[64];
         snprintf(what, sizeof what, "level %d of %d", i + 1, a.n);
         cli_progress(&c, what, (double)i / a.n);
-        if (cg_simplify(&orig, &from_orig, &o, &s1, &err) != CG_OK) {
+        /* an error step is a bound on the measured distance to the original
+         * (cg_simplify_within), so each level is made from the original */
+        cg_simplify_within_stats ws;
+        cg_result sr = a.errors ? cg_simplify_within(&orig, &from_orig, &o, a.v[i], &s1, &ws, &err)
+                                : cg_simplify(&orig, &from_orig, &o, &s1, &err);
+        if (sr != CG_OK) {
             cli_error(&c, "%s: level %d: %s", c.inputs[0], i, err.msg);
             status = CG_EXIT_INPUT;
             break;
         }
-        double e1 = (a.errors || a.v[i] < 1) ? distance_to(&orig, &from_orig, &a) : 0, e2 = INFINITY;
-        if (i > 0 && prev.nf > 0 && (a.errors || a.v[i] < 1)) {
+        double e1 = a.errors ? ws.distance : a.v[i] < 1 ? distance_to(&orig, &from_orig, &a) : 0, e2 = INFINITY;
+        if (i > 0 && prev.nf > 0 && !a.errors && a.v[i] < 1) {
             if (cg_simplify(&prev, &from_prev, &o, &s2, &err) == CG_OK) e2 = distance_to(&orig, &from_prev, &a);
         }
         int use_prev = e2 < e1;

@@ -26,23 +26,26 @@ if have_data scans/cgal_bunny00_closed.off; then
   expect_exit 0 "$BIN/cg-simplify" --sloppy --ratio 0.05 "$BUN" -o "$T/s.ply" -q
   "$BIN/cg-info" --json "$T/s.ply" > "$T/info.json"
   check "sloppy under target" test "$(json "$T/info.json" "0 < j['faces'] <= 3771")" = True
-  expect_exit 0 "$BIN/cg-simplify" --error 0.002 "$BUN" -o "$T/e.ply" --json
-  check "error limit respected" python3 -c "import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j['error'] <= 0.002 and j['faces'] < 75408 else 1)" "$T/out"
-  # ... as measured by cg-distance, not by the simplifier's own figure.  E
-  # bounds the RMS distance to the quadric planes (man cg-simplify), not the
-  # Hausdorff distance, which the page says is "typically a few times
-  # larger": the measured RMS distance to the input is within E, the
-  # measured two-sided Hausdorff distance within 4 E (3.3 E and 2.3 E here
-  # today: a Hausdorff-bounded --error would need the simplifier to check
-  # real distances)
+  # --error E bounds the Hausdorff distance to the input: measured here by
+  # cg-distance with 5x the samples and another seed, against E itself
+  # (2% for what denser sampling finds between the simplifier's samples)
   for e in 0.002 0.01; do
-    expect_exit 0 "$BIN/cg-simplify" --error $e "$BUN" -o "$T/e$e.ply" -q
-    "$BIN/cg-distance" --json --samples 100000 "$BUN" "$T/e$e.ply" > "$T/d.json"
-    check "--error $e: measured RMS $(json "$T/d.json" "j['rms_rel']") <= $e" \
-      test "$(json "$T/d.json" "j['rms_rel'] <= $e")" = True
-    check "--error $e: measured Hausdorff $(json "$T/d.json" "j['hausdorff_rel']") <= 4 x $e" \
-      test "$(json "$T/d.json" "j['hausdorff_rel'] <= 4 * $e")" = True
+    expect_exit 0 "$BIN/cg-simplify" --error $e "$BUN" -o "$T/e$e.ply" --json
+    cp "$T/out" "$T/e$e.json"
+    check "--error $e: simplified ($(json "$T/e$e.json" "j['faces']") of 75408 faces)" \
+      test "$(json "$T/e$e.json" "0 < j['faces'] < 75408 // 4")" = True
+    "$BIN/cg-distance" --json --samples 1000000 --seed 7 "$BUN" "$T/e$e.ply" > "$T/d.json"
+    check "--error $e: measured Hausdorff $(json "$T/d.json" "j['hausdorff_rel']") <= $e" \
+      test "$(json "$T/d.json" "j['hausdorff_rel'] <= 1.02 * $e")" = True
+    check "--error $e: the reported distance is cg-distance's" \
+      test "$(json "$T/e$e.json" "abs(j['hausdorff'] - $(json "$T/d.json" "j['hausdorff_rel']")) <= 0.05 * $e")" = True
   done
+  # the quadric limit: looser (the page says 2 to 4 times below the Hausdorff distance)
+  expect_exit 0 "$BIN/cg-simplify" --quadric-error 0.002 "$BUN" -o "$T/q.ply" --json
+  check "--quadric-error respected" test "$(json "$T/out" "j['error'] <= 0.002 and j['hausdorff'] is None")" = True
+  "$BIN/cg-distance" --json --samples 1000000 --seed 7 "$BUN" "$T/q.ply" > "$T/d.json"
+  check "--quadric-error 0.002: Hausdorff $(json "$T/d.json" "j['hausdorff_rel']") within 4 x" \
+    test "$(json "$T/d.json" "j['hausdorff_rel'] <= 4 * 0.002")" = True
   # the LoD chain
   expect_exit 0 "$BIN/cg-lod" "$BUN" --levels 1,0.25,0.05 -o "$T/lod" --samples 20000
   check "manifest" test "$(json "$T/lod/manifest.json" "len(j['levels'])")" = 3
@@ -51,6 +54,11 @@ if have_data scans/cgal_bunny00_closed.off; then
   check "errors grow" test "$(json "$T/lod/manifest.json" "j['levels'][1]['error'] < j['levels'][2]['error'] < 0.02")" = True
   expect_exit 0 "$BIN/cg-lod" "$BUN" --error-steps 0.001,0.004 -o "$T/lode" --samples 20000
   check "error-steps manifest" test "$(json "$T/lode/manifest.json" "j['levels'][1]['faces'] < j['levels'][0]['faces']")" = True
+  for k in 0 1; do
+    "$BIN/cg-distance" --json --samples 500000 --seed 3 "$BUN" "$T/lode/lod$k.ply" > "$T/d.json"
+    check "error step $k: measured $(json "$T/d.json" "j['hausdorff_rel']") within its bound" \
+      test "$(json "$T/d.json" "j['hausdorff_rel'] <= 1.02 * [0.001, 0.004][$k]")" = True
+  done
 fi
 # --preview renders the chain side by side through cg-render; no temporary left
 expect_exit 0 "$BIN/cg-lod" "$LOCAL/bunny_lowres.obj" --levels 1,0.3,0.1 --preview -o "$T/lodp" --samples 5000

@@ -7,6 +7,7 @@
 #include "cg_io.h"
 #include "cg_report.h"
 #include "cg_simplify.h"
+#include "cg_simplify_within.h"
 
 /* Torus (R=1, r=0.4) on an n x k grid.  With uvs the grid is (n+1) x (k+1)
  * vertices: the wrap-around column and row are split vertices, so the mesh
@@ -390,6 +391,51 @@ static void test_nonmanifold(void) {
     cg_mesh_free(&m);
 }
 
+/* cg_simplify_within keeps the measured Hausdorff distance within the
+ * bound: checked with an independent, denser sampling (another seed). */
+static void test_within(void) {
+    NEED_DATA(path, "scans/stanford_bunny_bun_zipper.ply");
+    cg_mesh m, out;
+    REQUIRE_READ(path, &m);
+    cg_error err = {0};
+    const double bounds[] = {0.003, 0.01};
+    uint32_t prev = UINT32_MAX;
+    for (int k = 0; k < 2; k++) {
+        cg_simplify_stats st;
+        cg_simplify_within_stats ws;
+        cg_mesh_init(&out);
+        REQUIRE(cg_simplify_within(&m, &out, NULL, bounds[k], &st, &ws, &err) == CG_OK);
+        CHECK(out.nf < m.nf / 4);
+        CHECK(out.nf < prev); /* a looser bound keeps fewer faces */
+        prev = out.nf;
+        CHECK(ws.distance <= bounds[k]);
+        CHECK(ws.tries >= 1 && ws.tries <= CG_SIMPLIFY_WITHIN_TRIES);
+        cg_distance_options dop = {.samples = 600000, .seed = 12345};
+        cg_distance_result r;
+        REQUIRE(cg_distance_meshes(&m, &out, &dop, &r, &err) == CG_OK);
+        CHECK(r.hausdorff / r.diagonal <= 1.02 * bounds[k]);
+        cg_mesh_free(&out);
+    }
+    /* a bound nothing meets but the input itself: the input, distance 0 */
+    cg_simplify_within_stats ws;
+    cg_mesh_init(&out);
+    REQUIRE(cg_simplify_within(&m, &out, NULL, 1e-9, NULL, &ws, &err) == CG_OK);
+    CHECK_EQ(out.nf, m.nf);
+    CHECK(ws.distance == 0);
+    cg_mesh_free(&out);
+    /* with a face target, the target wins when it is the tighter limit */
+    cg_simplify_options o = {.target_faces = 20000};
+    cg_simplify_stats st;
+    cg_mesh_init(&out);
+    REQUIRE(cg_simplify_within(&m, &out, &o, 0.05, &st, &ws, &err) == CG_OK);
+    CHECK(out.nf >= 19900 && out.nf <= 20200); /* the target, within cg_simplify's 1% */
+    CHECK(ws.distance <= 0.05);
+    cg_mesh_free(&out);
+    CHECK(cg_simplify_within(&m, &out, NULL, 0, NULL, NULL, &err) == CG_ERR_INVALID);
+    CHECK(cg_simplify_within(&m, &out, NULL, NAN, NULL, NULL, &err) == CG_ERR_INVALID);
+    cg_mesh_free(&m);
+}
+
 static void test_bad_options(void) {
     cg_mesh m, out;
     torus(&m, 8, 6, 0);
@@ -447,6 +493,7 @@ int main(void) {
     RUN(test_sloppy);
     RUN(test_threads);
     RUN(test_nonmanifold);
+    RUN(test_within);
     RUN(test_bad_options);
     RUN(test_crowded_weld);
     RUN(test_corpus);
