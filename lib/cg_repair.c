@@ -304,6 +304,14 @@ static cg_result weld_exact_attrs(work *w, uint32_t *welded, cg_error *err) {
  * boundary vertices move: closed regions are never touched, so fine detail
  * survives; a crack's two sides are both boundary.  Grid hash with cell =
  * tol, union-find, the representative is the class' smallest wid. */
+/* floor(c) as a grid index; far-off cells (a coordinate 1e30 tolerances
+ * away) share the clamped index: the distance test sorts them out, and the
+ * cast never overflows. */
+static int64_t cell_index(double c) {
+    c = floor(c);
+    return c < -4e18 ? (int64_t)-4e18 : c > 4e18 ? (int64_t)4e18 : (int64_t)c;
+}
+
 static cg_result weld_tolerance(work *w, double tol, uint32_t *moved, cg_error *err) {
     cg_mesh *m = w->m;
     *moved = 0;
@@ -338,7 +346,7 @@ static cg_result weld_tolerance(work *w, double tol, uint32_t *moved, cg_error *
         return nomem(err, "weld grid");
     }
     for (uint32_t i = 0; i < cap; i++) chead[i] = NONE;
-#define CELL(x) ((int64_t)floor((x) / tol))
+#define CELL(x) cell_index((x) / tol)
 #define CKEY(i, j, k) (((uint64_t)((i) & 0x1fffff) << 42) | ((uint64_t)((j) & 0x1fffff) << 21) | (uint64_t)((k) & 0x1fffff))
     for (uint32_t i = 0; i < nc; i++) {
         const float *p = m->pos + 3 * (size_t)cand[i];
