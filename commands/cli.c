@@ -289,8 +289,12 @@ static void cli_check_output_early(const cli *c) { cli_check_output(c, c->output
 cg_result cli_out_begin(const cli *c, const char *path, cg_out *o, cg_error *err) {
     const char *in = input_named(c, path);
     if (in) return cg_error_set(err, CG_ERR_IO, "%s: refusing to overwrite the input %s (use --force)", path, in);
+    /* registered first, so no signal falls between creating the file and
+     * knowing its name (the name is complete before the file exists) */
+    memset(o, 0, sizeof *o);
+    track(o, 1);
     cg_result r = cg_out_open(o, path, err);
-    if (r == CG_OK) track(o, 1);
+    if (r != CG_OK) track(o, 0);
     return r;
 }
 
