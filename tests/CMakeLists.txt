@@ -21,7 +21,7 @@ foreach(src ${CG_UNIT_TESTS})
   set_tests_properties(unit.${name} PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 600)
 endforeach()
 
-# A placeholder that is skipped (or fails under CG_REQUIRE_BRIDGES=1) in
+# A stand-in test that is skipped (or fails under CG_REQUIRE_BRIDGES=1) in
 # place of tests that could not be built here.
 macro(cg_missing_test name why)
   add_test(NAME ${name} COMMAND sh -c "echo '${why}'; case \"\${CG_REQUIRE_BRIDGES:-0}\" in 0|'') exit 77;; *) echo 'CG_REQUIRE_BRIDGES=1: a missing bridge is an error'; exit 1;; esac")

@@ -2,7 +2,7 @@
 #
 # Skips are not passes: `skip WHY` prints and exits 77 (ctest's
 # SKIP_RETURN_CODE, shown as skipped); `need_data [REL...]` skips when the
-# corpus (or one of the named files in it) is absent, `need_bin cg-xxx...`
+# corpus (or one of the named files in it) is absent, `need_bin CMD...`
 # when a command was not built, `need_bridge NAME TEST-COMMAND...` when a
 # bridge-backed feature is missing.  Under CG_REQUIRE_DATA=1 /
 # CG_REQUIRE_BRIDGES=1 (set by CI through scripts/test.sh) a missing corpus
@@ -61,7 +61,7 @@ need_data() { # need_data [REL...]: the corpus, and each named file in it
   local f
   for f in "$@"; do [ -e "$DATA/$f" ] || _missing data "corpus file $DATA/$f absent"; done
 }
-need_bin() { # need_bin cg-xxx...: built commands (a missing one is a broken build: skip only outside CI)
+need_bin() { # need_bin CMD...: built commands (a missing one is a broken build: skip only outside CI)
   local c
   for c in "$@"; do [ -x "$BIN/$c" ] || _missing bridge "$BIN/$c not built"; done
 }

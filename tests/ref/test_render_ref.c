@@ -18,37 +18,9 @@
 #include "cg_raster.h"
 #include "test.h"
 
+#include "test_sphere.h"
 #include <stdint.h>
 
-static void make_sphere(cg_mesh *m, int nu, int nv, float r) { /* as test_raster.c's */
-    uint32_t nvert = (uint32_t)(nu * (nv - 1) + 2), nf = (uint32_t)(2 * nu * (nv - 2) + 2 * nu);
-    cg_error err = {0};
-    cg_mesh_init(m);
-    if (cg_mesh_alloc(m, nvert, 0, nf, 3 * nf, 0, &err) != CG_OK) return;
-    uint32_t k = 1;
-    m->pos[0] = 0, m->pos[1] = r, m->pos[2] = 0;
-    for (int j = 1; j < nv; j++) {
-        double th = M_PI * j / nv;
-        for (int i = 0; i < nu; i++, k++) {
-            double ph = 2 * M_PI * i / nu;
-            m->pos[3 * k] = (float)(r * sin(th) * cos(ph));
-            m->pos[3 * k + 1] = (float)(r * cos(th));
-            m->pos[3 * k + 2] = (float)(-r * sin(th) * sin(ph));
-        }
-    }
-    m->pos[3 * k] = 0, m->pos[3 * k + 1] = -r, m->pos[3 * k + 2] = 0;
-    uint32_t south = k, *c = m->corners;
-#define RING(j, i) (1 + (uint32_t)((j) - 1) * nu + (uint32_t)(((i) % nu + nu) % nu))
-    for (int i = 0; i < nu; i++) *c++ = 0, *c++ = RING(1, i), *c++ = RING(1, i + 1);
-    for (int j = 1; j < nv - 1; j++)
-        for (int i = 0; i < nu; i++) {
-            uint32_t a = RING(j, i), b = RING(j + 1, i), d = RING(j + 1, i + 1), e = RING(j, i + 1);
-            *c++ = a, *c++ = b, *c++ = d;
-            *c++ = a, *c++ = d, *c++ = e;
-        }
-    for (int i = 0; i < nu; i++) *c++ = south, *c++ = RING(nv - 1, i + 1), *c++ = RING(nv - 1, i);
-#undef RING
-}
 
 /* llvmpipe: coverage (1 = drawn) and view-space depth (INFINITY off the
  * mesh), top row first like cg's images.  0 on failure. */
