@@ -32,12 +32,25 @@ find_package(Threads REQUIRED)
 find_package(PNG)
 
 # ---- the C core --------------------------------------------------------------
-file(GLOB CG_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.c)
-file(GLOB CG_LIB_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.h)
+# lib/ is one folder per subsystem (doc/architecture.md has the map); the
+# headers have unique cg_ names, are included by name alone and install flat
+# under include/cg/.
+set(CG_LIB_DIRS core io topo surface render batch)
+set(CG_LIB_SOURCES)
+set(CG_LIB_HEADERS)
+set(CG_LIB_INCLUDES)
+set(CG_LIB_INCLUDE_DIRS) # plain paths, for targets that compile lib/ again (tests/fuzz)
+foreach(d ${CG_LIB_DIRS})
+  file(GLOB s CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/${d}/*.c)
+  file(GLOB h CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/${d}/*.h)
+  list(APPEND CG_LIB_SOURCES ${s})
+  list(APPEND CG_LIB_HEADERS ${h})
+  list(APPEND CG_LIB_INCLUDES $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib/${d}>)
+  list(APPEND CG_LIB_INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/lib/${d})
+endforeach()
 list(FILTER CG_LIB_HEADERS EXCLUDE REGEX "_internal\\.h$")
 add_library(cg ${CG_LIB_SOURCES})
-target_include_directories(cg PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/lib>
-                                     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cg>)
+target_include_directories(cg PUBLIC ${CG_LIB_INCLUDES} $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cg>)
 target_link_libraries(cg PUBLIC m Threads::Threads)
 if(PNG_FOUND)
   target_link_libraries(cg PUBLIC PNG::PNG)

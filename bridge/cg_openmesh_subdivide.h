@@ -1,5 +1,5 @@
 /* cg_openmesh_subdivide.h - OpenMesh's uniform subdividers behind a C
- * interface: the oracle for lib/cg_subdiv.c and a peer for tests/bench.
+ * interface: the oracle for lib/surface/cg_subdiv.c and a peer for tests/bench.
  *
  * The mesh is welded by exact position (cg_weld_exact, as cg_he does) and
  * built as an OpenMesh mesh with double-precision points; faces OpenMesh

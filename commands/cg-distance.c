@@ -1,6 +1,6 @@
 /* cg-distance - sampled Hausdorff, mean and RMS distance between two meshes,
  * absolute and relative to the first mesh's bounding-box diagonal.  The
- * sampling and the tree queries are in lib/cg_distance.c. */
+ * sampling and the tree queries are in lib/surface/cg_distance.c. */
 #include "cli.h"
 #include "cg_distance.h"
 

@@ -1,5 +1,5 @@
 /* cg-info - counts, bounding box, area, volume, components, genus and
- * manifold/closed/oriented status of a mesh.  Report logic is in lib/cg_report.c. */
+ * manifold/closed/oriented status of a mesh.  Report logic is in lib/topo/cg_report.c. */
 #include "cli.h"
 #include "cg_report.h"
 

@@ -1,4 +1,4 @@
-/* cg-render - preview meshes as PNG with the shared rasterizer (lib/cg_raster.h).
+/* cg-render - preview meshes as PNG with the shared rasterizer (lib/render/cg_raster.h).
  * Frames each mesh by its bounding sphere; --grid lays several meshes or
  * views out as a labelled contact sheet; --defects draws boundary and
  * non-manifold edges and non-manifold vertices over the shaded surface. */

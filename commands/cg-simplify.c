@@ -1,5 +1,5 @@
 /* cg-simplify - reduce a triangle mesh by quadric edge collapse (or grid
- * clustering with --sloppy).  The algorithm is lib/cg_simplify.c. */
+ * clustering with --sloppy).  The algorithm is lib/surface/cg_simplify.c. */
 #include "cli.h"
 #include "cg_simplify.h"
 #include "cg_simplify_within.h"

@@ -1,5 +1,5 @@
 /* cg-strip - triangle strips and fans for index buffers, vertex cache
- * reordering and statistics.  The algorithms are in lib/cg_strip.c. */
+ * reordering and statistics.  The algorithms are in lib/surface/cg_strip.c. */
 #include "cli.h"
 #include "cg_strip.h"
 

@@ -1,5 +1,5 @@
 /* cg-subdivide - uniform subdivision (Loop, Catmull-Clark, sqrt3, butterfly,
- * midpoint).  The schemes are in lib/cg_subdiv.c. */
+ * midpoint).  The schemes are in lib/surface/cg_subdiv.c. */
 #include "cli.h"
 #include "cg_subdiv.h"
 

@@ -1,4 +1,4 @@
-/* test_subdiv_oracle.c - lib/cg_subdiv.c against OpenMesh's LoopT, Sqrt3T
+/* test_subdiv_oracle.c - lib/surface/cg_subdiv.c against OpenMesh's LoopT, Sqrt3T
  * and CatmullClarkT (bridge/cg_openmesh_subdivide.h) on corpus meshes.
  *
  * Per mesh and scheme: the same vertex and face counts; every vertex of

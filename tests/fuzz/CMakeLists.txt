@@ -12,9 +12,8 @@ endif()
 
 set(CG_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
                   -fno-omit-frame-pointer -g)
-file(GLOB CG_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/lib/*.c)
-add_library(cg_fuzzlib STATIC ${CG_FUZZ_LIB_SOURCES})
-target_include_directories(cg_fuzzlib PUBLIC ${PROJECT_SOURCE_DIR}/lib)
+add_library(cg_fuzzlib STATIC ${CG_LIB_SOURCES})
+target_include_directories(cg_fuzzlib PUBLIC ${CG_LIB_INCLUDE_DIRS})
 target_compile_options(cg_fuzzlib PRIVATE ${CG_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_libraries(cg_fuzzlib PUBLIC m Threads::Threads)
 

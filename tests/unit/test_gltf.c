@@ -1,4 +1,4 @@
-/* test_gltf.c - the glTF reader (lib/io_gltf.c) and the JSON parser (lib/cg_json.c).
+/* test_gltf.c - the glTF reader (lib/io/io_gltf.c) and the JSON parser (lib/io/cg_json.c).
  *
  * Corpus files are checked against MANIFEST.metrics.json (vertices, faces,
  * bounding box of the flattened scene).  A synthetic GLB built here checks

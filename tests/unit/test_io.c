@@ -1,4 +1,4 @@
-/* test_io.c - the driver table, probing, and safe file writing (lib/cg_io.c). */
+/* test_io.c - the driver table, probing, and safe file writing (lib/io/cg_io.c). */
 #include "cg_io.h"
 #include "test.h"
 

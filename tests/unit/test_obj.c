@@ -1,4 +1,4 @@
-/* test_obj.c - the OBJ driver (lib/io_obj.c): corpus counts, statements,
+/* test_obj.c - the OBJ driver (lib/io/io_obj.c): corpus counts, statements,
  * seams, groups/materials, round trips, bad input, truncation, threads. */
 #include "io_internal.h" /* cg_text_parse_f32 */
 #include "io_obj_internal.h"

@@ -1,4 +1,4 @@
-/* test_off.c - the OFF driver (lib/io_off.c): corpus counts, variants,
+/* test_off.c - the OFF driver (lib/io/io_off.c): corpus counts, variants,
  * round trips, bad input, huge header counts, truncation. */
 #include "test_mesh.h"
 

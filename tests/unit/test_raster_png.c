@@ -1,4 +1,4 @@
-/* test_raster_png.c - the PNG writer (lib/cg_png.h): what it writes reads
+/* test_raster_png.c - the PNG writer (lib/render/cg_png.h): what it writes reads
  * back bit for bit through libpng, for every channel count, for the
  * two-thread run-length encoder (level 1, big images) and for zlib. */
 #include "cg_png.h"

@@ -1,4 +1,4 @@
-/* test_raster_sheet.c - contact-sheet layout (lib/cg_render_sheet.h). */
+/* test_raster_sheet.c - contact-sheet layout (lib/render/cg_render_sheet.h). */
 #include "cg_render_sheet.h"
 #include "test.h"
 

@@ -166,7 +166,7 @@ cg_result cg_read_stl_opts(const uint8_t *buf, size_t n, const char *src, const 
 cg_result cg_read_off_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
                            cg_mesh *out, cg_error *err);
 /* glTF 2.0 (.gltf with external or data: buffers, .glb): the default
- * scene flattened into world space; see lib/io_gltf.c and cg(7). */
+ * scene flattened into world space; see lib/io/io_gltf.c and cg(7). */
 cg_result cg_read_gltf_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
                             cg_mesh *out, cg_error *err);
 /* Draco .drc through opt->draco_decode (an error without it). */
