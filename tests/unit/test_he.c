@@ -100,6 +100,19 @@ static void test_tetrahedron(void) {
     /* twin runs the other way in another face */
     CHECK_EQ(cg_he_origin(&he, cg_he_twin(h)), cg_he_target(&he, h));
     CHECK(cg_he_face(&he, cg_he_twin(h)) != 0);
+    CHECK_EQ(cg_he_edge(h), h >> 1);
+    CHECK_EQ(cg_he_edge(cg_he_twin(h)), cg_he_edge(h));
+    /* rotating around a vertex: ccw undoes cw, and three steps come back
+     * (valence 3), visiting each outgoing half-edge of the vertex once */
+    uint32_t v = cg_he_origin(&he, h), g = h, seen = 0;
+    for (int k = 0; k < 3; k++) {
+        CHECK_EQ(cg_he_origin(&he, g), v);
+        CHECK_EQ(cg_he_rotate_ccw(&he, cg_he_rotate_cw(&he, g)), g);
+        seen |= 1u << cg_he_target(&he, g);
+        g = cg_he_rotate_ccw(&he, g);
+    }
+    CHECK_EQ(g, h);
+    CHECK_EQ(seen, 0xfu & ~(1u << v));
     cg_he_issues_free(&is);
     cg_he_free(&he);
     roundtrip(&m);

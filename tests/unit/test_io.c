@@ -1,5 +1,6 @@
 /* test_io.c - the driver table, probing, and safe file writing (lib/io/cg_io.c). */
 #include "cg_io.h"
+#include "cg_out.h"
 #include "test.h"
 
 #include <math.h>
@@ -86,6 +87,63 @@ static void test_write_atomic(void) {
     unlink(path);
     rmdir(dir);
     cg_mesh_free(&m);
+}
+
+/* cg_out: the temporary file lives beside the target until commit; abort
+ * and failures leave nothing; close + commit renames several together. */
+static void test_out(void) {
+    char dir[] = "/tmp/cgoutXXXXXX";
+    REQUIRE(mkdtemp(dir));
+    char path[256], other[256];
+    snprintf(path, sizeof path, "%s/a.txt", dir);
+    snprintf(other, sizeof other, "%s/b.txt", dir);
+    cg_error err = {0};
+    cg_out o;
+    REQUIRE(cg_out_open(&o, path, &err) == CG_OK);
+    CHECK(o.tmp[0] && !strncmp(o.tmp, dir, strlen(dir)) && strstr(o.tmp, "/.a.txt."));
+    fputs("hello\n", o.f);
+    CHECK_EQ(count_dir(dir), 1);          /* the temporary only */
+    CHECK(access(path, F_OK) != 0);        /* not visible yet */
+    CHECK(cg_out_commit(&o, &err) == CG_OK);
+    CHECK_EQ(count_dir(dir), 1);
+    CHECK(access(path, F_OK) == 0);
+    /* abort keeps the old file and removes the temporary */
+    REQUIRE(cg_out_open(&o, path, &err) == CG_OK);
+    fputs("half", o.f);
+    cg_out_abort(&o);
+    CHECK_EQ(count_dir(dir), 1);
+    FILE *f = fopen(path, "r");
+    char line[16] = "";
+    CHECK(f && fgets(line, sizeof line, f) && !strcmp(line, "hello\n"));
+    if (f) fclose(f);
+    cg_out_abort(&o); /* twice is harmless */
+    /* two outputs closed, then committed together */
+    cg_out a, b;
+    REQUIRE(cg_out_open(&a, other, &err) == CG_OK && cg_out_open(&b, path, &err) == CG_OK);
+    fputs("a", a.f), fputs("b", b.f);
+    CHECK(cg_out_close(&a, &err) == CG_OK && cg_out_close(&b, &err) == CG_OK);
+    CHECK(access(other, F_OK) != 0);
+    CHECK(cg_out_commit(&a, &err) == CG_OK && cg_out_commit(&b, &err) == CG_OK);
+    CHECK(access(other, F_OK) == 0);
+    CHECK_EQ(count_dir(dir), 2);
+    /* the same file by another name */
+    char link[256];
+    snprintf(link, sizeof link, "%s/link.txt", dir);
+    CHECK(symlink(path, link) == 0);
+    CHECK(cg_same_file(link, path));
+    CHECK(!cg_same_file(other, path));
+    CHECK(!cg_same_file("-", path));
+    CHECK(!cg_same_file("/nonexistent-cg", path));
+    /* errors name the file; a missing folder creates nothing */
+    CHECK(cg_out_open(&o, "/nonexistent-cg-dir/x.ply", &err) == CG_ERR_IO);
+    CHECK(strstr(err.msg, "/nonexistent-cg-dir/x.ply") && strstr(err.msg, "No such file"));
+    CHECK(cg_out_open(&o, "", &err) == CG_ERR_INVALID);
+    unlink(link), unlink(path), unlink(other);
+    rmdir(dir);
+    /* result names */
+    CHECK(!strcmp(cg_result_name(CG_OK), "ok"));
+    CHECK(!strcmp(cg_result_name(CG_ERR_NOMEM), "out of memory"));
+    CHECK(!strcmp(cg_result_name((cg_result)99), "unknown error"));
 }
 
 static void test_read_errors(void) {
@@ -200,6 +258,7 @@ int main(void) {
     RUN(test_table);
     RUN(test_probe);
     RUN(test_write_atomic);
+    RUN(test_out);
     RUN(test_read_errors);
     RUN(test_weld);
     RUN(test_validate_copy);

@@ -149,6 +149,21 @@ static void test_ply_tristrips(void) {
         CHECK(cg_optimize_vertex_cache(t, n, m.nv, 16, o, &err) == CG_OK);
         cg_vcache_analyze(o, n, m.nv, 16, &acmr, &atvr);
         CHECK(acmr < 0.675);
+        /* the permutation form places the same triangles in the same order */
+        uint32_t *perm = malloc(n * sizeof *perm);
+        unsigned char *used = calloc(n, 1);
+        REQUIRE(perm && used);
+        CHECK(cg_optimize_vertex_cache_perm(t, n, m.nv, 16, perm, &err) == CG_OK);
+        int same_order = 1, once = 1;
+        for (size_t i = 0; i < n; i++) {
+            if (perm[i] >= n || used[perm[i]]) { once = 0; break; }
+            used[perm[i]] = 1;
+            same_order &= !memcmp(o + 3 * i, t + 3 * (size_t)perm[i], 3 * sizeof *o);
+        }
+        CHECK(once);
+        CHECK(same_order);
+        free(perm);
+        free(used);
         free(o);
     }
     for (int ascii = 0; ascii < 2; ascii++) {
