@@ -5,6 +5,7 @@
 #include "cg_verdict.h"
 #include "cg_batch.h"
 #include "cg_repair.h"
+#include "cg_repair_json.h"
 #include "cg_report.h"
 
 #include <errno.h>
@@ -133,29 +134,6 @@ static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cga
 
 /* ---- reporting ------------------------------------------------------------- */
 
-
-/* A number, or null when it is not finite (NaN/Inf inputs): JSON has no NaN. */
-static void json_num(FILE *f, const char *key, double x) {
-    if (isfinite(x)) fprintf(f, ",\"%s\":%.9g", key, x);
-    else fprintf(f, ",\"%s\":null", key);
-}
-
-static void json_report(FILE *f, const cg_report *r) {
-    fprintf(f,
-            "{\"vertices\":%u,\"faces\":%u,\"triangles\":%u,\"boundary_edges\":%llu,\"boundary_loops\":%llu,"
-            "\"nonmanifold_edges\":%llu,\"nonmanifold_vertices\":%llu,\"orientation_conflicts\":%llu,"
-            "\"degenerate_faces\":%u,\"duplicate_faces\":%u,\"unreferenced_vertices\":%u,\"components\":%u,"
-            "\"closed_components\":%u,\"closed\":%s,\"oriented\":%s,\"manifold\":%s",
-            r->vertices, r->faces, r->triangles, (unsigned long long)r->boundary_edges,
-            (unsigned long long)r->boundary_loops, (unsigned long long)r->nonmanifold_edges,
-            (unsigned long long)r->nonmanifold_vertices, (unsigned long long)r->orientation_conflicts,
-            r->degenerate_faces, r->duplicate_faces, r->unreferenced_vertices, r->components, r->closed_components,
-            r->closed ? "true" : "false", r->oriented ? "true" : "false", r->manifold ? "true" : "false");
-    json_num(f, "area", r->area);
-    json_num(f, "volume", r->volume);
-    fputc('}', f);
-}
-
 /* The verdict of cg_verdict.h; the shape (a distance query) is measured
  * only for a result that passes every other rule. */
 static const char *result_word(const cg_mesh *input, const cg_mesh *result, const cg_repair_log *lg) {
@@ -169,40 +147,14 @@ static const char *result_word(const cg_mesh *input, const cg_mesh *result, cons
     return cg_verdict_word(v);
 }
 
-/* One JSON object, one line. */
-static void json_line(FILE *f, const char *file, const char *output, const char *result, const char *error,
-                      const cg_repair_log *lg, double secs) {
-    fputs("{\"file\":", f);
-    cg_json_string(f, file);
-    fputs(",\"output\":", f);
-    if (output) cg_json_string(f, output); else fputs("null", f);
-    fprintf(f, ",\"result\":\"%s\"", result);
-    if (error) { fputs(",\"error\":", f); cg_json_string(f, error); }
-    fprintf(f, ",\"seconds\":%.4f", secs);
-    if (lg) {
-        json_num(f, "area_kept", lg->area_before > 0 && isfinite(lg->area_before) ? lg->area_after / lg->area_before
-                                 : isfinite(lg->area_before) ? 1.0 : NAN);
-        fputs(",\"before\":", f);
-        json_report(f, &lg->before);
-        fputs(",\"after\":", f);
-        json_report(f, &lg->after);
-        fputs(",\"steps\":[", f);
-        int first = 1;
-        for (int s = 0; s < CG_REPAIR_NSTEPS; s++) {
-            const cg_repair_step *st = &lg->step[s];
-            fprintf(f, "%s{\"name\":\"%s\",\"ran\":%s,\"changed\":%llu,\"seconds\":%.4f,\"detail\":", first ? "" : ",",
-                    st->name, st->ran ? "true" : "false", (unsigned long long)st->changed, st->seconds);
-            cg_json_string(f, st->detail);
-            fputc('}', f);
-            first = 0;
-        }
-        fputc(']', f);
-        fprintf(f, ",\"holes_filled\":%u,\"self_intersections_checked\":%s,\"self_intersections_before\":%llu,"
-                   "\"self_intersections_after\":%llu",
-                lg->fill.filled, lg->selfint_checked ? "true" : "false", (unsigned long long)lg->selfint_before,
-                (unsigned long long)lg->selfint_after);
-    }
-    fputs("}\n", f);
+/* A batch worker's answer: the outcome as a fixed record (what the parent's
+ * table needs), then the cg.repair/1 line the parent passes on for --json. */
+static void worker_answer(FILE *f, const char *file, const char *output, const char *result, const char *error,
+                          const cg_repair_log *lg, double secs) {
+    cg_repair_summary s;
+    cg_repair_summary_set(&s, lg, result, error);
+    fwrite(&s, sizeof s, 1, f);
+    cg_repair_log_print_json(lg, file, output, result, error, secs, f);
 }
 
 static void text_report(FILE *f, const char *name, const char *word, const cg_repair_log *lg) {
@@ -283,8 +235,9 @@ static int single(cli *c, opts *o) {
     cli_write(c, &m, &wo);
     const char *word = result_word(&input, &m, &lg);
     if (o->report) text_report(stderr, name, word, &lg);
-    if (c->json) json_line(strcmp(out, "-") ? stdout : stderr, name, strcmp(out, "-") ? out : NULL,
-                           word, NULL, &lg, lg.seconds);
+    if (c->json)
+        cg_repair_log_print_json(&lg, name, strcmp(out, "-") ? out : NULL, word, NULL, lg.seconds,
+                                 strcmp(out, "-") ? stdout : stderr);
     int ok = !strcmp(word, "ok");
     if (!ok && !c->quiet && !o->report && !c->json)
         fprintf(stderr, "%s: %s: result is %s\n", c->prog, name, word);
@@ -310,7 +263,7 @@ static double now_s(void) {
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-/* In the worker: repair one file, write it, print one JSON line on f. */
+/* In the worker: repair one file, write it, answer on f (worker_answer). */
 static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
     const batch_ctx *b = ctx;
     const char *out = b->outs[i];
@@ -318,7 +271,7 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
     cg_mesh m;
     cg_error err = {0};
     if (!b->c->force && cg_same_file(in, out)) {
-        json_line(f, in, out, "failed", "output would overwrite the input", NULL, 0);
+        worker_answer(f, in, out, "failed", "output would overwrite the input", NULL, 0);
         return CG_EXIT_OUTPUT;
     }
     /* "any mesh": NaN/Inf positions are read, then the pipeline drops their faces */
@@ -326,13 +279,13 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
     ropt.note = NULL; /* a worker reports through its JSON line only */
     ropt.allow_nonfinite = 1;
     if (cli_load(b->c, in, &ropt, &m, &err) != CG_OK) {
-        json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
+        worker_answer(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
         return CG_EXIT_INPUT;
     }
     cg_repair_log lg;
     cg_mesh input;
     if (cg_mesh_copy(&input, &m, &err) != CG_OK || cg_repair(&m, &b->o->ro, &lg, &err) != CG_OK) {
-        json_line(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
+        worker_answer(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
         return CG_EXIT_INPUT;
     }
     cg_write_options wo = {0};
@@ -341,32 +294,11 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
     if (r == CG_OK && (r = cg_write_out(&m, &o, b->c->format, &wo, &err)) != CG_OK) cli_out_abort(&o);
     else if (r == CG_OK) r = cli_out_end(&o, &err);
     if (r != CG_OK) {
-        json_line(f, in, NULL, "failed", err.msg, &lg, now_s() - t0);
+        worker_answer(f, in, NULL, "failed", err.msg, &lg, now_s() - t0);
         return CG_EXIT_OUTPUT;
     }
-    json_line(f, in, out, result_word(&input, &m, &lg), NULL, &lg, now_s() - t0);
+    worker_answer(f, in, out, result_word(&input, &m, &lg), NULL, &lg, now_s() - t0);
     return 0;
-}
-
-/* Pull a field out of our own one-line JSON (flat, known keys). */
-static int jfield(const char *js, const char *key, char *val, size_t n) {
-    char pat[64];
-    snprintf(pat, sizeof pat, "\"%s\":", key);
-    const char *p = strstr(js, pat);
-    if (!p) return 0;
-    p += strlen(pat);
-    size_t k = 0;
-    if (*p == '"') {
-        p++;
-        while (*p && *p != '"' && k + 1 < n) {
-            if (*p == '\\' && p[1]) p++;
-            val[k++] = *p++;
-        }
-    } else {
-        while (*p && *p != ',' && *p != '}' && k + 1 < n) val[k++] = *p++;
-    }
-    val[k] = 0;
-    return 1;
 }
 
 /* In the parent, as each file ends: its table row or JSON line. */
@@ -375,17 +307,24 @@ static void report_file(size_t i, const cg_batch_result *r, size_t ndone, void *
     const cli *c = b->c;
     const char *in = b->files[i];
     char res[24] = "failed", why[600] = "", fb[32] = "-", fa[32] = "-", holes[32] = "0";
-    if (r->output_len && jfield(r->output, "result", res, sizeof res)) {
-        jfield(r->output, "error", why, sizeof why);
-        const char *bp = strstr(r->output, "\"before\":"), *ap = strstr(r->output, "\"after\":");
-        if (bp) jfield(bp, "faces", fb, sizeof fb);
-        if (ap) jfield(ap, "faces", fa, sizeof fa);
-        jfield(r->output, "holes_filled", holes, sizeof holes);
-        if (c->json) fputs(r->output, stdout);
+    cg_repair_summary s;
+    /* a whole answer: the record and a JSON line to its end (a worker that
+     * died while writing it counts as crashed) */
+    int whole = cg_repair_summary_get(&s, r->output, r->output_len) && r->output_len > sizeof s + 1 &&
+                r->output[r->output_len - 1] == '\n';
+    if (whole) {
+        snprintf(res, sizeof res, "%s", s.result);
+        snprintf(why, sizeof why, "%s", s.error);
+        if (s.have_log) {
+            snprintf(fb, sizeof fb, "%u", s.faces_before);
+            snprintf(fa, sizeof fa, "%u", s.faces_after);
+            snprintf(holes, sizeof holes, "%u", s.holes_filled);
+        }
+        if (c->json) fwrite(r->output + sizeof s, 1, r->output_len - sizeof s, stdout);
     } else {
         if (!r->exited) snprintf(why, sizeof why, "crashed (signal %d)", r->signal);
         else snprintf(why, sizeof why, "worker exited with status %d", r->exit_code);
-        if (c->json) json_line(stdout, in, NULL, "failed", why, NULL, r->seconds);
+        if (c->json) cg_repair_log_print_json(NULL, in, NULL, "failed", why, r->seconds, stdout);
     }
     if (!strcmp(res, "failed")) {
         b->failed = 1;
