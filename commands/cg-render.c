@@ -11,13 +11,10 @@
 #include "cg_report.h"
 
 #include <ctype.h>
-#include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <sys/stat.h>
 #include <unistd.h>
 #ifdef __linux__
 #include <malloc.h>
@@ -435,45 +432,9 @@ static int tune_heap(void) {
 }
 #endif
 
-/* Read one mesh.  With a huge-page heap a regular file is read() into it
- * (a copy at memory speed into a few huge pages) rather than mapped (a
- * fault per 64 KiB of page cache): 1 ms less for 5 MB on this VM.
- * Otherwise, and for pipes, as every command reads. */
-static void read_mesh(const cli *c, const char *path, int huge_heap, cg_mesh *m) {
-    struct stat st;
-    int fd = huge_heap && strcmp(path, "-") ? open(path, O_RDONLY) : -1;
-    if (fd >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 && st.st_size < ((off_t)1 << 31)) {
-        size_t n = (size_t)st.st_size, got = 0;
-        uint8_t *buf = malloc(n);
-        while (buf && got < n) {
-            ssize_t r = read(fd, buf + got, n - got);
-            if (r < 0 && errno == EINTR) continue;
-            if (r <= 0) break;
-            got += (size_t)r;
-        }
-        close(fd);
-        if (buf && got == n) {
-            cg_error err = {0};
-            cg_read_options ro = cli_read_options(c);
-            cg_result rc = cg_read_memory_opts(buf, n, path, c->in_format, &ro, m, &err);
-            free(buf);
-            if (rc != CG_OK) {
-                cli_error(c, "%s", err.msg);
-                exit(CG_EXIT_INPUT);
-            }
-            return;
-        }
-        free(buf); /* short read or no memory: the ordinary path reports it */
-    } else if (fd >= 0) {
-        close(fd);
-    }
-    cli_read(c, path, m);
-}
-
 int main(int argc, char **argv) {
-    int huge_heap = 0;
 #ifdef __linux__
-    huge_heap = tune_heap();
+    (void)tune_heap();
 #endif
     cli c = {.usage = usage};
     opts o;
@@ -495,7 +456,7 @@ int main(int argc, char **argv) {
         cg_mesh m;
         cg_mesh_init(&m);
         double t0 = now_ms();
-        read_mesh(&c, c.ninputs ? c.inputs[0] : "-", huge_heap, &m);
+        cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
         ms_read = now_ms() - t0;
         cg_image img;
         memset(&img, 0, sizeof img);
@@ -536,7 +497,7 @@ int main(int argc, char **argv) {
         const char *path = c.ninputs ? c.inputs[i] : "-";
         cg_mesh m;
         cg_mesh_init(&m);
-        read_mesh(&c, path, huge_heap, &m);
+        cli_read(&c, path, &m);
         for (int v = 0; v < nviews && st == CG_EXIT_OK; v++) {
             cell *ce = &cells[i * nviews + v];
             double ms;

@@ -173,6 +173,21 @@ for y in range(h):
 sys.exit(0 if red > 50 else 1)
 PY
 
+# Draco input reads as in every command (cli_read): a .drc file and a glTF
+# with KHR_draco_mesh_compression render like any mesh (Draco bridge only)
+if [ -d "$DATA" ] && have_data formats/draco/bunny_gltf.drc formats/gltf/Box_Draco.glb &&
+   have_bridge Draco "$BIN/cg-info" "$DATA/formats/draco/bunny_gltf.drc"; then
+  for f in formats/draco/bunny_gltf.drc formats/gltf/Box_Draco.glb; do
+    rm -f "$T/draco.png"
+    expect_exit 0 "$R" --size 128x128 "$DATA/$f" -o "$T/draco.png"
+    check "$f: png 128x128" test "$(png_size "$T/draco.png" 2>/dev/null)" = "128 128"
+    cov=$(covered "$T/draco.png" 2>/dev/null || echo 0)
+    check "$f: the mesh covers the picture ($cov)" python3 -c "import sys; sys.exit(0 if float('$cov') > 0.05 else 1)"
+  done
+  # and as a cell of a contact sheet, beside a plain mesh
+  expect_exit 0 "$R" --size 96x96 "$DATA/formats/draco/bunny_gltf.drc" "$LOCAL/spot.obj" -o "$T/draco_sheet.png"
+fi
+
 # bad input: exit 3 and no output file; unwritable output: exit 4
 printf 'v 0 0 0\nf 1 2 3\n' > "$T/bad.obj"
 expect_exit 3 "$R" "$T/bad.obj" -o "$T/never.png"
