@@ -67,17 +67,17 @@ endif()
 add_library(cg_cli STATIC commands/cli.c)
 target_link_libraries(cg_cli PUBLIC cg)
 if(TARGET cg_bridge)
-  target_link_libraries(cg_cli PUBLIC cg_bridge) # cli_read_options: the Draco decoder
+  # every bridge that was built (bridge/CMakeLists.txt: cg_cgal, cg_draco):
+  # cli_read_options hands the Draco decoder to the readers, cg-check and
+  # cg-repair call CGAL; each bridge's CG_HAVE_ macro comes with it
+  target_link_libraries(cg_cli PUBLIC cg_bridge)
 endif()
 file(GLOB CG_COMMANDS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/commands/cg-*.c)
 set(CG_COMMAND_TARGETS)
 foreach(src ${CG_COMMANDS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cg_cli)
-  if(TARGET cg_bridge)
-    target_link_libraries(${name} PRIVATE cg_bridge)
-  endif()
+  target_link_libraries(${name} PRIVATE cg_cli) # and the bridges, through cg_cli
   list(APPEND CG_COMMAND_TARGETS ${name})
 endforeach()
 

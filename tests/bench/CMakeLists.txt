@@ -1,4 +1,37 @@
-# I/O benchmark against peer libraries (CG_BENCH=ON); see README.md.
+# Benchmarks against peer libraries (CG_BENCH=ON); see README.md.  The C++
+# peers (tinyobjloader, OpenSubdiv) are small static libraries of their own
+# in peers/, built only here; the OpenMesh and CGAL peers are the oracles of
+# tests/oracle (cg_openmesh, cg_oracle_cgal).
+# tinyobjloader (libtinyobjloader-dev), peer reader of bench_io.
+find_package(tinyobjloader CONFIG QUIET)
+if(tinyobjloader_FOUND AND TARGET tinyobjloader::tinyobjloader)
+  message(STATUS "cg bench: tinyobjloader found")
+  add_library(cg_peer_tinyobj STATIC peers/bench_peers.cpp)
+  target_include_directories(cg_peer_tinyobj PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/peers)
+  target_link_libraries(cg_peer_tinyobj PUBLIC cg PRIVATE tinyobjloader::tinyobjloader)
+  target_compile_definitions(cg_peer_tinyobj PUBLIC CG_HAVE_TINYOBJ=1)
+else()
+  message(STATUS "cg bench: tinyobjloader NOT found (apt-get install libtinyobjloader-dev)")
+endif()
+# OpenSubdiv (libosd-dev), speed peer of bench_subdiv.
+find_path(CG_OSD_INCLUDE_DIR opensubdiv/far/topologyRefinerFactory.h)
+find_library(CG_OSD_LIBRARY NAMES osdCPU)
+if(CG_OSD_INCLUDE_DIR AND CG_OSD_LIBRARY)
+  message(STATUS "cg bench: OpenSubdiv found")
+  add_library(cg_peer_osd STATIC peers/bench_osd.cpp)
+  target_include_directories(cg_peer_osd PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/peers PRIVATE ${CG_OSD_INCLUDE_DIR})
+  target_link_libraries(cg_peer_osd PUBLIC cg PRIVATE ${CG_OSD_LIBRARY})
+  target_compile_definitions(cg_peer_osd PUBLIC CG_HAVE_OSD=1)
+else()
+  message(STATUS "cg bench: OpenSubdiv NOT found (apt-get install libosd-dev)")
+endif()
+foreach(t cg_peer_tinyobj cg_peer_osd)
+  if(TARGET ${t})
+    set_target_properties(${t} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  endif()
+endforeach()
+
+# I/O benchmark.
 find_package(assimp CONFIG QUIET)
 add_executable(bench_io bench_io.c)
 target_link_libraries(bench_io PRIVATE cg)
@@ -9,11 +42,8 @@ if(TARGET assimp::assimp)
 else()
   message(STATUS "cg bench: assimp NOT found (apt-get install libassimp-dev)")
 endif()
-if(TARGET cg_bridge)
-  # tinyobjloader and other C++ peers live in bridge/bench_peers.cpp
-  target_link_libraries(bench_io PRIVATE cg_bridge)
-else()
-  message(STATUS "cg bench: no cg_bridge (CG_BRIDGES=OFF): C++ peers skipped")
+if(TARGET cg_peer_tinyobj)
+  target_link_libraries(bench_io PRIVATE cg_peer_tinyobj)
 endif()
 # A smoke run on a small mesh keeps the benchmark building and working;
 # it asserts nothing about speed.
@@ -35,22 +65,15 @@ endif()
 add_test(NAME bench.bench_render_smoke COMMAND bench_render -n 1 -s 128x128 ${CG_SHARED_DATA}/scans/bunny_npm_lowres.obj)
 set_tests_properties(bench.bench_render_smoke PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 300)
 
-# CGAL repair pipeline harness for bench_repair.sh (bridge/cg_cgal.cpp).
-set(CG_BENCH_CGAL OFF)
-if(TARGET cg_bridge)
-  get_target_property(CG_BRIDGE_DEFS cg_bridge INTERFACE_COMPILE_DEFINITIONS)
-  if("CG_HAVE_CGAL_BRIDGE=1" IN_LIST CG_BRIDGE_DEFS)
-    set(CG_BENCH_CGAL ON)
-  endif()
-endif()
-if(CG_BENCH_CGAL)
+# CGAL repair pipeline harness for bench_repair.sh (tests/oracle/cgal).
+if(TARGET cg_oracle_cgal)
   add_executable(cgal_repair cgal_repair_main.c)
-  target_link_libraries(cgal_repair PRIVATE cg cg_bridge)
+  target_link_libraries(cgal_repair PRIVATE cg cg_oracle_cgal)
   add_test(NAME bench.cgal_repair_smoke COMMAND cgal_repair ${CG_SHARED_DATA}/broken/admesh_block_fill-holes-bad.stl
            ${CMAKE_CURRENT_BINARY_DIR}/cgal_repair_smoke.ply)
   set_tests_properties(bench.cgal_repair_smoke PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 300)
 else()
-  message(STATUS "cg bench: no CGAL bridge: cgal_repair not built")
+  message(STATUS "cg bench: no CGAL bridge (cg_oracle_cgal): cgal_repair not built")
 endif()
 
 # Simplification benchmark: cg_simplify vs meshoptimizer and OpenMesh's Decimater.
@@ -63,19 +86,14 @@ if(CG_MESHOPT_INCLUDE_DIR AND CG_MESHOPT_LIBRARY)
   target_link_libraries(bench_simplify PRIVATE ${CG_MESHOPT_LIBRARY})
   target_compile_definitions(bench_simplify PRIVATE CG_HAVE_MESHOPT=1)
 endif()
-if(TARGET cg_bridge)
-  # the Decimater lives in OpenMeshTools, which cg_bridge itself does not link
-  find_package(OpenMesh CONFIG QUIET)
-  target_link_libraries(bench_simplify PRIVATE cg_bridge)
-  if(TARGET OpenMeshTools)
-    target_link_libraries(bench_simplify PRIVATE OpenMeshTools)
-  endif()
+if(TARGET cg_openmesh)
+  target_link_libraries(bench_simplify PRIVATE cg_openmesh)   # the Decimater (OpenMeshTools)
 endif()
 add_test(NAME bench.bench_simplify_smoke COMMAND bench_simplify -r 0.1 -s 20000 ${CG_SHARED_DATA}/scans/bunny_npm_lowres.obj)
 set_tests_properties(bench.bench_simplify_smoke PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 300)
 
 # Subdivision and strip benchmarks (issue 5): cg vs OpenMesh's subdividers
-# (through cg_bridge) and vs meshoptimizer's stripify / vertex cache.
+# (tests/oracle's cg_openmesh) and vs meshoptimizer's stripify / vertex cache.
 find_library(CG_MESHOPT_LIBRARY NAMES meshoptimizer)
 find_path(CG_MESHOPT_INCLUDE_DIR meshoptimizer.h)
 if(CG_MESHOPT_LIBRARY AND CG_MESHOPT_INCLUDE_DIR)
@@ -87,9 +105,12 @@ if(CG_MESHOPT_LIBRARY AND CG_MESHOPT_INCLUDE_DIR)
 else()
   message(STATUS "cg bench: meshoptimizer NOT found (apt-get install libmeshoptimizer-dev): bench_strip skipped")
 endif()
-if(TARGET cg_bridge)
+if(TARGET cg_openmesh)
   add_executable(bench_subdiv bench_subdiv.c)
-  target_link_libraries(bench_subdiv PRIVATE cg cg_bridge)
+  target_link_libraries(bench_subdiv PRIVATE cg cg_openmesh)
+  if(TARGET cg_peer_osd)
+    target_link_libraries(bench_subdiv PRIVATE cg_peer_osd)
+  endif()
   # -k: report the times, do not judge them (shared machine)
   add_test(NAME bench.bench_subdiv_smoke COMMAND bench_subdiv -k -n 1 ${CG_SHARED_DATA}/scans/bunny_npm_lowres.obj loop 1
            ${CG_SHARED_DATA}/scans/spot_control_mesh.obj cc 2)

@@ -11,7 +11,7 @@
  * writes go through stdio to a file in the temp dir (page cache).
  *
  * Peers: assimp (C API: aiImportFileFromMemory, aiExportScene) and, when
- * cg_bridge is built with CG_BENCH, tinyobjloader (C++, bridge/bench_peers.cpp).
+ * tinyobjloader is found, tinyobjloader (C++, tests/bench/peers/bench_peers.cpp).
  * A memcpy of the input is the baseline.  Targets are printed, not asserted. */
 #include "cg_io.h"
 #include "cg_mesh.h"

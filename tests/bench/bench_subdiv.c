@@ -1,7 +1,7 @@
 /* bench_subdiv.c - cg_subdivide against OpenMesh's LoopT / Sqrt3T /
- * CatmullClarkT (bridge/cg_openmesh_subdivide.h) and, for Loop and
+ * CatmullClarkT (tests/oracle/openmesh/cg_openmesh_subdivide.h) and, for Loop and
  * Catmull-Clark, OpenSubdiv's Far uniform refinement with PrimvarRefiner
- * position interpolation (bridge/cg_bench_osd.h), same mesh and levels, in
+ * position interpolation (tests/bench/peers/cg_bench_osd.h), same mesh and levels, in
  * one run; prints best-of-n times (wall and CPU) and the ratios.
  * Exits 1 when cg is slower than OpenMesh or more than 2x OpenSubdiv (wall),
  * unless -k (report only: the ctest smoke run on a shared machine).

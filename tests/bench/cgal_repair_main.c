@@ -1,5 +1,5 @@
 /* cgal_repair - the CGAL 5.5 repair pipeline of the repair benchmark
- * (cg_cgal_repair_pipeline in bridge/cg_cgal.h): read IN, repair, write OUT.
+ * (cg_cgal_repair_pipeline in tests/oracle/cgal/cg_cgal_repair_pipeline.h): read IN, repair, write OUT.
  *
  *   cgal_repair in.stl out.ply
  *
@@ -7,7 +7,7 @@
  * where S times the pipeline alone and T includes reading and writing.
  * Exit status: 0 repaired and written, 1 the pipeline failed (nothing
  * written), 2 usage, 3 unreadable input, 4 output not written. */
-#include "cg_cgal.h"
+#include "cg_cgal_repair_pipeline.h"
 #include "cg_io.h"
 
 #include <stdio.h>

@@ -1,4 +1,5 @@
-/* test_cgal.c - the CGAL bridge (bridge/cg_cgal.h) on corpus meshes.
+/* test_cgal.c - the CGAL bridge (bridge/cgal/cg_cgal.h; the reference pipeline:
+ * tests/oracle/cgal/cg_cgal_repair_pipeline.h) on corpus meshes.
  *
  * Self-intersection counts are checked against MANIFEST.md ("self-intersecting
  * face pairs").  The manifest's checker only looked for an edge of one
@@ -8,6 +9,7 @@
  * says where the two must agree and where CGAL may only find more. */
 #include "cg_bvh.h"
 #include "cg_cgal.h"
+#include "cg_cgal_repair_pipeline.h"
 #include "cg_distance.h"
 #include "cg_geom.h"
 #include "cg_io.h"

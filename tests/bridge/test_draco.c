@@ -1,4 +1,4 @@
-/* test_draco.c - the Draco bridge (bridge/cg_draco.h) through the readers:
+/* test_draco.c - the Draco bridge (bridge/draco/cg_draco.h) through the readers:
  * .drc files and the KHR_draco_mesh_compression glTF primitive decode to
  * the counts MANIFEST.metrics.json lists; point clouds and damaged
  * bitstreams fail with an error. */

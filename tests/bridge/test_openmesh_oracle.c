@@ -1,5 +1,5 @@
 /* test_openmesh_oracle.c - three votes on corpus meshes: our readers and
- * cg_report, OpenMesh's readers and half-edge counts (bridge/cg_openmesh.h),
+ * cg_report, OpenMesh's readers and half-edge counts (tests/oracle/openmesh/cg_openmesh.h),
  * and the numbers measured into MANIFEST.metrics.json.
  *
  * Checks, per mesh:

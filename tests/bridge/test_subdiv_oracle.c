@@ -1,5 +1,5 @@
 /* test_subdiv_oracle.c - lib/surface/cg_subdiv.c against OpenMesh's LoopT, Sqrt3T
- * and CatmullClarkT (bridge/cg_openmesh_subdivide.h) on corpus meshes.
+ * and CatmullClarkT (tests/oracle/openmesh/cg_openmesh_subdivide.h) on corpus meshes.
  *
  * Per mesh and scheme: the same vertex and face counts; every vertex of
  * ours within 1e-5 of the bounding-box diagonal of one of OpenMesh's and

@@ -1,6 +1,9 @@
-// cg_cgal.cpp - the CGAL bridge (see cg_cgal.h).  One translation unit on
-// purpose: CGAL headers take about a minute and 1-2 GB to compile.
-#include "cg_cgal.h"
+// cg_cgal.cpp - the CGAL bridge (see cg_cgal.h): the thin calls into CGAL
+// (self-intersections, their removal, hole filling, corefinement) and the
+// cg_mesh <-> Surface_mesh conversions they share with winding_union.cpp
+// (declared in cg_cgal_internal.h).  CGAL headers take about a minute and
+// 1-2 GB to compile, so the files here stay few.
+#include "cg_cgal_internal.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
@@ -49,41 +52,12 @@
 #include <new>
 #include <vector>
 
-namespace PMP = CGAL::Polygon_mesh_processing;
-typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
-typedef K::Point_3 Point;
-typedef CGAL::Surface_mesh<Point> Mesh;
-typedef Mesh::Vertex_index VI;
-typedef Mesh::Face_index FI;
-typedef Mesh::Halfedge_index HI;
-// Unions are chained in exact constructions: a union rounded to doubles
-// holds collinear slivers that the next corefinement refuses, so each
-// union would have to be the last.  Rounded once, to floats, at the end.
-typedef CGAL::Exact_predicates_exact_constructions_kernel EK;
-typedef CGAL::Surface_mesh<EK::Point_3> EMesh;
-
 static const uint32_t NONE = UINT32_MAX;
 static const double UNION_BUDGET_S = 4.0;
-static const int UNION_ROUNDS = 4;       // cg_cgal_winding_union, see there
 
-namespace {
+namespace cg_cgal_detail {
 
-// One fan triangle of a source face: original corners, welded corners.
-struct Tri {
-    uint32_t c[3];   // vertex indices of the caller's mesh
-    uint32_t w[3];   // welded representatives (cg_weld_exact)
-    uint32_t src;    // source face
-};
-
-// The caller's triangles, welded by exact position.  'usable' drops
-// repeated-index and non-finite triangles: CGAL cannot make sense of them.
-struct Soup {
-    std::vector<uint32_t> rep;   // nv: welded representative
-    std::vector<Tri> tris;       // usable fan triangles
-    uint32_t skipped = 0;        // unusable fan triangles
-};
-
-static bool finite3(const float *p) {
+bool finite3(const float *p) {
     return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
 }
 
@@ -108,7 +82,7 @@ static void make_soup(const cg_mesh *m, Soup &s) {
     }
 }
 
-static Point point_of(const cg_mesh *m, uint32_t v) {
+Point point_of(const cg_mesh *m, uint32_t v) {
     const float *p = m->pos + 3 * (size_t)v;
     return Point(p[0], p[1], p[2]);
 }
@@ -210,7 +184,7 @@ static bool pmp_pairs(const Soup &s, const std::vector<Point> &P, uint64_t max_p
     return true;
 }
 
-static void soup_pairs(const Soup &s, const std::vector<Point> &P, uint64_t max_pairs,
+void soup_pairs(const Soup &s, const std::vector<Point> &P, uint64_t max_pairs,
                        std::vector<std::pair<uint32_t, uint32_t>> &res) {
     std::vector<Box> boxes;
     boxes.reserve(s.tris.size());
@@ -233,7 +207,7 @@ static void soup_pairs(const Soup &s, const std::vector<Point> &P, uint64_t max_
     res.assign(sink.begin(), sink.end());
 }
 
-static cg_result fail(cg_error *err, const char *what, const std::exception &e) {
+cg_result fail(cg_error *err, const char *what, const std::exception &e) {
     if (dynamic_cast<const std::bad_alloc *>(&e))
         return cg_error_set(err, CG_ERR_NOMEM, "cgal: %s: out of memory", what);
     return cg_error_set(err, CG_ERR_INVALID, "cgal: %s failed: %s", what, e.what());
@@ -504,7 +478,7 @@ static uint32_t cycle_length(const Mesh &sm, HI h) {
 
 // Fill the holes of sm up to max_edges (0 = all) with
 // triangulate_refine_and_fair_hole.
-static void fill_all(Mesh &sm, uint32_t max_edges, cg_fill_stats &st) {
+void fill_all(Mesh &sm, uint32_t max_edges, cg_fill_stats &st) {
     std::vector<HI> cycles = border_cycles(sm);
     st.holes += (uint32_t)cycles.size();
     for (HI h : cycles) {
@@ -521,7 +495,7 @@ static void fill_all(Mesh &sm, uint32_t max_edges, cg_fill_stats &st) {
 
 // The caller's welded triangles as a Surface_mesh, positions only; false
 // when a triangle does not fit a manifold (the mesh is then incomplete).
-static bool manifold_mesh(const cg_mesh *m, Mesh &sm) {
+bool manifold_mesh(const cg_mesh *m, Mesh &sm) {
     Soup s;
     make_soup(m, s);
     std::vector<VI> vmap(m->nv, Mesh::null_vertex());
@@ -538,8 +512,8 @@ static bool manifold_mesh(const cg_mesh *m, Mesh &sm) {
 
 // A float triangle soup (may be empty), then the meshes, one after
 // another, as m's new content (positions only).
-static cg_result meshes_to_cg(const std::vector<Mesh *> &ms, cg_mesh *m, cg_error *err,
-                              const std::vector<float> &soup_pos = {}, const std::vector<uint32_t> &soup_tri = {}) {
+cg_result meshes_to_cg(const std::vector<Mesh *> &ms, cg_mesh *m, cg_error *err,
+                              const std::vector<float> &soup_pos, const std::vector<uint32_t> &soup_tri) {
     uint32_t nv = (uint32_t)(soup_pos.size() / 3), nf = (uint32_t)(soup_tri.size() / 3);
     for (Mesh *a : ms) {
         a->collect_garbage();
@@ -567,7 +541,7 @@ static cg_result meshes_to_cg(const std::vector<Mesh *> &ms, cg_mesh *m, cg_erro
     return CG_OK;
 }
 
-static bool has_degenerate_face(const Mesh &c) {
+bool has_degenerate_face(const Mesh &c) {
     for (FI f : c.faces())
         if (PMP::is_degenerate_triangle_face(f, c)) return true;
     return false;
@@ -606,404 +580,9 @@ static bool exact_union(const EMesh &a, const EMesh &b, EMesh &out) {
     }
 }
 
-// ---- union by winding numbers (cg_cgal_winding_union) ---------------------
-//
-// The arrangement of a triangle soup, exactly: every triangle that meets
-// another beyond a shared vertex or edge is retriangulated (a constrained
-// Delaunay triangulation in its own plane, projected on the axis plane it
-// is most parallel to, which keeps every coordinate exact; triangles that
-// overlap in one plane share one) with the intersection points and
-// segments as constraints.  Faces of the
-// arrangement then meet only along edges.  A patch (faces joined across
-// edges with exactly two faces) does not cross anything, so the winding
-// number of the input is constant on each of its sides: one exact ray per
-// patch finds it.  The faces with winding > 0 on one side and <= 0 on the
-// other bound the union, and are turned to face the outside.  The idea is
-// that of Zhou, Grinspun, Zorin and Jacobson, "Mesh arrangements for solid
-// geometry" (SIGGRAPH 2016), with rays in place of their propagation.
+} // namespace cg_cgal_detail
 
-typedef EK::Point_3 EP;
-typedef EK::Segment_3 ES;
-typedef EK::Triangle_3 ET;
-
-// Exact points, each stored once: the intersection points two triangles
-// share must be the same vertex in both of their triangulations.
-struct Arrangement {
-    std::vector<EP> P;
-    std::map<EP, uint32_t> at;
-    std::vector<std::array<uint32_t, 3>> F;
-    uint32_t id(const EP &p) {
-        auto r = at.emplace(p, (uint32_t)P.size());
-        if (r.second) P.push_back(p);
-        return r.first->second;
-    }
-};
-
-// What cuts one triangle: points and segments, as arrangement vertices.
-struct Constraints {
-    std::vector<uint32_t> pts;
-    std::vector<std::pair<uint32_t, uint32_t>> segs;
-};
-
-static void add_intersection(Arrangement &ar, const ET &a, const ET &b, Constraints &ca, Constraints &cb) {
-    auto r = CGAL::intersection(a, b);
-    if (!r) return;
-    if (const EP *p = boost::get<EP>(&*r)) {
-        uint32_t i = ar.id(*p);
-        ca.pts.push_back(i);
-        cb.pts.push_back(i);
-    } else if (const ES *s = boost::get<ES>(&*r)) {
-        std::pair<uint32_t, uint32_t> e(ar.id(s->source()), ar.id(s->target()));
-        ca.segs.push_back(e);
-        cb.segs.push_back(e);
-    } else {
-        std::vector<EP> poly;
-        if (const ET *t = boost::get<ET>(&*r)) poly = {t->vertex(0), t->vertex(1), t->vertex(2)};
-        else if (const std::vector<EP> *v = boost::get<std::vector<EP>>(&*r)) poly = *v;
-        std::vector<uint32_t> ids;
-        for (const EP &p : poly) ids.push_back(ar.id(p));
-        for (size_t i = 0; i < ids.size(); i++) {
-            std::pair<uint32_t, uint32_t> e(ids[i], ids[(i + 1) % ids.size()]);
-            if (e.first == e.second) continue;
-            ca.segs.push_back(e);
-            cb.segs.push_back(e);
-        }
-    }
-}
-
-struct Vertex_id {
-    uint32_t id = UINT32_MAX;   // arrangement vertex; none for a crossing of two constraints
-};
-
-// Triangles of one plane (mem: indices into T; two or more when they
-// overlap in it), cut along their edges and constraints in one
-// triangulation, so that where they overlap they get the same faces (then
-// merged as duplicates): each face goes to every member that contains it,
-// in that member's orientation.
-template <class PT>
-static void cut_plane(Arrangement &ar, const std::vector<uint32_t> &mem, const std::vector<std::array<uint32_t, 3>> &T,
-                      const std::map<uint32_t, Constraints> &cons, const std::vector<ET> &ET_of,
-                      const std::vector<Point> &P) {
-    typedef CGAL::Triangulation_vertex_base_with_info_2<Vertex_id, PT> Vb;
-    typedef CGAL::Constrained_triangulation_face_base_2<PT> Fb;
-    typedef CGAL::Triangulation_data_structure_2<Vb, Fb> Tds;
-    typedef CGAL::Constrained_Delaunay_triangulation_2<PT, Tds, CGAL::Exact_intersections_tag> CDT;
-    CDT cdt;
-    std::map<uint32_t, typename CDT::Vertex_handle> vh;
-    auto ins = [&](uint32_t i) {
-        auto it = vh.find(i);
-        if (it != vh.end()) return it->second;
-        typename CDT::Vertex_handle v = cdt.insert(ar.P[i]);
-        v->info().id = i;
-        vh.emplace(i, v);
-        return v;
-    };
-    std::vector<bool> flip(mem.size());
-    std::vector<CGAL::Bbox_3> box(mem.size());
-    for (size_t m = 0; m < mem.size(); m++) {
-        const std::array<uint32_t, 3> &t = T[mem[m]];
-        for (int k = 0; k < 3; k++) cdt.insert_constraint(ins(t[k]), ins(t[(k + 1) % 3]));
-        auto it = cons.find(mem[m]);
-        if (it != cons.end()) {
-            for (uint32_t i : it->second.pts) ins(i);
-            for (auto &e : it->second.segs) cdt.insert_constraint(ins(e.first), ins(e.second));
-        }
-        flip[m] = PT().orientation_2_object()(ar.P[t[0]], ar.P[t[1]], ar.P[t[2]]) == CGAL::RIGHT_TURN;
-        box[m] = P[t[0]].bbox() + P[t[1]].bbox() + P[t[2]].bbox();
-    }
-    for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
-        uint32_t q[3];
-        for (int k = 0; k < 3; k++) {
-            Vertex_id &vi = f->vertex(k)->info();
-            if (vi.id == UINT32_MAX) vi.id = ar.id(f->vertex(k)->point());
-            q[k] = vi.id;
-        }
-        // one triangle: its triangulation covers it and nothing else
-        bool one = mem.size() == 1;
-        EP c = one ? EP() : CGAL::centroid(ar.P[q[0]], ar.P[q[1]], ar.P[q[2]]);
-        CGAL::Bbox_3 cb = one ? CGAL::Bbox_3() : c.bbox();
-        for (size_t m = 0; m < mem.size(); m++) {
-            if (!one && (!CGAL::do_overlap(cb, box[m]) || !ET_of[mem[m]].has_on(c))) continue;
-            if (flip[m]) ar.F.push_back({q[0], q[2], q[1]});
-            else ar.F.push_back({q[0], q[1], q[2]});
-        }
-    }
-}
-
-// The input's triangles in doubles (they are floats: exact) for finding
-// candidates fast; every test that decides is exact.
-typedef CGAL::AABB_triangle_primitive<K, std::vector<K::Triangle_3>::const_iterator> Tri_primitive;
-typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Tri_primitive>> Tri_tree;
-
-// Winding numbers of the soup (T exact, TK the same in doubles, tree over
-// TK) just behind and just in front of face (i, j, k) at its centroid p.
-// The triangles through p (those of p's own plane that contain it) make
-// the jump between the two sides.  A ray from p counts the others it
-// crosses; it is cast from p rounded to doubles, so each candidate is
-// tested again from p exactly, and a ray whose tests disagree, or that
-// grazes an edge or a vertex, is replaced by another (near an edge of a
-// closed surface the rounded ray meets the neighbour the exact one misses,
-// so a disagreement is always seen).  false when no ray of the few tried
-// is clean.
-static bool patch_winding(const Tri_tree &tree, const std::vector<ET> &T, const std::vector<K::Triangle_3> &TK,
-                          const EP &i, const EP &j, const EP &k, int &back, int &front) {
-    static const int dirs[][3] = {{7919, 104729, 1299709}, {-3571, 2741, 9973}, {15485863, -7727, 3001},
-                                  {-611953, -86243, 1033}, {4099, 611, -239}, {-7, 101, -1009},
-                                  {32452843, 49979687, -50331653}, {3, -5, 7}};
-    const EP p = CGAL::centroid(i, j, k);
-    const EK::Vector_3 n = CGAL::normal(i, j, k);
-    const K::Point_3 pk(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
-    std::vector<Tri_tree::Primitive_id> hits;
-    // the jump: triangles of p's plane that contain it
-    CGAL::Bbox_3 pb = pk.bbox();
-    double eps = 1e-9 * (1 + std::max({std::fabs(pk.x()), std::fabs(pk.y()), std::fabs(pk.z())}));
-    pb = CGAL::Bbox_3(pb.xmin() - eps, pb.ymin() - eps, pb.zmin() - eps, pb.xmax() + eps, pb.ymax() + eps, pb.zmax() + eps);
-    tree.all_intersected_primitives(pb, std::back_inserter(hits));
-    int jump = 0;
-    std::vector<uint32_t> through;
-    for (const auto &h : hits) {
-        const ET &t = T[h - TK.begin()];
-        if (CGAL::orientation(t[0], t[1], t[2], p) != CGAL::COPLANAR || !t.has_on(p)) continue;
-        const EK::Vector_3 nt = CGAL::normal(t[0], t[1], t[2]);
-        if (CGAL::cross_product(nt, n) != CGAL::NULL_VECTOR) return false;   // another plane through p
-        jump += CGAL::sign(nt * n) == CGAL::POSITIVE ? 1 : -1;
-        through.push_back((uint32_t)(h - TK.begin()));
-    }
-    std::sort(through.begin(), through.end());
-    for (const auto &dv : dirs) {
-        EK::Vector_3 d(dv[0], dv[1], dv[2]);
-        CGAL::Sign s = CGAL::sign(d * n);
-        if (s == CGAL::ZERO) continue;
-        if (s == CGAL::NEGATIVE) d = -d;
-        const EP q = p + d;
-        hits.clear();
-        const K::Vector_3 dk(CGAL::to_double(d.x()), CGAL::to_double(d.y()), CGAL::to_double(d.z()));   // integers
-        tree.all_intersected_primitives(K::Ray_3(pk, dk), std::back_inserter(hits));
-        int w = 0;
-        bool ok = true;
-        for (const auto &h : hits) {
-            uint32_t ti = (uint32_t)(h - TK.begin());
-            if (std::binary_search(through.begin(), through.end(), ti)) continue;
-            const ET &t = T[ti];
-            const EP &a = t[0], &b = t[1], &c = t[2];
-            CGAL::Orientation side = CGAL::orientation(a, b, c, p);
-            CGAL::Orientation o1 = CGAL::orientation(p, q, a, b), o2 = CGAL::orientation(p, q, b, c),
-                              o3 = CGAL::orientation(p, q, c, a);
-            const EK::Vector_3 nt = CGAL::normal(a, b, c);
-            CGAL::Sign dn = CGAL::sign(d * nt);
-            // a clean crossing: the line through the interior, p off the
-            // plane, the plane ahead of p
-            if (side == CGAL::COPLANAR || o1 == CGAL::COPLANAR || o2 == CGAL::COPLANAR || o3 == CGAL::COPLANAR ||
-                o1 != o2 || o2 != o3 || dn == CGAL::ZERO || (side == CGAL::POSITIVE) == (dn == CGAL::POSITIVE)) {
-                ok = false;
-                break;
-            }
-            w += dn == CGAL::POSITIVE ? 1 : -1;
-        }
-        if (!ok) continue;
-        front = w;
-        back = w + jump;
-        return true;
-    }
-    return false;
-}
-
-// Union-find root with path halving (par[x] == x for a root).
-static uint32_t uf_root(std::vector<uint32_t> &par, uint32_t x) {
-    while (par[x] != x) x = par[x] = par[par[x]];
-    return x;
-}
-
-// Boundary of the positive-winding region of the closed, outward soup
-// (points P, triangles T); cut = how many of T the arrangement cut.  false
-// when a patch's winding could not be found.
-static bool winding_union(const std::vector<Point> &P, const std::vector<std::array<uint32_t, 3>> &T,
-                          std::vector<float> &opos, std::vector<uint32_t> &otri, uint32_t &cut) {
-    // pairs that meet beyond a shared element (exact predicates, both cores)
-    Soup s;
-    s.tris.resize(T.size());
-    for (size_t t = 0; t < T.size(); t++)
-        for (int k = 0; k < 3; k++) s.tris[t].c[k] = s.tris[t].w[k] = T[t][k], s.tris[t].src = (uint32_t)t;
-    std::vector<std::pair<uint32_t, uint32_t>> pairs;
-    soup_pairs(s, P, 0, pairs);
-    // their intersections, exactly (one thread: lazy exact numbers are not
-    // shared safely)
-    Arrangement ar;
-    ar.P.reserve(P.size());
-    for (const Point &p : P) ar.id(EP(p.x(), p.y(), p.z()));
-    std::vector<ET> ET_of(T.size());
-    for (size_t t = 0; t < T.size(); t++) ET_of[t] = ET(ar.P[T[t][0]], ar.P[T[t][1]], ar.P[T[t][2]]);
-    std::map<uint32_t, Constraints> cons;
-    for (auto &pr : pairs) add_intersection(ar, ET_of[pr.first], ET_of[pr.second], cons[pr.first], cons[pr.second]);
-    cut = (uint32_t)cons.size();
-    // triangles that overlap in one plane are cut together
-    std::vector<uint32_t> grp(T.size());
-    for (size_t t = 0; t < T.size(); t++) grp[t] = (uint32_t)t;
-    for (auto &pr : pairs) {
-        const std::array<uint32_t, 3> &a = T[pr.first], &b = T[pr.second];
-        bool coplanar = true;
-        for (int k = 0; k < 3 && coplanar; k++)
-            coplanar = CGAL::orientation(P[a[0]], P[a[1]], P[a[2]], P[b[k]]) == CGAL::COPLANAR;
-        if (!coplanar) continue;
-        uint32_t x = uf_root(grp, pr.first), y = uf_root(grp, pr.second);
-        if (x != y) grp[std::max(x, y)] = std::min(x, y);
-    }
-    std::map<uint32_t, std::vector<uint32_t>> members;
-    for (auto &c : cons) members[uf_root(grp, c.first)].push_back(c.first);
-    // the arrangement's faces
-    for (size_t t = 0; t < T.size(); t++)
-        if (!cons.count((uint32_t)t)) ar.F.push_back(T[t]);
-    for (auto &g : members) {
-        const std::array<uint32_t, 3> &t = T[g.second[0]];
-        const Point &pa = P[t[0]], &pb = P[t[1]], &pc = P[t[2]];
-        K::Vector_3 n = CGAL::cross_product(pb - pa, pc - pa);
-        double ax[3] = {std::fabs(n.x()), std::fabs(n.y()), std::fabs(n.z())};
-        int drop = ax[0] >= ax[1] && ax[0] >= ax[2] ? 0 : ax[1] >= ax[2] ? 1 : 2;
-        if (drop == 0) cut_plane<CGAL::Projection_traits_yz_3<EK>>(ar, g.second, T, cons, ET_of, P);
-        else if (drop == 1) cut_plane<CGAL::Projection_traits_xz_3<EK>>(ar, g.second, T, cons, ET_of, P);
-        else cut_plane<CGAL::Projection_traits_xy_3<EK>>(ar, g.second, T, cons, ET_of, P);
-    }
-    cons.clear();
-    // patches: faces joined across edges of exactly two faces, oriented alike
-    const size_t nf = ar.F.size();
-    std::vector<std::pair<uint64_t, uint32_t>> he;   // (directed edge key, face)
-    he.reserve(3 * nf);
-    for (size_t f = 0; f < nf; f++)
-        for (int k = 0; k < 3; k++) {
-            uint32_t u = ar.F[f][k], v = ar.F[f][(k + 1) % 3];
-            he.push_back({(uint64_t)std::min(u, v) << 32 | std::max(u, v), (uint32_t)(2 * f + (u > v))});
-        }
-    std::sort(he.begin(), he.end());
-    std::vector<uint32_t> par(nf);
-    for (size_t f = 0; f < nf; f++) par[f] = (uint32_t)f;
-    auto find = [&](uint32_t x) { return uf_root(par, x); };
-    for (size_t i = 0; i < he.size();) {
-        size_t j = i;
-        while (j < he.size() && he[j].first == he[i].first) j++;
-        if (j - i == 2 && (he[i].second & 1) != (he[i + 1].second & 1)) {
-            uint32_t a = find(he[i].second >> 1), b = find(he[i + 1].second >> 1);
-            if (a != b) par[a] = b;
-        }
-        i = j;
-    }
-    // one winding pair per patch, from its largest face
-    std::vector<uint32_t> rep(nf, UINT32_MAX);
-    std::vector<double> rep_area(nf, -1);
-    for (size_t f = 0; f < nf; f++) {
-        uint32_t r = find((uint32_t)f);
-        const EP &a = ar.P[ar.F[f][0]], &b = ar.P[ar.F[f][1]], &c = ar.P[ar.F[f][2]];
-        double area = CGAL::to_double(CGAL::cross_product(b - a, c - a).squared_length());
-        if (area > rep_area[r]) { rep_area[r] = area; rep[r] = (uint32_t)f; }
-    }
-    std::vector<K::Triangle_3> TK(T.size());
-    for (size_t t = 0; t < T.size(); t++) TK[t] = K::Triangle_3(P[T[t][0]], P[T[t][1]], P[T[t][2]]);
-    Tri_tree tree(TK.begin(), TK.end());
-    tree.build();
-    std::vector<int> wb(nf, 0), wf(nf, 0);
-    for (size_t r = 0; r < nf; r++) {
-        if (rep[r] == UINT32_MAX) continue;
-        const auto &F = ar.F[rep[r]];
-        if (!patch_winding(tree, ET_of, TK, ar.P[F[0]], ar.P[F[1]], ar.P[F[2]], wb[r], wf[r])) return false;
-    }
-    // the boundary of the union, each location once
-    std::vector<std::pair<std::array<uint32_t, 3>, uint32_t>> keys;
-    keys.reserve(nf);
-    for (size_t f = 0; f < nf; f++) {
-        uint32_t r = find((uint32_t)f);
-        if ((wb[r] > 0) == (wf[r] > 0)) continue;
-        std::array<uint32_t, 3> k = ar.F[f];
-        std::sort(k.begin(), k.end());
-        keys.push_back({k, (uint32_t)f});
-    }
-    std::sort(keys.begin(), keys.end());
-    std::vector<uint32_t> vmap(ar.P.size(), UINT32_MAX);
-    opos.clear();
-    otri.clear();
-    for (size_t i = 0; i < keys.size(); i++) {
-        if (i && keys[i].first == keys[i - 1].first) continue;
-        uint32_t f = keys[i].second, r = find(f);
-        std::array<uint32_t, 3> t = ar.F[f];
-        if (wf[r] > 0) std::swap(t[1], t[2]);
-        for (uint32_t v : t) {
-            if (vmap[v] == UINT32_MAX) {
-                vmap[v] = (uint32_t)(opos.size() / 3);
-                for (int a = 0; a < 3; a++) opos.push_back((float)CGAL::to_double(ar.P[v][a]));
-            }
-            otri.push_back(vmap[v]);
-        }
-    }
-    return true;
-}
-
-// A float triangle soup as exact-input points and triangles: positions
-// closer than tol merged (the clusters of near-coincident intersection
-// points that rounding leaves; merging corners keeps the soup a closed
-// cycle), triangles whose corners then repeat or are collinear dropped.
-static void soup_of_floats(const std::vector<float> &pos, const std::vector<uint32_t> &tri, double tol,
-                           std::vector<Point> &P, std::vector<std::array<uint32_t, 3>> &T) {
-    const uint32_t nv = (uint32_t)(pos.size() / 3);
-    std::vector<uint32_t> ord(nv), par(nv);
-    for (uint32_t v = 0; v < nv; v++) ord[v] = par[v] = v;
-    std::sort(ord.begin(), ord.end(), [&](uint32_t a, uint32_t b) { return pos[3 * a] < pos[3 * b]; });
-    auto find = [&](uint32_t x) { return uf_root(par, x); };
-    for (uint32_t i = 0; i < nv; i++) {
-        const float *a = &pos[3 * (size_t)ord[i]];
-        for (uint32_t j = i + 1; j < nv && pos[3 * (size_t)ord[j]] - a[0] <= tol; j++) {
-            const float *b = &pos[3 * (size_t)ord[j]];
-            double d2 = 0;
-            for (int k = 0; k < 3; k++) d2 += ((double)a[k] - b[k]) * ((double)a[k] - b[k]);
-            if (d2 > tol * tol) continue;
-            uint32_t x = find(ord[i]), y = find(ord[j]);
-            if (x != y) par[std::max(x, y)] = std::min(x, y);
-        }
-    }
-    P.clear();
-    T.clear();
-    std::vector<uint32_t> id(nv, UINT32_MAX);
-    for (uint32_t v = 0; v < nv; v++) {
-        uint32_t r = find(v);
-        if (id[r] == UINT32_MAX) {
-            id[r] = (uint32_t)P.size();
-            P.push_back(Point(pos[3 * (size_t)r], pos[3 * (size_t)r + 1], pos[3 * (size_t)r + 2]));
-        }
-        id[v] = id[r];
-    }
-    for (size_t f = 0; f + 2 < tri.size(); f += 3) {
-        std::array<uint32_t, 3> t = {id[tri[f]], id[tri[f + 1]], id[tri[f + 2]]};
-        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || CGAL::collinear(P[t[0]], P[t[1]], P[t[2]])) continue;
-        T.push_back(t);
-    }
-}
-
-// The closed components of m, outward, as one soup with shared positions
-// merged; the open ones in rest.
-static void closed_soup(const cg_mesh *m, std::vector<Point> &P, std::vector<std::array<uint32_t, 3>> &T,
-                        std::vector<Mesh> &cc, std::vector<Mesh *> &rest, bool &manifold) {
-    Mesh sm;
-    manifold = manifold_mesh(m, sm);
-    if (!manifold) return;
-    PMP::split_connected_components(sm, cc);
-    std::map<Point, uint32_t> at;
-    for (Mesh &c : cc) {
-        if (!CGAL::is_closed(c) || has_degenerate_face(c)) { rest.push_back(&c); continue; }
-        if (!PMP::is_outward_oriented(c)) PMP::reverse_face_orientations(c);
-        std::vector<uint32_t> id(c.number_of_vertices() + c.number_of_removed_vertices());
-        for (VI v : c.vertices()) {
-            auto r = at.emplace(c.point(v), (uint32_t)P.size());
-            if (r.second) P.push_back(c.point(v));
-            id[v.idx()] = r.first->second;
-        }
-        for (FI f : c.faces()) {
-            std::array<uint32_t, 3> t;
-            int k = 0;
-            for (VI v : CGAL::vertices_around_face(c.halfedge(f), c))
-                if (k < 3) t[k++] = id[v.idx()];
-            T.push_back(t);
-        }
-    }
-}
-
-} // namespace
+using namespace cg_cgal_detail;
 
 extern "C" {
 
@@ -1132,77 +711,6 @@ cg_result cg_cgal_fill_holes(cg_mesh *m, uint32_t max_hole_edges, cg_fill_stats 
     }
 }
 
-cg_result cg_cgal_repair_pipeline(cg_mesh *m, cg_error *err) {
-    if (!m) return cg_error_set(err, CG_ERR_INVALID, "cgal: repair pipeline: no mesh");
-    const char *step = "soup";
-    try {
-        std::vector<Point> pts;
-        std::vector<std::vector<std::size_t>> polys;
-        pts.reserve(m->nv);
-        for (uint32_t v = 0; v < m->nv; v++) pts.push_back(point_of(m, v));
-        polys.reserve(m->nf);
-        for (uint32_t f = 0; f < m->nf; f++) {
-            const uint32_t *c = cg_mesh_face(m, f);
-            polys.emplace_back(c, c + cg_mesh_face_size(m, f));
-        }
-        // Non-finite points would poison every predicate: drop their polygons.
-        polys.erase(std::remove_if(polys.begin(), polys.end(),
-                                   [&](const std::vector<std::size_t> &p) {
-                                       for (std::size_t v : p)
-                                           if (!finite3(m->pos + 3 * v)) return true;
-                                       return false;
-                                   }),
-                    polys.end());
-        step = "PMP::repair_polygon_soup";
-        PMP::repair_polygon_soup(pts, polys);
-        step = "PMP::orient_polygon_soup";
-        PMP::orient_polygon_soup(pts, polys);
-        Mesh sm;
-        step = "PMP::polygon_soup_to_polygon_mesh";
-        PMP::polygon_soup_to_polygon_mesh(pts, polys, sm);
-        step = "PMP::triangulate_faces";
-        PMP::triangulate_faces(sm);
-        step = "PMP::stitch_borders";
-        PMP::stitch_borders(sm);
-        step = "PMP::remove_degenerate_faces";
-        PMP::remove_degenerate_faces(sm);
-        step = "PMP::duplicate_non_manifold_vertices";
-        PMP::duplicate_non_manifold_vertices(sm);
-        step = "PMP::triangulate_refine_and_fair_hole";
-        cg_fill_stats st = {0, 0, 0, 0, 0};
-        fill_all(sm, 0, st);
-        step = "PMP::experimental::remove_self_intersections";
-        if (PMP::does_self_intersect<CGAL::Parallel_if_available_tag>(sm))
-            PMP::experimental::remove_self_intersections(sm);
-        step = "PMP::orient_to_bound_a_volume";
-        if (CGAL::is_closed(sm) && !PMP::does_self_intersect<CGAL::Parallel_if_available_tag>(sm))
-            PMP::orient_to_bound_a_volume(sm);
-        else if (CGAL::is_closed(sm) && !PMP::is_outward_oriented(sm))
-            PMP::reverse_face_orientations(sm);
-        sm.collect_garbage();
-
-        cg_mesh r;
-        cg_mesh_init(&r);
-        const uint32_t nv = (uint32_t)sm.number_of_vertices(), nf = (uint32_t)sm.number_of_faces();
-        if (cg_mesh_alloc(&r, nv, 0, nf, 3 * nf, 0, err) != CG_OK) return err ? err->code : CG_ERR_NOMEM;
-        for (VI v : sm.vertices()) {
-            const Point &p = sm.point(v);
-            r.pos[3 * v.idx()] = (float)p.x();
-            r.pos[3 * v.idx() + 1] = (float)p.y();
-            r.pos[3 * v.idx() + 2] = (float)p.z();
-        }
-        uint32_t k = 0;
-        for (FI f : sm.faces())
-            for (VI v : CGAL::vertices_around_face(sm.halfedge(f), sm)) r.corners[k++] = (uint32_t)v.idx();
-        cg_mesh_move(m, &r);
-        return CG_OK;
-    } catch (const std::exception &e) {
-        return fail(err, step, e);
-    } catch (...) {
-        return cg_error_set(err, CG_ERR_INVALID, "cgal: %s failed", step);
-    }
-}
-
 cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) {
     if (merged) *merged = 0;
     if (!m) return cg_error_set(err, CG_ERR_INVALID, "cgal: corefine_and_compute_union: no mesh");
@@ -1298,72 +806,6 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err) 
         return fail(err, step, e);
     } catch (...) {
         return cg_error_set(err, CG_ERR_INVALID, "cgal: %s failed", step);
-    }
-}
-
-cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err) {
-    if (united) *united = 0;
-    if (!m) return cg_error_set(err, CG_ERR_INVALID, "cgal: winding union: no mesh");
-    const char *step = "conversion";
-    try {
-        std::vector<Point> P;
-        std::vector<std::array<uint32_t, 3>> T;
-        std::vector<Mesh> cc;
-        std::vector<Mesh *> rest;
-        bool manifold;
-        closed_soup(m, P, T, cc, rest, manifold);
-        if (!manifold) return cg_error_set(err, CG_ERR_TOPOLOGY, "cgal: winding union: input is not a manifold");
-        if (T.empty()) return CG_OK;
-        step = "arrangement";
-        std::vector<float> opos;
-        std::vector<uint32_t> otri;
-        uint32_t cut = 0;
-        if (!winding_union(P, T, opos, otri, cut) || otri.empty()) return CG_OK;
-        // Rounding to floats moves the new vertices by up to half a float
-        // step: near-coincident intersection points merge and slivers can
-        // cross their neighbours.  The rounded union is a closed cycle
-        // again, so its own union (faces of repeated or collinear corners
-        // dropped) cuts what rounding broke, at a smaller scale each round.
-        CGAL::Bbox_3 bb;
-        for (const Point &p : P) bb += p.bbox();
-        double big = std::max({std::fabs(bb.xmin()), std::fabs(bb.xmax()), std::fabs(bb.ymin()), std::fabs(bb.ymax()),
-                               std::fabs(bb.zmin()), std::fabs(bb.zmax())});
-        double diag = std::sqrt(CGAL::square(bb.xmax() - bb.xmin()) + CGAL::square(bb.ymax() - bb.ymin()) +
-                                CGAL::square(bb.zmax() - bb.zmin()));
-        // a few float steps at the largest coordinate, at least 1e-7 of the diagonal
-        const double tol = std::max(1e-7 * diag, 4 * big * FLT_EPSILON);
-        // Each round takes the welded soup of the last; the soup with the
-        // fewest cut triangles is kept (none: the rounding is clean).
-        std::vector<float> bpos;
-        std::vector<uint32_t> btri;
-        uint32_t best = UINT32_MAX;
-        for (int round = 0; round < UNION_ROUNDS && best; round++) {
-            soup_of_floats(opos, otri, tol, P, T);
-            std::vector<float> p2;
-            std::vector<uint32_t> t2;
-            if (!winding_union(P, T, p2, t2, cut) || t2.empty()) break;
-            if (cut < best) {
-                best = cut;
-                bpos.resize(3 * P.size());
-                for (size_t v = 0; v < P.size(); v++)
-                    for (int a = 0; a < 3; a++) bpos[3 * v + a] = (float)P[v][a];
-                btri.clear();
-                for (auto &t : T) btri.insert(btri.end(), t.begin(), t.end());
-                if (!best) { bpos.swap(p2); btri.swap(t2); }   // its own boundary: inner copies gone
-            }
-            opos.swap(p2);
-            otri.swap(t2);
-        }
-        if (best != UINT32_MAX) { opos.swap(bpos); otri.swap(btri); }
-        step = "output";
-        cg_result rc = meshes_to_cg(rest, m, err, opos, otri);
-        if (rc != CG_OK) return rc;
-        if (united) *united = 1;
-        return CG_OK;
-    } catch (const std::exception &e) {
-        return fail(err, step, e);
-    } catch (...) {
-        return cg_error_set(err, CG_ERR_INVALID, "cgal: winding union: %s failed", step);
     }
 }
 

@@ -22,7 +22,10 @@
  *
  * Errors: every C++ exception is caught and returned as a cg_result with a
  * one-line message naming the CGAL function.  Available when the build
- * defines CG_HAVE_CGAL_BRIDGE (bridge/CMakeLists.txt, CGAL found).
+ * defines CG_HAVE_CGAL_BRIDGE (target cg_cgal, bridge/cgal/CMakeLists.txt,
+ * CGAL found).  The thin CGAL calls are in cg_cgal.cpp, our own union by
+ * winding numbers in winding_union.cpp; the reference repair pipeline
+ * written with CGAL is test-only (tests/oracle/cgal).
  */
 #ifndef CG_CGAL_H
 #define CG_CGAL_H
@@ -74,15 +77,6 @@ cg_result cg_cgal_resolve_self_intersections(cg_mesh *m, uint64_t *pairs_after, 
 cg_result cg_cgal_fill_holes(cg_mesh *m, uint32_t max_hole_edges, cg_fill_stats *st,
                              cg_error *err);
 
-/* The "CGAL repair pipeline" a competent CGAL 5.5 user would write, for the
- * repair benchmark: polygon soup repair (merge duplicate points, remove
- * degenerate/duplicate polygons), orient_polygon_soup (which duplicates
- * non-manifold vertices), polygon_soup_to_polygon_mesh, stitch_borders,
- * remove_degenerate faces, duplicate_non_manifold_vertices,
- * triangulate_refine_and_fair_hole on every hole, orient_to_bound_a_volume
- * when closed, experimental::remove_self_intersections.  Positions only. */
-cg_result cg_cgal_repair_pipeline(cg_mesh *m, cg_error *err);
-
 /* Union of the closed components of a manifold triangle mesh that overlap
  * (PMP::corefine_and_compute_union, largest component first): a solid
  * modelled as interpenetrating shells (eyes stuck into a head, a handle
@@ -95,7 +89,8 @@ cg_result cg_cgal_repair_pipeline(cg_mesh *m, cg_error *err);
 cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err);
 
 /* The union of the closed components of a manifold triangle mesh, by
- * winding numbers: the closed, non-degenerate components (each turned
+ * winding numbers (our own algorithm on CGAL's exact kernel,
+ * winding_union.cpp): the closed, non-degenerate components (each turned
  * outward first) are cut along every intersection with one another and
  * with themselves, exactly (an arrangement: coplanar overlaps and three
  * triangles through one point included), and the faces with a positive
