@@ -81,11 +81,11 @@ foreach(src ${CG_COMMANDS})
   list(APPEND CG_COMMAND_TARGETS ${name})
 endforeach()
 
-install(TARGETS cg ${CG_COMMAND_TARGETS}
-        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+install(TARGETS cg EXPORT cgTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         PUBLIC_HEADER DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cg)
+install(TARGETS ${CG_COMMAND_TARGETS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 file(GLOB CG_MAN1 ${PROJECT_SOURCE_DIR}/man/*.1)
 file(GLOB CG_MAN7 ${PROJECT_SOURCE_DIR}/man/*.7)
 install(FILES ${CG_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
@@ -95,3 +95,41 @@ install(FILES ${CG_MAN7} DESTINATION ${CMAKE_INSTALL_MANDIR}/man7)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# ---- packaging: find_package(cg) and pkg-config for programs linking the library
+# cgConfig.cmake gives the imported target cg::cg (headers under
+# include/cg, included by bare name; m, Threads and libpng when built with
+# it come along); cg.pc the same for pkg-config.  Both are relocatable:
+# `cmake --install build --prefix P` works for any P (tests/cmd/consumer.sh).
+include(CMakePackageConfigHelpers)
+set(CG_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cg)
+set(CG_CONFIG_PNG ${PNG_FOUND})
+install(EXPORT cgTargets NAMESPACE cg:: DESTINATION ${CG_CMAKE_DIR})
+configure_package_config_file(cmake/cgConfig.cmake.in ${PROJECT_BINARY_DIR}/cgConfig.cmake
+                              INSTALL_DESTINATION ${CG_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cgConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cgConfig.cmake ${PROJECT_BINARY_DIR}/cgConfigVersion.cmake
+        DESTINATION ${CG_CMAKE_DIR})
+add_library(cg::cg ALIAS cg) # the same name inside this tree (add_subdirectory users)
+if(PNG_FOUND)
+  set(CG_PC_CFLAGS " -DCG_HAVE_PNG=1")
+  set(CG_PC_REQUIRES "libpng")
+else()
+  set(CG_PC_CFLAGS "")
+  set(CG_PC_REQUIRES "")
+endif()
+# paths relative to the .pc file's own directory (lib/pkgconfig)
+file(RELATIVE_PATH CG_PC_TO_PREFIX /x/${CMAKE_INSTALL_LIBDIR}/pkgconfig /x)
+string(REGEX REPLACE "/$" "" CG_PC_TO_PREFIX "${CG_PC_TO_PREFIX}")
+if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(CG_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}")
+else()
+  set(CG_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+endif()
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  set(CG_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
+else()
+  set(CG_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+endif()
+configure_file(cg.pc.in ${PROJECT_BINARY_DIR}/cg.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/cg.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
