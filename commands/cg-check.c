@@ -1,6 +1,6 @@
 /* cg-check - the full defect report; exit 1 when a mesh has defects, 0 when
  * clean, 3 when one cannot be read.  --json lists offending element indices.
- * --self-intersections adds CGAL's intersecting face pairs (bridge/cg_cgal.h);
+ * --self-intersections adds CGAL's intersecting face pairs (bridge/cgal/cg_cgal.h);
  * the report itself comes from lib/, so its output is spliced. */
 #include "cli.h"
 #include "cg_report.h"

@@ -59,7 +59,7 @@ typedef struct cg_read_options {
     int allow_nonfinite;
     /* Draco decoder for .drc input and glTF KHR_draco_mesh_compression
      * primitives; NULL (lib/ alone) makes both a clear error.  The Draco
-     * bridge provides cg_draco_decode (bridge/cg_draco.h); commands get it
+     * bridge provides cg_draco_decode (bridge/draco/cg_draco.h); commands get it
      * through cli_read_options().  It decodes the Draco bitstream buf[0..n)
      * into out (triangles; positions, and normals/uvs/colours when found)
      * and fails with "no faces" on a point cloud.  ids says which Draco

@@ -30,14 +30,14 @@ foreach(fmt ply obj stl off glb gltf probe pipeline)
 endforeach()
 
 # Draco (.drc): the fuzz build has no cg_bridge (CG_BRIDGES=OFF), so the
-# bridge's decoder (bridge/cg_draco.cpp, C++ against libdraco) is compiled
+# bridge's decoder (bridge/draco/cg_draco.cpp, C++ against libdraco) is compiled
 # into this harness alone, instrumented like the library; libdraco is not.
 # Needs a clang C++ compiler (run.sh passes clang++-14) and libdraco-dev.
 find_package(draco CONFIG QUIET)
 if(draco_FOUND AND TARGET draco::draco AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(fuzz_drc fuzz_drc.c ${PROJECT_SOURCE_DIR}/bridge/cg_draco.cpp)
+  add_executable(fuzz_drc fuzz_drc.c ${PROJECT_SOURCE_DIR}/bridge/draco/cg_draco.cpp)
   set_target_properties(fuzz_drc PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON LINKER_LANGUAGE CXX)
-  target_include_directories(fuzz_drc PRIVATE ${PROJECT_SOURCE_DIR}/bridge)
+  target_include_directories(fuzz_drc PRIVATE ${PROJECT_SOURCE_DIR}/bridge/draco)
   target_compile_options(fuzz_drc PRIVATE ${CG_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(fuzz_drc PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_drc PRIVATE cg_fuzzlib draco::draco)

@@ -1,5 +1,5 @@
 /* fuzz_drc.c - libFuzzer harness for Draco input: .drc bitstreams through
- * the Draco bridge's decoder (bridge/cg_draco.cpp, compiled into this
+ * the Draco bridge's decoder (bridge/draco/cg_draco.cpp, compiled into this
  * harness alone: the fuzz build has no cg_bridge), then the checks of
  * fuzz_common.h on what it decoded.  libdraco itself is not instrumented;
  * its crashes are reported like ours. */
