@@ -1,9 +1,9 @@
 /* cg_geom.c - normals, bbox, area, volume and transforms over plain arrays. */
 #include "cg_alloc_internal.h"
 #include "cg_geom.h"
+#include "cg_parallel.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -119,8 +119,8 @@ typedef struct nrm_job {
 /* Triangles f0..f1: angle-weighted unit face normals into acc.  The three
  * corner angles share |e1 x e2| = 2 * area, so each is one atan2 of it and
  * a dot product. */
-static void *nrm_faces(void *p) {
-    nrm_job *j = p;
+static void nrm_faces(void *p, unsigned t) {
+    nrm_job *j = (nrm_job *)p + t;
     const float *pos = j->pos;
     float *acc = j->acc;
     for (uint32_t f = j->f0; f < j->f1; f++) {
@@ -149,12 +149,11 @@ static void *nrm_faces(void *p) {
             o[0] += w[k] * n[0], o[1] += w[k] * n[1], o[2] += w[k] * n[2];
         }
     }
-    return NULL;
 }
 
 /* Vertices v0..v1: sum the per-thread accumulators, normalise. */
-static void *nrm_verts(void *p) {
-    nrm_job *j = p;
+static void nrm_verts(void *p, unsigned t) {
+    nrm_job *j = (nrm_job *)p + t;
     for (uint32_t v = j->v0; v < j->v1; v++) {
         uint32_t w = j->remap ? j->remap[v] : v;
         const float *a = j->acc + 3 * (size_t)w;
@@ -168,7 +167,6 @@ static void *nrm_verts(void *p) {
         float *o = j->out + 3 * (size_t)v;
         o[0] = n[0] * il, o[1] = n[1] * il, o[2] = n[2] * il;
     }
-    return NULL;
 }
 
 /* Triangle meshes: float arithmetic, two threads over the faces (each its
@@ -185,14 +183,8 @@ static int normals_triangles(const float *pos, uint32_t nv, const uint32_t *corn
         jb[t] = (nrm_job){pos, corners, remap, (uint32_t)((uint64_t)nf * t / nt), (uint32_t)((uint64_t)nf * (t + 1) / nt),
                           (uint32_t)((uint64_t)nv * t / nt), (uint32_t)((uint64_t)nv * (t + 1) / nt),
                           acc + na * t, nt > 1 ? acc + na * (1 - t) : NULL, out};
-    for (int pass = 0; pass < 2; pass++) {
-        void *(*fn)(void *) = pass ? nrm_verts : nrm_faces;
-        pthread_t th;
-        int threaded = nt > 1 && pthread_create(&th, NULL, fn, &jb[1]) == 0;
-        fn(&jb[0]);
-        if (threaded) pthread_join(th, NULL);
-        else if (nt > 1) fn(&jb[1]);
-    }
+    cg_parallel_run((unsigned)nt, nrm_faces, jb);
+    cg_parallel_run((unsigned)nt, nrm_verts, jb);
     free(acc);
     return 1;
 }

@@ -285,3 +285,50 @@ void cg_mat4_transform_normals_f(const cg_mat4 *a, float *xyz, size_t n) {
         p[0] = (float)q[0]; p[1] = (float)q[1]; p[2] = (float)q[2];
     }
 }
+
+double cg_mat4_inverse_transpose3(const cg_mat4 *m, double out[9]) {
+    /* rows a b c / d e f / g h i */
+    double a = AT(*m, 0, 0), b = AT(*m, 0, 1), c = AT(*m, 0, 2);
+    double d = AT(*m, 1, 0), e = AT(*m, 1, 1), f = AT(*m, 1, 2);
+    double g = AT(*m, 2, 0), h = AT(*m, 2, 1), i = AT(*m, 2, 2);
+    double A = e * i - f * h, B = f * g - d * i, C = d * h - e * g;
+    double det = a * A + b * B + c * C;
+    double inv = det != 0 ? 1.0 / det : 0.0;
+    /* the cofactor matrix / det: row r at out[r], out[3 + r], out[6 + r] */
+    out[0] = A * inv, out[3] = B * inv, out[6] = C * inv;
+    out[1] = (c * h - b * i) * inv, out[4] = (a * i - c * g) * inv, out[7] = (b * g - a * h) * inv;
+    out[2] = (b * f - c * e) * inv, out[5] = (c * d - a * f) * inv, out[8] = (a * e - b * d) * inv;
+    return det;
+}
+
+int cg_quat_normalize(double q[4]) {
+    double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(len > 0)) return 0;
+    for (int k = 0; k < 4; k++) q[k] /= len;
+    return 1;
+}
+
+/* Column-major 3x3 rotation of the unit quaternion (x, y, z, w). */
+static void quat_rot3(const double q[4], double R[9]) {
+    double x = q[0], y = q[1], z = q[2], w = q[3];
+    R[0] = 1 - 2 * (y * y + z * z), R[1] = 2 * (x * y + z * w), R[2] = 2 * (x * z - y * w);
+    R[3] = 2 * (x * y - z * w), R[4] = 1 - 2 * (x * x + z * z), R[5] = 2 * (y * z + x * w);
+    R[6] = 2 * (x * z + y * w), R[7] = 2 * (y * z - x * w), R[8] = 1 - 2 * (x * x + y * y);
+}
+
+cg_mat4 cg_mat4_trs(const double t[3], const double q[4], const double s[3]) {
+    double R[9];
+    cg_mat4 m;
+    quat_rot3(q, R);
+    for (int c = 0; c < 3; c++) {
+        for (int k = 0; k < 3; k++) m.m[c * 4 + k] = R[c * 3 + k] * s[c];
+        m.m[c * 4 + 3] = 0;
+    }
+    m.m[12] = t[0], m.m[13] = t[1], m.m[14] = t[2], m.m[15] = 1;
+    return m;
+}
+
+cg_mat4 cg_mat4_from_quat(const double q[4]) {
+    static const double t[3] = {0, 0, 0}, s[3] = {1, 1, 1};
+    return cg_mat4_trs(t, q, s);
+}

@@ -54,6 +54,28 @@ double cg_mat4_determinant(const cg_mat4 *a);
  * relative to the matrix' scale, |det| <= 1e-14 * max|a_ij|^4. */
 int cg_mat4_inverse(const cg_mat4 *a, cg_mat4 *out);
 
+/* Inverse transpose of the upper 3x3 (cofactor matrix / det), the
+ * transform of normals that keeps their direction right, into out (3x3,
+ * column-major: out[col*3 + row]); all zero when det is 0.  Returns det,
+ * expanded along the first row: its sign says whether the transform
+ * flips orientation (winding must then be reversed).  Unlike
+ * cg_mat4_normal_matrix it is scaled by 1/det, so normals it maps of a
+ * rotation-and-uniform-scale keep their length up to 1/scale. */
+double cg_mat4_inverse_transpose3(const cg_mat4 *a, double out[9]);
+
+/* Quaternions are double[4] in glTF's order (x, y, z, w), w the scalar
+ * part; a unit quaternion is a rotation.
+ * cg_quat_normalize divides each component by the length; returns 0 (q
+ * untouched) when the length is not > 0 (zero or NaN). */
+int cg_quat_normalize(double q[4]);
+/* The rotation of the unit quaternion q (precondition: |q| = 1, e.g. from
+ * cg_quat_normalize; otherwise the result is not a rotation). */
+cg_mat4 cg_mat4_from_quat(const double q[4]);
+/* T * R * S, glTF's node transform: scale by s, rotate by the unit
+ * quaternion q, translate by t.  Composed directly (not by products of
+ * whole matrices), so the zero entries are exact +0. */
+cg_mat4 cg_mat4_trs(const double t[3], const double q[4], const double s[3]);
+
 /* Apply to a point (w = 1).  With divide, the result is divided by the
  * resulting w (perspective divide; w == 0 leaves x y z undivided).  Returns w. */
 double cg_mat4_apply_point(const cg_mat4 *a, const double p[3], double out[3], int divide);

@@ -7,30 +7,6 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
-
-void *cg_alloc_big(size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    const size_t huge = (size_t)2 << 20;
-    if (bytes >= 2 * huge) {
-        void *p = NULL;
-        size_t n = (bytes + huge - 1) & ~(huge - 1);
-        if (posix_memalign(&p, huge, n) != 0) return NULL;
-        madvise(p, n, MADV_HUGEPAGE); /* advice only: failure is harmless */
-        return p;
-    }
-#endif
-    return malloc(bytes ? bytes : 1);
-}
-
-void cg_hint_huge(void *p, size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095, b = ((uintptr_t)p + bytes) & ~(uintptr_t)4095;
-    if (p && bytes >= ((size_t)4 << 20) && b > a) madvise((void *)a, b - a, MADV_HUGEPAGE);
-#else
-    (void)p, (void)bytes;
-#endif
-}
 
 cg_result cg_error_set(cg_error *err, cg_result code, const char *fmt, ...) {
     if (err) {

@@ -45,6 +45,7 @@
 #include "cg_alloc_internal.h"
 #include "cg_io.h"
 #include "cg_json.h"
+#include "cg_mat4.h"
 #include "io_internal.h"
 
 #include <errno.h>
@@ -83,7 +84,7 @@ typedef struct gmesh {
 } gmesh;
 
 typedef struct ginst {
-    double m[16]; /* column-major world matrix */
+    cg_mat4 m; /* world matrix */
     uint32_t mesh, node;
 } ginst;
 
@@ -801,21 +802,10 @@ static cg_result decode_mesh(gltf *G, uint32_t mi) {
 
 /* ---- scene graph ----------------------------------------------------------------- */
 
-static void mat_mul(const double *a, const double *b, double *out) { /* column-major out = a*b */
-    double t[16];
-    for (int c = 0; c < 4; c++)
-        for (int r = 0; r < 4; r++) {
-            double s = 0;
-            for (int k = 0; k < 4; k++) s += a[k * 4 + r] * b[c * 4 + k];
-            t[c * 4 + r] = s;
-        }
-    memcpy(out, t, sizeof t);
-}
-
-static cg_result node_matrix(gltf *G, const cg_json_value *no, const char *path, double *m) {
+static cg_result node_matrix(gltf *G, const cg_json_value *no, const char *path, cg_mat4 *m) {
     double t[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
     int hm, ht, hr, hs;
-    cg_result r = get_numbers(G, no, "matrix", path, 16, m, &hm);
+    cg_result r = get_numbers(G, no, "matrix", path, 16, m->m, &hm);
     if (r == CG_OK) r = get_numbers(G, no, "translation", path, 3, t, &ht);
     if (r == CG_OK) r = get_numbers(G, no, "rotation", path, 4, q, &hr);
     if (r == CG_OK) r = get_numbers(G, no, "scale", path, 3, s, &hs);
@@ -823,21 +813,12 @@ static cg_result node_matrix(gltf *G, const cg_json_value *no, const char *path,
     if (hm && (ht || hr || hs))
         return gfail(G, CG_ERR_PARSE, "%s: has both matrix and translation/rotation/scale", path);
     if (hm) return CG_OK;
-    double len = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    if (!(len > 0)) return gfail(G, CG_ERR_PARSE, "%s.rotation: zero quaternion", path);
-    double x = q[0] / len, y = q[1] / len, z = q[2] / len, w = q[3] / len;
-    double R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w),
-                   2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
-                   2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)};
-    for (int c = 0; c < 3; c++) {
-        for (int k = 0; k < 3; k++) m[c * 4 + k] = R[c * 3 + k] * s[c];
-        m[c * 4 + 3] = 0;
-    }
-    m[12] = t[0], m[13] = t[1], m[14] = t[2], m[15] = 1;
+    if (!cg_quat_normalize(q)) return gfail(G, CG_ERR_PARSE, "%s.rotation: zero quaternion", path);
+    *m = cg_mat4_trs(t, q, s);
     return CG_OK;
 }
 
-static cg_result add_instance(gltf *G, const double *m, uint32_t mesh, uint32_t node) {
+static cg_result add_instance(gltf *G, const cg_mat4 *m, uint32_t mesh, uint32_t node) {
     cg_result r = decode_mesh(G, mesh);
     if (r != CG_OK) return r;
     uint64_t nv = 0, nt = 0;
@@ -855,7 +836,7 @@ static cg_result add_instance(gltf *G, const double *m, uint32_t mesh, uint32_t 
         G->inst = g, G->cinst = c;
     }
     ginst *in = &G->inst[G->ninst++];
-    memcpy(in->m, m, sizeof in->m);
+    in->m = *m;
     in->mesh = mesh, in->node = node;
     return CG_OK;
 }
@@ -873,10 +854,10 @@ typedef struct gwalk {
     uint64_t visits;
 } gwalk;
 
-static cg_result walk_node(gltf *G, gwalk *W, uint32_t i, const double *parent, int depth, const char *from) {
+static cg_result walk_node(gltf *G, gwalk *W, uint32_t i, const cg_mat4 *parent, int depth, const char *from) {
     char np[48];
     const cg_json_value *no, *ch;
-    double local[16], world[16];
+    cg_mat4 local, world;
     uint32_t nn = arr_len(G->nodes), mesh;
     snprintf(np, sizeof np, "nodes[%u]", i);
     if (W->on_path[i]) return gfail(G, CG_ERR_PARSE, "%s: node %u is its own ancestor (cycle)", from, i);
@@ -884,13 +865,12 @@ static cg_result walk_node(gltf *G, gwalk *W, uint32_t i, const double *parent, 
     if (++W->visits > GLTF_MAX_VISITS)
         return gfail(G, CG_ERR_UNSUPPORTED, "%s: more than %u node instances", from, GLTF_MAX_VISITS);
     cg_result r = element(G, G->nodes, "nodes", i, &no);
-    if (r == CG_OK) r = node_matrix(G, no, np, local);
+    if (r == CG_OK) r = node_matrix(G, no, np, &local);
     if (r == CG_OK) r = get_index(G, no, "mesh", np, 0, arr_len(G->meshes), "mesh", &mesh);
     if (r == CG_OK) r = get_typed(G, no, "children", CG_JSON_ARRAY, np, &ch);
     if (r != CG_OK) return r;
-    if (parent) mat_mul(parent, local, world);
-    else memcpy(world, local, sizeof world);
-    if (mesh != NONE && (r = add_instance(G, world, mesh, i)) != CG_OK) return r;
+    world = parent ? cg_mat4_mul(parent, &local) : local;
+    if (mesh != NONE && (r = add_instance(G, &world, mesh, i)) != CG_OK) return r;
     W->on_path[i] = 1;
     for (uint32_t k = 0; ch && k < ch->len && r == CG_OK; k++) {
         const cg_json_value *e = cg_json_at(&G->doc, ch, k);
@@ -899,7 +879,7 @@ static cg_result walk_node(gltf *G, gwalk *W, uint32_t i, const double *parent, 
         if (!is_index(e, nn))
             r = gfail(G, CG_ERR_PARSE, "%s: not a node index (%u nodes)", cp, nn);
         else
-            r = walk_node(G, W, (uint32_t)e->num, world, depth + 1, cp);
+            r = walk_node(G, W, (uint32_t)e->num, &world, depth + 1, cp);
     }
     W->on_path[i] = 0;
     return r;
@@ -927,19 +907,6 @@ static cg_result walk_scene(gltf *G, const cg_json_value *scene, uint32_t si) {
 }
 
 /* ---- flattening -------------------------------------------------------------------- */
-
-/* Inverse transpose of m's upper 3x3 (row-major n[3][3]); returns the determinant. */
-static double normal_matrix(const double *m, double n[9]) {
-    double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
-    double A = e * i - f * h, B = f * g - d * i, C = d * h - e * g;
-    double det = a * A + b * B + c * C;
-    double inv = det != 0 ? 1.0 / det : 0.0;
-    /* cofactor matrix / det = inverse transpose */
-    n[0] = A * inv, n[1] = B * inv, n[2] = C * inv;
-    n[3] = (c * h - b * i) * inv, n[4] = (a * i - c * g) * inv, n[5] = (b * g - a * h) * inv;
-    n[6] = (b * f - c * e) * inv, n[7] = (c * d - a * f) * inv, n[8] = (a * e - b * d) * inv;
-    return det;
-}
 
 static const char *name_of(gltf *G, const cg_json_value *arr, uint32_t i) {
     const cg_json_value *o = cg_json_at(&G->doc, arr, i);
@@ -974,9 +941,9 @@ static cg_result flatten(gltf *G, cg_mesh *out) {
     for (uint32_t k = 0; k < G->ninst; k++) {
         const ginst *in = &G->inst[k];
         const gmesh *gm = &G->mesh[in->mesh];
-        const double *m = in->m;
-        double nm[9];
-        int flip = normal_matrix(m, nm) < 0;
+        const double *m = in->m.m;
+        double nm[9]; /* column-major */
+        int flip = cg_mat4_inverse_transpose3(&in->m, nm) < 0;
         /* untransformed normals are kept bit for bit (a round trip must not renormalise them) */
         int linear_id = m[0] == 1 && m[1] == 0 && m[2] == 0 && m[4] == 0 && m[5] == 1 && m[6] == 0 && m[8] == 0 &&
                         m[9] == 0 && m[10] == 1;
@@ -1013,9 +980,9 @@ static cg_result flatten(gltf *G, cg_mesh *out) {
                     else if (linear_id) { memcpy(dn, pr->nrm + 3 * (size_t)i, 3 * sizeof(float)); }
                     else {
                         const float *sn = pr->nrm + 3 * (size_t)i;
-                        double x = nm[0] * sn[0] + nm[1] * sn[1] + nm[2] * sn[2];
-                        double y = nm[3] * sn[0] + nm[4] * sn[1] + nm[5] * sn[2];
-                        double z = nm[6] * sn[0] + nm[7] * sn[1] + nm[8] * sn[2];
+                        double x = nm[0] * sn[0] + nm[3] * sn[1] + nm[6] * sn[2];
+                        double y = nm[1] * sn[0] + nm[4] * sn[1] + nm[7] * sn[2];
+                        double z = nm[2] * sn[0] + nm[5] * sn[1] + nm[8] * sn[2];
                         double l = sqrt(x * x + y * y + z * z);
                         if (l > 0) x /= l, y /= l, z /= l;
                         dn[0] = (float)x, dn[1] = (float)y, dn[2] = (float)z;
@@ -1169,9 +1136,9 @@ cg_result cg_read_gltf_opts(const uint8_t *buf, size_t n, const char *src, const
         if ((r = element(&G, scenes, "scenes", si, &so)) != CG_OK) goto fail;
         if ((r = walk_scene(&G, so, si)) != CG_OK) goto fail;
     } else {
-        static const double id[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+        const cg_mat4 id = cg_mat4_identity();
         for (uint32_t i = 0; i < arr_len(G.meshes); i++)
-            if ((r = add_instance(&G, id, i, NONE)) != CG_OK) goto fail;
+            if ((r = add_instance(&G, &id, i, NONE)) != CG_OK) goto fail;
     }
     if ((r = flatten(&G, out)) != CG_OK) goto fail;
     gltf_free(&G);

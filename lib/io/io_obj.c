@@ -51,11 +51,11 @@
  * alone, which the reader takes back as an empty mesh.
  */
 #include "cg_alloc_internal.h"
+#include "cg_parallel.h"
 #include "cg_io.h"
 #include "io_internal.h"
 #include "io_obj_internal.h"
 
-#include <pthread.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <errno.h>
@@ -241,8 +241,8 @@ static cg_result chunk_fail(obj_chunk *c, unsigned long line, cg_result rc, cons
 }
 
 /* Pass 1: count v/vt/vn statements and newlines. */
-static void *count_chunk(void *arg) {
-    obj_chunk *c = arg;
+static void count_chunk(void *arg, unsigned t) {
+    obj_chunk *c = (obj_chunk *)arg + t;
     const uint8_t *beg = c->ctx->buf, *p = c->beg, *e = c->end;
     unsigned long line = 0;
     size_t nv = 0, nvt = 0, nvn = 0, nfl = 0;
@@ -268,7 +268,6 @@ static void *count_chunk(void *arg) {
     c->nvn = nvn;
     c->nfl = nfl;
     c->nlines = line;
-    return NULL;
 }
 
 /* Parse up to max numbers on the rest of the statement into vals; the
@@ -401,8 +400,8 @@ static void note_unknown(obj_chunk *c, const uint8_t *p, size_t len, unsigned lo
     }
 }
 
-static void *parse_chunk(void *arg) {
-    obj_chunk *c = arg;
+static void parse_chunk(void *arg, unsigned t) {
+    obj_chunk *c = (obj_chunk *)arg + t;
     obj_ctx *x = c->ctx;
     const uint8_t *beg = x->buf, *p = c->beg, *e = c->end;
     unsigned long line = c->line0 + 1;
@@ -411,7 +410,7 @@ static void *parse_chunk(void *arg) {
     /* room for quads: pages never touched cost nothing, regrowth copies */
     if (!u32_grow(&c->cv, 4 * c->nfl + 16) || !u32_grow(&c->fsize, c->nfl + 16)) {
         OOM(c, line);
-        return NULL;
+        return;
     }
     while (p < e) {
         p = skip_ws(p, e, &line);
@@ -429,11 +428,11 @@ static void *parse_chunk(void *arg) {
             float vals[8];
             if (kind == L_V) {
                 int nf = parse_floats(c, &k, e, &line, vals, 7, x->allow_nonfinite ? 3 : 0, "vertex");
-                if (nf < 0) return NULL;
+                if (nf < 0) return;
                 if (nf != 3 && nf != 4 && nf != 6) {
                     chunk_fail(c, line, CG_ERR_PARSE,
                                "vertex has %d numbers (expected x y z, x y z w or x y z r g b)", nf);
-                    return NULL;
+                    return;
                 }
                 float *dst = x->pos + 3 * (c->v0 + lv);
                 dst[0] = vals[0];
@@ -443,7 +442,7 @@ static void *parse_chunk(void *arg) {
                     c->col_cap = c->nv ? c->nv : 1;
                     if (!(c->col = malloc(c->col_cap * 3 * sizeof(float)))) {
                         OOM(c, line);
-                        return NULL;
+                        return;
                     }
                     for (size_t i = 0; i < 3 * lv; i++) c->col[i] = 1.0f;
                 }
@@ -456,10 +455,10 @@ static void *parse_chunk(void *arg) {
                 lv++;
             } else if (kind == L_VT) {
                 int nf = parse_floats(c, &k, e, &line, vals, 3, 0, "texture coordinate");
-                if (nf < 0) return NULL;
+                if (nf < 0) return;
                 if (nf < 1) {
                     chunk_fail(c, line, CG_ERR_PARSE, "texture coordinate has no numbers");
-                    return NULL;
+                    return;
                 }
                 float *dst = x->uv + 2 * (c->vt0 + lvt);
                 dst[0] = vals[0];
@@ -467,10 +466,10 @@ static void *parse_chunk(void *arg) {
                 lvt++;
             } else if (kind == L_VN) {
                 int nf = parse_floats(c, &k, e, &line, vals, 3, 0, "normal");
-                if (nf < 0) return NULL;
+                if (nf < 0) return;
                 if (nf != 3) {
                     chunk_fail(c, line, CG_ERR_PARSE, "normal has %d numbers (expected 3)", nf);
-                    return NULL;
+                    return;
                 }
                 float *dst = x->nrm + 3 * (c->vn0 + lvn);
                 dst[0] = vals[0];
@@ -491,65 +490,65 @@ static void *parse_chunk(void *arg) {
                 p = skip_ws(p, e, &line);
                 if (at_eol(p, e)) break;
                 uint32_t iv, it = NONE, in = NONE;
-                if (!parse_index(c, &p, e, line, c->v0 + lv, x->tv, "vertex", &iv)) return NULL;
+                if (!parse_index(c, &p, e, line, c->v0 + lv, x->tv, "vertex", &iv)) return;
                 if (p < e && *p == '/') {
                     p++;
                     if (p < e && *p != '/' && !is_delim(p, e) &&
                         !parse_index(c, &p, e, line, c->vt0 + lvt, x->tvt, "texture", &it))
-                        return NULL;
+                        return;
                     if (p < e && *p == '/') {
                         p++;
                         if (!is_delim(p, e) && !parse_index(c, &p, e, line, c->vn0 + lvn, x->tvn, "normal", &in))
-                            return NULL;
+                            return;
                     }
                 }
                 if (!is_delim(p, e)) {
                     char t[32];
                     token_text(t, sizeof t, p, e);
                     chunk_fail(c, line, CG_ERR_PARSE, "malformed face corner near '%s'", t);
-                    return NULL;
+                    return;
                 }
                 if (it != NONE && !c->ct.a && !u32_activate(&c->ct, c->cv.n, c->cv.cap, NONE)) {
                     OOM(c, line);
-                    return NULL;
+                    return;
                 }
                 if (in != NONE && !c->cn.a && !u32_activate(&c->cn, c->cv.n, c->cv.cap, NONE)) {
                     OOM(c, line);
-                    return NULL;
+                    return;
                 }
                 if (!u32_push(&c->cv, iv) || (c->ct.a && !u32_push(&c->ct, it)) ||
                     (c->cn.a && !u32_push(&c->cn, in))) {
                     OOM(c, line);
-                    return NULL;
+                    return;
                 }
                 nc++;
             }
             if (nc < 3) {
                 chunk_fail(c, fline, CG_ERR_PARSE, "face has %zu vertices (at least 3 needed)", nc);
-                return NULL;
+                return;
             }
             if (nc > UINT32_MAX - 1) {
                 chunk_fail(c, fline, CG_ERR_PARSE, "face has too many vertices");
-                return NULL;
+                return;
             }
             if (!u32_push(&c->fsize, (uint32_t)nc) || (c->fgroup.a && !u32_push(&c->fgroup, c->gcur)) ||
                 (c->fmat.a && !u32_push(&c->fmat, c->mcur))) {
                 OOM(c, line);
-                return NULL;
+                return;
             }
         } else if (((k0 == 'g' || k0 == 'o') && klen == 1) || (klen == 6 && !memcmp(p, "usemtl", 6))) {
             int grp = k0 != 'u';
             u32vec *fv = grp ? &c->fgroup : &c->fmat;
             if (!fv->a && !u32_activate(fv, c->fsize.n, c->fsize.cap, INHERIT)) {
                 OOM(c, line);
-                return NULL;
+                return;
             }
             name_ref r = rest_name(k, e);
             if (r.len == 0) r.s = (const uint8_t *)"default", r.len = 7; /* bare "g" */
             if (grp ? !add_name(&c->gnames, &c->ngnames, &c->gcap, r)
                     : !add_name(&c->mnames, &c->nmnames, &c->mcap, r)) {
                 OOM(c, line);
-                return NULL;
+                return;
             }
             if (grp) c->gcur = (uint32_t)(c->ngnames - 1);
             else c->mcur = (uint32_t)(c->nmnames - 1);
@@ -571,7 +570,7 @@ static void *parse_chunk(void *arg) {
             char t[32];
             token_text(t, sizeof t, p, e);
             chunk_fail(c, line, CG_ERR_PARSE, "unexpected '%s' at the start of a statement (not an OBJ file?)", t);
-            return NULL;
+            return;
         }
         /* end of a v/vt/vn/f statement */
         p = skip_ws(p, e, &line);
@@ -580,13 +579,12 @@ static void *parse_chunk(void *arg) {
         } else if (p < e) {
             if (*p != '\n') { /* parse_floats and the face loop stop only at eol */
                 chunk_fail(c, line, CG_ERR_PARSE, "unexpected text after a statement");
-                return NULL;
+                return;
             }
             p++;
             line++;
         }
     }
-    return NULL;
 }
 
 /* ---- merging ------------------------------------------------------------------ */
@@ -671,18 +669,6 @@ static void free_chunks(obj_chunk *ch, unsigned nch) {
         free(c->fmat.a);
         free(c->gnames);
         free(c->mnames);
-    }
-}
-
-/* Run fn over the chunks, one thread each (the first in the caller). */
-static void run_chunks(obj_chunk *ch, unsigned nch, void *(*fn)(void *)) {
-    pthread_t th[OBJ_MAX_THREADS];
-    int started[OBJ_MAX_THREADS] = {0};
-    for (unsigned k = 1; k < nch; k++) started[k] = pthread_create(&th[k], NULL, fn, &ch[k]) == 0;
-    fn(&ch[0]);
-    for (unsigned k = 1; k < nch; k++) {
-        if (started[k]) pthread_join(th[k], NULL);
-        else fn(&ch[k]); /* no thread: do it here */
     }
 }
 
@@ -777,7 +763,7 @@ static cg_result read_obj(const uint8_t *buf, size_t n, const char *src, const c
         start = stop;
     }
 
-    run_chunks(ch, nch, count_chunk);
+    cg_parallel_run(nch, count_chunk, ch); /* one thread per chunk, the first here */
     unsigned long lines = 0;
     for (unsigned k = 0; k < nch; k++) {
         ch[k].v0 = x.tv;
@@ -801,7 +787,7 @@ static cg_result read_obj(const uint8_t *buf, size_t n, const char *src, const c
         goto done;
     }
 
-    run_chunks(ch, nch, parse_chunk);
+    cg_parallel_run(nch, parse_chunk, ch);
     for (unsigned k = 0; k < nch; k++)
         if (ch[k].rc != CG_OK) {
             rc = cg_error_set(err, ch[k].rc, "%s", ch[k].msg);

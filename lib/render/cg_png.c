@@ -1,6 +1,7 @@
 /* cg_png.c - PNG writer and reader over libpng (see cg_png.h). */
 #include "cg_png.h"
 #include "cg_out.h"
+#include "cg_parallel.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -10,7 +11,6 @@
 
 #ifdef CG_HAVE_PNG
 #include <png.h>
-#include <pthread.h>
 #include <setjmp.h>
 #include <zlib.h>
 
@@ -288,8 +288,8 @@ typedef struct zpart {
     int last, ok;
 } zpart;
 
-static void *zpart_run(void *p) {
-    zpart *z = p;
+static void zpart_run(void *p, unsigned t) {
+    zpart *z = (zpart *)p + t;
     const size_t rowb = (size_t)z->width * z->channels + 1, ch = (size_t)z->channels;
     z->ok = 0;
     z->adler = adler32(0, NULL, 0);
@@ -311,7 +311,7 @@ static void *zpart_run(void *p) {
         z->adler = adler32(z->adler, z->band, (uInt)n);
         if (z->rle) {
             /* A block costs at most 15 bits a byte plus its header. */
-            if ((size_t)(w.end - w.p) < 2 * n + 1024) return NULL;
+            if ((size_t)(w.end - w.p) < 2 * n + 1024) return;
             rle_block(&w, z->band, n, z->last && y1 == z->y1, lsym);
             continue;
         }
@@ -320,7 +320,7 @@ static void *zpart_run(void *p) {
         int flush = y1 < z->y1 ? Z_NO_FLUSH : z->last ? Z_FINISH : Z_SYNC_FLUSH;
         int r = deflate(&z->st, flush);
         /* The output holds deflateBound of the whole half: it never fills. */
-        if (z->st.avail_in || (flush == Z_FINISH ? r != Z_STREAM_END : r != Z_OK)) return NULL;
+        if (z->st.avail_in || (flush == Z_FINISH ? r != Z_STREAM_END : r != Z_OK)) return;
     }
     if (z->rle) {
         if (!z->last) { /* sync flush: an empty stored block ends the half on a byte */
@@ -335,7 +335,6 @@ static void *zpart_run(void *p) {
         z->nout = z->cap - z->st.avail_out;
     }
     z->ok = 1;
-    return NULL;
 }
 
 static void put32(uint8_t *p, uint32_t v) {
@@ -384,11 +383,7 @@ static int write_png_parallel(FILE *f, int width, int height, int channels, cons
         bad |= !p->out || !p->band;
     }
     if (!bad) {
-        pthread_t th;
-        int threaded = pthread_create(&th, NULL, zpart_run, &z[1]) == 0;
-        zpart_run(&z[0]);
-        if (threaded) pthread_join(th, NULL);
-        else zpart_run(&z[1]);
+        cg_parallel_run(2, zpart_run, z);
         bad = !z[0].ok || !z[1].ok;
     }
     if (!bad) {

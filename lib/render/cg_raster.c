@@ -14,14 +14,14 @@
 #include "cg_raster_internal.h"
 #include "cg_bvh.h"
 #include "cg_triangulate.h"
+#include "cg_alloc_internal.h"
+#include "cg_parallel.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <time.h>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -128,54 +128,23 @@ static float srgb_to_linear(float c) {
     return powf((c + 0.055f) / 1.055f, 2.4f);
 }
 
-/* Big buffers: 2 MiB-aligned blocks advised for transparent huge pages
- * (faulting 4 KiB pages in costs more than rendering on some virtual
- * machines), as cg_alloc_big does from 4 MiB; from the heap, so that a
- * process whose heap keeps freed pages (cg-render) reuses the ones its
- * reader and normals have just released instead of faulting in new. */
-#define BIG (2u << 20)
-static void *big_alloc(size_t n) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    if (n >= BIG) {
-        void *p = NULL;
-        size_t len = (n + BIG - 1) & ~(size_t)(BIG - 1);
-        if (posix_memalign(&p, BIG, len) != 0) return NULL;
-        madvise(p, len, MADV_HUGEPAGE); /* advice only: failure is harmless */
-        return p;
-    }
-#endif
-    return malloc(n ? n : 1);
-}
-
 /* ---- threads ----------------------------------------------------------- */
 
 typedef void (*job_fn)(ctx *c, int t);
 typedef struct job {
     ctx *c;
     job_fn fn;
-    int t;
 } job;
 
-static void *job_main(void *p) {
-    job *j = p;
-    j->fn(j->c, j->t);
-    return NULL;
+static void job_task(void *p, unsigned t) {
+    const job *j = p;
+    j->fn(j->c, (int)t);
 }
 
 /* Run fn on every thread index; the caller runs index 0 itself. */
 static void run_parallel(ctx *c, job_fn fn) {
-    pthread_t th[MAX_THREADS];
-    job jobs[MAX_THREADS];
-    int started[MAX_THREADS] = {0};
-    for (int t = 1; t < c->nthreads; t++) {
-        jobs[t] = (job){c, fn, t};
-        started[t] = pthread_create(&th[t], NULL, job_main, &jobs[t]) == 0;
-    }
-    fn(c, 0);
-    for (int t = 1; t < c->nthreads; t++) {
-        if (started[t]) pthread_join(th[t], NULL);
-        else fn(c, t); /* could not start a thread: do its share here */
-    }
+    job j = {c, fn};
+    cg_parallel_run((unsigned)c->nthreads, job_task, &j);
 }
 
 /* ---- vertex pass --------------------------------------------------------- */
@@ -1617,7 +1586,7 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
 
     /* Buffers. */
     size_t nv = s->nv ? s->nv : 1, ns = (size_t)c->W * c->H, npx = (size_t)c->ow * c->oh;
-    c->v = big_alloc(nv * sizeof *c->v);
+    c->v = cg_alloc_big(nv * sizeof *c->v);
     c->tx = (c->W + c->T - 1) / c->T;
     c->ty = (c->H + c->T - 1) / c->T;
     c->ntiles = c->tx * c->ty;
@@ -1629,16 +1598,16 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
     }
     c->global = opt->wireframe || s->nlines || s->npoints;
     if (c->global) {
-        c->gz = big_alloc(ns * 4);
-        c->gid = big_alloc(ns * 4);
-        c->ov = big_alloc(ns);
+        c->gz = cg_alloc_big(ns * 4);
+        c->gid = cg_alloc_big(ns * 4);
+        c->ov = cg_alloc_big(ns);
         bad |= !c->gz || !c->gid || !c->ov;
     }
     out->width = c->ow, out->height = c->oh;
-    out->rgb = big_alloc(npx * 3);
-    out->alpha = big_alloc(npx);
-    out->depth = out->want_depth ? big_alloc(npx * sizeof *out->depth) : NULL;
-    out->normal = out->want_normal ? big_alloc(npx * 3) : NULL;
+    out->rgb = cg_alloc_big(npx * 3);
+    out->alpha = cg_alloc_big(npx);
+    out->depth = out->want_depth ? cg_alloc_big(npx * sizeof *out->depth) : NULL;
+    out->normal = out->want_normal ? cg_alloc_big(npx * 3) : NULL;
     bad |= !out->rgb || !out->alpha || (out->want_depth && !out->depth) || (out->want_normal && !out->normal);
     if (bad) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for the image buffers");
 
@@ -1659,7 +1628,7 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
         out->tris_culled_bvh = 0;
     }
     double t1 = now_ms();
-    c->tcode = big_alloc((size_t)(c->vis ? c->nvis : c->ntris) * 4 + 4);
+    c->tcode = cg_alloc_big((size_t)(c->vis ? c->nvis : c->ntris) * 4 + 4);
     if (!c->tcode) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
     run_parallel(c, bin_count_pass);
     int nomem = 0;
@@ -1684,7 +1653,7 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
         }
     c->binstart[nb] = acc;
     if (acc >= 0xffffffffu) return fail(c, owned, out, err, CG_ERR_NOMEM, "too many bin entries");
-    c->binv = big_alloc(acc * 4);
+    c->binv = cg_alloc_big(acc * 4);
     if (!c->binv) return fail(c, owned, out, err, CG_ERR_NOMEM, "out of memory for bins");
     run_parallel(c, bin_fill_pass);
     double t2 = now_ms(), t3;

@@ -1,9 +1,9 @@
 /* cg_bvh.c - AABB tree over triangles: binned SAH build, closest point,
  * ray cast, overlap pairs, culling traversal. */
 #include "cg_bvh.h"
+#include "cg_parallel.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -208,10 +208,10 @@ static cg_result build_subtree(builder *bd, uint32_t begin, uint32_t end, uint32
     return CG_OK;
 }
 
-static void *build_thread(void *arg) {
-    builder *bd = arg;
+/* Task t of cg_parallel_run: builds the half arg[t] (a builder *[2]). */
+static void build_half(void *arg, unsigned t) {
+    builder *bd = ((builder **)arg)[t];
     bd->rc = build_subtree(bd, bd->begin, bd->end, bd->base_depth);
-    return NULL;
 }
 
 void cg_bvh_free(cg_bvh *b) {
@@ -284,11 +284,8 @@ cg_result cg_bvh_build(cg_bvh *b, const float *pos, uint32_t nv, const uint32_t 
             uint32_t mid = split_range(&c, 0, ns, cmin, cmax, 1);
             builder L = {.ctx = &c, .begin = 0, .end = mid, .base_depth = 1};
             builder R = {.ctx = &c, .begin = mid, .end = ns, .base_depth = 1};
-            pthread_t th;
-            int started = pthread_create(&th, NULL, build_thread, &L) == 0;
-            if (!started) build_thread(&L);
-            build_thread(&R);
-            if (started) pthread_join(th, NULL);
+            builder *halves[2] = {&L, &R};
+            cg_parallel_run(2, build_half, halves);
             rc = L.rc != CG_OK ? L.rc : R.rc;
             if (rc == CG_OK) {
                 uint32_t total = 1 + L.n + R.n;

@@ -1,8 +1,8 @@
 /* cg_distance.c - sampled surface-to-surface distances over cg_bvh. */
 #include "cg_distance.h"
+#include "cg_parallel.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -60,8 +60,8 @@ static void measure(job *j, const float p[3], uint32_t *hint, double *d2_out) {
     *d2_out = d2;
 }
 
-static void *run_job(void *arg) {
-    job *j = arg;
+static void run_job(void *arg, unsigned t) {
+    job *j = (job *)arg + t;
     uint32_t hint = UINT32_MAX;
     j->max = 0;
     if (j->s1 > j->s0 && j->total > 0) {
@@ -104,7 +104,6 @@ static void *run_job(void *arg) {
         if (d2 <= j->within2) j->within_count++;
         else if (j->inside && cg_bvh_inside(j->b, j->pos + 3 * (size_t)j->verts[i])) j->inside_count++;
     }
-    return NULL;
 }
 
 cg_result cg_distance_one_sided(const float *pos, uint32_t nv, const uint32_t *tris, uint32_t ntris,
@@ -148,8 +147,6 @@ cg_result cg_distance_one_sided(const float *pos, uint32_t nv, const uint32_t *t
     free(used);
     if (!(total > 0)) ns = 0;
     job jobs[MAX_THREADS];
-    pthread_t th[MAX_THREADS];
-    int started[MAX_THREADS] = {0};
     for (int k = 0; k < threads; k++) {
         job *j = &jobs[k];
         memset(j, 0, sizeof *j);
@@ -164,12 +161,7 @@ cg_result cg_distance_one_sided(const float *pos, uint32_t nv, const uint32_t *t
         j->within2 = within * within;
         j->inside = o.inside;
     }
-    for (int k = 1; k < threads; k++) started[k] = pthread_create(&th[k], NULL, run_job, &jobs[k]) == 0;
-    run_job(&jobs[0]);
-    for (int k = 1; k < threads; k++) {
-        if (started[k]) pthread_join(th[k], NULL);
-        else run_job(&jobs[k]);
-    }
+    cg_parallel_run((unsigned)threads, run_job, jobs);
     double sum = 0, sumsq = 0, vsum = 0, vsumsq = 0;
     for (int k = 0; k < threads; k++) {
         job *j = &jobs[k];

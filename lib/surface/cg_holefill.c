@@ -16,6 +16,7 @@
 
 #include "cg_geom.h"
 #include "cg_he.h"
+#include "cg_uf.h"
 
 #define NONE UINT32_MAX
 #define DP_MAX 200u           /* loops longer than this are split before the O(n^3) DP */
@@ -985,26 +986,20 @@ typedef struct sheets {
     double *area;   /* 5 per root face: area vector, sum of lengths, faces */
 } sheets;
 
-static uint32_t sh_find(uint32_t *p, uint32_t x) {
-    while (p[x] != x) x = p[x] = p[p[x]];
-    return x;
-}
-
 static int sheets_build(sheets *S, const cg_mesh *m, const cg_he *he) {
     S->root = malloc((he->nf ? he->nf : 1) * sizeof *S->root);
     S->area = calloc(5 * (size_t)(he->nf ? he->nf : 1), sizeof *S->area);
     if (!S->root || !S->area) return 0;
-    for (uint32_t f = 0; f < he->nf; f++) S->root[f] = f;
+    cg_uf_init(S->root, he->nf);
     for (uint32_t h = 0; h < he->nh; h += 2) {
         uint32_t f = he->face[h], g = he->face[h + 1];
         if (f == NONE || g == NONE) continue;
-        f = sh_find(S->root, f), g = sh_find(S->root, g);
-        if (f != g) S->root[f < g ? g : f] = f < g ? f : g;
+        cg_uf_union(S->root, f, g);
     }
     for (uint32_t f = 0; f < he->nf; f++) {
         double av[3];
         cg_face_area_vector(m->pos, m->corners, m->offsets, he->face_origin[f], av);
-        double *A = S->area + 5 * (size_t)sh_find(S->root, f);
+        double *A = S->area + 5 * (size_t)cg_uf_find(S->root, f);
         A[4] += 1;
         if (!(isfinite(av[0]) && isfinite(av[1]) && isfinite(av[2]))) continue;
         A[0] += av[0], A[1] += av[1], A[2] += av[2], A[3] += len3(av);
@@ -1019,9 +1014,9 @@ static void sheets_free(sheets *S) {
 
 /* Is the loop of boundary half-edges hs[0..n-1] the outside of a flat sheet? */
 static int flat_outside(sheets *S, const cg_mesh *m, const cg_he *he, const uint32_t *hs, uint32_t n) {
-    uint32_t r = sh_find(S->root, he->face[hs[0] ^ 1u]);
+    uint32_t r = cg_uf_find(S->root, he->face[hs[0] ^ 1u]);
     for (uint32_t i = 1; i < n; i++)
-        if (sh_find(S->root, he->face[hs[i] ^ 1u]) != r) return 0;
+        if (cg_uf_find(S->root, he->face[hs[i] ^ 1u]) != r) return 0;
     const double *A = S->area + 5 * (size_t)r;
     if (!(n > DP_MAX || A[4] == he->nf)) return 0;
     double la = len3(A);

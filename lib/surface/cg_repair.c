@@ -11,6 +11,7 @@
 #include "cg_geom.h"
 #include "cg_he.h"
 #include "cg_triangulate.h"
+#include "cg_uf.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -186,28 +187,16 @@ static cg_result emap_build(emap *e, const work *w, cg_error *err) {
 
 static inline uint32_t emap_count(const emap *e, uint32_t ed) { return e->start[ed + 1] - e->start[ed]; }
 
-/* ---- union-find ------------------------------------------------------------ */
-
-static uint32_t uf_find(uint32_t *p, uint32_t x) {
-    while (p[x] != x) { p[x] = p[p[x]]; x = p[x]; }
-    return x;
-}
-static void uf_union(uint32_t *p, uint32_t a, uint32_t b) {
-    a = uf_find(p, a); b = uf_find(p, b);
-    if (a == b) return;
-    if (a < b) p[b] = a; else p[a] = b;
-}
-
 /* comp[f] = component root of each live face (edge-connected through any
  * edge); NONE for dead faces. */
 static cg_result components(const work *w, const emap *e, uint32_t *comp, cg_error *err) {
     (void)err;
     uint32_t nf = w->m->nf;
-    for (uint32_t f = 0; f < nf; f++) comp[f] = f;
+    cg_uf_init(comp, nf);
     for (uint32_t ed = 0; ed < e->ne; ed++)
         for (uint32_t i = e->start[ed] + 1; i < e->start[ed + 1]; i++)
-            uf_union(comp, e->ord[e->start[ed]] / 3, e->ord[i] / 3);
-    for (uint32_t f = 0; f < nf; f++) comp[f] = w->dead[f] ? NONE : uf_find(comp, f);
+            cg_uf_union(comp, e->ord[e->start[ed]] / 3, e->ord[i] / 3);
+    for (uint32_t f = 0; f < nf; f++) comp[f] = w->dead[f] ? NONE : cg_uf_find(comp, f);
     return CG_OK;
 }
 
@@ -371,17 +360,17 @@ static cg_result weld_tolerance(work *w, double tol, uint32_t *moved, cg_error *
                     while (chead[s] != NONE && ckey[s] != k) s = (s + 1) & (cap - 1);
                     if (chead[s] == NONE) continue;
                     for (uint32_t j = chead[s]; j != NONE; j = cnext[j])
-                        if (j > i && dist2(p, m->pos + 3 * (size_t)cand[j]) <= t2) uf_union(par, cand[i], cand[j]);
+                        if (j > i && dist2(p, m->pos + 3 * (size_t)cand[j]) <= t2) cg_uf_union(par, cand[i], cand[j]);
                 }
     }
 #undef CELL
 #undef CKEY
     uint32_t n = 0;
     for (uint32_t i = 0; i < nc; i++)
-        if (uf_find(par, cand[i]) != cand[i]) n++;
+        if (cg_uf_find(par, cand[i]) != cand[i]) n++;
     if (n)
         for (uint32_t v = 0; v < nv; v++) {
-            uint32_t r = uf_find(par, w->wid[v]);
+            uint32_t r = cg_uf_find(par, w->wid[v]);
             if (r != w->wid[v]) memcpy(m->pos + 3 * (size_t)v, m->pos + 3 * (size_t)r, 3 * sizeof(float));
         }
     *moved = n;
@@ -647,7 +636,7 @@ static cg_result remove_duplicates(work *w, cg_repair_log *log, cg_error *err) {
     uint32_t *reg = xmalloc((size_t)nf * sizeof *reg);
     uint8_t *touch = xcalloc(nf, 1);
     if (!reg || !touch) { free(grp); free(bal); free(cnt); free(reg); free(touch); emap_free(&e); return nomem(err, "duplicates"); }
-    for (uint32_t f = 0; f < nf; f++) reg[f] = f;
+    cg_uf_init(reg, nf);
 #define MIXED(f) (cnt[grp[f]] > 1 && (uint32_t)abs(bal[grp[f]]) < cnt[grp[f]])
     for (uint32_t ed = 0; ed < e.ne; ed++) {
         uint32_t first = NONE, plain = 0;
@@ -655,12 +644,12 @@ static cg_result remove_duplicates(work *w, cg_repair_log *log, cg_error *err) {
             uint32_t f = e.ord[i] / 3;
             if (!MIXED(f)) { if (cnt[grp[f]] == 1) plain = 1; continue; }
             if (first == NONE) first = grp[f];
-            else uf_union(reg, first, grp[f]);
+            else cg_uf_union(reg, first, grp[f]);
         }
         if (first != NONE && plain) touch[first] = 1;
     }
     for (uint32_t f = 0; f < nf; f++)
-        if (touch[f]) touch[uf_find(reg, f)] = 1;
+        if (touch[f]) touch[cg_uf_find(reg, f)] = 1;
     uint32_t removed = 0, membrane = 0;
     uint8_t *kept = xcalloc(nf, 1);
     if (!kept) { rc = nomem(err, "duplicates"); goto done; }
@@ -668,7 +657,7 @@ static cg_result remove_duplicates(work *w, cg_repair_log *log, cg_error *err) {
         if (w->dead[f]) continue;
         uint32_t g = grp[f];
         if (cnt[g] < 2) continue;
-        if (MIXED(f) && touch[uf_find(reg, g)]) {
+        if (MIXED(f) && touch[cg_uf_find(reg, g)]) {
             w->dead[f] = 1; membrane++;
             continue;
         }

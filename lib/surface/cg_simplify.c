@@ -10,10 +10,10 @@
 #include "cg_he_edit.h"
 #include "cg_geom.h"
 #include "cg_alloc_internal.h"
+#include "cg_parallel.h"
 
 #include <float.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,25 +28,6 @@
 #else
 #define PREFETCH(p) ((void)0)
 #endif
-
-/* Work arrays.  The first touch of a fresh 4 KiB page costs ~15-30 us on
- * the machines cg runs on, a 2 MiB huge page about 0.2 ms (see
- * cg_alloc_internal.h), and page faults were the larger part of the
- * sloppy mode's time.  So every array past 256 KiB asks for huge pages,
- * rounded up to cg_alloc_big's 4 MiB threshold: the unused tail is never
- * touched, so it costs address space only. */
-static void *work_alloc(size_t bytes) {
-    const size_t min_huge = (size_t)4 << 20;
-    if (bytes >= ((size_t)256 << 10) && bytes < min_huge) bytes = min_huge;
-    return cg_alloc_big(bytes);
-}
-
-static void *work_calloc(size_t n, size_t size) {
-    if (size && n > SIZE_MAX / size) return NULL;
-    void *p = work_alloc(n * size);
-    if (p) memset(p, 0, n * size);
-    return p;
-}
 
 #ifdef CG_SIMPLIFY_TIMING /* developer aid: phase times on stderr (wall, process CPU) */
 #include <stdio.h>
@@ -225,24 +206,19 @@ static float edge_cost(const ctx *c, uint32_t e, double p[3], double *mean) {
 /* ---- parallel loops ---------------------------------------------------------- */
 typedef struct job {
     ctx *c;
-    uint32_t lo, hi;
     void (*fn)(ctx *, uint32_t, uint32_t);
 } job;
 
-static void *job_run(void *arg) {
-    job *j = arg;
-    j->fn(j->c, j->lo, j->hi);
-    return NULL;
+static void job_range(void *arg, unsigned t, size_t lo, size_t hi) {
+    (void)t;
+    const job *j = arg;
+    j->fn(j->c, (uint32_t)lo, (uint32_t)hi);
 }
 
 /* Run fn over [0, n) split in two halves on two threads when it pays. */
 static void parallel(ctx *c, uint32_t n, void (*fn)(ctx *, uint32_t, uint32_t)) {
-    if (c->threads < 2 || n < 20000) { fn(c, 0, n); return; }
-    job j = {c, n / 2, n, fn};
-    pthread_t t;
-    if (pthread_create(&t, NULL, job_run, &j) != 0) { fn(c, 0, n); return; }
-    fn(c, 0, n / 2);
-    pthread_join(t, NULL);
+    job j = {c, fn};
+    cg_parallel_for(c->threads >= 2 && n >= 20000 ? 2 : 1, n, job_range, &j);
 }
 
 static void costs_range(ctx *c, uint32_t lo, uint32_t hi) {
@@ -560,8 +536,8 @@ static cg_result out_begin(const cg_mesh *m, const uint32_t *owner, uint32_t *re
 static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
     const cg_mesh *m = c->m;
     const cg_he *he = &c->he;
-    uint32_t *remap = work_alloc((size_t)(m->nv + 1) * sizeof *remap);
-    uint32_t *owner = work_alloc((size_t)(m->nv + 1) * sizeof *owner);
+    uint32_t *remap = cg_alloc_big((size_t)(m->nv + 1) * sizeof *remap);
+    uint32_t *owner = cg_alloc_big((size_t)(m->nv + 1) * sizeof *owner);
     if (!remap || !owner) { free(remap); free(owner); return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory"); }
     for (uint32_t i = 0; i < m->nv; i++) owner[i] = NONE;
     uint32_t nf = 0;
@@ -732,11 +708,11 @@ typedef struct lpar {
 
 static uint32_t lchunk(const lpar *P, uint32_t i) { return (uint32_t)((uint64_t)P->n * i / P->k); }
 
-static void *lpar_work(void *arg) {
+static void lpar_work(void *arg, unsigned t) {
+    (void)t;
     lpar *P = arg;
     for (uint32_t i; (i = atomic_fetch_add(&P->next, 1)) < P->k;)
         P->fn(P->L, lchunk(P, i), lchunk(P, i + 1), &P->res[i]);
-    return NULL;
 }
 
 /* fn over [0, n), in chunks on two threads when it pays; fills P. */
@@ -747,10 +723,7 @@ static void lparallel(lean *L, uint32_t n, void (*fn)(lean *, uint32_t, uint32_t
     P->fn = fn;
     memset(P->res, 0, sizeof P->res);
     atomic_init(&P->next, 0);
-    pthread_t t;
-    int two = P->k > 1 && pthread_create(&t, NULL, lpar_work, P) == 0;
-    lpar_work(P);
-    if (two) pthread_join(t, NULL);
+    cg_parallel_run(P->k > 1 ? 2 : 1, lpar_work, P);
 }
 
 /* Live corner of v whose edge goes v -> w, or NONE. */
@@ -898,10 +871,12 @@ typedef struct qjob {
     double mean_len;
 } qjob;
 
-static void *qjob_run(void *arg) {
-    qjob *j = arg;
-    face_quadrics(j->L, j->t0, j->t1, j->vlo, j->vhi, j->mean_len);
-    return NULL;
+/* Task 1: the faces from t0 on for the vertices from vlo on; task 0:
+ * the faces before t0 for the vertices before vlo. */
+static void qjob_run(void *arg, unsigned t) {
+    const qjob *j = arg;
+    if (t) face_quadrics(j->L, j->t0, j->t1, j->vlo, j->vhi, j->mean_len);
+    else face_quadrics(j->L, 0, j->t0, 0, j->vlo, j->mean_len);
 }
 
 /* The faces are in order of their lowest vertex (simplify_lean, sh its
@@ -912,7 +887,6 @@ static void lean_quadrics(lean *L, uint32_t sh) {
     memset(L->q, 0, (size_t)L->nv * sizeof *L->q);
     double mean_len = mean_normal_len(L->pos, L->tri, L->nt, NULL);
     uint32_t nt = L->nt, nv = L->nv, V = ((nv / 2) >> sh) << sh, lo = 0, hi = nt;
-    pthread_t th;
     qjob j = {L, 0, nt, V, nv, mean_len};
     if (L->threads >= 2 && nt >= 50000) {
         while (lo < hi) { /* F: the first face whose lowest vertex is V or more */
@@ -923,12 +897,9 @@ static void lean_quadrics(lean *L, uint32_t sh) {
             else hi = mid;
         }
         j.t0 = lo;
-        if (pthread_create(&th, NULL, qjob_run, &j) == 0) {
-            face_quadrics(L, 0, lo, 0, V, mean_len);
-            pthread_join(th, NULL);
-            face_quadrics(L, 0, lo, V, nv, mean_len);
-            return;
-        }
+        cg_parallel_run(2, qjob_run, &j);
+        face_quadrics(L, 0, lo, V, nv, mean_len);
+        return;
     }
     face_quadrics(L, 0, nt, 0, nv, mean_len);
 }
@@ -1317,10 +1288,10 @@ typedef struct lsides {
     atomic_uint next;
 } lsides;
 
-static void *lsides_work(void *arg) {
+static void lsides_work(void *arg, unsigned t) {
+    (void)t;
     lsides *S = arg;
     for (uint32_t i; (i = atomic_fetch_add(&S->next, 1)) < 2;) lean_run(&S->R[i]);
-    return NULL;
 }
 
 /* Split the vertices in two halves by x (a histogram median), for the
@@ -1355,7 +1326,6 @@ static void lean_sides(lean *L) {
 static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, uint32_t *tk, uint32_t *ti,
                           uint32_t *removed, double *max_cost, uint32_t *refused) {
     lrun S = {L, NULL, 0, n, -1, goal, goal / 6, error_goal, 0, 0, 0, *max_cost, NULL, 0, 0};
-    pthread_t t;
     if (L->threads >= 2 && n >= 50000 && goal >= 64) {
         lrun R[2];
         for (int s = 0; s < 2; s++) {
@@ -1367,34 +1337,31 @@ static uint32_t lean_pass(lean *L, uint32_t n, uint32_t goal, float error_goal, 
         }
         lsides sd = {R, 0};
         atomic_init(&sd.next, 0);
-        if (pthread_create(&t, NULL, lsides_work, &sd) == 0) {
-            lsides_work(&sd);
-            pthread_join(t, NULL);
-            /* the deferred edges before the first stop, in cost order */
-            uint32_t m = R[0].end < R[1].end ? R[0].end : R[1].end, nd = 0;
-            uint32_t *d = tk + R[0].ndeferred; /* merged after list 0 (tk has n entries) */
-            for (uint32_t x = 0, y = 0; x < R[0].ndeferred || y < R[1].ndeferred;) {
-                uint32_t u = x < R[0].ndeferred ? tk[x] : UINT32_MAX, w = y < R[1].ndeferred ? ti[y] : UINT32_MAX;
-                uint32_t i = u < w ? u : w;
-                if (u < w) x++; else y++;
-                if (i < m) d[nd++] = i;
-            }
-#ifdef CG_SIMPLIFY_TIMING
-            fprintf(stderr, "  threads: done %u+%u, deferred %u+%u (%u before %u)\n", R[0].done, R[1].done,
-                    R[0].ndeferred, R[1].ndeferred, nd, m);
-#endif
-            S.removed = R[0].removed + R[1].removed;
-            S.done = R[0].done + R[1].done;
-            S.refused = R[0].refused + R[1].refused;
-            S.max_cost = R[0].max_cost > R[1].max_cost ? R[0].max_cost : R[1].max_cost;
-            S.list = d;
-            S.to = nd;
-            lean_run(&S);
-            /* then on from the first stop, serially */
-            S.list = NULL;
-            S.from = m;
-            S.to = n;
+        cg_parallel_run(2, lsides_work, &sd);
+        /* the deferred edges before the first stop, in cost order */
+        uint32_t m = R[0].end < R[1].end ? R[0].end : R[1].end, nd = 0;
+        uint32_t *d = tk + R[0].ndeferred; /* merged after list 0 (tk has n entries) */
+        for (uint32_t x = 0, y = 0; x < R[0].ndeferred || y < R[1].ndeferred;) {
+            uint32_t u = x < R[0].ndeferred ? tk[x] : UINT32_MAX, w = y < R[1].ndeferred ? ti[y] : UINT32_MAX;
+            uint32_t i = u < w ? u : w;
+            if (u < w) x++; else y++;
+            if (i < m) d[nd++] = i;
         }
+#ifdef CG_SIMPLIFY_TIMING
+        fprintf(stderr, "  threads: done %u+%u, deferred %u+%u (%u before %u)\n", R[0].done, R[1].done,
+                R[0].ndeferred, R[1].ndeferred, nd, m);
+#endif
+        S.removed = R[0].removed + R[1].removed;
+        S.done = R[0].done + R[1].done;
+        S.refused = R[0].refused + R[1].refused;
+        S.max_cost = R[0].max_cost > R[1].max_cost ? R[0].max_cost : R[1].max_cost;
+        S.list = d;
+        S.to = nd;
+        lean_run(&S);
+        /* then on from the first stop, serially */
+        S.list = NULL;
+        S.from = m;
+        S.to = n;
     }
     lean_run(&S);
     *removed += S.removed;
@@ -1496,7 +1463,7 @@ static cg_result simplify_lean(const cg_mesh *m, cg_mesh *out, const cg_simplify
         L.inner = arena_take(&A, (size_t)nv0 + 1);
         L.tc = arena_take(&A, 3 * (size_t)nf0 * sizeof *L.tc); /* written last without attributes */
         L.attr = L.na ? arena_take(&A, (size_t)nv0 * L.na * sizeof *L.attr) : NULL;
-        if (!pass && !(L.block = work_alloc(A.used))) goto nomem;
+        if (!pass && !(L.block = cg_alloc_big(A.used))) goto nomem;
     }
     /* The weld's remap and the mesh -> welded map live in the sort keys' space until the first pass. */
     remap = keys;
@@ -1631,15 +1598,15 @@ static cg_result simplify_collapse(const cg_mesh *m, cg_mesh *out, const cg_simp
     cg_he *he = &c.he;
     uint32_t nv = he->nv;
     c.na = (m->uv ? 2 : 0) + (m->nrm ? 3 : 0) + (m->col ? 4 : 0);
-    c.pos = work_alloc((size_t)(3 * (size_t)nv + 1) * sizeof *c.pos);
-    c.q = work_alloc((size_t)(nv + 1) * sizeof *c.q);
-    c.cattr = work_alloc((size_t)(m->ncorners + 1) * sizeof *c.cattr);
-    c.stamp = work_calloc((size_t)nv + 1, sizeof *c.stamp);
-    c.lock = work_calloc((size_t)nv + 1, 1);
-    c.cost = work_alloc((size_t)(he->ne + 1) * sizeof *c.cost);
-    c.attr = c.na ? work_alloc((size_t)m->nv * c.na * sizeof *c.attr + 1) : NULL;
-    uint32_t *keys = work_alloc((size_t)(4 * (size_t)he->ne + 4) * sizeof *keys);
-    uint32_t *owner = work_alloc((size_t)(m->nv + 1) * sizeof *owner);
+    c.pos = cg_alloc_big((size_t)(3 * (size_t)nv + 1) * sizeof *c.pos);
+    c.q = cg_alloc_big((size_t)(nv + 1) * sizeof *c.q);
+    c.cattr = cg_alloc_big((size_t)(m->ncorners + 1) * sizeof *c.cattr);
+    c.stamp = cg_calloc_big((size_t)nv + 1, sizeof *c.stamp);
+    c.lock = cg_calloc_big((size_t)nv + 1, 1);
+    c.cost = cg_alloc_big((size_t)(he->ne + 1) * sizeof *c.cost);
+    c.attr = c.na ? cg_alloc_big((size_t)m->nv * c.na * sizeof *c.attr + 1) : NULL;
+    uint32_t *keys = cg_alloc_big((size_t)(4 * (size_t)he->ne + 4) * sizeof *keys);
+    uint32_t *owner = cg_alloc_big((size_t)(m->nv + 1) * sizeof *owner);
     if (!c.pos || !c.q || !c.cattr || !c.stamp || !c.lock || !c.cost || (c.na && !c.attr) || !keys || !owner) {
         free(keys); free(owner); ctx_free(&c);
         return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory for %u vertices", nv);
@@ -1747,24 +1714,21 @@ typedef struct sloppy {
 
 typedef struct sjob {
     sloppy *s;
-    uint32_t lo, hi;
-    int slot;
     void (*fn)(sloppy *, uint32_t, uint32_t, int);
 } sjob;
 
-static void *sjob_run(void *arg) {
-    sjob *j = arg;
-    j->fn(j->s, j->lo, j->hi, j->slot);
-    return NULL;
+static void sjob_range(void *arg, unsigned t, size_t lo, size_t hi) {
+    const sjob *j = arg;
+    j->fn(j->s, (uint32_t)lo, (uint32_t)hi, (int)t);
 }
 
+/* fn over [0, n), in two halves (slots 0 and 1) on two threads when it
+ * pays; count[1] is 0 when slot 1 did not run. */
 static void sparallel(sloppy *s, uint32_t n, void (*fn)(sloppy *, uint32_t, uint32_t, int)) {
-    if (s->threads < 2 || n < 50000) { fn(s, 0, n, 0); s->count[1] = 0; return; }
-    sjob j = {s, n / 2, n, 1, fn};
-    pthread_t t;
-    if (pthread_create(&t, NULL, sjob_run, &j) != 0) { fn(s, 0, n, 0); s->count[1] = 0; return; }
-    fn(s, 0, n / 2, 0);
-    pthread_join(t, NULL);
+    sjob j = {s, fn};
+    unsigned k = s->threads >= 2 && n >= 50000 ? 2 : 1;
+    cg_parallel_for(k, n, sjob_range, &j);
+    if (k == 1) s->count[1] = 0;
 }
 
 static void ids_range(sloppy *s, uint32_t lo, uint32_t hi, int slot) {
@@ -1855,7 +1819,7 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
     double extent = 0;
     for (int i = 0; i < 3; i++) if (hi[i] - s.lo[i] > extent) extent = (double)hi[i] - s.lo[i];
     uint32_t target = face_target(o, m->nf);
-    s.vid = work_alloc((size_t)(m->nv + 1) * sizeof *s.vid);
+    s.vid = cg_alloc_big((size_t)(m->nv + 1) * sizeof *s.vid);
     if (!s.vid) return cg_error_set(err, CG_ERR_NOMEM, "simplify: out of memory");
     /* Largest grid whose clustering keeps at most target faces; with only
      * an error limit, the grid whose cell is that size. */
@@ -1898,8 +1862,8 @@ static cg_result simplify_sloppy(const cg_mesh *m, cg_mesh *out, const cg_simpli
     uint32_t cap = 1, want = target < m->nv / 2 ? 2 * target + 1024 : m->nv;
     if (want > m->nv) want = m->nv;
     while (cap < 2 * want + 2) cap <<= 1;
-    uint32_t *tab = work_alloc((size_t)cap * 2 * sizeof *tab); /* (id, cell) pairs */
-    uint32_t *cell = work_alloc((size_t)(m->nv + 1) * sizeof *cell);
+    uint32_t *tab = cg_alloc_big((size_t)cap * 2 * sizeof *tab); /* (id, cell) pairs */
+    uint32_t *cell = cg_alloc_big((size_t)(m->nv + 1) * sizeof *cell);
     quad *cq = NULL;
     double *csum = NULL;
     uint32_t *rep = NULL, *tri = NULL;
@@ -1916,7 +1880,7 @@ restart:
             if (2 * (nc + 1) > cap) { /* more cells than guessed */
                 free(tab);
                 cap <<= 1;
-                if (!(tab = work_alloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
+                if (!(tab = cg_alloc_big((size_t)cap * 2 * sizeof *tab))) goto nomem;
                 goto restart;
             }
             tab[2 * k] = id;
@@ -1925,10 +1889,10 @@ restart:
         cell[v] = tab[2 * k + 1];
     }
     TMARK("cells");
-    cq = work_calloc((size_t)nc + 1, sizeof *cq);
-    csum = work_calloc(4 * (size_t)nc + 1, sizeof *csum);
-    rep = work_alloc((size_t)(nc + 1) * sizeof *rep);
-    tri = work_alloc((size_t)(3 * (size_t)m->nf + 1) * sizeof *tri);
+    cq = cg_calloc_big((size_t)nc + 1, sizeof *cq);
+    csum = cg_calloc_big(4 * (size_t)nc + 1, sizeof *csum);
+    rep = cg_alloc_big((size_t)(nc + 1) * sizeof *rep);
+    tri = cg_alloc_big((size_t)(3 * (size_t)m->nf + 1) * sizeof *tri);
     if (!cq || !csum || !rep || !tri) goto nomem;
     for (uint32_t i = 0; i < nc; i++) rep[i] = NONE;
     for (uint32_t v = 0; v < m->nv; v++) {
@@ -1945,7 +1909,7 @@ restart:
     s.cq[0] = cq;
     s.tri = tri;
     int two = s.threads >= 2 && m->nf >= 50000;
-    if (two && !(s.cq[1] = work_calloc((size_t)nc + 1, sizeof *cq))) goto nomem;
+    if (two && !(s.cq[1] = cg_calloc_big((size_t)nc + 1, sizeof *cq))) goto nomem;
     s.count[0] = s.count[1] = 0;
     if (two) sparallel(&s, m->nf, planes_range);
     else planes_range(&s, 0, m->nf, 0);
@@ -1964,7 +1928,7 @@ restart:
     if (cap < 2 * (size_t)nt + 2) {
         while (cap < 2 * (size_t)nt + 2) cap <<= 1;
         free(tab);
-        if (!(tab = work_alloc((size_t)cap * 2 * sizeof *tab))) goto nomem;
+        if (!(tab = cg_alloc_big((size_t)cap * 2 * sizeof *tab))) goto nomem;
     }
     memset(tab, 0xff, (size_t)cap * 2 * sizeof *tab);
     uint32_t kept = 0;

@@ -2,6 +2,7 @@
  * twins, walk vertex fans), queries, checks and write-back.  See cg_he.h. */
 #include "cg_alloc_internal.h"
 #include "cg_he.h"
+#include "cg_uf.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -69,20 +70,6 @@ static uint32_t face_of_corner(const uint32_t *kstart, uint32_t nkf, uint32_t k,
         if (kstart[mid] <= k) lo = mid; else hi = mid;
     }
     return face_origin[lo];
-}
-
-static uint32_t uf_find(uint32_t *parent, uint32_t x) {
-    while (parent[x] != x) {
-        parent[x] = parent[parent[x]];
-        x = parent[x];
-    }
-    return x;
-}
-
-static void uf_union(uint32_t *parent, uint32_t a, uint32_t b) {
-    a = uf_find(parent, a);
-    b = uf_find(parent, b);
-    if (a != b) parent[a < b ? b : a] = a < b ? a : b;
 }
 
 /* Move a vector into an index list (n = count of items of `width` ids). */
@@ -378,16 +365,16 @@ cg_result cg_he_build(cg_he *he, const cg_mesh *m, const cg_he_options *opt, cg_
         bases.a = NULL;
         parent = malloc((size_t)nvcur * sizeof *parent);
         if (!parent) goto nomem;
-        for (uint32_t v = 0; v < nvcur; v++) parent[v] = v;
+        cg_uf_init(parent, nvcur);
         for (size_t i = 0; i + 1 < confk.n; i += 2) {
             uint32_t a = confk.a[i], b = confk.a[i + 1];
-            uf_union(parent, r.to[a ^ 1], r.to[b ^ 1]);
-            uf_union(parent, r.to[a], r.to[b]);
+            cg_uf_union(parent, r.to[a ^ 1], r.to[b ^ 1]);
+            cg_uf_union(parent, r.to[a], r.to[b]);
         }
         for (uint32_t x = nw; x < nvcur; x++) {
             uint32_t w = base_of[x - nw];
             if (stamp[w] == NONE || stamp[w] == NONE - 1) continue;
-            if (uf_find(parent, x) != uf_find(parent, w)) {
+            if (cg_uf_find(parent, x) != cg_uf_find(parent, w)) {
                 stamp[w] = NONE - 1; /* listed */
                 vec_push(&nmv, rep[w], &fail);
             }

@@ -16,6 +16,7 @@
  * Memory is O(corners); no allocation per element. */
 #include "cg_alloc_internal.h"
 #include "cg_report.h"
+#include "cg_uf.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -25,23 +26,6 @@
 #endif
 
 /* ---- small helpers ---------------------------------------------------------- */
-
-static uint32_t uf_find(uint32_t *p, uint32_t x) {
-    while (p[x] != x) {
-        p[x] = p[p[x]]; /* path halving */
-        x = p[x];
-    }
-    return x;
-}
-
-/* Union keeping the smaller index as root: roots are then the first element
- * of their set, which the compaction of component ids relies on. */
-static void uf_union(uint32_t *p, uint32_t a, uint32_t b) {
-    a = uf_find(p, a);
-    b = uf_find(p, b);
-    if (a < b) p[b] = a;
-    else if (b < a) p[a] = b;
-}
 
 /* Growable index list for the keep_lists output (amortised doubling). */
 typedef struct vec {
@@ -308,9 +292,9 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
     }
 
     /* 4. Walk the edges: counts, unions, lists. */
-    for (uint32_t t = 0; t < nt; t++) tuf[t] = t;
-    for (uint32_t c = 0; c < 3 * nt; c++) cuf[c] = c;
-    for (uint32_t v = 0; v < nv; v++) vuf[v] = v;
+    cg_uf_init(tuf, nt);
+    cg_uf_init(cuf, 3 * nt);
+    cg_uf_init(vuf, nv);
     for (uint32_t v = 0; v < nv; v++) {
         uint32_t i = bstart[v], end = bstart[v + 1];
         while (i < end) {
@@ -337,7 +321,7 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
                 r->boundary_edges++;
                 vflag[v] |= V_ON_BOUNDARY;
                 vflag[o] |= V_ON_BOUNDARY;
-                uf_union(vuf, v, o);
+                cg_uf_union(vuf, v, o);
                 if (keep) { /* in the face's direction, so loops can be followed */
                     vec_push(&lb, tri[h0]);
                     vec_push(&lb, tri[3 * t0 + (h0 % 3 + 1) % 3]);
@@ -345,12 +329,12 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
             } else if (n == 2) {
                 uint32_t h1 = (uint32_t)ent[i + 1], t1 = h1 / 3;
                 uint32_t n0 = 3 * t0 + (h0 % 3 + 1) % 3, n1 = 3 * t1 + (h1 % 3 + 1) % 3;
-                uf_union(tuf, t0, t1);
+                cg_uf_union(tuf, t0, t1);
                 /* corners of v and of o in each triangle, joined across the edge */
                 uint32_t c0v = tri[h0] == v ? h0 : n0, c0o = tri[h0] == v ? n0 : h0;
                 uint32_t c1v = tri[h1] == v ? h1 : n1, c1o = tri[h1] == v ? n1 : h1;
-                uf_union(cuf, c0v, c1v);
-                uf_union(cuf, c0o, c1o);
+                cg_uf_union(cuf, c0v, c1v);
+                cg_uf_union(cuf, c0o, c1o);
                 if (tri[h0] == tri[h1]) {
                     r->orientation_conflicts++;
                     if (keep) { vec_push(&lconf, v); vec_push(&lconf, o); }
@@ -359,7 +343,7 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
                 r->nonmanifold_edges++;
                 vflag[v] |= V_ON_NM;
                 vflag[o] |= V_ON_NM;
-                for (uint32_t k = i + 1; k < j; k++) uf_union(tuf, t0, (uint32_t)ent[k] / 3);
+                for (uint32_t k = i + 1; k < j; k++) cg_uf_union(tuf, t0, (uint32_t)ent[k] / 3);
                 if (keep) { vec_push(&lnm, v); vec_push(&lnm, o); }
             }
             i = j;
@@ -374,12 +358,12 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
 
     /* Boundary loops: components of the boundary-edge graph. */
     for (uint32_t v = 0; v < nv; v++)
-        if ((vflag[v] & V_ON_BOUNDARY) && uf_find(vuf, v) == v) r->boundary_loops++;
+        if ((vflag[v] & V_ON_BOUNDARY) && cg_uf_find(vuf, v) == v) r->boundary_loops++;
 
     /* Components: flatten, then compact ids in place (a root is the
      * smallest member, so it is renamed before the rest of its set). */
     uint32_t ncomp = 0;
-    for (uint32_t t = 0; t < nt; t++) tuf[t] = uf_find(tuf, t);
+    for (uint32_t t = 0; t < nt; t++) tuf[t] = cg_uf_find(tuf, t);
     for (uint32_t t = 0; t < nt; t++) {
         if (tflag[t] & T_REPEAT) { tuf[t] = UINT32_MAX; continue; }
         tuf[t] = tuf[t] == t ? ncomp++ : tuf[tuf[t]];
@@ -390,7 +374,7 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
     for (uint32_t t = 0; t < nt; t++) {
         if (tflag[t] & T_REPEAT) continue;
         for (uint32_t c = 3 * t; c < 3 * t + 3; c++)
-            if (uf_find(cuf, c) == c && fans[tri[c]] < 255) fans[tri[c]]++;
+            if (cg_uf_find(cuf, c) == c && fans[tri[c]] < 255) fans[tri[c]]++;
     }
     uint64_t vused = 0;
     for (uint32_t v = 0; v < nv; v++) {

@@ -172,7 +172,40 @@ static void test_normals(void) {
     CHECK(nrm[0] == 0 && nrm[1] == 0 && nrm[2] == 1);
 }
 
+/* Quaternions and glTF's TRS: what the glTF reader composes its nodes with. */
+static void test_quat_trs(void) {
+    double q[4] = {0, 0, 2, 2}; /* 90 degrees about z, not unit */
+    CHECK(cg_quat_normalize(q));
+    CHECK_NEAR(q[2], sqrt(0.5), 1e-15);
+    double zq[4] = {0, 0, 0, 0};
+    CHECK(!cg_quat_normalize(zq));
+    cg_mat4 r = cg_mat4_from_quat(q), rz = cg_mat4_rotate_z(acos(0.0));
+    double err = 0;
+    for (int i = 0; i < 16; i++) err = fmax(err, fabs(r.m[i] - rz.m[i]));
+    CHECK(err < 1e-15);
+    double t[3] = {1, 2, 3}, s[3] = {2, 3, 4};
+    cg_mat4 m = cg_mat4_trs(t, q, s), T = cg_mat4_translate(1, 2, 3), S = cg_mat4_scale(2, 3, 4);
+    cg_mat4 TR = cg_mat4_mul(&T, &r), ref = cg_mat4_mul(&TR, &S);
+    err = 0;
+    for (int i = 0; i < 16; i++) err = fmax(err, fabs(m.m[i] - ref.m[i]));
+    CHECK(err < 1e-14);
+    CHECK(m.m[3] == 0 && m.m[7] == 0 && m.m[11] == 0 && m.m[15] == 1);
+    /* inverse transpose: det returned, normals of a mirror flip */
+    double it[9];
+    cg_mat4 mir = cg_mat4_scale(-2, 1, 1);
+    CHECK_NEAR(cg_mat4_inverse_transpose3(&mir, it), -2, 0);
+    CHECK_NEAR(it[0], -0.5, 0);
+    CHECK(it[4] == 1 && it[8] == 1 && it[1] == 0 && it[3] == 0);
+    cg_mat4 sh = cg_mat4_identity();
+    CG_MAT4_AT(sh, 0, 1) = 1; /* shear x += y */
+    CHECK_NEAR(cg_mat4_inverse_transpose3(&sh, it), 1, 0);
+    CHECK(it[1] == -1 && it[3] == 0); /* (inverse)^T: row 1, column 0 is -1 */
+    cg_mat4 zero = cg_mat4_scale(0, 1, 1);
+    CHECK(cg_mat4_inverse_transpose3(&zero, it) == 0 && it[4] == 0);
+}
+
 int main(void) {
+    RUN(test_quat_trs);
     RUN(test_layout);
     RUN(test_rotations);
     RUN(test_lookat);
