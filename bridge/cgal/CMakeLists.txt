@@ -17,6 +17,11 @@ function(cg_cgal_use target)
   find_package(CGAL CONFIG QUIET)
   list(APPEND CMAKE_MODULE_PATH ${CG_CGAL_MODULES_DIR})
   target_link_libraries(${target} PRIVATE CGAL::CGAL)
+  # GCC 12 reports -Wmaybe-uninitialized from code inlined out of CGAL's and
+  # Eigen's headers, not ours
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   find_package(Eigen3 3.1.0 QUIET)
   include(CGAL_Eigen3_support)
   if(TARGET CGAL::Eigen3_support)
