@@ -65,6 +65,21 @@ check "originals untouched" [ "$(find "$T/in" -type f | sort | xargs cat | md5su
 check "table exit 0 ($rc)" [ "$rc" = 0 ]
 check "table rows" grep -q "trimesh_soup.stl *open" "$T/table"
 check "-f ply names" [ -s "$T/out2/cgal_cube-shuffled.ply" -a -s "$T/out2/trimesh_soup.ply" ]
+# cg.repair/1 (doc/repair-schema.md): every line names its schema; the
+# table's figures come from the workers' records, so they match the JSON
+# whatever the names hold (quotes, backslashes, bytes that are not UTF-8)
+check "json: schema cg.repair/1" [ "$(json "$T/j.json" "j['schema']")" = "cg.repair/1" ]
+check "batch json: every line cg.repair/1" [ "$(python3 -c "
+import json,sys; print(all(json.loads(l)['schema'] == 'cg.repair/1' for l in open(sys.argv[1])))" "$T/batch.jsonl")" = True ]
+mkdir -p "$T/odd"
+cp "$B/admesh_block_fill-holes-bad.stl" "$T/odd/q\"uote\\\"result\":\"failed.stl"
+cp "$B/trimesh_soup.stl" "$T/odd/$(printf 'n\377t-utf8.stl')"
+"$R" -o "$T/oddout/" "$T/odd" >"$T/oddtable" 2>"$T/err"; rc=$?
+check "odd names: exit 0 ($rc: $(head -c 200 "$T/err"))" [ "$rc" = 0 ]
+check "odd names: quoted name row" grep -q 'failed.stl  *ok  *11  *12  *1 ' "$T/oddtable"
+check "odd names: non-UTF-8 name row" grep -aq 'utf8.stl  *open  *100 ' "$T/oddtable"
+"$R" --json -o "$T/oddout2/" "$T/odd" >"$T/odd.jsonl" 2>"$T/err"
+check "odd names: two JSON lines" [ "$(wc -l < "$T/odd.jsonl")" = 2 ]
 expect_exit 1 "$R" --closed -o "$T/out3/" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl"
 expect_exit 2 "$R" "$B/cgal_cube-shuffled.off" "$B/trimesh_soup.stl"
 
