@@ -8,8 +8,6 @@
 #include "cg_repair_json.h"
 #include "cg_report.h"
 
-#include <errno.h>
-#include <math.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
