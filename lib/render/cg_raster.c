@@ -7,9 +7,9 @@
  * shading time from the interpolated object-space values), bins are one
  * counted array, and without overlays the depth / triangle-id buffers are
  * per-thread tiles that are shaded as soon as they are rasterized (tiles
- * no triangle reaches are never cleared).  Big buffers ask for transparent
- * huge pages.  Pixels inside one surface, the great majority, are shaded
- * four at a time in SSE2 lanes. */
+ * no triangle reaches are never cleared).  Big buffers come from cg_alloc_big
+ * (transparent huge pages), the threads from cg_parallel_run.  Pixels inside
+ * one surface, the great majority, are shaded four at a time in SSE2 lanes. */
 #include "cg_raster.h"
 #include "cg_raster_internal.h"
 #include "cg_bvh.h"

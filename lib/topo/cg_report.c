@@ -63,7 +63,7 @@ static int cmp_u64(const void *a, const void *b) {
 
 /* All scratch arrays come from one block.  Page faults dominate the run
  * time of a one-shot report on a large mesh (every array is touched once or
- * twice), so on Linux the block asks for transparent huge pages. */
+ * twice), so the block comes from cg_alloc_big (transparent huge pages). */
 typedef struct arena {
     uint8_t *base;
     size_t used;
@@ -361,7 +361,8 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
         if ((vflag[v] & V_ON_BOUNDARY) && cg_uf_find(vuf, v) == v) r->boundary_loops++;
 
     /* Components: flatten, then compact ids in place (a root is the
-     * smallest member, so it is renamed before the rest of its set). */
+     * smallest member (cg_uf's rule), so it is renamed before the rest of
+     * its set). */
     uint32_t ncomp = 0;
     for (uint32_t t = 0; t < nt; t++) tuf[t] = cg_uf_find(tuf, t);
     for (uint32_t t = 0; t < nt; t++) {
