@@ -2,10 +2,11 @@
  *
  * Every multi-threaded loop in lib/ runs through here: a fixed number of
  * tasks, task 0 on the calling thread and each other task on a thread of
- * its own, all joined before the call returns.  There is no pool: the
- * loops are few and long (a pass over a whole mesh or image), so a
- * pthread_create per task costs nothing measurable, and the library keeps
- * no global state.
+ * its own, all joined before the call returns.  There is no pool (as in
+ * the hand-written fork/joins this replaced): the loops are few and long
+ * (a pass over a whole mesh or image), callers only go parallel above a
+ * size where a thread start is small beside the work, and the library
+ * keeps no global state.
  *
  * A task whose thread cannot be started is run on the calling thread,
  * after task 0 and in task order, so the work done, and every output that

@@ -7,16 +7,15 @@
  * element, whatever the order of the unions.  Callers rely on that rule:
  * the defect report compacts component ids in order of their first face,
  * repair takes a weld class' smallest vertex as its representative, and the
- * results stay deterministic.  (No union by size or rank: with path
- * halving, min-index unions were measured no slower on cg's meshes, and
- * the rule is what the callers need.)
+ * results stay deterministic.  (So no union by size or rank: the root
+ * rule is what the callers need; path halving keeps the trees flat.)
  *
  * Inline: find sits in the inner loops of the report, the half-edge build,
  * repair and hole filling.
  *
- * Preconditions: every index passed is < n, p was set up by cg_uf_init
- * (or holds a forest: p[x] == x at roots, p[x] < x elsewhere is not
- * required), and one thread at a time modifies p. */
+ * Preconditions: every index passed is < n; p was set up by cg_uf_init
+ * and changed only by cg_uf_find / cg_uf_union (or is such a forest
+ * flattened in place); one thread at a time uses p (find writes too). */
 #ifndef CG_UF_H
 #define CG_UF_H
 #include <stdint.h>
