@@ -170,6 +170,11 @@ static void test_normals(void) {
     CHECK(pts[0] == 2 && pts[1] == 3 && pts[2] == 4 && pts[3] == 1);
     cg_mat4_transform_normals_f(&s, nrm, 1);
     CHECK(nrm[0] == 0 && nrm[1] == 0 && nrm[2] == 1);
+    /* vectors ignore the translation, and scale without renormalising */
+    float vec[6] = {1, 2, 3, 0, 0, 1};
+    cg_mat4 sc = cg_mat4_scale(2, 3, 4), ts = cg_mat4_mul(&t, &sc);
+    cg_mat4_transform_vectors_f(&ts, vec, 2);
+    CHECK(vec[0] == 2 && vec[1] == 6 && vec[2] == 12 && vec[3] == 0 && vec[4] == 0 && vec[5] == 4);
 }
 
 /* Quaternions and glTF's TRS: what the glTF reader composes its nodes with. */
