@@ -29,5 +29,7 @@ fi
 bash scripts/build.sh
 (cd build && ctest --output-on-failure --no-tests=error -j"$(nproc)")
 if [ -x tests/fuzz/run.sh ] || [ -f tests/fuzz/run.sh ]; then
-  bash tests/fuzz/run.sh "${CG_FUZZ_SECONDS:-15}"
+  # a fixed seed and number of runs by default, so the suite is repeatable;
+  # CG_FUZZ_RUNS= (empty) with CG_FUZZ_SECONDS=N runs each harness for N s
+  CG_FUZZ_RUNS=${CG_FUZZ_RUNS-40000} bash tests/fuzz/run.sh "${CG_FUZZ_SECONDS:-15}"
 fi

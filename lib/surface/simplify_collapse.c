@@ -260,6 +260,7 @@ static void attr_blend(float *attr, uint32_t na, const double *p0, const double 
     double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     double t = l2 > 0 ? ((p[0] - p1[0]) * d[0] + (p[1] - p1[1]) * d[1] + (p[2] - p1[2]) * d[2]) / l2 : 0;
     t = t < 0 ? 0 : t > 1 ? 1 : t;
+    if (!na) return;
     for (uint32_t k = 0; k < mp->n; k++) {
         if (mp->from[k] == mp->to[k] || (k == 1 && mp->to[1] == mp->to[0])) continue;
         float *x = attr + (size_t)mp->to[k] * na;
@@ -435,6 +436,7 @@ static cg_result write_out(ctx *c, cg_mesh *out, cg_error *err) {
         if (j == NONE) continue;
         const double *p = c->pos + 3 * (size_t)owner[i];
         for (int k = 0; k < 3; k++) out->pos[3 * j + k] = (float)(p[k] + c->center[k]);
+        if (!c->na) continue; /* no attributes (and no attribute array) */
         const float *a = c->attr + (size_t)i * c->na;
         if (m->uv) memcpy(out->uv + 2 * (size_t)j, a + uo, 2 * sizeof(float));
         if (m->nrm) {

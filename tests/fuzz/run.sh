@@ -14,7 +14,8 @@
 # or times out, and prints the reproducer path; reproduce with
 #   build-fuzz/tests/fuzz/fuzz_<fmt> <reproducer>
 #
-# Environment: CG_FUZZ_BUILD (build dir, default <repo>/build-fuzz),
+# Environment: CG_FUZZ_RUNS (N runs from CG_FUZZ_SEED, default 1, instead of
+# SECONDS: repeatable; scripts/test.sh sets 40000), CG_FUZZ_BUILD (build dir, default <repo>/build-fuzz),
 # CG_FUZZ_CC (default clang-14, else clang), CG_FUZZ_TARGETS (default
 # "ply obj stl off glb gltf drc probe pipeline"), CG_DATA (corpus root).
 # A harness this configuration cannot build (drc without libdraco-dev or
@@ -83,6 +84,8 @@ PY
 for t in $run_targets; do
   bin=$build/tests/fuzz/fuzz_$t
   seeds=$work/seeds/$t corpus=$work/corpus/$t artifacts=$work/artifacts/$t
+  # a repeatable run starts from the seeds alone, as on a fresh machine
+  [ -n "${CG_FUZZ_RUNS:-}" ] && rm -rf "$corpus"
   mkdir -p "$seeds" "$corpus" "$artifacts"
   # seeds by extension (case-insensitive: .STL exists in the corpus)
   case $t in probe|pipeline) exts="ply obj stl off glb";; gltf) exts="";; *) exts=$t;; esac
@@ -99,12 +102,21 @@ for t in $run_targets; do
   nseeds=$(find "$seeds" -type f | wc -l)
   dict=""
   [ -f "$root/tests/fuzz/$t.dict" ] && dict="-dict=$root/tests/fuzz/$t.dict"
-  echo "fuzz: fuzz_$t for ${secs}s ($nseeds seeds)"
+  # CG_FUZZ_RUNS=N: a fixed number of runs from a fixed seed instead of a
+  # time budget, so a CI run explores the same inputs every time (a time
+  # budget makes the run depend on the machine's speed); the pipeline
+  # harness is ~10x slower per input and gets a tenth
+  budget="-max_total_time=$secs"
+  if [ -n "${CG_FUZZ_RUNS:-}" ]; then
+    runs=$CG_FUZZ_RUNS; [ "$t" = pipeline ] && runs=$((runs / 10))
+    budget="-runs=$runs -seed=${CG_FUZZ_SEED:-1}"
+  fi
+  echo "fuzz: fuzz_$t, $budget ($nseeds seeds)"
   marker=$work/.start-$t
   touch "$marker"
   before=$(find "$artifacts" -type f | wc -l)
   # shellcheck disable=SC2086
-  "$bin" -max_total_time="$secs" -max_len=65536 -rss_limit_mb=2048 -timeout=25 \
+  "$bin" $budget -max_len=65536 -rss_limit_mb=2048 -timeout=25 \
          -print_final_stats=1 -artifact_prefix="$artifacts/" $dict "$corpus" "$seeds" \
          >"$work/fuzz_$t.log" 2>&1
   rc=$?
