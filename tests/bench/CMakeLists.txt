@@ -116,3 +116,29 @@ if(TARGET cg_openmesh)
            ${CG_SHARED_DATA}/scans/spot_control_mesh.obj cc 2)
   set_tests_properties(bench.bench_subdiv_smoke PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 300)
 endif()
+
+# Volume benchmark peers (issue 14; tests/bench/volume.sh): vdb_peer, a
+# standalone OpenVDB driver (meshToLevelSet, volumeToMesh, sampling, field
+# comparison, the dense analytic grid), and peers/vtk_flying_edges.py (VTK's
+# Flying Edges through python3-vtk9, run from the source tree, nothing to
+# build).  OpenVDB is found as bridge/CMakeLists.txt does (header + library,
+# not Debian's FindOpenVDB.cmake, which wants Boost iostreams); its headers
+# also need TBB and, built with OPENVDB_USE_IMATH_HALF as Debian's is, Imath.
+find_path(CG_OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
+find_library(CG_OPENVDB_LIBRARY NAMES openvdb)
+find_library(CG_IMATH_LIBRARY NAMES Imath-3_1 Imath)
+find_package(TBB CONFIG QUIET)
+if(CG_OPENVDB_INCLUDE_DIR AND CG_OPENVDB_LIBRARY AND TARGET TBB::tbb)
+  message(STATUS "cg bench: OpenVDB found (vdb_peer)")
+  add_executable(vdb_peer peers/vdb_peer.cpp)
+  set_target_properties(vdb_peer PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_include_directories(vdb_peer PRIVATE ${CG_OPENVDB_INCLUDE_DIR})
+  target_link_libraries(vdb_peer PRIVATE ${CG_OPENVDB_LIBRARY} TBB::tbb Threads::Threads)
+  if(CG_IMATH_LIBRARY)
+    target_link_libraries(vdb_peer PRIVATE ${CG_IMATH_LIBRARY})
+  endif()
+  add_test(NAME bench.vdb_peer_smoke COMMAND vdb_peer tolevelset ${CG_SHARED_DATA}/scans/bunny_npm_lowres.obj 32)
+  set_tests_properties(bench.vdb_peer_smoke PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 300)
+else()
+  message(STATUS "cg bench: OpenVDB NOT found (apt-get install libopenvdb-dev): vdb_peer not built")
+endif()
