@@ -33,6 +33,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -130,9 +131,11 @@ void read_obj(const std::string &s, Mesh &m) {
     }
 }
 
-// ---- OFF: [C][N]OFF header, counts, vertices, faces "n i0 .. in-1"; # comments.
+// ---- OFF: [ST][C][N]OFF header (the counts may follow it without a space),
+// counts, vertices, faces "n i0 .. in-1"; # comments.  Plain OFF is read as
+// tokens (line breaks anywhere); with C or N the extra per-vertex columns
+// vary, so vertices are then one per line and their first three numbers used.
 void read_off(const std::string &s, Mesh &m) {
-    // strip comments into a token stream
     std::string clean;
     clean.reserve(s.size());
     bool com = false;
@@ -144,22 +147,43 @@ void read_off(const std::string &s, Mesh &m) {
     std::istringstream in(clean);
     std::string head;
     in >> head;
-    if (head.size() < 3 || head.compare(head.size() - 3, 3, "OFF") != 0) throw BadInput("off: no OFF header");
-    bool colours = head.find('C') != std::string::npos, normals = head.find('N') != std::string::npos;
-    long long nv, nf, ne;
-    if (!(in >> nv >> nf >> ne) || nv < 0 || nf < 0) throw BadInput("off: bad counts");
-    std::string rest;
-    std::getline(in, rest); // end of the counts line
-    m.v.reserve((size_t)nv);
-    for (long long i = 0; i < nv; ++i) {
-        std::string l;
-        if (!std::getline(in, l)) throw BadInput("off: truncated vertices");
-        std::istringstream ls(l);
-        float x, y, z;
-        if (!(ls >> x >> y >> z)) { --i; if (l.find_first_not_of(" \t\r") == std::string::npos) continue; throw BadInput("off: bad vertex"); }
-        m.v.emplace_back(x, y, z);
+    size_t o = head.find("OFF");
+    if (o == std::string::npos) throw BadInput("off: no OFF header");
+    const std::string prefix = head.substr(0, o), tail = head.substr(o + 3);
+    const bool per_line = prefix.find('C') != std::string::npos || prefix.find('N') != std::string::npos;
+    if (prefix.find('4') != std::string::npos || prefix.find('n') != std::string::npos)
+        throw BadInput("off: 4OFF / nOFF not supported");
+    long long nv = -1, nf = -1, ne = 0;
+    if (!tail.empty()) {
+        char *e;
+        nv = std::strtoll(tail.c_str(), &e, 10);
+        if (*e) throw BadInput("off: bad header " + head);
+        if (!(in >> nf >> ne)) throw BadInput("off: bad counts");
+    } else if (!(in >> nv >> nf >> ne)) {
+        throw BadInput("off: bad counts");
     }
-    (void)colours; (void)normals; // extra columns per vertex line are ignored
+    if (nv < 0 || nf < 0) throw BadInput("off: bad counts");
+    m.v.reserve((size_t)nv);
+    if (per_line) {
+        std::string rest;
+        std::getline(in, rest); // end of the counts line
+        for (long long i = 0; i < nv;) {
+            std::string l;
+            if (!std::getline(in, l)) throw BadInput("off: truncated vertices");
+            if (l.find_first_not_of(" \t\r") == std::string::npos) continue;
+            std::istringstream ls(l);
+            float x, y, z;
+            if (!(ls >> x >> y >> z)) throw BadInput("off: bad vertex");
+            m.v.emplace_back(x, y, z);
+            ++i;
+        }
+    } else {
+        for (long long i = 0; i < nv; ++i) {
+            float x, y, z;
+            if (!(in >> x >> y >> z)) throw BadInput("off: bad or truncated vertex");
+            m.v.emplace_back(x, y, z);
+        }
+    }
     std::vector<long long> idx;
     for (long long f = 0; f < nf; ++f) {
         long long k;
@@ -167,7 +191,8 @@ void read_off(const std::string &s, Mesh &m) {
         idx.resize((size_t)k);
         for (long long j = 0; j < k; ++j)
             if (!(in >> idx[(size_t)j])) throw BadInput("off: truncated face");
-        std::getline(in, rest); // face colours
+        // face colours, if any, end the line: skip to it
+        in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
         add_poly(m, idx, "off face " + std::to_string(f));
     }
 }
