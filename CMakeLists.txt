@@ -49,6 +49,9 @@ foreach(d ${CG_LIB_DIRS})
   list(APPEND CG_LIB_INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/lib/${d})
 endforeach()
 list(FILTER CG_LIB_HEADERS EXCLUDE REGEX "_internal\\.h$")
+# The distance kernels are written as fixed-length row loops for the
+# vectoriser, which -O2 (GCC 12) only runs at its cheapest cost model.
+set_source_files_properties(${PROJECT_SOURCE_DIR}/lib/volume/cg_sdf_mesh.c PROPERTIES COMPILE_OPTIONS "-O3")
 add_library(cg ${CG_LIB_SOURCES})
 target_include_directories(cg PUBLIC ${CG_LIB_INCLUDES} $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/cg>)
 target_link_libraries(cg PUBLIC m Threads::Threads)
@@ -67,7 +70,7 @@ endif()
 add_library(cg_cli STATIC commands/cli.c)
 target_link_libraries(cg_cli PUBLIC cg)
 if(TARGET cg_bridge)
-  # every bridge that was built (bridge/CMakeLists.txt: cg_cgal, cg_draco):
+  # every bridge that was built (bridge/CMakeLists.txt: cg_cgal, cg_draco, cg_openvdb):
   # cli_read_options hands the Draco decoder to the readers, cg-check and
   # cg-repair call CGAL; each bridge's CG_HAVE_ macro comes with it
   target_link_libraries(cg_cli PUBLIC cg_bridge)
