@@ -19,7 +19,7 @@ static int edge_id(unsigned c, unsigned axis) {
     return (int)(4 * axis + x[o1] + 2 * x[o2]);
 }
 
-void contour_tables_init(contour_tables *t) {
+static void tables_fill(contour_tables *t) {
     memset(t, 0, sizeof *t);
     for (unsigned c = 0; c < 8; c++)
         for (unsigned a = 0; a < 3; a++) {
@@ -53,7 +53,9 @@ void contour_tables_init(contour_tables *t) {
 
 /* ---- the face rule and the loops of a cell ------------------------------ */
 
-void contour_cell_loops(const contour_tables *t, const double d[8], unsigned inside, contour_loops *L) {
+/* The loops of cube (inside corners) with ambiguous face f joined when
+ * bit f of joined is set. */
+static void loops_from_decisions(const contour_tables *t, unsigned inside, unsigned joined, contour_loops *L) {
     memset(L->loop_of, -1, sizeof L->loop_of);
     memset(L->next, -1, sizeof L->next);
     L->amb = 0;
@@ -71,14 +73,9 @@ void contour_cell_loops(const contour_tables *t, const double d[8], unsigned ins
             L->next[t->face_edge[f][io[0]]] = (int8_t)t->face_edge[f][oi[0]];
             continue;
         }
-        /* Ambiguous: corners io[0] and io[1] are the inside pair.  The
-         * asymptotic decider: joined when |f(p) f(q)| > |f(r) f(s)|. */
         L->amb |= (uint8_t)(1u << f);
-        double pin = d[fc[io[0]]] * d[fc[io[1]]];
-        double pout = d[fc[(io[0] + 1) & 3]] * d[fc[(io[1] + 1) & 3]];
-        int joined = fabs(pin) > fabs(pout);
         for (int i = 0; i < 2; i++) {
-            int k = io[i], partner = joined ? (k + 1) & 3 : (k + 3) & 3;
+            int k = io[i], partner = (joined >> f) & 1u ? (k + 1) & 3 : (k + 3) & 3;
             L->next[t->face_edge[f][k]] = (int8_t)t->face_edge[f][partner];
         }
     }
@@ -95,7 +92,87 @@ void contour_cell_loops(const contour_tables *t, const double d[8], unsigned ins
     L->start[L->n] = (uint8_t)ne;
 }
 
+cg_result contour_tables_init(contour_tables *t, cg_error *err) {
+    tables_fill(t);
+    /* the ambiguous faces of each cube and their corner pairs */
+    uint32_t total = 0;
+    for (unsigned cube = 0; cube < 256; cube++) {
+        t->amb[cube] = 0;
+        for (int f = 0; f < 6; f++) {
+            const uint8_t *fc = t->face_corner[f];
+            unsigned b[4];
+            for (int k = 0; k < 4; k++) b[k] = (cube >> fc[k]) & 1u;
+            if (b[0] == b[2] && b[1] == b[3] && b[0] != b[1]) {
+                t->amb[cube] |= (uint8_t)(1u << f);
+                int k = b[0] ? 0 : 1; /* an inside corner */
+                t->amb_in[cube][f][0] = fc[k], t->amb_in[cube][f][1] = fc[k + 2];
+                t->amb_out[cube][f][0] = fc[k + 1], t->amb_out[cube][f][1] = fc[(k + 3) & 3];
+            }
+        }
+        t->first[cube] = total;
+        total += 1u << __builtin_popcount(t->amb[cube]);
+    }
+    t->pool = malloc((size_t)total * sizeof *t->pool);
+    if (!t->pool) return cg_error_set(err, CG_ERR_NOMEM, "contour: out of memory");
+    for (unsigned cube = 0; cube < 256; cube++) {
+        unsigned amb = t->amb[cube], n = 1u << __builtin_popcount(amb);
+        for (unsigned sub = 0; sub < n; sub++) {
+            /* spread the bits of sub over the ambiguous faces */
+            unsigned joined = 0, bit = 0;
+            for (int f = 0; f < 6; f++)
+                if ((amb >> f) & 1u) joined |= ((sub >> bit++) & 1u) << f;
+            contour_loops *L = &t->pool[t->first[cube] + sub];
+            loops_from_decisions(t, cube, joined, L);
+            /* which loops no allowed triangulation fits: a matter of the
+             * ambiguous faces alone, so any positions tell */
+            L->centre = 0;
+            L->mc_tris = 0;
+            for (int l = 0; l < L->n; l++) {
+                int n = L->start[l + 1] - L->start[l];
+                const uint8_t *E = L->edge + L->start[l];
+                double P[12][3];
+                uint16_t ok[12];
+                uint8_t tri[10][3];
+                contour_allowed_diagonals(t, L->amb, E, n, ok);
+                for (int i = 0; i < n; i++)
+                    P[i][0] = cos(2 * 3.14159265358979 * i / n), P[i][1] = sin(2 * 3.14159265358979 * i / n), P[i][2] = 0;
+                if (contour_triangulate((const double(*)[3])P, n, ok, tri)) L->mc_tris += (uint8_t)(n - 2);
+                else L->centre |= (uint8_t)(1u << l), L->mc_tris += (uint8_t)n;
+            }
+        }
+    }
+    return CG_OK;
+}
+
+void contour_tables_free(contour_tables *t) {
+    free(t->pool);
+    t->pool = NULL;
+}
+
+const contour_loops *contour_cell_loops(const contour_tables *t, const double d[8], unsigned inside) {
+    unsigned amb = t->amb[inside], sub = 0, bit = 0;
+    for (int f = 0; amb >> f; f++) {
+        if (!((amb >> f) & 1u)) continue;
+        /* the asymptotic decider: joined when |f(p) f(q)| > |f(r) f(s)| */
+        double pin = d[t->amb_in[inside][f][0]] * d[t->amb_in[inside][f][1]];
+        double pout = d[t->amb_out[inside][f][0]] * d[t->amb_out[inside][f][1]];
+        sub |= (unsigned)(fabs(pin) > fabs(pout)) << bit++;
+    }
+    return &t->pool[t->first[inside] + sub];
+}
+
 /* ---- triangulation of a loop ------------------------------------------- */
+
+void contour_allowed_diagonals(const contour_tables *t, unsigned amb, const uint8_t *E, int n, uint16_t *ok) {
+    for (int i = 0; i < n; i++) ok[i] = 0;
+    for (int i = 0; i < n; i++)
+        for (int k = i + 1; k < n; k++) {
+            int f = t->common_face[E[i]][E[k]];
+            if (f >= 0 && ((amb >> f) & 1u)) continue;
+            ok[i] |= (uint16_t)(1u << k);
+            ok[k] |= (uint16_t)(1u << i);
+        }
+}
 
 static double tri_area(const double *a, const double *b, const double *c) {
     double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
@@ -283,21 +360,27 @@ void contour_blocks_free(contour_blocks *b) {
 /* ---- gathering values ---------------------------------------------------- */
 
 void contour_gather(const cg_volume *v, cg_vol_acc *a, const int32_t org[3], int lo, int hi, float *g) {
+    /* block by block: one leaf lookup for each 8^3 block the box meets */
     int side = hi - lo + 1;
-    const cg_vol_leaf *leaf = cg_volume_find_leaf(v, org[0], org[1], org[2]);
-    float fill = leaf ? 0.0f : cg_vol_acc_get(a, org[0], org[1], org[2]);
-    for (int x = lo; x <= hi; x++)
-        for (int y = lo; y <= hi; y++) {
-            float *row = g + ((size_t)(x - lo) * side + (size_t)(y - lo)) * side;
-            int in_xy = x >= 0 && x < 8 && y >= 0 && y < 8;
-            for (int z = lo; z <= hi; z++) {
-                if (in_xy && z >= 0 && z < 8) {
-                    row[z - lo] = leaf ? leaf->v[CG_VOL_OFFSET(x, y, z)] : fill;
-                } else {
-                    row[z - lo] = cg_vol_acc_get(a, org[0] + x, org[1] + y, org[2] + z);
-                }
+    for (int bx = cg_vol_floor8(lo); bx <= hi; bx += 8)
+        for (int by = cg_vol_floor8(lo); by <= hi; by += 8)
+            for (int bz = cg_vol_floor8(lo); bz <= hi; bz += 8) {
+                const cg_vol_leaf *leaf = cg_volume_find_leaf(v, org[0] + bx, org[1] + by, org[2] + bz);
+                float fill = leaf ? 0.0f : cg_vol_acc_get(a, org[0] + bx, org[1] + by, org[2] + bz);
+                int x0 = bx < lo ? lo : bx, x1 = bx + 7 > hi ? hi : bx + 7;
+                int y0 = by < lo ? lo : by, y1 = by + 7 > hi ? hi : by + 7;
+                int z0 = bz < lo ? lo : bz, z1 = bz + 7 > hi ? hi : bz + 7;
+                for (int x = x0; x <= x1; x++)
+                    for (int y = y0; y <= y1; y++) {
+                        float *row = g + ((size_t)(x - lo) * side + (size_t)(y - lo)) * side - lo;
+                        if (leaf) {
+                            const float *src = leaf->v + CG_VOL_OFFSET(x - bx, y - by, 0) - bz;
+                            for (int z = z0; z <= z1; z++) row[z] = src[z];
+                        } else {
+                            for (int z = z0; z <= z1; z++) row[z] = fill;
+                        }
+                    }
             }
-        }
 }
 
 void *contour_buf_grow(contour_buf *b, size_t k) {
@@ -381,17 +464,22 @@ cg_result cg_volume_contour(const cg_volume *v, const cg_contour_options *opt, c
     if (o.threads > CG_PARALLEL_MAX) o.threads = CG_PARALLEL_MAX;
 
     contour_tables t;
-    contour_tables_init(&t);
+    cg_result r = contour_tables_init(&t, err);
+    if (r != CG_OK) return r;
     contour_blocks b;
     if (o.progress) o.progress(o.progress_user, "blocks", 0);
-    cg_result r = contour_find_blocks(v, o.iso, &b, err);
-    if (r != CG_OK) return r;
+    r = contour_find_blocks(v, o.iso, &b, err);
+    if (r != CG_OK) {
+        contour_tables_free(&t);
+        return r;
+    }
     contour_job j = {v, o.iso, (unsigned)o.threads, &t, &b, &o, info};
     info->blocks = b.n;
     info->cells = (uint64_t)b.n * 512u;
     info->closed = 1;
     r = o.method == CG_CONTOUR_DC ? contour_dc(&j, out, err) : contour_mc(&j, out, err);
     contour_blocks_free(&b);
+    contour_tables_free(&t);
     if (r != CG_OK) {
         cg_mesh_free(out);
         return r;

@@ -70,7 +70,7 @@ static int loops_at(const contour_job *j, const float *g, const uint8_t *in, int
         d[k] = (double)g[p] - j->iso;
     }
     if (cube == 0 || cube == 255) return 0;
-    contour_cell_loops(j->t, d, cube, L);
+    *L = *contour_cell_loops(j->t, d, cube);
     return 1;
 }
 

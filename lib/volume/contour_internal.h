@@ -12,20 +12,6 @@
  * axes in increasing order.  Face f = 2 * axis + side (side 1 = the high
  * face); its corners run counter-clockwise seen from outside the cell, and
  * its edge k joins corners k and k + 1. */
-typedef struct contour_tables {
-    uint8_t edge_corner[12][2]; /* low, high corner */
-    uint8_t edge_axis[12];
-    uint8_t face_corner[6][4];
-    uint8_t face_edge[6][4];
-    int8_t common_face[12][12]; /* the face holding both edges, or -1 */
-} contour_tables;
-
-void contour_tables_init(contour_tables *t);
-
-/* The surface of one cell: closed loops of crossed edges, back to back in
- * edge[], in traversal order (the order walks each face segment from its
- * in->out edge to its out->in edge, face corners taken counter-clockwise
- * from outside: triangles (e0, e2, e1) of a loop face increasing values). */
 typedef struct contour_loops {
     int n;              /* loops */
     uint8_t start[13];  /* loop i is edge[start[i] .. start[i+1]-1] */
@@ -33,16 +19,45 @@ typedef struct contour_loops {
     int8_t loop_of[12]; /* loop holding each edge, -1 when not crossed */
     int8_t next[12];    /* the edge after each edge in its loop */
     uint8_t amb;        /* ambiguous faces (4 crossed edges), bit per face */
+    uint8_t centre;     /* bit l: no triangulation of loop l avoids joining two
+                           vertices of one ambiguous face (MC fans it from a centre) */
+    uint8_t mc_tris;    /* triangles MC makes of the cell */
 } contour_loops;
 
-/* d: the 8 corner values minus iso (inside < 0).  inside: bit c for d[c] < 0. */
-void contour_cell_loops(const contour_tables *t, const double d[8], unsigned inside, contour_loops *L);
+typedef struct contour_tables {
+    uint8_t edge_corner[12][2]; /* low, high corner */
+    uint8_t edge_axis[12];
+    uint8_t face_corner[6][4];
+    uint8_t face_edge[6][4];
+    int8_t common_face[12][12]; /* the face holding both edges, or -1 */
+    /* per cube (bit c = corner c inside): its ambiguous faces, their
+     * inside and outside corner pairs, and the loops for every decision
+     * (pool[first[cube] + s], s = the joined bits of its ambiguous faces
+     * in face order) */
+    uint8_t amb[256];
+    uint8_t amb_in[256][6][2], amb_out[256][6][2];
+    uint32_t first[256];
+    contour_loops *pool;
+} contour_tables;
+
+cg_result contour_tables_init(contour_tables *t, cg_error *err);
+void contour_tables_free(contour_tables *t);
+
+/* The loops of a cell (in traversal order: the order walks each face
+ * segment from its in->out edge to its out->in edge, face corners taken
+ * counter-clockwise from outside: triangles (e0, e2, e1) of a loop face
+ * increasing values), by the face rule.  d: the 8 corner values minus iso
+ * (inside < 0); inside: bit c for d[c] < 0. */
+const contour_loops *contour_cell_loops(const contour_tables *t, const double d[8], unsigned inside);
 
 /* A triangulation of the loop polygon P[0..n-1] (3 <= n <= 12) with the
  * least total area among those whose diagonals (i, j) all have bit j of
  * ok[i] set.  Writes n - 2 triangles (vertex positions in the loop) to
  * tri and returns n - 2, or 0 when no such triangulation exists. */
 int contour_triangulate(const double (*P)[3], int n, const uint16_t *ok, uint8_t (*tri)[3]);
+/* ok[i] for a loop of edges E[0..n-1]: bit k set unless E[i] and E[k] lie
+ * on one ambiguous face (amb). */
+void contour_allowed_diagonals(const contour_tables *t, unsigned amb, const uint8_t *E, int n, uint16_t *ok);
 
 /* The blocks to visit: block origins (multiples of 8) of the 8^3 cells
  * whose low corners lie in the block, for every block where some cell may
