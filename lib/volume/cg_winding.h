@@ -17,7 +17,7 @@
  * instead of its triangles (Barill, Dickson, Schmidt, Levin and Jacobson,
  * "Fast winding numbers for soups and clouds", SIGGRAPH 2018, first order).
  * The error of a dipole term falls as (r / d)^2; beta = 3 keeps the sum
- * within about 0.01 of the exact value at points a voxel or more away from
+ * within about 0.02 of the exact value at points a voxel or more away from
  * the surface, which is all the sign of a distance field needs.
  *
  * The tree is read-only after the build; queries may run on any number of
