@@ -38,6 +38,7 @@ typedef struct mc_block {
 typedef struct mc_ctx {
     const contour_job *j;
     mc_block *blk;
+    float (*range)[2]; /* min, max of each leaf's values (v->leaves order) */
     cg_mesh *out;
     uint64_t surface_cells[CG_PARALLEL_MAX];
 } mc_ctx;
@@ -89,6 +90,38 @@ static unsigned crossed_edges(const uint16_t *rows, int x, int y, int ax) {
     return (r ^ o) & 0xffu;
 }
 
+static void pass_range(void *vctx, unsigned t, size_t begin, size_t end) {
+    mc_ctx *c = vctx;
+    (void)t;
+    for (size_t i = begin; i < end; i++) {
+        const float *x = c->j->v->leaves[i]->v;
+        float lo = x[0], hi = x[0];
+        for (int k = 1; k < CG_VOL_LEAF_VOXELS; k++) {
+            lo = x[k] < lo ? x[k] : lo;
+            hi = x[k] > hi ? x[k] : hi;
+        }
+        c->range[i][0] = lo, c->range[i][1] = hi;
+    }
+}
+
+/* 1 when the values of the 8 blocks the block's cells reach (their leaves'
+ * ranges, or tile values) are all on one side of iso: nothing to gather. */
+static int block_uniform(const mc_ctx *c, cg_vol_acc *a, const int32_t org[3]) {
+    const contour_job *j = c->j;
+    int in = 0, out = 0;
+    for (int d = 0; d < 8; d++) {
+        int32_t x = org[0] + 8 * (d & 1), y = org[1] + 8 * ((d >> 1) & 1), z = org[2] + 8 * ((d >> 2) & 1);
+        const cg_vol_leaf *l = cg_volume_find_leaf(j->v, x, y, z);
+        double lo, hi;
+        if (l) lo = c->range[l->index][0], hi = c->range[l->index][1];
+        else lo = hi = cg_vol_acc_get(a, x, y, z);
+        if (hi < j->iso) in = 1;
+        else if (lo >= j->iso) out = 1;
+        else return 0;
+    }
+    return !(in && out);
+}
+
 static void pass_count(void *vctx, unsigned t, size_t begin, size_t end) {
     mc_ctx *c = vctx;
     const contour_job *j = c->j;
@@ -100,7 +133,7 @@ static void pass_count(void *vctx, unsigned t, size_t begin, size_t end) {
         if (t == 0 && (bi & 255) == 0) contour_progress(j, "cells", (bi - begin) / 2, end - begin);
         mc_block *B = &c->blk[bi];
         memset(B, 0, sizeof *B);
-        if (!load(j, &a, j->b->org[bi], g, rows)) continue;
+        if (block_uniform(c, &a, j->b->org[bi]) || !load(j, &a, j->b->org[bi], g, rows)) continue;
         for (int x = 0; x < 8; x++)
             for (int y = 0; y < 8; y++) {
                 for (int ax = 0; ax < 3; ax++) {
@@ -232,6 +265,9 @@ cg_result contour_mc(const contour_job *j, cg_mesh *out, cg_error *err) {
     if (j->b->n < 4 * (size_t)nt) nt = 1; /* a thread start costs more than a few blocks */
     c->blk = j->b->n ? malloc((size_t)j->b->n * sizeof *c->blk) : NULL;
     if (j->b->n && !c->blk) { r = cg_error_set(err, CG_ERR_NOMEM, "contour: out of memory"); goto done; }
+    c->range = j->v->nleaves ? malloc((size_t)j->v->nleaves * sizeof *c->range) : NULL;
+    if (j->v->nleaves && !c->range) { r = cg_error_set(err, CG_ERR_NOMEM, "contour: out of memory"); goto done; }
+    cg_parallel_for(j->v->nleaves < 64 ? 1 : nt, j->v->nleaves, pass_range, c);
     cg_parallel_for(nt, j->b->n, pass_count, c);
     uint64_t nv = 0, nc = 0, ntri = 0;
     for (uint32_t i = 0; i < j->b->n; i++) {
@@ -256,6 +292,7 @@ cg_result contour_mc(const contour_job *j, cg_mesh *out, cg_error *err) {
     if (r != CG_OK) goto done;
     cg_parallel_for(nt, j->b->n, pass_write, c);
 done:
+    free(c->range);
     free(c->blk);
     free(c);
     return r;
