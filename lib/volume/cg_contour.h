@@ -35,10 +35,12 @@
  * in shared loop edges and vertices.  A loop that no such triangulation
  * fits (a tube through two or three ambiguous faces of one cell, every
  * vertex on one of them) is fanned from a vertex of its own at the loop's
- * mean (info->extra_vertices counts them; about 1 in 150 crossed cells of
+ * mean (info->extra_vertices counts them; about 1 in 50 crossed cells of
  * a random field, none on smooth surfaces).  Within a cell, the minimum-area
- * triangulations do not fold in the configurations tested (the CGAL bridge
- * test checks random fields exactly).
+ * triangulations do not fold in the configurations tested: the CGAL bridge
+ * test (tests/bridge/test_contour_cgal.c) finds no intersecting pair, with
+ * exact predicates, in random fields (every ambiguous and tube case) or a
+ * sphere.
  *
  * DUAL CONTOURING (CG_CONTOUR_DC).  Ju, Losasso, Schaefer, Warren, "Dual
  * contouring of Hermite data", SIGGRAPH 2002, with the manifold vertex
@@ -50,12 +52,20 @@
  * edge, split along the diagonal whose two triangles bend least.  Normals
  * come from minmod one-sided differences of the field (the smaller
  * one-sided slope, 0 when they disagree), which keep planar pieces exact up
- * to the voxel next to a crease, so box corners and edges come out sharp.
+ * to the voxel next to a crease, so box corners on cell centres come out sharp.
  * The DC mesh is the dual of the MC loop mesh, hence a closed 2-manifold;
  * where two cells' loops share both segments of an ambiguous face (a
  * double edge in the dual) one segment's dual edge gets a vertex of its own
- * at the segment's midpoint.  DC vertices clamped to cells can make
- * triangles cross (rarely: a thin sheet folded inside one cell).
+ * at the segment's midpoint (about 1 in 20 crossed cells of a random
+ * field).  Limits, measured: DC vertices clamped to cells can make
+ * triangles cross and can coincide (none on a sphere; in random
+ * fields one intersecting pair per 20 to 40 triangles, and 1 vertex in 5000 shares a
+ * position, giving zero-area triangles: the mesh is still a closed
+ * manifold).  Corners are exact only where the sampled values are
+ * distances to one plane on both ends of each crossed edge: a box whose
+ * corners lie at cell centres is reproduced to 1e-6 voxel, one whose
+ * corners lie elsewhere to about half a voxel (inside a box the sampled
+ * value is the distance to the nearest face, not to the face crossed).
  *
  * OUTPUT.  Triangles, positions in world coordinates (origin + voxel *
  * index), vertices welded (MC: one per crossed grid edge, plus the rare

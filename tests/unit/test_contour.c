@@ -248,8 +248,9 @@ static void test_noise(void) {
             if (meth == CG_CONTOUR_DC) dc_degenerate += r.degenerate_faces, dc_dup += r.duplicate_vertices;
             CHECK(same_mesh(&m, &m1));
             if (s == 0)
-                fprintf(stderr, "   %s: %u triangles, %u components, genus %lld, %u extra vertices\n", what, m.nf,
-                        r.components, (long long)r.genus, info.extra_vertices);
+                fprintf(stderr, "   %s: %u triangles, %u components, genus %lld, %u extra vertices, %llu crossed cells\n",
+                        what, m.nf, r.components, (long long)r.genus, info.extra_vertices,
+                        (unsigned long long)info.surface_cells);
             cg_report_free(&r);
             cg_mesh_free(&m);
             cg_mesh_free(&m1);
