@@ -696,6 +696,9 @@ static cg_result sign_band(sdf_job *j, const float *fpos, uint32_t nfv, const ui
 
     /* outside the band: flood fill, and the 64^3 blocks with no surface by
      * the winding number at their centre */
+    /* leaves the binning made but no band voxel reached hold no sign:
+     * as tiles of the background they take their neighbours' */
+    cg_volume_prune(v);
     cg_volume_signed_flood_fill(v);
     int32_t lo[3], hi[3];
     if (cg_volume_index_bounds(v, lo, hi)) {
