@@ -87,6 +87,7 @@ static void free_ctx(raster_ctx *c, uint32_t *owned_tris) {
     free(c->binv);
     free(c->binstart);
     free(c->gz), free(c->gid), free(c->ov);
+    raster_volume_free(c);
 }
 
 static cg_result fail(raster_ctx *c, uint32_t *owned, cg_image *out, cg_error *err, cg_result code, const char *msg) {
@@ -125,6 +126,14 @@ cg_result cg_render(const cg_scene *s, const cg_camera *cam, const cg_render_opt
         return fail(c, owned, NULL, err, tr, tr == CG_ERR_NOMEM ? "out of memory for triangles" : "too many triangles");
     raster_setup_view(c, cam);
     raster_setup_shading(c);
+    if (s->nvolumes) {
+        cg_result vr = raster_volume_setup(c, err);
+        if (vr != CG_OK) {
+            free_ctx(c, owned);
+            free(c);
+            return vr;
+        }
+    }
 
     /* Buffers. */
     size_t nv = s->nv ? s->nv : 1, ns = (size_t)c->W * c->H, npx = (size_t)c->ow * c->oh;

@@ -94,6 +94,45 @@ typedef struct cg_points {
 } cg_points;
 
 struct cg_bvh;
+struct cg_volume;
+struct cg_sdf;
+
+/* A field drawn by ray marching (sphere tracing) into the same sample
+ * buffers as the triangles: same camera, same shading (the render
+ * options' model and lights), same depth buffer, so volumes and meshes
+ * occlude each other per sample whatever their order in the scene.
+ *
+ * For every sample the camera ray is the inverse of the triangles'
+ * pipeline (clip -> object through the inverse of proj * view * model, from
+ * the near to the far plane), so a mesh and a volume of the same surface
+ * line up to the sample.  The ray is cut to the field's box (a volume:
+ * its leaves and non-background tiles, cg_volume_index_bounds; an sdf: lo
+ * / hi) and to the depth already in the buffer, then marched: by the
+ * field's value for distance fields (level sets, unsigned distance,
+ * cg_sdf: step max(|d|, 1/20 voxel)), by half a voxel for fog; a volume's
+ * empty 8^3 tiles and absent 64^3 nodes are crossed in one step (their
+ * trilinear field is constant).  The first sign change of value - iso is
+ * refined by regula falsi; the normal is the central-difference gradient
+ * (half a voxel) of the trilinear field, facing the eye (two-sided, as
+ * triangles without cull_backfaces); a sample is written only where the
+ * hit is nearer than the buffer.  Values are read trilinearly in index
+ * space (cg_vol_acc_sample): the surface is the trilinear iso-surface,
+ * that of marching cubes up to the cells' saddles.
+ *
+ * The field lives in object space (the scene's model applies to it as to
+ * the triangles): a volume at origin + voxel * (i, j, k), an sdf as is. */
+typedef struct cg_scene_volume {
+    const struct cg_volume *volume; /* a sparse volume, or NULL for sdf */
+    const struct cg_sdf *sdf;       /* an analytic field (finished, externals bound), when volume is NULL */
+    double lo[3], hi[3];            /* sdf: object box to march in; all zero = cg_sdf_bounds grown by
+                                     * 5% (refused when unbounded).  Ignored for a volume. */
+    double step_unit;               /* sdf: the "voxel" of its step and refinement tolerances;
+                                     * 0 = box diagonal / 1024 */
+    float iso;                      /* the surface value, used when iso_set */
+    int iso_set;                    /* 0: level sets and sdf 0, unsigned distance half a voxel,
+                                     * fog and unknown classes 0.5 * the largest active value */
+    float color[3];                 /* sRGB albedo; all zero = the material's colour */
+} cg_scene_volume;
 
 /* The geometry of one frame.  Arrays are the cg_mesh layout and are only
  * read; they must stay alive during cg_render. */
@@ -119,6 +158,9 @@ typedef struct cg_scene {
      * they are cut by cg_triangulate, the tree's fan triangles are not the
      * same). */
     const struct cg_bvh *bvh;
+    /* Fields ray-marched into the same picture (cg_scene_volume), up to 64. */
+    const cg_scene_volume *volumes;
+    uint32_t nvolumes;
 } cg_scene;
 
 /* Fill a cg_scene from a mesh (identity model, no overlays). */

@@ -101,7 +101,16 @@ typedef struct raster_ctx {
     uint8_t lut[4096];       /* linear -> sRGB */
     atomic_int next;
     int tile_nomem;
+    /* volumes traced into the sample buffers (raster_volume.c) */
+    struct raster_vol *vol;
+    int nvol;
 } raster_ctx;
+
+/* Sample ids of volumes: above every triangle id (ntris + clipped pieces,
+ * kept below RASTER_VOL_ID), below BACK_BIT and NO_ID. */
+#define RASTER_VOL_ID 0x7fffff00u
+#define RASTER_MAX_VOLUMES 64
+#define RASTER_IS_VOL_ID(id) ((id) >= RASTER_VOL_ID && (id) < RASTER_VOL_ID + RASTER_MAX_VOLUMES)
 
 static inline float srgb_to_linear(float c) {
     if (c <= 0.04045f) return c / 12.92f;
@@ -157,6 +166,15 @@ void raster_tile_pass(raster_ctx *c, int t);
 void raster_global_raster_pass(raster_ctx *c, int t);
 void raster_overlay_pass(raster_ctx *c);
 void raster_global_shade_pass(raster_ctx *c, int t);
+void raster_shade_lit(const raster_ctx *c, const float P[3], float N[3], const float alb[3], int own_albedo,
+                      float rgb[3]);
+
+/* raster_volume.c */
+cg_result raster_volume_setup(raster_ctx *c, cg_error *err);
+void raster_volume_free(raster_ctx *c);
+int raster_volume_in_tile(const raster_ctx *c, int tile);
+void raster_volume_tile(const raster_ctx *c, const target *tg, int tile);
+void raster_volume_shade(const raster_ctx *c, uint32_t id, float px, float py, float rgb[3], float nout[3]);
 
 /* Rasterize 2D triangles given in sample coordinates (xy: 2 floats per
  * vertex, y up, sample (i, j) centred at (i + 0.5, j + 0.5)) with the

@@ -408,6 +408,10 @@ static inline void shade_fast(const raster_ctx *c, uint32_t id, float px, float 
 /* Shade triangle id at sample position (px, py); writes linear rgb and the
  * view-space normal. */
 static void shade(const raster_ctx *c, uint32_t id, float px, float py, float rgb[3], float nout[3]) {
+    if (RASTER_IS_VOL_ID(id)) { /* a volume's sample: traced again here (raster_volume.c) */
+        raster_volume_shade(c, id, px, py, rgb, nout);
+        return;
+    }
     if (c->fast && (id & ~BACK_BIT) < c->ntris) {
         shade_fast(c, id, px, py, rgb, nout);
         return;
@@ -477,6 +481,15 @@ static void shade(const raster_ctx *c, uint32_t id, float px, float py, float rg
                     *c2 = c->s->col + 4 * (size_t)v[2];
         for (int k = 0; k < 3; k++) alb[k] = srgb_to_linear(b[0] * c0[k] + b[1] * c1[k] + b[2] * c2[k]);
     }
+    raster_shade_lit(c, P, N, alb, c->use_col, rgb);
+}
+
+/* The lighting of shade(), for any surface point: view-space position P
+ * and unit normal N (bent here towards the eye at silhouettes), linear
+ * albedo alb; own_albedo: alb is the point's own colour, which metals take
+ * as F0 too (vertex colours, a volume's colour). */
+void raster_shade_lit(const raster_ctx *c, const float P[3], float N[3], const float alb[3], int own_albedo,
+                      float rgb[3]) {
     float V[3] = {0, 0, 1};
     if (!c->ortho) V[0] = -P[0], V[1] = -P[1], V[2] = -P[2], norm3(V);
     float NV = dot3(N, V);
@@ -490,7 +503,7 @@ static void shade(const raster_ctx *c, uint32_t id, float px, float py, float rg
     }
     float diffuse_w = c->metal > 0 ? 1.0f - c->metal : 1.0f;
     float f0[3] = {c->f0[0], c->f0[1], c->f0[2]};
-    if (c->use_col && c->metal > 0)
+    if (own_albedo && c->metal > 0)
         for (int k = 0; k < 3; k++) f0[k] = c->f0[k] * (1 - c->metal) + alb[k] * c->metal;
     for (int k = 0; k < 3; k++) rgb[k] = c->amb[k] * (alb[k] * diffuse_w + f0[k] * 0.5f);
     for (int i = 0; i < c->nl; i++) {
@@ -971,7 +984,8 @@ void raster_tile_pass(raster_ctx *c, int t) {
     for (;;) {
         int tile = atomic_fetch_add(&c->next, 1);
         if (tile >= c->ntiles) break;
-        if (c->binstart[(size_t)tile * c->nthreads] == c->binstart[(size_t)(tile + 1) * c->nthreads]) {
+        if (c->binstart[(size_t)tile * c->nthreads] == c->binstart[(size_t)(tile + 1) * c->nthreads] &&
+            !(c->nvol && raster_volume_in_tile(c, tile))) {
             background_tile(c, tile);
             continue;
         }
@@ -979,6 +993,7 @@ void raster_tile_pass(raster_ctx *c, int t) {
         for (size_t i = 0; i < n + TILE_PAD; i++) tg.z[i] = 0.0f;
         memset(tg.id, 0xff, (n + TILE_PAD) * sizeof(uint32_t));
         raster_tile(c, &tg, tile);
+        if (c->nvol) raster_volume_tile(c, &tg, tile); /* after the triangles: it reads their depth */
         shade_tile(c, &tg, tile);
     }
     free(tg.z), free(tg.id);
@@ -991,6 +1006,7 @@ void raster_global_raster_pass(raster_ctx *c, int t) {
         int tile = atomic_fetch_add(&c->next, 1);
         if (tile >= c->ntiles) break;
         raster_tile(c, &tg, tile);
+        if (c->nvol) raster_volume_tile(c, &tg, tile);
     }
 }
 
