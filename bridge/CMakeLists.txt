@@ -5,6 +5,7 @@
 #
 #   cgal/   target cg_cgal   defines CG_HAVE_CGAL_BRIDGE (and CG_HAVE_CGAL)
 #   draco/  target cg_draco  defines CG_HAVE_DRACO
+#   openvdb/ target cg_openvdb defines CG_HAVE_OPENVDB
 #
 # Each folder finds its own library and, when it is missing, builds nothing
 # and says so: the other bridges do not depend on it.  Each target defines
@@ -12,7 +13,7 @@
 # the bridge exists.  cg_bridge (INTERFACE) is the umbrella the commands link:
 # every bridge that was built.
 #
-# A new bridge (openvdb/, tetgen/: their libraries are looked for below) is
+# A new bridge (tetgen/: its library is looked for below) is
 # one more folder with its CMakeLists.txt (find its library, return() when
 # missing, add_library(cg_<lib> STATIC ...), cg_bridge_library(cg_<lib>),
 # its CG_HAVE_<LIB> PUBLIC) and one name in CG_BRIDGE_LIBS below.  Code that
@@ -42,37 +43,15 @@ function(cg_bridge_library target)
   target_link_libraries(${target} PUBLIC cg)
 endfunction()
 
-set(CG_BRIDGE_LIBS cgal draco)
+set(CG_BRIDGE_LIBS cgal draco openvdb)
 foreach(lib ${CG_BRIDGE_LIBS})
   add_subdirectory(${lib})
 endforeach()
 
 # ---- libraries for the bridges to come --------------------------------------
 # Found here so that configure reports them; each block moves into its
-# bridge's own CMakeLists.txt (bridge/openvdb/, bridge/tetgen/) with the
-# bridge.
+# bridge's own CMakeLists.txt (bridge/tetgen/) with the bridge.
 #
-# OpenVDB (libopenvdb-dev): Debian ships only FindOpenVDB.cmake, which
-# find_package()s Boost iostreams as REQUIRED although libopenvdb-dev does not
-# depend on it, so a missing libboost-iostreams-dev would abort the whole
-# configure.  Find the header and library directly instead, with TBB (a hard
-# dependency of its headers) and Blosc, and make our own imported target.
-find_path(CG_OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
-find_library(CG_OPENVDB_LIBRARY NAMES openvdb)
-find_package(TBB CONFIG QUIET)
-set(CG_HAVE_OPENVDB 0)
-if(CG_OPENVDB_INCLUDE_DIR AND CG_OPENVDB_LIBRARY AND TARGET TBB::tbb)
-  set(CG_HAVE_OPENVDB 1)
-  if(NOT TARGET cg::openvdb)
-    add_library(cg::openvdb UNKNOWN IMPORTED)
-    set_target_properties(cg::openvdb PROPERTIES
-      IMPORTED_LOCATION "${CG_OPENVDB_LIBRARY}"
-      INTERFACE_INCLUDE_DIRECTORIES "${CG_OPENVDB_INCLUDE_DIR}"
-      INTERFACE_LINK_LIBRARIES "TBB::tbb;Threads::Threads")
-  endif()
-endif()
-cg_bridge_note(OpenVDB CG_HAVE_OPENVDB)
-
 # TetGen (libtet1.5-dev): no cmake package; tetgen.h + libtet.  Debian builds
 # it with TETLIBRARY, which tetgen.h needs defined to declare the library API.
 find_path(CG_TETGEN_INCLUDE_DIR tetgen.h)

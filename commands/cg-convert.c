@@ -1,4 +1,5 @@
-/* cg-convert - any supported mesh format to any other, file or pipe. */
+/* cg-convert - any supported mesh format to any other, file or pipe; and
+ * volumes between .vdb and .cgv (the volume stream). */
 #include "cli.h"
 
 #include <stdlib.h>
@@ -9,6 +10,8 @@ static const char usage[] =
     "Convert a mesh between formats.  The input format is found from its\n"
     "bytes, the output format from OUT's extension or -f; to stdout the\n"
     "default is binary little-endian PLY, the stream format of cg pipes.\n"
+    "A volume (.vdb, .cgv) converts to a volume: the format from OUT's\n"
+    "extension or -f cgv|vdb; to stdout the cg volume stream.\n"
     "  --formats      list the format drivers and exit\n"
     "  --ascii        text variant of PLY/STL\n"
     "  --big-endian   big-endian binary PLY\n"
@@ -26,6 +29,8 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     else if (!strcmp(a, "--formats")) {
         for (const cg_format *f = cg_formats(); f->name; f++)
             printf("%-5s  .%-14s %s\n", f->name, f->extensions, f->description);
+        printf("%-5s  .%-14s %s\n", "cgv", "cgv", "cg volume stream (volumes)");
+        printf("%-5s  .%-14s %s\n", "vdb", "vdb", "OpenVDB float grid (volumes; needs the OpenVDB bridge)");
         exit(CG_EXIT_OK);
     } else return 0;
     return 1;
@@ -36,8 +41,16 @@ int main(int argc, char **argv) {
     cg_write_options wo = {0};
     cli_parse(&c, argc, argv, options, &wo);
     if (c.ninputs > 1) cli_usage_error(&c, "one input at a time (got %d)", c.ninputs);
+    const char *in = c.ninputs ? c.inputs[0] : "-";
+    if (!c.in_format && cli_is_volume(&c, in)) {
+        cg_volume v;
+        cli_read_volume(&c, in, &v);
+        cli_write_volume(&c, &v);
+        cg_volume_free(&v);
+        return CG_EXIT_OK;
+    }
     cg_mesh m;
-    cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
+    cli_read(&c, in, &m);
     cli_write(&c, &m, &wo);
     cg_mesh_free(&m);
     return CG_EXIT_OK;

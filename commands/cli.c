@@ -13,6 +13,9 @@
 #ifdef CG_HAVE_DRACO
 #include "cg_draco.h"
 #endif
+#ifdef CG_HAVE_OPENVDB
+#include "cg_openvdb.h"
+#endif
 
 static void vreport(const cli *c, const char *fmt, va_list ap) {
     fprintf(stderr, "%s: ", c->prog);
@@ -146,7 +149,7 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
         if (used == 0) cli_usage_error(c, "unknown option '%s'", a);
         i += used - 1;
     }
-    if (c->format && !cg_format_by_name(c->format))
+    if (c->format && !cg_format_by_name(c->format) && !cg_volume_format_by_name(c->format))
         cli_usage_error(c, "unknown format '%s' (cg-convert --formats lists them)", c->format);
     if (c->in_format && !cg_format_by_name(c->in_format))
         cli_usage_error(c, "unknown input format '%s'", c->in_format);
@@ -170,12 +173,53 @@ cg_read_options cli_read_options(const cli *c) {
     return o;
 }
 
+/* ---- inputs ------------------------------------------------------------------ */
+
+/* Stdin, read whole on first use and kept: it can be read only once, and a
+ * command may look at it before it knows whether it holds a mesh or a
+ * volume. */
+static uint8_t *stdin_data;
+static size_t stdin_size;
+static int stdin_mapped, stdin_read;
+
+static int is_stdin(const char *path) { return !path || !strcmp(path, "-"); }
+
+/* The bytes of path: stdin's kept copy (*owned = 0) or the file's. */
+static cg_result load_bytes(const cli *c, const char *path, uint8_t **data, size_t *size, int *mapped, int *owned,
+                            cg_error *err) {
+    if (!is_stdin(path)) {
+        *owned = 1;
+        return cg_file_load(path, data, size, mapped, err);
+    }
+    if (!stdin_read) {
+        if (isatty(0)) cli_usage_error(c, "no input file given and stdin is a terminal");
+        cg_result r = cg_file_load("-", &stdin_data, &stdin_size, &stdin_mapped, err);
+        if (r != CG_OK) return r;
+        stdin_read = 1;
+    }
+    *data = stdin_data, *size = stdin_size, *mapped = stdin_mapped, *owned = 0;
+    return CG_OK;
+}
+
+static void release_bytes(uint8_t *data, size_t size, int mapped, int owned) {
+    if (owned) cg_file_release(data, size, mapped);
+}
+
+static const char *source_name(const char *path) { return is_stdin(path) ? "<stdin>" : path; }
+
 cg_result cli_load(const cli *c, const char *path, const cg_read_options *ro, cg_mesh *m, cg_error *err) {
-    if (!path) path = "-";
-    if (!strcmp(path, "-") && isatty(0))
-        cli_usage_error(c, "no input file given and stdin is a terminal");
     cg_read_options d = cli_read_options(c);
-    return cg_read_file_opts(path, c->in_format, ro ? ro : &d, m, err);
+    if (!ro) ro = &d;
+    if (!is_stdin(path)) return cg_read_file_opts(path, c->in_format, ro, m, err);
+    uint8_t *data;
+    size_t size;
+    int mapped, owned;
+    cg_mesh_init(m);
+    cg_result r = load_bytes(c, path, &data, &size, &mapped, &owned, err);
+    if (r != CG_OK) return r;
+    r = cg_read_memory_opts(data, size, "<stdin>", c->in_format, ro, m, err);
+    release_bytes(data, size, mapped, owned);
+    return r;
 }
 
 int cli_read(const cli *c, const char *path, cg_mesh *m) {
@@ -185,6 +229,90 @@ int cli_read(const cli *c, const char *path, cg_mesh *m) {
         exit(CG_EXIT_INPUT);
     }
     return 0;
+}
+
+cg_volume_read_options cli_volume_read_options(const cli *c) {
+    (void)c;
+    cg_volume_read_options o = {0};
+#ifdef CG_HAVE_OPENVDB
+    o.vdb_read = cg_openvdb_read;
+#endif
+    return o;
+}
+
+cg_volume_write_options cli_volume_write_options(const cli *c) {
+    (void)c;
+    cg_volume_write_options o = {0};
+#ifdef CG_HAVE_OPENVDB
+    o.vdb_write = cg_openvdb_write;
+#endif
+    return o;
+}
+
+int cli_is_volume(const cli *c, const char *path) {
+    uint8_t head[CG_VOLUME_MAGIC_LEN];
+    if (is_stdin(path)) {
+        uint8_t *data;
+        size_t size;
+        int mapped, owned;
+        cg_error err = {0};
+        if (load_bytes(c, path, &data, &size, &mapped, &owned, &err) != CG_OK) return 0;
+        return cg_volume_sniff(data, size);
+    }
+    FILE *f = fopen(path, "rb");
+    if (!f) return 0;
+    size_t n = fread(head, 1, sizeof head, f);
+    fclose(f);
+    return cg_volume_sniff(head, n);
+}
+
+cg_result cli_load_volume(const cli *c, const char *path, cg_volume *v, cg_error *err) {
+    uint8_t *data;
+    size_t size;
+    int mapped, owned;
+    cg_volume_init(v, 1.0, 0.0f, CG_VOL_UNKNOWN);
+    cg_result r = load_bytes(c, path, &data, &size, &mapped, &owned, err);
+    if (r != CG_OK) return r;
+    cg_volume_read_options o = cli_volume_read_options(c);
+    r = cg_volume_read_any(data, size, source_name(path), &o, v, err);
+    release_bytes(data, size, mapped, owned);
+    return r;
+}
+
+int cli_read_volume(const cli *c, const char *path, cg_volume *v) {
+    cg_error err = {0};
+    if (cli_load_volume(c, path, v, &err) != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        exit(CG_EXIT_INPUT);
+    }
+    return 0;
+}
+
+cg_result cli_load_any(const cli *c, const char *path, const cg_read_options *ro, cli_input *in, cg_error *err) {
+    uint8_t *data;
+    size_t size;
+    int mapped, owned;
+    memset(in, 0, sizeof *in);
+    cg_mesh_init(&in->mesh);
+    cg_volume_init(&in->vol, 1.0, 0.0f, CG_VOL_UNKNOWN);
+    cg_result r = load_bytes(c, path, &data, &size, &mapped, &owned, err);
+    if (r != CG_OK) return r;
+    const char *name = source_name(path);
+    if (!c->in_format && cg_volume_sniff(data, size)) {
+        cg_volume_read_options o = cli_volume_read_options(c);
+        in->is_volume = 1;
+        r = cg_volume_read_any(data, size, name, &o, &in->vol, err);
+    } else {
+        cg_read_options d = cli_read_options(c);
+        r = cg_read_memory_opts(data, size, name, c->in_format, ro ? ro : &d, &in->mesh, err);
+    }
+    release_bytes(data, size, mapped, owned);
+    return r;
+}
+
+void cli_input_free(cli_input *in) {
+    if (in->is_volume) cg_volume_free(&in->vol);
+    else cg_mesh_free(&in->mesh);
 }
 
 /* ---- progress --------------------------------------------------------------- */
@@ -350,12 +478,38 @@ void cli_keep_dir(void) { made_dir[0] = 0; }
 
 int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt) {
     cg_error err = {0};
+    if (c->format && !cg_format_by_name(c->format))
+        cli_usage_error(c, "'%s' is a volume format; %s writes meshes", c->format, c->prog);
     const char *out = c->output ? c->output : "-";
     if (!strcmp(out, "-") && !c->format && isatty(1))
         cli_usage_error(c, "refusing to write binary PLY to a terminal; use -o FILE or a pipe");
     cg_out o;
     cli_out_open(c, out, &o);
     if (cg_write_out(m, &o, c->format, opt, &err) != CG_OK) {
+        cli_out_abort(&o);
+        cli_error(c, "%s", err.msg);
+        exit(CG_EXIT_OUTPUT);
+    }
+    if (cli_out_commit(c, &o) != CG_EXIT_OK) exit(CG_EXIT_OUTPUT);
+    return 0;
+}
+
+int cli_write_volume(const cli *c, const cg_volume *v) {
+    cg_error err = {0};
+    const char *out = c->output ? c->output : "-";
+    if (!strcmp(out, "-") && isatty(1))
+        cli_usage_error(c, "refusing to write a binary volume to a terminal; use -o FILE or a pipe");
+    /* a bad -f or extension fails before any file is made */
+    const char *fmt = c->format && cg_volume_format_by_name(c->format) ? c->format : NULL;
+    if (c->format && !fmt) cli_usage_error(c, "'%s' is a mesh format; a volume is written as cgv or vdb", c->format);
+    if (!fmt && strcmp(out, "-") && !cg_volume_format_by_path(out)) {
+        cli_error(c, "%s: cannot tell the volume format from the extension; use -f cgv or -f vdb", out);
+        exit(CG_EXIT_OUTPUT);
+    }
+    cg_volume_write_options vo = cli_volume_write_options(c);
+    cg_out o;
+    cli_out_open(c, out, &o);
+    if (cg_volume_write_out(v, &o, fmt, &vo, &err) != CG_OK) {
         cli_out_abort(&o);
         cli_error(c, "%s", err.msg);
         exit(CG_EXIT_OUTPUT);

@@ -7,6 +7,7 @@
 #include "cg_mesh.h"
 #include "cg_io.h"
 #include "cg_out.h"
+#include "cg_volume_io.h"
 
 enum {
     CG_EXIT_OK = 0,       /* success */
@@ -59,6 +60,36 @@ cg_read_options cli_read_options(const cli *c);
 cg_result cli_load(const cli *c, const char *path, const cg_read_options *ro, cg_mesh *m, cg_error *err);
 /* Read input i ("-" when absent) or exit 3 with the reader's message. */
 int cli_read(const cli *c, const char *path, cg_mesh *m);
+/* ---- volumes (cg_volume_io.h): .cgv, the stream between commands, and
+ * .vdb through the OpenVDB bridge when it is built.  Stdin is read once and
+ * kept (cli holds the bytes until exit), so a command may look at it
+ * (cli_is_volume) and then read it as a mesh or a volume. */
+/* The volume reader/writer hooks: the OpenVDB bridge's when built. */
+cg_volume_read_options cli_volume_read_options(const cli *c);
+cg_volume_write_options cli_volume_write_options(const cli *c);
+/* What path ("-"/NULL: stdin, refused with usage when a terminal) holds:
+ * CG_VOLFMT_NATIVE / CG_VOLFMT_VDB for a volume, 0 for anything else (a
+ * mesh, or a file that cannot be opened: the reader says why). */
+int cli_is_volume(const cli *c, const char *path);
+/* Read a volume from path ("-"/NULL: stdin); "x.vdb: OpenVDB support not
+ * built (apt-get install libopenvdb-dev)" without the bridge. */
+cg_result cli_load_volume(const cli *c, const char *path, cg_volume *v, cg_error *err);
+/* The same, or exit 3 with the reader's message. */
+int cli_read_volume(const cli *c, const char *path, cg_volume *v);
+/* A mesh or a volume, whichever path holds (the bytes are read once; -i
+ * NAME of a mesh format forces a mesh).  ro: mesh reader options (NULL:
+ * cli_read_options).  Free with cli_input_free. */
+typedef struct cli_input {
+    int is_volume;
+    cg_mesh mesh;   /* when !is_volume */
+    cg_volume vol;  /* when is_volume */
+} cli_input;
+cg_result cli_load_any(const cli *c, const char *path, const cg_read_options *ro, cli_input *in, cg_error *err);
+void cli_input_free(cli_input *in);
+/* Write the volume to -o (stdout when absent), the format from -f or the
+ * extension (stdout: the native stream; .vdb needs the bridge), or exit 4;
+ * refuses to overwrite an input as cli_write does. */
+int cli_write_volume(const cli *c, const cg_volume *v);
 /* Exit 4 with a message when path names one of the inputs (through a
  * symlink or a hard link too; stdin when it is that file), unless --force. */
 void cli_check_output(const cli *c, const char *path);

@@ -1,0 +1,82 @@
+#!/bin/bash
+# Volumes on the command line (issue 14): cg-info on .vdb and .cgv, the cg
+# volume stream on stdin and stdout, cg-convert between .vdb and .cgv
+# (lossless both ways), meshes still described as before, and the errors:
+# truncated .vdb / .cgv exit 3 with one line, wrong formats, overwriting
+# the input.
+. "$(dirname "$0")/common.bash"
+need_bin cg-info cg-convert
+V=formats/vdb/spot_levelset.vdb
+need_data $V
+need_bridge OpenVDB "$BIN/cg-info" "$DATA/$V"
+same_volume() { # same_volume A.json B.json: every field but the source equal
+  python3 - "$1" "$2" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+a.pop("source"); b.pop("source")
+sys.exit(a != b)
+PY
+}
+
+# .vdb: the counts MANIFEST.md gives (190092 active voxels, voxel 0.01342)
+expect_exit 0 "$BIN/cg-info" --json "$DATA/$V"; cp "$T/out" "$T/a.json"
+check "kind volume" [ "$(json "$T/a.json" "j['kind']")" = volume ]
+check "schema" [ "$(json "$T/a.json" "j['schema']")" = cg.volume/1 ]
+check "active voxels" [ "$(json "$T/a.json" "j['active_voxels']")" = 190092 ]
+check "voxel size" [ "$(json "$T/a.json" "abs(j['voxel_size'] - 0.01342) < 5e-5")" = True ]
+check "class" [ "$(json "$T/a.json" "j['class']")" = level_set ]
+check "grid name" [ "$(json "$T/a.json" "j['grid']")" = spot ]
+check "bytes per active voxel" [ "$(json "$T/a.json" "abs(j['bytes'] / j['active_voxels'] - j['bytes_per_active_voxel']) < 0.01")" = True ]
+check "world bbox inside out" [ "$(json "$T/a.json" "all(a < b for a, b in zip(j['bbox_min'], j['bbox_max']))")" = True ]
+check "interior voxels" [ "$(json "$T/a.json" "j['interior_voxels'] > 0")" = True ]
+expect_exit 0 "$BIN/cg-info" "$DATA/$V"
+check "text: active voxels" grep -q "^active voxels  *190092$" "$T/out"
+check "text: kind" grep -q "^kind  *volume$" "$T/out"
+
+# .cgv: the same volume; on stdin too; cg-convert's stdout is the volume stream
+expect_exit 0 "$BIN/cg-convert" "$DATA/$V" -o "$T/s.cgv"
+check "native magic" [ "$(head -c 6 "$T/s.cgv")" = CGVOL1 ]
+"$BIN/cg-info" --json "$T/s.cgv" > "$T/b.json"
+check ".cgv describes the same volume" same_volume "$T/a.json" "$T/b.json"
+cat "$T/s.cgv" | "$BIN/cg-info" --json - > "$T/c.json"
+check "stdin: the same volume" same_volume "$T/a.json" "$T/c.json"
+check "stdin source" [ "$(json "$T/c.json" "j['source']")" = "<stdin>" ]
+"$BIN/cg-convert" "$DATA/$V" | "$BIN/cg-info" --json > "$T/d.json"
+check "pipe: the same volume" same_volume "$T/a.json" "$T/d.json"
+cat "$T/s.cgv" | "$BIN/cg-convert" > "$T/p.cgv"
+check "stream through cg-convert unchanged" cmp -s "$T/s.cgv" "$T/p.cgv"
+
+# .cgv -> .vdb -> .cgv: byte for byte
+expect_exit 0 "$BIN/cg-convert" "$T/s.cgv" -o "$T/r.vdb"
+expect_exit 0 "$BIN/cg-convert" "$T/r.vdb" -o "$T/r.cgv"
+check "vdb round trip lossless" cmp -s "$T/s.cgv" "$T/r.cgv"
+"$BIN/cg-convert" -f vdb "$T/s.cgv" > "$T/t.vdb"
+check "-f vdb to stdout" [ "$(od -An -tx1 -N4 "$T/t.vdb" | tr -d ' ')" = 20424456 ]
+
+# meshes and volumes together: an array, the mesh report as before
+"$BIN/cg-info" --json "$LOCAL/spot.obj" "$T/s.cgv" > "$T/m.json"
+check "mixed array" [ "$(json "$T/m.json" "[e.get('kind', e['schema']) for e in j]")" = "['cg.report/1', 'volume']" ]
+
+# errors
+head -c 50000 "$DATA/$V" > "$T/cut.vdb"
+expect_exit 3 "$BIN/cg-info" "$T/cut.vdb"
+check "truncated .vdb: one line" [ "$(wc -l < "$T/err")" = 1 ]
+check "truncated .vdb: names the file" grep -q "cut.vdb: .*truncated" "$T/err"
+head -c 50000 "$T/s.cgv" > "$T/cut.cgv"
+expect_exit 3 "$BIN/cg-info" "$T/cut.cgv"
+check "truncated .cgv: byte offset" grep -q "cut.cgv: byte 50000: truncated" "$T/err"
+check "truncated .cgv: one line" [ "$(wc -l < "$T/err")" = 1 ]
+expect_exit 3 sh -c "head -c 3000 '$T/s.cgv' | '$BIN/cg-info' -"
+check "truncated stream on stdin" grep -q "<stdin>: byte 3000: truncated" "$T/err"
+printf 'CGVOL1\n\0garbage' > "$T/bad.cgv"
+expect_exit 3 "$BIN/cg-convert" "$T/bad.cgv" -o "$T/never.cgv"
+check "nothing written on bad input" [ ! -e "$T/never.cgv" ]
+expect_exit 4 "$BIN/cg-convert" "$T/s.cgv" -o "$T/x.ply"
+check "volume to a mesh extension" grep -q "cannot tell the volume format" "$T/err"
+check "no file left" [ ! -e "$T/x.ply" ]
+expect_exit 2 "$BIN/cg-convert" "$T/s.cgv" -f ply -o "$T/x.cgv"
+expect_exit 2 "$BIN/cg-convert" "$LOCAL/spot.obj" -f cgv -o "$T/x.ply"
+expect_exit 4 "$BIN/cg-convert" "$T/s.cgv" -o "$T/s.cgv"
+check "refuses to overwrite the input" grep -q "refusing to overwrite the input" "$T/err"
+check "input intact" cmp -s "$T/s.cgv" "$T/p.cgv"
+finish
