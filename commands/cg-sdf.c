@@ -97,6 +97,7 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     if (cli_parse_double(v, &d) || !(d > 0) || !isfinite(d))
         return cli_error(c, "%s: expected a positive number, got '%s'", s, v), -1;
     if (!strcmp(s, "--voxel")) a->voxel = d;
+    else if (d < 1.5) return cli_error(c, "--band: at least 1.5 voxels, got '%s'", v), -1;
     else a->band = d;
     return 2;
 }
@@ -127,7 +128,8 @@ static double longest_side(const cg_mesh *m) {
  * about the input (exit 3). */
 static int fail(const cli *c, const char *src, const cg_error *err) {
     cli_error(c, "%s: %s", src, err->msg);
-    if (err->code == CG_ERR_INVALID && strstr(err->msg, "GiB")) return CG_EXIT_USAGE;
+    if (err->code == CG_ERR_INVALID && (strstr(err->msg, "GiB") || strstr(err->msg, "unbounded")))
+        return CG_EXIT_USAGE;
     return err->code == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
 }
 
