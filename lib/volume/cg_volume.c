@@ -1,6 +1,8 @@
 /* cg_volume.c - the sparse volume store (see cg_volume.h). */
 #include "cg_volume.h"
 
+#include "cg_parallel.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -391,9 +393,18 @@ static int fill_leaf(cg_vol_leaf *l, float bg) {
     return 1;
 }
 
+static void fill_leaves(void *ctx, unsigned t, size_t b, size_t e) {
+    (void)t;
+    cg_volume *v = ctx;
+    float bg = fabsf(v->background);
+    for (size_t li = b; li < e; li++) fill_leaf(v->leaves[li], bg);
+}
+
 void cg_volume_signed_flood_fill(cg_volume *v) {
     float bg = fabsf(v->background);
-    for (uint32_t li = 0; li < v->nleaves; li++) fill_leaf(v->leaves[li], bg);
+    /* leaves are independent: both cores (a few thousand leaves at least,
+     * or the thread start costs more than it saves) */
+    cg_parallel_for(v->nleaves >= 2048 ? 2 : 1, v->nleaves, fill_leaves, v);
     for (uint32_t n = 0; n < v->nnodes; n++) {
         cg_vol_node *nd = v->nodes[n];
         /* tile signs: 0 unknown; seeded from the leaves' facing voxels */
