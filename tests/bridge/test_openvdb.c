@@ -3,6 +3,7 @@
  * masks, tiles, class, name and transform; the corpus .vdb files read with
  * the counts MANIFEST.md gives and survive .vdb -> cg -> .vdb -> cg; grids
  * picked by name; damaged .vdb files fail with one line, never a crash. */
+#define _GNU_SOURCE /* memmem */
 #include "cg_volume_io.h"
 #include "test.h"
 
@@ -133,6 +134,21 @@ static void test_write_read(void) {
         CHECK(cg_openvdb_read(b, n, "w.vdb", "density", &x, &err) == CG_ERR_INVALID);
         CHECK(strstr(err.msg, "w.vdb: no grid 'density' (grids: 'shape' float)") != NULL);
         CHECK_EQ(x.nleaves, 0);
+        /* a grid of another type: the type string patched (int32 has
+         * float's size, so the rest still parses) */
+        if (c == 0) {
+            const char *ft = "Tree_float_5_4_3";
+            uint8_t *at = memmem(b, n, ft, strlen(ft));
+            CHECK(at != NULL);
+            if (at) {
+                memcpy(at, "Tree_int32_5_4_3", strlen(ft));
+                CHECK(cg_openvdb_read(b, n, "i.vdb", "shape", &x, &err) == CG_ERR_UNSUPPORTED);
+                CHECK(strstr(err.msg, "i.vdb: grid 'shape' is int32, not float") != NULL);
+                CHECK(cg_openvdb_read(b, n, "i.vdb", NULL, &x, &err) == CG_ERR_UNSUPPORTED);
+                CHECK(strstr(err.msg, "i.vdb: no float grid (grids: 'shape' int32)") != NULL);
+                if (!strstr(err.msg, "int32")) fprintf(stderr, "   %s\n", err.msg);
+            }
+        }
         free(b);
         cg_volume_free(&w);
         cg_volume_free(&v);
