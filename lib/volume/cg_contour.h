@@ -48,8 +48,10 @@
  * 2007: one vertex per loop of a cell (so a cell with two sheets has two
  * vertices), placed at the minimiser of the quadric error of the loop's
  * edge crossings and normals, solved with a truncated pseudo-inverse about
- * the crossings' mass point and clamped to the cell; one quad per crossed
- * edge, split along the diagonal whose two triangles bend least.  Normals
+ * the crossings' mass point and clamped to the bounding box of the
+ * crossings (inside the cell; 27% fewer crossing triangles in noise than
+ * clamping to the cell); one quad per crossed edge, split along the
+ * diagonal whose two triangles bend least.  Normals
  * come from minmod one-sided differences of the field (the smaller
  * one-sided slope, 0 when they disagree), which keep planar pieces exact up
  * to the voxel next to a crease, so box corners on cell centres come out sharp.
@@ -59,7 +61,7 @@
  * at the segment's midpoint (about 1 in 20 crossed cells of a random
  * field).  Limits, measured: DC vertices clamped to cells can make
  * triangles cross and can coincide (none on a sphere; in random
- * fields one intersecting pair per 20 to 40 triangles, and 1 vertex in 5000 shares a
+ * fields one intersecting pair per 25 to 70 triangles, and 1 vertex in 5000 shares a
  * position, giving zero-area triangles: the mesh is still a closed
  * manifold).  Corners are exact only where the sampled values are
  * distances to one plane on both ends of each crossed edge: a box whose

@@ -151,14 +151,19 @@ static void jacobi3(double A[3][3], double V[3][3]) {
 }
 
 /* The QEF minimiser of loop l, by the pseudo-inverse truncated at 2% of
- * the largest eigenvalue about the mass point, clamped to the cell. */
+ * the largest eigenvalue about the mass point, clamped to the bounding box
+ * of the crossings (so within the cell). */
 static void qef_vertex(const contour_job *j, const float *g, int p, const int cxyz[3], const contour_loops *L, int l,
                        double X[3]) {
-    double A[3][3] = {{0}}, B[3] = {0}, C[3] = {0};
+    double A[3][3] = {{0}}, B[3] = {0}, C[3] = {0}, lo[3], hi[3];
     int n = L->start[l + 1] - L->start[l];
     for (int i = 0; i < n; i++) {
         double P[3], N[3];
         hermite(j, g, p, L->edge[L->start[l] + i], cxyz, P, N);
+        for (int r = 0; r < 3; r++) {
+            lo[r] = i ? fmin(lo[r], P[r]) : P[r];
+            hi[r] = i ? fmax(hi[r], P[r]) : P[r];
+        }
         double nd = N[0] * P[0] + N[1] * P[1] + N[2] * P[2];
         for (int r = 0; r < 3; r++) {
             for (int s = 0; s < 3; s++) A[r][s] += N[r] * N[s];
@@ -178,10 +183,7 @@ static void qef_vertex(const contour_job *j, const float *g, int p, const int cx
         double u = (V[0][k] * R[0] + V[1][k] * R[1] + V[2][k] * R[2]) / lam;
         for (int r = 0; r < 3; r++) X[r] += u * V[r][k];
     }
-    for (int r = 0; r < 3; r++) {
-        double lo = cxyz[r], hi = cxyz[r] + 1.0;
-        X[r] = X[r] < lo ? lo : X[r] > hi ? hi : X[r];
-    }
+    for (int r = 0; r < 3; r++) X[r] = X[r] < lo[r] ? lo[r] : X[r] > hi[r] ? hi[r] : X[r];
 }
 
 static int load(const contour_job *j, cg_vol_acc *a, const int32_t org[3], float *g, uint8_t *in) {
@@ -204,7 +206,7 @@ static void pass_vertices(void *vctx, unsigned t, size_t begin, size_t end) {
     float g[N11];
     uint8_t in[N11];
     for (size_t bi = begin; bi < end && !tk->nomem; bi++) {
-        if (t == 0 && (bi & 63) == 0) contour_progress(j, "vertices", bi - begin, end - begin);
+        if (t == 0 && (bi & 63) == 0) contour_progress(j, "cells", (bi - begin) / 2, end - begin);
         dc_block *B = &c->blk[bi];
         memset(B, 0, sizeof *B);
         B->cells = UINT32_MAX;
@@ -303,7 +305,7 @@ static void pass_faces(void *vctx, unsigned t, size_t begin, size_t end) {
     uint8_t in[N11];
     static const int ring[4][2] = {{0, 0}, {-1, 0}, {-1, -1}, {0, -1}};
     for (size_t bi = begin; bi < end && !tk->nomem; bi++) {
-        if (t == 0 && (bi & 63) == 0) contour_progress(j, "faces", bi - begin, end - begin);
+        if (t == 0 && (bi & 63) == 0) contour_progress(j, "cells", (end - begin + bi - begin) / 2, end - begin);
         const int32_t *org = j->b->org[bi];
         if (c->blk[bi].cells == UINT32_MAX) continue; /* no crossed cell: no crossed edge of its own either */
         load(j, &a, org, g, in);
