@@ -117,6 +117,11 @@ if(TARGET cg_openmesh)
   set_tests_properties(bench.bench_subdiv_smoke PROPERTIES ENVIRONMENT "${CG_TEST_ENV}" TIMEOUT 300)
 endif()
 
+# Contouring benchmark: cg_volume_contour on a sphere's band and dense
+# fields (bench_contour.c); its OpenVDB peer is vdb_peer tomesh.
+add_executable(bench_contour bench_contour.c)
+target_link_libraries(bench_contour PRIVATE cg)
+
 # Volume benchmark peers (issue 14; tests/bench/volume.sh): vdb_peer, a
 # standalone OpenVDB driver (meshToLevelSet, volumeToMesh, sampling, field
 # comparison, the dense analytic grid), and peers/vtk_flying_edges.py (VTK's

@@ -3,9 +3,12 @@
  * (triangles per second, 1 and 2 threads; OpenVDB's volumeToMesh makes
  * 3.3-6.3 M triangles per CPU second) and on dense 256^3 fields (voxels
  * per second; VTK's Flying Edges 150-210 M voxels/s on 512^3).  Usage:
- * bench_contour [radius] [dense side]; prints one line per run, the best
- * of 3. */
+ * bench_contour [radius] [dense side] [OUT.cgv | x]; prints one line per
+ * run, the best of 3 (OUT.cgv: writes the band and stops, for
+ * tests/bench/peers/vdb_peer tomesh after a conversion to .vdb; x: stops
+ * after the first run, for a profiler). */
 #include "cg_contour.h"
+#include "cg_volume_io.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -76,6 +79,13 @@ int main(int argc, char **argv) {
     char what[64];
     snprintf(what, sizeof what, "sphere band r=%d", r);
     run(what, &v, CG_CONTOUR_MC, 1, (double)st.active_voxels);
+    if (argc > 3 && strcmp(argv[3], "x")) { /* bench_contour R 0 OUT.cgv: the band for a peer (vdb_peer tomesh) */
+        cg_error err = {0};
+        if (cg_volume_write_file(&v, argv[3], NULL, NULL, &err) != CG_OK) {
+            fprintf(stderr, "%s\n", err.msg);
+            return 1;
+        }
+    }
     if (argc > 3) return 0; /* bench_contour R 0 x: the first run alone (for a profiler) */
     run(what, &v, CG_CONTOUR_MC, 2, (double)st.active_voxels);
     run(what, &v, CG_CONTOUR_DC, 2, (double)st.active_voxels);
