@@ -1,7 +1,11 @@
-/* cg-render - preview meshes as PNG with the shared rasterizer (lib/render/cg_raster.h).
- * Frames each mesh by its bounding sphere; --grid lays several meshes or
- * views out as a labelled contact sheet; --defects draws boundary and
- * non-manifold edges and non-manifold vertices over the shaded surface. */
+/* cg-render - preview meshes and volumes as PNG with the shared rasterizer
+ * (lib/render/cg_raster.h).  Frames each mesh by its bounding sphere; --grid
+ * lays several meshes or views out as a labelled contact sheet; --defects
+ * draws boundary and non-manifold edges and non-manifold vertices over the
+ * shaded surface.  A volume input (.cgv, .vdb, a volume stream on stdin) is
+ * sphere-traced in the same picture (cg_scene_volume); --volume adds
+ * volumes to every picture, so a mesh and a volume share camera, light and
+ * depth buffer. */
 #include "cli.h"
 #include "cg_geom.h"
 #include "cg_io.h"
@@ -9,6 +13,8 @@
 #include "cg_raster.h"
 #include "cg_render_sheet.h"
 #include "cg_report.h"
+#include "cg_volume.h"
+#include "cg_volume_io.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -24,10 +30,17 @@
 
 static const char usage[] =
     "Usage: cg-render [options] [FILE...] -o OUT.png\n"
-    "Render a shaded preview of each mesh (stdin when no FILE) as a PNG, framed\n"
-    "automatically by its bounding sphere.  Several files (or views) with --grid\n"
-    "make a contact sheet labelled with file name and face count.\n"
+    "Render a shaded preview of each mesh or volume (stdin when no FILE) as a PNG,\n"
+    "framed automatically by its bounding sphere.  Several files (or views) with\n"
+    "--grid make a contact sheet labelled with file name and face count.\n"
+    "Volumes (.cgv, .vdb, a volume stream) are ray-marched at their iso-surface.\n"
     "\n"
+    "  --volume FILE       also draw this volume in every picture (repeatable, up\n"
+    "                      to 8; with no FILE the volumes alone, no stdin read)\n"
+    "  --iso V             surface value of volumes (default: 0 for level sets,\n"
+    "                      half a voxel for unsigned distance, half the largest\n"
+    "                      value for fog)\n"
+    "  --volume-color C    base colour of volumes (default: the material's)\n"
     "  --size WxH          image size (default 1024x1024; per cell with --grid: 512x512)\n"
     "  --view NAME         front back left right top bottom iso (repeatable: with\n"
     "                      --grid one cell per view)\n"
@@ -59,6 +72,7 @@ static const char usage[] =
     "  --stats             print timings to stderr\n";
 
 #define MAX_VIEWS 16
+#define MAX_VOLUMES 8
 typedef struct opts {
     int w, h, size_set;
     const char *views[MAX_VIEWS];
@@ -70,6 +84,10 @@ typedef struct opts {
     cg_render_options ro;
     int bg_set;
     double ms_prep; /* normals, defect report, framing */
+    const char *vol_paths[MAX_VOLUMES]; /* --volume */
+    int nvol_paths;
+    float iso, vol_color[3];
+    int iso_set;
 } opts;
 
 static int parse_hex_color(const char *s, float out[3]) {
@@ -231,6 +249,24 @@ static int on_option(cli *c, int argc, char **argv, int i, void *user) {
         else o->normal_path = v;
         return 2;
     }
+    if (!strcmp(a, "--volume")) {
+        NEED();
+        if (o->nvol_paths == MAX_VOLUMES) return cli_usage_error(c, "too many --volume options (at most %d)", MAX_VOLUMES), -1;
+        o->vol_paths[o->nvol_paths++] = v;
+        return 2;
+    }
+    if (!strcmp(a, "--iso")) {
+        NEED();
+        if (cli_parse_double(v, &d) || !isfinite(d)) return cli_usage_error(c, "bad --iso '%s'", v), -1;
+        o->iso = (float)d, o->iso_set = 1;
+        return 2;
+    }
+    if (!strcmp(a, "--volume-color") || !strcmp(a, "--volume-colour")) {
+        NEED();
+        if (parse_color(v, o->vol_color)) return cli_usage_error(c, "bad colour '%s'", v), -1;
+        if (!o->vol_color[0] && !o->vol_color[1] && !o->vol_color[2]) o->vol_color[0] = 1e-6f; /* zero means "default" */
+        return 2;
+    }
     if (!strcmp(a, "--ortho")) return o->ortho = 1, 1;
     if (!strcmp(a, "--wireframe")) return o->ro.wireframe = 1, 1;
     if (!strcmp(a, "--grid")) return o->grid = 1, 1;
@@ -288,14 +324,78 @@ static const char *base_name(const char *p) {
     return s ? s + 1 : p;
 }
 
-/* Render one mesh for one view into img; returns a CG_EXIT code. */
-static int render_one(const cli *c, opts *o, cg_mesh *m, const char *view, int w, int h, cg_image *img,
-                      double *ms_render) {
+/* Bounding sphere of the mesh's vertices and the volumes' surfaces, for
+ * framing.  Meshes alone: cg_bounding_sphere, as always.  A volume counts
+ * by its active voxels' centres (a level set's band, a fog's density:
+ * tighter than the box of its tiles, whose corners would frame a ball at
+ * sqrt 3 its size), else the corners of its index bounds; an sdf by its
+ * box. */
+static void frame_sphere(const cg_mesh *m, const cg_scene_volume *sv, int nsv, double center[3], double *radius) {
+    if (!nsv) {
+        cg_bounding_sphere(m ? m->pos : NULL, m ? m->nv : 0, center, radius);
+        return;
+    }
+    double mn[3] = {INFINITY, INFINITY, INFINITY}, mx[3] = {-INFINITY, -INFINITY, -INFINITY}, r2 = 0;
+    for (int pass = 0; pass < 2; pass++) {
+#define ADD(px, py, pz)                                                                                     \
+    do {                                                                                                    \
+        double p_[3] = {(px), (py), (pz)};                                                                  \
+        if (!(isfinite(p_[0]) && isfinite(p_[1]) && isfinite(p_[2]))) break;                                \
+        for (int a_ = 0; a_ < 3; a_++) {                                                                    \
+            if (pass == 0) mn[a_] = fmin(mn[a_], p_[a_]), mx[a_] = fmax(mx[a_], p_[a_]);                    \
+            p_[a_] -= center[a_];                                                                           \
+        }                                                                                                   \
+        if (pass == 1) r2 = fmax(r2, p_[0] * p_[0] + p_[1] * p_[1] + p_[2] * p_[2]);                        \
+    } while (0)
+        for (uint32_t i = 0; m && i < m->nv; i++) ADD(m->pos[3 * i], m->pos[3 * i + 1], m->pos[3 * i + 2]);
+        for (int k = 0; k < nsv; k++) {
+            const cg_volume *v = sv[k].volume;
+            if (!v) {
+                for (int q = 0; q < 8; q++)
+                    ADD(q & 1 ? sv[k].hi[0] : sv[k].lo[0], q & 2 ? sv[k].hi[1] : sv[k].lo[1], q & 4 ? sv[k].hi[2] : sv[k].lo[2]);
+                continue;
+            }
+            uint64_t nact = 0;
+            for (uint32_t l = 0; l < v->nleaves; l++) {
+                const cg_vol_leaf *lf = v->leaves[l];
+                for (unsigned off = 0; off < CG_VOL_LEAF_VOXELS; off++) {
+                    if (!cg_vol_leaf_is_active(lf, off)) continue;
+                    nact++;
+                    ADD(v->origin[0] + v->voxel * (lf->origin[0] + (int)(off >> 6)),
+                        v->origin[1] + v->voxel * (lf->origin[1] + (int)((off >> 3) & 7)),
+                        v->origin[2] + v->voxel * (lf->origin[2] + (int)(off & 7)));
+                }
+            }
+            int32_t lo[3], hi[3];
+            if (!nact && cg_volume_index_bounds(v, lo, hi))
+                for (int q = 0; q < 8; q++)
+                    ADD(v->origin[0] + v->voxel * (q & 1 ? hi[0] : lo[0]), v->origin[1] + v->voxel * (q & 2 ? hi[1] : lo[1]),
+                        v->origin[2] + v->voxel * (q & 4 ? hi[2] : lo[2]));
+        }
+#undef ADD
+        if (pass == 0) {
+            if (!(mn[0] <= mx[0])) { /* nothing at all */
+                center[0] = center[1] = center[2] = 0, *radius = 1;
+                return;
+            }
+            for (int a = 0; a < 3; a++) center[a] = 0.5 * (mn[a] + mx[a]);
+        }
+    }
+    *radius = sqrt(r2) > 0 ? sqrt(r2) : 1;
+}
+
+/* Render one mesh (NULL: none) and the volumes sv for one view into img;
+ * returns a CG_EXIT code. */
+static int render_one(const cli *c, opts *o, cg_mesh *m, const cg_scene_volume *sv, int nsv, const char *view,
+                      int w, int h, cg_image *img, double *ms_render) {
     cg_error err = {0};
     double t_start = now_ms();
     cg_report rep;
     memset(&rep, 0, sizeof rep);
-    if (!m->nrm && o->ro.shading != CG_SHADE_FLAT) {
+    cg_mesh none;
+    cg_mesh_init(&none);
+    if (!m) m = &none; /* volumes alone: an empty mesh, nothing to prepare */
+    else if (!m->nrm && o->ro.shading != CG_SHADE_FLAT) {
         if (cg_mesh_compute_normals(m, 0, &err) != CG_OK) {
             cli_error(c, "%s", err.msg);
             return CG_EXIT_INPUT;
@@ -303,9 +403,10 @@ static int render_one(const cli *c, opts *o, cg_mesh *m, const char *view, int w
     }
     cg_scene s;
     cg_scene_from_mesh(&s, m);
+    s.volumes = sv, s.nvolumes = (uint32_t)nsv;
     cg_lines lines[2];
     cg_points pts;
-    if (o->defects) {
+    if (o->defects && m != &none) {
         cg_report_options ropt = {.keep_lists = 1};
         if (cg_report_compute(m, &ropt, &rep, &err) != CG_OK) {
             cli_error(c, "%s", err.msg);
@@ -321,7 +422,7 @@ static int render_one(const cli *c, opts *o, cg_mesh *m, const char *view, int w
         s.points = &pts, s.npoints = 1;
     }
     double center[3], radius, dir[3], up[3];
-    cg_bounding_sphere(m->pos, m->nv, center, &radius);
+    frame_sphere(m, sv, nsv, center, &radius);
     view_dir(o, view, dir, up);
     double fov = (o->fov > 0 ? o->fov : 30) * M_PI / 180;
     cg_camera cam = cg_camera_fit_sphere(center, radius, dir, up, fov, (double)w / h, o->ortho);
@@ -432,6 +533,28 @@ static int tune_heap(void) {
 }
 #endif
 
+/* A scene volume with the command's --iso and --volume-color. */
+static cg_scene_volume scene_volume(const opts *o, const cg_volume *v) {
+    cg_scene_volume sv;
+    memset(&sv, 0, sizeof sv);
+    sv.volume = v;
+    sv.iso = o->iso, sv.iso_set = o->iso_set;
+    memcpy(sv.color, o->vol_color, sizeof sv.color);
+    return sv;
+}
+
+/* Read input path as a mesh (into m) or, when it holds a volume and no
+ * mesh format is forced with -i, a volume (into v): returns 1 for a
+ * volume.  Exits 3 with the reader's message on failure. */
+static int read_input(const cli *c, const char *path, cg_mesh *m, cg_volume *v) {
+    if (!c->in_format && cli_is_volume(c, path)) {
+        cli_read_volume(c, path, v);
+        return 1;
+    }
+    cli_read(c, path, m);
+    return 0;
+}
+
 int main(int argc, char **argv) {
 #ifdef __linux__
     (void)tune_heap();
@@ -451,16 +574,28 @@ int main(int argc, char **argv) {
     if (!o.size_set && !o.grid) o.w = o.h = 1024;
     if (o.transparent) o.ro.transparent = 1;
     double t_start = now_ms(), ms_read = 0, ms_render = 0;
+    /* --volume: read once, drawn in every picture after the input's own */
+    cg_volume extra[MAX_VOLUMES];
+    cg_scene_volume sv[MAX_VOLUMES + 1];
+    for (int k = 0; k < o.nvol_paths; k++) cli_read_volume(&c, o.vol_paths[k], &extra[k]);
+    ms_read = now_ms() - t_start;
+    /* volumes alone: no input, nothing read from stdin */
+    const int no_input = !c.ninputs && o.nvol_paths;
 
     if (!o.grid) {
         cg_mesh m;
         cg_mesh_init(&m);
+        cg_volume inv;
+        int in_vol = 0, nsv = 0;
         double t0 = now_ms();
-        cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
-        ms_read = now_ms() - t0;
+        if (!no_input) in_vol = read_input(&c, c.ninputs ? c.inputs[0] : "-", &m, &inv);
+        ms_read += now_ms() - t0;
+        if (in_vol) sv[nsv++] = scene_volume(&o, &inv);
+        for (int k = 0; k < o.nvol_paths; k++) sv[nsv++] = scene_volume(&o, &extra[k]);
         cg_image img;
         memset(&img, 0, sizeof img);
-        int st = render_one(&c, &o, &m, o.nviews ? o.views[0] : NULL, o.w, o.h, &img, &ms_render);
+        int st = render_one(&c, &o, in_vol || no_input ? NULL : &m, sv, nsv, o.nviews ? o.views[0] : NULL, o.w, o.h,
+                            &img, &ms_render);
         if (st == CG_EXIT_OK) {
             double t1 = now_ms();
             if (o.transparent) {
@@ -479,9 +614,12 @@ int main(int argc, char **argv) {
                         c.prog, img.tris_in, img.tris_drawn, img.tris_clipped, ms_read, o.ms_prep, ms_render,
                         img.ms_transform, img.ms_bin, img.ms_raster, img.ms_shade, now_ms() - t1,
                         now_ms() - t_start);
+            if (o.stats && nsv) fprintf(stderr, "%s: %d volumes ray-marched with the triangles\n", c.prog, nsv);
         }
         cg_image_free(&img);
         cg_mesh_free(&m);
+        if (in_vol) cg_volume_free(&inv);
+        for (int k = 0; k < o.nvol_paths; k++) cg_volume_free(&extra[k]);
         return st;
     }
 
@@ -497,19 +635,32 @@ int main(int argc, char **argv) {
         const char *path = c.ninputs ? c.inputs[i] : "-";
         cg_mesh m;
         cg_mesh_init(&m);
-        cli_read(&c, path, &m);
+        cg_volume inv;
+        int in_vol = 0, nsv = 0;
+        if (!no_input) in_vol = read_input(&c, path, &m, &inv);
+        if (in_vol) sv[nsv++] = scene_volume(&o, &inv);
+        for (int k = 0; k < o.nvol_paths; k++) sv[nsv++] = scene_volume(&o, &extra[k]);
         for (int v = 0; v < nviews && st == CG_EXIT_OK; v++) {
             cell *ce = &cells[i * nviews + v];
             double ms;
-            st = render_one(&c, &o, &m, o.nviews ? o.views[v] : NULL, o.w, o.h, &ce->img, &ms);
+            st = render_one(&c, &o, in_vol || no_input ? NULL : &m, sv, nsv, o.nviews ? o.views[v] : NULL, o.w, o.h,
+                            &ce->img, &ms);
             ms_render += ms;
-            const char *name = strcmp(path, "-") ? base_name(path) : "<stdin>";
+            const char *name = no_input ? base_name(o.vol_paths[0]) : strcmp(path, "-") ? base_name(path) : "<stdin>";
+            char what[96];
+            if (in_vol || no_input) {
+                const cg_volume *vv = in_vol ? &inv : &extra[0];
+                snprintf(what, sizeof what, "%s volume, %u leaves", cg_vol_class_name(vv->grid_class), vv->nleaves);
+            } else {
+                snprintf(what, sizeof what, "%u faces", m.nf);
+            }
             if (o.nviews)
-                snprintf(ce->label, sizeof ce->label, "%s %s  %u faces", name, o.views[v], m.nf);
+                snprintf(ce->label, sizeof ce->label, "%s %s  %s", name, o.views[v], what);
             else
-                snprintf(ce->label, sizeof ce->label, "%s  %u faces", name, m.nf);
+                snprintf(ce->label, sizeof ce->label, "%s  %s", name, what);
         }
         cg_mesh_free(&m);
+        if (in_vol) cg_volume_free(&inv);
     }
     if (st == CG_EXIT_OK) {
         const cg_image **imgs = malloc((size_t)ncells * sizeof *imgs);
@@ -534,5 +685,6 @@ int main(int argc, char **argv) {
                 now_ms() - t_start);
     for (int k = 0; k < ncells; k++) cg_image_free(&cells[k].img);
     free(cells);
+    for (int k = 0; k < o.nvol_paths; k++) cg_volume_free(&extra[k]);
     return st;
 }

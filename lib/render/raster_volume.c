@@ -238,8 +238,45 @@ static double t_of_depth(const raster_ctx *c, const vray *r, double zb) {
     return isfinite(t) ? t : r->L;
 }
 
+/* cg_vol_acc_sample, operation for operation, with the common cases made
+ * cheap: a stencil inside one leaf reads it directly (the accessor's
+ * cache would compare keys eight times), one inside a tile or an absent
+ * node is that one value (the accessor would miss eight times: it caches
+ * leaves only).  Stencils across blocks take the accessor's way. */
+/* floor for |x| < 2^31: a call to floor() costs more than the sample on
+ * x86-64 without SSE4.1 */
+static inline int32_t ifloor(double x) {
+    int32_t i = (int32_t)x;
+    return i - (x < (double)i);
+}
+
+static inline double vol_sample(cg_vol_acc *a, const double p[3]) {
+    if (!(fabs(p[0]) < 1e9 && fabs(p[1]) < 1e9 && fabs(p[2]) < 1e9)) return a->v->background;
+    int32_t i = ifloor(p[0]), j = ifloor(p[1]), k = ifloor(p[2]);
+    double fx = i, fy = j, fz = k;
+    if ((i & 7) == 7 || (j & 7) == 7 || (k & 7) == 7) return cg_vol_acc_sample(a, p[0], p[1], p[2]);
+    float v0 = cg_vol_acc_get(a, i, j, k); /* makes a->leaf that of (i, j, k), or NULL */
+    const cg_vol_leaf *l = a->leaf;
+    if (!l || cg_vol_floor8(i) != a->leaf_key[0] || cg_vol_floor8(j) != a->leaf_key[1] ||
+        cg_vol_floor8(k) != a->leaf_key[2])
+        return v0; /* a tile or the background: constant over the block */
+    const float *b = l->v + CG_VOL_OFFSET(i & 7, j & 7, k & 7);
+    double tx = p[0] - fx, ty = p[1] - fy, tz = p[2] - fz;
+    double c[2][2][2];
+    for (int dx = 0; dx < 2; dx++)
+        for (int dy = 0; dy < 2; dy++)
+            for (int dz = 0; dz < 2; dz++) c[dx][dy][dz] = b[(dx << 6) | (dy << 3) | dz];
+    double r = 0;
+    for (int dx = 0; dx < 2; dx++)
+        for (int dy = 0; dy < 2; dy++) {
+            double e = c[dx][dy][0] + (c[dx][dy][1] - c[dx][dy][0]) * tz;
+            r += e * (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty);
+        }
+    return (float)r;
+}
+
 static inline double field_g(const raster_vol *rv, cg_vol_acc *a, const double p[3]) {
-    double val = rv->v ? (double)cg_vol_acc_sample(a, p[0], p[1], p[2]) : cg_sdf_eval(rv->sdf, p);
+    double val = rv->v ? vol_sample(a, p) : cg_sdf_eval(rv->sdf, p);
     return rv->sgn * (val - rv->iso) * rv->gscale;
 }
 
@@ -255,7 +292,7 @@ static inline double g_at(const raster_vol *rv, cg_vol_acc *a, const vray *r, do
 static double empty_run(const raster_vol *rv, vray *r, double t) {
     double p[3] = {r->o[0] + t * r->d[0], r->o[1] + t * r->d[1], r->o[2] + t * r->d[2]};
     int32_t i[3];
-    for (int a = 0; a < 3; a++) i[a] = (int32_t)floor(p[a]);
+    for (int a = 0; a < 3; a++) i[a] = ifloor(p[a]); /* p is inside the box: small */
     int32_t nk[3] = {cg_vol_floor64(i[0]), cg_vol_floor64(i[1]), cg_vol_floor64(i[2])};
     if (!r->have_node || nk[0] != r->node_key[0] || nk[1] != r->node_key[1] || nk[2] != r->node_key[2]) {
         r->node = cg_volume_find_node(rv->v, i[0], i[1], i[2]);
@@ -321,10 +358,13 @@ static double march(const raster_vol *rv, cg_vol_acc *acc, vray *r, double t1, i
     double maxn = (t1 - t) / (rv->dist ? minstep : fixed) + 64;
     long n = maxn > 1e6 ? 1000000 : (long)maxn;
     while (n-- > 0 && t < t1) {
-        double tn;
+        /* A constant region has no crossing; at its end the field is
+         * still g (known, not sampled), so the usual step follows from
+         * there: one sample per block crossed. */
         double run = rv->v ? empty_run(rv, r, t) : 0;
-        if (run > 1e-6) tn = t + run;  /* constant: no crossing before its end */
-        else tn = t + (rv->dist ? fmax(fabs(g), minstep) : fixed);
+        if (!(run > 1e-6)) run = 0;
+        /* + minstep: a surface met head on is passed, so bracketed at once */
+        double tn = t + run + (rv->dist ? fabs(g) + minstep : fixed);
         if (tn > t1) tn = t1;
         double gn = g_at(rv, acc, r, tn);
         if (!isfinite(gn)) return -1;
