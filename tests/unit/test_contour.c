@@ -319,6 +319,16 @@ static void test_tiles(void) {
     CHECK_EQ(info.triangles, 0);
     cg_mesh_free(&m);
     cg_volume_free(&v);
+    /* a volume without nodes has no surface, whichever side its background is */
+    cg_volume_init(&v, 1, -1.0f, CG_VOL_LEVEL_SET);
+    for (int meth = 0; meth < 2; meth++) {
+        REQUIRE(contour(&v, (cg_contour_method)meth, 0, 2, &m, &info));
+        CHECK_EQ(m.nf, 0);
+        CHECK_EQ(m.nv, 0);
+        CHECK_EQ(info.blocks, 0);
+        cg_mesh_free(&m);
+    }
+    cg_volume_free(&v);
 }
 
 static void test_adaptivity(void) {
