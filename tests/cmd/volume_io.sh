@@ -6,9 +6,31 @@
 # the input.
 . "$(dirname "$0")/common.bash"
 need_bin cg-info cg-convert
+SRC=${CG_SRC:-$(dirname "$0")/../..}
+
+# without the bridge: small .cgv streams made from the format's description
+python3 "$SRC/tests/fuzz/cgv_seeds.py" "$T/seeds"
+expect_exit 0 "$BIN/cg-info" --json "$T/seeds/full.cgv"; cp "$T/out" "$T/f.json"
+check "seed: kind" [ "$(json "$T/f.json" "j['kind']")" = volume ]
+check "seed: active voxels" [ "$(json "$T/f.json" "j['active_voxels']")" = 3 ]
+check "seed: tiles" [ "$(json "$T/f.json" "j['tiles']")" = 2 ]
+check "seed: world bbox" [ "$(json "$T/f.json" "j['bbox_min'] == [-32, 1, 30.5] and j['bbox_max'] == [-28, 5.5, 31]")" = True ]
+cat "$T/seeds/full.cgv" | "$BIN/cg-info" --json > "$T/g.json"
+check "seed: stdin" [ "$(json "$T/g.json" "j['active_voxels']")" = 3 ]
+expect_exit 0 "$BIN/cg-info" "$T/seeds/empty.cgv"
+check "empty volume" grep -q "^bbox  *none" "$T/out"
+"$BIN/cg-convert" "$T/seeds/full.cgv" -o "$T/full2.cgv"
+check "cgv -> cgv canonical" cmp -s "$T/seeds/full.cgv" "$T/full2.cgv"
+head -c 500 "$T/seeds/full.cgv" > "$T/seedcut.cgv"
+expect_exit 3 "$BIN/cg-info" "$T/seedcut.cgv"
+check "truncated seed: byte offset" grep -q "seedcut.cgv: byte 500: truncated" "$T/err"
+if [ -e "$DATA/formats/vdb/spot_levelset.vdb" ] && ! "$BIN/cg-info" "$DATA/formats/vdb/spot_levelset.vdb" >/dev/null 2>&1; then
+  expect_exit 3 "$BIN/cg-info" "$DATA/formats/vdb/spot_levelset.vdb"
+  check "no bridge: says so" grep -q "OpenVDB support not built" "$T/err"
+fi
+
 V=formats/vdb/spot_levelset.vdb
-need_data $V
-need_bridge OpenVDB "$BIN/cg-info" "$DATA/$V"
+if ! have_data $V || ! have_bridge OpenVDB "$BIN/cg-info" "$DATA/$V"; then finish; exit; fi
 same_volume() { # same_volume A.json B.json: every field but the source equal
   python3 - "$1" "$2" <<'PY'
 import json, sys
