@@ -5,6 +5,7 @@
 #include "cg_sdf.h"
 #include "cg_sdf_mesh.h"
 #include "cg_sdf_volume.h"
+#include "cg_volume_ops.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -26,6 +27,10 @@ static const char usage[] =
     "  --bounds X0,Y0,Z0,X1,Y1,Z1  the box of an unbounded expression\n"
     "  --max-memory SIZE  refuse work above SIZE bytes (K, M, G suffixes; default 4G)\n"
     "  --threads N        worker threads (default 2)\n"
+    "  --offset R         dilate (R > 0) or erode (R < 0) the result by R, exactly\n"
+    "  --open R | --close R  morphological opening / closing by R\n"
+    "  --redistance       exact distances again after an expression's blends\n"
+    "                     (these edits apply in the order given)\n"
     "An EXPRESSION combines files and primitives: a | b (union), a & b\n"
     "(intersection), a - b (difference), |~k &~k -~k (smooth, radius k),\n"
     "sphere(r) box(x,y,z) roundbox(x,y,z,r) torus(R,r) capsule(x0,y0,z0,x1,y1,z1,r)\n"
@@ -40,6 +45,9 @@ typedef struct args {
     double bounds[6];
     uint64_t max_memory;
     unsigned threads;
+    int nops;             /* edits of the result, in order */
+    char op[8];           /* 'o' offset, 'O' open, 'C' close, 'r' redistance */
+    double op_r[8];
 } args;
 
 static int parse_size(const char *s, uint64_t *out) {
@@ -62,6 +70,18 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     const char *s = argv[i];
     if (!strcmp(s, "--dense")) return a->dense = 1, 1;
     if (!strcmp(s, "--unsigned")) return a->unsigned_distance = 1, 1;
+    int is_op = !strcmp(s, "--offset") || !strcmp(s, "--open") || !strcmp(s, "--close") || !strcmp(s, "--redistance");
+    if (is_op && a->nops == 8) return cli_error(c, "at most 8 edits"), -1;
+    if (!strcmp(s, "--redistance")) return a->op[a->nops++] = 'r', 1;
+    if (is_op) {
+        double r;
+        if (i + 1 >= argc) return cli_error(c, "option %s needs a value", s), -1;
+        if (cli_parse_double(argv[i + 1], &r) || !isfinite(r) || (s[3] != 'f' && !(r > 0)))
+            return cli_error(c, "%s: expected a %s number, got '%s'", s, s[3] == 'f' ? "finite" : "positive", argv[i + 1]), -1;
+        a->op[a->nops] = s[3] == 'f' ? 'o' : s[3] == 'p' ? 'O' : 'C';
+        a->op_r[a->nops++] = r;
+        return 2;
+    }
     if (strcmp(s, "--resolution") && strcmp(s, "--voxel") && strcmp(s, "--band") && strcmp(s, "--bounds") &&
         strcmp(s, "--max-memory") && strcmp(s, "--threads"))
         return 0;
@@ -168,6 +188,33 @@ static void report(const cli *c, const cg_volume *v, const cg_sdf_mesh_info *mi,
                 (unsigned long long)mi->overlap_voxels, st.active_voxels ? 100.0 * mi->overlap_voxels / st.active_voxels : 0.0);
 }
 
+/* The edits, in order; each makes a new exact band.  Exit status or 0. */
+static int edit(const cli *c, const args *a, cg_volume *v) {
+    for (int i = 0; i < a->nops; i++) {
+        cg_volume_ops_options o = {0};
+        o.threads = a->threads, o.max_memory = a->max_memory;
+        /* the wide band until the last edit, then the band asked for */
+        o.band = i + 1 < a->nops ? 0 : a->band > 0 ? a->band : 3;
+        cg_volume out;
+        cg_volume_init(&out, v->voxel, v->background, v->grid_class);
+        cg_error err = {0};
+        cg_result r = a->op[i] == 'o'   ? cg_volume_offset(v, a->op_r[i], &o, &out, &err)
+                      : a->op[i] == 'O' ? cg_volume_open(v, a->op_r[i], &o, &out, &err)
+                      : a->op[i] == 'C' ? cg_volume_close(v, a->op_r[i], &o, &out, &err)
+                                        : cg_volume_redistance(v, &o, &out, &err);
+        if (r) return fail(c, "edit", &err);
+        cg_volume_move(v, &out);
+    }
+    return 0;
+}
+
+/* The band the edits need before they start: past the largest radius. */
+static double edit_band(const args *a, double voxel) {
+    double band = a->band > 0 ? a->band : 3, need = 0;
+    for (int i = 0; i < a->nops; i++) need += a->op[i] == 'o' ? fabs(a->op_r[i]) : a->op[i] == 'r' ? 0 : 2 * a->op_r[i];
+    return need > 0 ? fmax(band, need / voxel + 3) : band;
+}
+
 /* Looks like a file rather than an expression: it exists, or has no
  * operator or parenthesis. */
 static int is_file(const char *s) {
@@ -193,7 +240,8 @@ int main(int argc, char **argv) {
         cli_read(&c, in, &m);
         cg_sdf_mesh_options o = {0};
         o.voxel = a.voxel > 0 ? a.voxel : longest_side(&m) / (double)a.resolution;
-        o.band = a.band, o.dense = a.dense, o.unsigned_distance = a.unsigned_distance;
+        o.band = a.nops ? edit_band(&a, o.voxel) : a.band, o.dense = a.dense, o.unsigned_distance = a.unsigned_distance;
+        if (a.nops && (a.dense || a.unsigned_distance)) cli_usage_error(&c, "edits need a signed band");
         o.threads = a.threads, o.max_memory = a.max_memory;
         if (c.progress) o.progress = progress, o.progress_user = &c;
         if (!(o.voxel > 0)) {
@@ -205,7 +253,9 @@ int main(int argc, char **argv) {
         if (cg_sdf_from_mesh(&m, &o, &v, &mi, &err)) return fail(&c, in, &err);
         cli_progress_end(&c);
         cg_mesh_free(&m);
-        int rc = cli_write_volume(&c, &v);
+        int rc = edit(&c, &a, &v);
+        if (rc) return rc;
+        rc = cli_write_volume(&c, &v);
         if (rc) return rc;
         report(&c, &v, &mi, now() - t0);
         if (!mi.triangles) {
@@ -238,7 +288,7 @@ int main(int argc, char **argv) {
             cli_read(&c, name, &m);
             cg_sdf_mesh_options o = {0};
             /* wide enough that every block the sampler skips is beyond it */
-            o.voxel = a.voxel, o.band = band + 8, o.threads = a.threads, o.max_memory = a.max_memory;
+            o.voxel = a.voxel, o.band = edit_band(&a, a.voxel) + 8, o.threads = a.threads, o.max_memory = a.max_memory;
             if (cg_sdf_from_mesh(&m, &o, &fields[i], NULL, &err)) return fail(&c, name, &err);
             cg_mesh_free(&m);
         }
@@ -246,7 +296,7 @@ int main(int argc, char **argv) {
         if (cg_sdf_bind(&s, i, &f, &err)) return fail(&c, name, &err);
     }
     cg_sdf_volume_options so = {0};
-    so.band = band, so.threads = a.threads, so.max_memory = a.max_memory;
+    so.threads = a.threads, so.max_memory = a.max_memory;
     so.have_bounds = a.have_bounds;
     for (int k = 0; k < 3; k++) so.lo[k] = a.bounds[k], so.hi[k] = a.bounds[k + 3];
     so.voxel = a.voxel;
@@ -258,8 +308,11 @@ int main(int argc, char **argv) {
         if (!(L > 0)) cli_usage_error(&c, "the expression is empty: give --voxel");
         so.voxel = L / (double)a.resolution;
     }
+    so.band = a.nops ? edit_band(&a, so.voxel) : band;
     if (cg_volume_from_sdf(&s, &so, &v, &err)) return fail(&c, "expression", &err);
-    int rc = cli_write_volume(&c, &v);
+    int rc = edit(&c, &a, &v);
+    if (rc) return rc;
+    rc = cli_write_volume(&c, &v);
     if (rc) return rc;
     report(&c, &v, NULL, now() - t0);
     cg_volume_stats st;

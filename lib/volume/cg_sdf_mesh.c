@@ -38,7 +38,8 @@ typedef struct sdf_job {
     uint16_t *label;        /* nleaves * 512, 0xffff = inactive */
     uint32_t *nlocal;
     float *d2;              /* nleaves * 512 squared distances (voxels^2) */
-    const cg_bvh *bvh;      /* dense mode: closest points */
+    const cg_bvh *bvh;      /* dense and wide bands: closest points */
+    int dense;
     atomic_uint next;
     unsigned threads;
 } sdf_job;
@@ -518,14 +519,16 @@ static void leaf_task(void *ctx, unsigned t) {
         uint64_t (*cut)[8] = j->cut[li];
         memset(cut, 0, sizeof j->cut[li]);
         if (j->bvh) {
-            /* dense: every voxel's closest point, coherent along rows */
+            /* dense or a wide band: every voxel's closest point, coherent
+             * along rows (a wide band prunes the search at its width) */
             uint32_t hint = UINT32_MAX;
+            double reach = j->dense ? INFINITY : j->band;
             for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++) {
                 float p[3] = {(float)(l->origin[0] + (int)(o >> 6)), (float)(l->origin[1] + (int)((o >> 3) & 7)),
                               (float)(l->origin[2] + (int)(o & 7))};
                 cg_bvh_hit hit;
-                if (cg_bvh_closest_point_hint(j->bvh, p, INFINITY, hint, &hit)) {
-                    d2[o] = (float)hit.dist2;
+                if (cg_bvh_closest_point_hint(j->bvh, p, reach, hint, &hit)) {
+                    d2[o] = hit.dist2 < r2 || j->dense ? (float)hit.dist2 : (float)r2;
                     hint = hit.tri;
                 } else {
                     d2[o] = (float)r2;
@@ -539,7 +542,7 @@ static void leaf_task(void *ctx, unsigned t) {
         }
         float vox = (float)j->v->voxel, bg = j->v->background;
         for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++) {
-            int on = j->bvh ? 1 : d2[o] < (float)r2;
+            int on = j->dense ? 1 : d2[o] < (float)r2;
             cg_vol_leaf_set_active(l, o, on);
             l->v[o] = on ? sqrtf(d2[o]) * vox : bg;
         }
@@ -737,6 +740,48 @@ static int bin_leaf(void *u, int32_t lx, int32_t ly, int32_t lz) {
     return 1;
 }
 
+/* Adds the 26 neighbours of every leaf in the map, layers times (the
+ * leaves a wide band needs beyond the surface's own). */
+static int grow_leaves(keymap *km, int layers) {
+    uint64_t *keys = malloc(((size_t)km->n + 1) * sizeof *keys);
+    if (!keys) return 0;
+    size_t cap = (size_t)km->n + 1, n = km->n;
+    for (uint32_t b = 0; b < km->cap; b++)
+        if (km->val[b] != UINT32_MAX) keys[km->val[b]] = km->key[b];
+    size_t begin = 0;
+    int oom = 0;
+    for (int layer = 0; layer < layers; layer++) {
+        size_t end = n;
+        for (size_t i = begin; i < end; i++) {
+            uint64_t k = keys[i];
+            int32_t c[3] = {(int32_t)((k >> (2 * KEY_BITS)) & ((1u << KEY_BITS) - 1)),
+                            (int32_t)((k >> KEY_BITS) & ((1u << KEY_BITS) - 1)), (int32_t)(k & ((1u << KEY_BITS) - 1))};
+            for (int dx = -1; dx <= 1; dx++)
+                for (int dy = -1; dy <= 1; dy++)
+                    for (int dz = -1; dz <= 1; dz++) {
+                        int32_t q[3] = {c[0] + dx, c[1] + dy, c[2] + dz};
+                        if (q[0] < 1 || q[1] < 1 || q[2] < 1 || q[0] >= (1 << KEY_BITS) - 1 ||
+                            q[1] >= (1 << KEY_BITS) - 1 || q[2] >= (1 << KEY_BITS) - 1)
+                            continue;
+                        uint64_t nk = ((uint64_t)q[0] << (2 * KEY_BITS)) | ((uint64_t)q[1] << KEY_BITS) | (uint64_t)q[2];
+                        uint32_t before = km->n;
+                        km_get(km, nk, 1, &oom);
+                        if (oom) return free(keys), 0;
+                        if (km->n == before) continue;
+                        if (n == cap) {
+                            uint64_t *a = realloc(keys, cap * 2 * sizeof *a);
+                            if (!a) return free(keys), 0;
+                            keys = a, cap *= 2;
+                        }
+                        keys[n++] = nk;
+                    }
+        }
+        begin = end;
+    }
+    free(keys);
+    return 1;
+}
+
 uint64_t cg_sdf_mesh_estimate(const cg_mesh *m, const cg_sdf_mesh_options *o) {
     double vox = o->voxel, band = o->band > 0 ? o->band : 3;
     if (!(vox > 0) || !m->nv) return 0;
@@ -802,6 +847,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
                             o->dense ? "dense grid" : "band", info->estimated_bytes / 1073741824.0, cap / 1073741824.0);
     if (out->nleaves || out->nnodes) cg_volume_free(out);
     cg_volume_init(out, o->voxel, (float)(band * o->voxel), o->unsigned_distance ? CG_VOL_UNSIGNED : CG_VOL_LEVEL_SET);
+    for (int k = 0; k < 3; k++) out->origin[k] = isfinite(o->origin[k]) ? o->origin[k] : 0;
 
     cg_result rc = CG_OK;
     uint32_t *tris = NULL, nt = 0, *remap = NULL, *ftris = NULL;
@@ -824,7 +870,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     tri = malloc(((size_t)nt + 1) * sizeof *tri);
     if (!X || !fX || !remap || !ftris || !tri) goto oom;
     for (uint32_t i = 0; i < 3 * m->nv; i++) {
-        X[i] = m->pos[i] / o->voxel;
+        X[i] = (m->pos[i] - o->origin[i % 3]) / o->voxel;
         fX[i] = (float)X[i];
     }
     for (uint32_t t = 0; t < nt; t++) {
@@ -892,14 +938,20 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
                 }
         bc.add = 0; /* dense: the triangles only mark crossings */
     }
+    /* A wide band is cheaper by closest-point queries per voxel than by
+     * splatting each triangle over (2 band + 1)^3 voxels: the triangles are
+     * then binned for their crossings only, and the leaves grown to the
+     * band's width by layers. */
+    int wide = !o->dense && band > 6;
     for (uint32_t t = 0; t < ntri; t++) {
         bc.tri = t;
         bc.add = !o->dense && t < nsurf;
         /* crossings need a reach of one voxel; distances the band */
-        double reach = o->dense ? 1.5 : band;
+        double reach = o->dense || wide ? 1.5 : band;
         if (!for_leaves(&tri[t], reach, bin_leaf, &bc)) goto oom;
         if (t % 65536 == 0) progress(o, "bin", (double)t / ntri);
     }
+    if (wide && !grow_leaves(&km, (int)ceil((band - 1.5) / 8.0))) goto oom;
     /* the exact leaf count, checked before the leaves are made */
     uint64_t need = (uint64_t)km.n * (sizeof(cg_vol_leaf) + 512 * 4 + 192 + 1024 + 16) + pr.n * 8;
     if (need > cap) {
@@ -964,7 +1016,8 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     j.label = cg_alloc_big(nl * 512 * sizeof(uint16_t) + 1);
     j.nlocal = calloc(nl + 1, sizeof *j.nlocal);
     if (!j.d2 || !j.cut || !j.label || !j.nlocal) goto oom;
-    if (o->dense) {
+    j.dense = o->dense;
+    if (o->dense || wide) {
         cg_bvh_options bo = {0};
         if ((rc = cg_bvh_build(&bvh, fX, m->nv, ftris, nsurf, &bo, err))) goto done;
         j.bvh = &bvh;

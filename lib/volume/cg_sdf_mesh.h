@@ -35,8 +35,8 @@
  * flood fill from the band (OpenVDB's convention), and 64^3 blocks with no
  * surface take the sign of w at their centre.
  *
- * Transform: voxel (i, j, k) is centred at world (i, j, k) * voxel
- * (OpenVDB's voxel-centred transform with no offset).
+ * Transform: voxel (i, j, k) is centred at world origin + (i, j, k) *
+ * voxel (OpenVDB's voxel-centred transform; origin zero by default).
  *
  * Preconditions: any triangles or polygons (fan-triangulated); triangles
  * with a bad index or a non-finite corner are skipped and counted.  The
@@ -53,6 +53,7 @@ extern "C" {
 
 typedef struct cg_sdf_mesh_options {
     double voxel;          /* world voxel size, > 0 (required) */
+    double origin[3];      /* world centre of voxel (0,0,0); zero = the world origin */
     double band;           /* half-width in voxels; 0 = 3; at least 1.5 */
     int dense;             /* every voxel of the grown box, not a band */
     int unsigned_distance; /* |d| only, grid class unsigned */

@@ -75,6 +75,20 @@ expect_exit 0 "$BIN/cg-sdf" 'plane(0,0,1,0)' --voxel 0.05 --bounds -1,-1,-1,1,1,
 expect_exit 3 "$BIN/cg-sdf" "\"$T/missing.ply\" | sphere(1)" --voxel 0.01 -o "$T/x.cgv"
 check "nothing written on errors" test ! -e "$T/x.cgv"
 
+# edits: exact offsets, erosion, opening removes a thin part
+expect_exit 0 "$BIN/cg-sdf" 'sphere(0.5)' --voxel 0.01 --offset 0.1 -o "$T/o.cgv" --json
+check "dilated sphere: 4/3 pi 60^3 voxels inside, within 0.2%" test "$(json "$T/out" "abs(j['interior_voxels'] / (4 / 3 * 3.14159265 * 60 ** 3) - 1) < 0.002 and abs(j['band'] - 3) < 1e-9")" = True
+expect_exit 0 "$BIN/cg-sdf" 'sphere(0.5)' --voxel 0.01 --offset -0.2 -o "$T/o.cgv" --json
+check "eroded sphere: 4/3 pi 30^3 voxels inside, within 0.5%" test "$(json "$T/out" "abs(j['interior_voxels'] / (4 / 3 * 3.14159265 * 30 ** 3) - 1) < 0.005")" = True
+expect_exit 0 "$BIN/cg-sdf" 'sphere(0.3) | translate(0.5,0,0, cylinder(0.03,0.6))' --voxel 0.01 -o "$T/thin.cgv" --json
+before=$(json "$T/out" "j['interior_voxels']")
+expect_exit 0 "$BIN/cg-sdf" 'sphere(0.3) | translate(0.5,0,0, cylinder(0.03,0.6))' --voxel 0.01 --open 0.05 -o "$T/opened.cgv" --json
+check "opening removes the thin cylinder" test "$(json "$T/out" "j['interior_voxels'] < $before and abs(j['interior_voxels'] / (4 / 3 * 3.14159265 * 30 ** 3) - 1) < 0.01")" = True
+expect_exit 0 "$BIN/cg-contour" "$T/opened.cgv" -o "$T/opened.ply" --json
+check "opened: one closed sphere" test "$(json "$T/out" "j['closed'] and j['components'] == 1 and j['euler'] == 2")" = True
+expect_exit 0 "$BIN/cg-sdf" 'sphere(0.3) |~0.1 translate(0.5,0,0, sphere(0.2))' --voxel 0.01 --redistance -o "$T/rd.cgv"
+expect_exit 2 "$BIN/cg-sdf" 'sphere(0.5)' --voxel 0.01 --open 0 -o "$T/x.cgv"
+
 # an empty mesh: an empty volume, said, exit 1
 printf 'ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n' > "$T/empty.ply"
 expect_exit 1 "$BIN/cg-sdf" "$T/empty.ply" --resolution 32 -o "$T/e.cgv"

@@ -346,7 +346,47 @@ static void test_winding(void) {
     cg_mesh_free(&m);
 }
 
+/* A wide band (closest-point queries instead of splats): the same exact
+ * values, the band complete, the same signs as a narrow band's. */
+static void test_wide_band(void) {
+    cg_mesh m;
+    make_sphere(&m, 24, 12, 1.0f);
+    cg_volume v, n;
+    cg_sdf_mesh_options o = {0};
+    cg_error err = {0};
+    o.voxel = 0.05;
+    o.band = 9;
+    cg_volume_init(&v, 1, 1, CG_VOL_UNKNOWN);
+    cg_volume_init(&n, 1, 1, CG_VOL_UNKNOWN);
+    REQUIRE(cg_sdf_from_mesh(&m, &o, &v, NULL, &err) == CG_OK);
+    o.band = 3;
+    REQUIRE(cg_sdf_from_mesh(&m, &o, &n, NULL, &err) == CG_OK);
+    uint64_t miss = 0, extra = 0, bad = 0, cmp = 0;
+    for (int i = -32; i <= 32; i += 3)
+        for (int j = -32; j <= 32; j++)
+            for (int k = -32; k <= 32; k += 2) {
+                double p[3] = {i * o.voxel, j * o.voxel, k * o.voxel};
+                double d = brute_distance(&m, p);
+                int act = cg_volume_is_active(&v, i, j, k);
+                if (d < 9 * o.voxel - 1e-5 && !act) miss++;
+                if (d > 9 * o.voxel + 1e-5 && act) extra++;
+                if (act && fabs(fabsf(cg_volume_get(&v, i, j, k)) - d) > 1e-5) bad++;
+                if (cg_volume_is_active(&n, i, j, k) && d > 1e-4) {
+                    cmp++;
+                    bad += (cg_volume_get(&v, i, j, k) < 0) != (cg_volume_get(&n, i, j, k) < 0);
+                }
+            }
+    CHECK_EQ(miss, 0);
+    CHECK_EQ(extra, 0);
+    CHECK_EQ(bad, 0);
+    CHECK(cmp > 1000);
+    cg_volume_free(&v);
+    cg_volume_free(&n);
+    cg_mesh_free(&m);
+}
+
 int main(void) {
+    RUN(test_wide_band);
     RUN(test_winding);
     RUN(test_sphere_band);
     RUN(test_open_sphere);
