@@ -37,6 +37,12 @@ typedef struct raster_vol {
     float alb[3];        /* linear albedo */
     int own;             /* alb is the volume's own colour */
     int sx0, sx1, sy0, sy1; /* samples the box may cover (inclusive) */
+    /* per node (v->nodes order), per slot: the 8^3 block and its 26
+     * neighbours (tiles, background, leaves) have all their values on one
+     * side of the surface, so no trilinear stencil with its corner in the
+     * block sees a crossing: rays cross such blocks without a sample */
+    uint64_t (*safe)[8];
+    int8_t *leaf_side;   /* per leaf: 1 / -1 all voxels outside / inside, else 0 */
 } raster_vol;
 
 /* One ray in field space: o + t * d (d unit), t in [0, L] from the near
@@ -51,6 +57,11 @@ typedef struct vray {
     int have_node;
 } vray;
 
+/* fmin / fmax are calls into libm (their NaN rules); the hot loops'
+ * operands are never NaN */
+static inline double dmin(double a, double b) { return a < b ? a : b; }
+static inline double dmax(double a, double b) { return a > b ? a : b; }
+
 static void mul4(const double *M, const double p[4], double out[4]) {
     for (int r = 0; r < 4; r++) out[r] = M[r] * p[0] + M[4 + r] * p[1] + M[8 + r] * p[2] + M[12 + r] * p[3];
 }
@@ -58,6 +69,7 @@ static void mul4(const double *M, const double p[4], double out[4]) {
 /* ---- setup ---------------------------------------------------------------- */
 
 void raster_volume_free(raster_ctx *c) {
+    for (int k = 0; c->vol && k < c->nvol; k++) free(c->vol[k].safe), free(c->vol[k].leaf_side);
     free(c->vol);
     c->vol = NULL;
     c->nvol = 0;
@@ -90,6 +102,60 @@ static void screen_box(const raster_ctx *c, raster_vol *rv) {
         return;
     }
     rv->sx0 = (int)floor(x0), rv->sx1 = (int)ceil(x1), rv->sy0 = (int)floor(y0), rv->sy1 = (int)ceil(y1);
+}
+
+/* Side of the surface of the 8^3 block at block coordinates b (voxel / 8):
+ * 1 outside, -1 inside, 0 both or on the iso value. */
+static int block_side(const raster_vol *rv, const int32_t b[3]) {
+    const cg_volume *v = rv->v;
+    int32_t i = b[0] * 8, j = b[1] * 8, k = b[2] * 8;
+    const cg_vol_node *n = cg_volume_find_node(v, i, j, k);
+    double val = v->background;
+    if (n) {
+        unsigned slot = CG_VOL_OFFSET((i - n->origin[0]) >> 3, (j - n->origin[1]) >> 3, (k - n->origin[2]) >> 3);
+        if ((n->child[slot >> 6] >> (slot & 63)) & 1u) return rv->leaf_side[n->leaf[slot]];
+        val = n->tile[slot];
+    }
+    double g = rv->sgn * (val - rv->iso);
+    return g > 0 ? 1 : g < 0 ? -1 : 0;
+}
+
+static cg_result build_safe(raster_vol *rv) {
+    const cg_volume *v = rv->v;
+    if (!v->nnodes) return CG_OK;
+    rv->safe = calloc(v->nnodes, sizeof *rv->safe);
+    rv->leaf_side = malloc(v->nleaves + 1);
+    if (!rv->safe || !rv->leaf_side) return CG_ERR_NOMEM;
+    /* leaves wholly on one side (the outer half of a level set's band)
+     * are as empty as tiles for the crossing */
+    for (uint32_t l = 0; l < v->nleaves; l++) {
+        int pos = 0, neg = 0;
+        for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++) {
+            double g = rv->sgn * ((double)v->leaves[l]->v[o] - rv->iso);
+            pos |= g > 0, neg |= !(g > 0);
+        }
+        rv->leaf_side[l] = (int8_t)(pos && !neg ? 1 : neg && !pos ? -1 : 0);
+    }
+    for (uint32_t l = 0; l < v->nleaves; l++) { /* -1 needs g < 0 strictly */
+        if (rv->leaf_side[l] != -1) continue;
+        for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++)
+            if (!(rv->sgn * ((double)v->leaves[l]->v[o] - rv->iso) < 0)) { rv->leaf_side[l] = 0; break; }
+    }
+    for (uint32_t ni = 0; ni < v->nnodes; ni++) {
+        const cg_vol_node *n = v->nodes[ni];
+        for (unsigned slot = 0; slot < CG_VOL_NODE_SLOTS; slot++) {
+            int32_t b[3] = {(n->origin[0] >> 3) + (int32_t)(slot >> 6), (n->origin[1] >> 3) + (int32_t)((slot >> 3) & 7),
+                            (n->origin[2] >> 3) + (int32_t)(slot & 7)};
+            int side = block_side(rv, b), ok = side != 0;
+            for (int q = 0; q < 27 && ok; q++) {
+                if (q == 13) continue;
+                int32_t nb[3] = {b[0] + q / 9 - 1, b[1] + (q / 3) % 3 - 1, b[2] + q % 3 - 1};
+                ok = block_side(rv, nb) == side;
+            }
+            if (ok) rv->safe[ni][slot >> 6] |= (uint64_t)1 << (slot & 63);
+        }
+    }
+    return CG_OK;
 }
 
 cg_result raster_volume_setup(raster_ctx *c, cg_error *err) {
@@ -133,6 +199,7 @@ cg_result raster_volume_setup(raster_ctx *c, cg_error *err) {
                 for (int a = 0; a < 3; a++) rv->blo[a] = 1, rv->bhi[a] = 0; /* empty: no ray enters */
             }
             rv->sgn = (double)v->background - rv->iso >= 0 ? 1 : -1;
+            if (build_safe(rv) != CG_OK) return cg_error_set(err, CG_ERR_NOMEM, "render: out of memory for volumes");
         } else if (sv->sdf) {
             cg_result r = cg_sdf_check(sv->sdf, err);
             if (r != CG_OK) return r;
@@ -314,10 +381,41 @@ static double empty_run(const raster_vol *rv, vray *r, double t) {
     for (int a = 0; a < 3; a++) {
         double hi = lo[a] + bs - 1.0;
         if (p[a] > hi) return 0;
-        if (r->d[a] > 0) run = fmin(run, (hi - p[a]) / r->d[a]);
-        else if (r->d[a] < 0) run = fmin(run, (lo[a] - p[a]) / r->d[a]);
+        if (r->d[a] > 0) run = dmin(run, (hi - p[a]) / r->d[a]);
+        else if (r->d[a] < 0) run = dmin(run, (lo[a] - p[a]) / r->d[a]);
     }
     return run > 0 ? run : 0;
+}
+
+/* Distance along the ray through consecutive safe blocks from parameter
+ * t (up to t1), block by block (a DDA over the 8^3 grid: no samples);
+ * 0 when the block at t is not safe. */
+static double safe_run(const raster_vol *rv, vray *r, double t, double t1) {
+    const double t_in = t;
+    while (t < t1) {
+        double p[3] = {r->o[0] + t * r->d[0], r->o[1] + t * r->d[1], r->o[2] + t * r->d[2]};
+        int32_t i[3];
+        for (int a = 0; a < 3; a++) i[a] = ifloor(p[a]);
+        int32_t nk[3] = {cg_vol_floor64(i[0]), cg_vol_floor64(i[1]), cg_vol_floor64(i[2])};
+        if (!r->have_node || nk[0] != r->node_key[0] || nk[1] != r->node_key[1] || nk[2] != r->node_key[2]) {
+            r->node = cg_volume_find_node(rv->v, i[0], i[1], i[2]);
+            memcpy(r->node_key, nk, sizeof nk);
+            r->have_node = 1;
+        }
+        if (!r->node) break; /* empty_run's business */
+        unsigned slot = CG_VOL_OFFSET((i[0] - nk[0]) >> 3, (i[1] - nk[1]) >> 3, (i[2] - nk[2]) >> 3);
+        if (!((rv->safe[r->node->index][slot >> 6] >> (slot & 63)) & 1u)) break;
+        double ex = INFINITY;
+        for (int a = 0; a < 3; a++) {
+            double lo = cg_vol_floor8(i[a]);
+            if (r->d[a] > 0) ex = dmin(ex, (lo + 8 - p[a]) / r->d[a]);
+            else if (r->d[a] < 0) ex = dmin(ex, (lo - p[a]) / r->d[a]);
+        }
+        /* just past the face: into the next block (the whole closed box
+         * is safe, a hair beyond it is the neighbour's start) */
+        t += dmax(ex, 0) + 1e-6;
+    }
+    return t - t_in;
 }
 
 /* The zero of g in (a, b), g(a) = fa and g(b) = fb of opposite signs:
@@ -358,6 +456,18 @@ static double march(const raster_vol *rv, cg_vol_acc *acc, vray *r, double t1, i
     double maxn = (t1 - t) / (rv->dist ? minstep : fixed) + 64;
     long n = maxn > 1e6 ? 1000000 : (long)maxn;
     while (n-- > 0 && t < t1) {
+        if (rv->safe) { /* safe blocks: no sample until the chain ends */
+            double sr = safe_run(rv, r, t, t1);
+            if (sr > 0) {
+                double tn = t + sr < t1 ? t + sr : t1;
+                double gn = g_at(rv, acc, r, tn);
+                if (!isfinite(gn)) return -1;
+                if (gn == 0) return tn;
+                if ((gn > 0) != pos) return refine(rv, acc, r, t, g, tn, gn);
+                t = tn, g = gn;
+                continue;
+            }
+        }
         /* A constant region has no crossing; at its end the field is
          * still g (known, not sampled), so the usual step follows from
          * there: one sample per block crossed. */
@@ -394,7 +504,7 @@ void raster_volume_tile(const raster_ctx *c, const target *tg, int tile) {
                 if (!make_ray(c, rv, i + 0.5, j + 0.5, &r)) continue;
                 /* nothing behind what the buffer holds can show */
                 double t1 = r.t1;
-                if (zb > 0) t1 = fmin(t1, t_of_depth(c, &r, zb) + 1e-3 * rv->unit);
+                if (zb > 0) t1 = dmin(t1, t_of_depth(c, &r, zb) + 1e-3 * rv->unit);
                 if (t1 < r.t0) continue;
                 int inside;
                 double t = march(rv, &acc, &r, t1, &inside);
