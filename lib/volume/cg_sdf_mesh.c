@@ -22,7 +22,9 @@
 #define KEY_HALF (1 << (KEY_BITS - 1))
 #define INDEX_LIMIT ((double)KEY_HALF * 8 - 64)
 
-typedef struct tri3 { double p[3][3]; } tri3;
+/* A triangle in index space; float, as the voxel values (and OpenVDB):
+ * half the memory traffic of double for the same distances. */
+typedef struct tri3 { float p[3][3]; } tri3;
 
 typedef struct sdf_job {
     const cg_sdf_mesh_options *o;
@@ -61,10 +63,12 @@ static uint32_t km_hash(uint64_t k) {
     return (uint32_t)k;
 }
 
-static int km_grow(keymap *m) {
-    uint32_t cap = m->cap ? m->cap * 2 : 1024;
-    uint64_t *key = malloc((size_t)cap * sizeof *key);
-    uint32_t *val = malloc((size_t)cap * sizeof *val);
+/* Grows the map to at least want buckets (a power of two), rehashing. */
+static int km_resize(keymap *m, uint32_t want) {
+    uint32_t cap = m->cap ? m->cap : 1024;
+    while (cap < want) cap *= 2;
+    uint64_t *key = cg_alloc_big((size_t)cap * sizeof *key);
+    uint32_t *val = cg_alloc_big((size_t)cap * sizeof *val);
     if (!key || !val) return free(key), free(val), 0;
     memset(val, 0xff, (size_t)cap * sizeof *val);
     for (uint32_t i = 0; i < m->cap; i++) {
@@ -83,7 +87,7 @@ static int km_grow(keymap *m) {
 /* The leaf number of k, added (as m->n) when absent and add is set;
  * UINT32_MAX when absent (or out of memory: *oom set). */
 static uint32_t km_get(keymap *m, uint64_t k, int add, int *oom) {
-    if (add && (uint64_t)(m->n + 1) * 2 > m->cap && !km_grow(m)) {
+    if (add && (uint64_t)(m->n + 1) * 2 > m->cap && !km_resize(m, m->cap * 2)) {
         *oom = 1;
         return UINT32_MAX;
     }
@@ -109,7 +113,7 @@ typedef struct pairs { uint32_t *leaf, *tri; size_t n, cap; } pairs;
 
 static int pairs_push(pairs *p, uint32_t leaf, uint32_t tri) {
     if (p->n == p->cap) {
-        size_t cap = p->cap ? p->cap * 2 : 4096;
+        size_t cap = p->cap ? p->cap * 2 : (size_t)1 << 18;
         uint32_t *a = realloc(p->leaf, cap * sizeof *a);
         if (!a) return 0;
         p->leaf = a;
@@ -171,42 +175,53 @@ static int for_leaves(const tri3 *t, double r, leaf_fn fn, void *u) {
 /* Caps of the net boundary of triangles tris (welded vertex ids remap) as
  * fans from each loop's centroid, appended to *caps (index-space
  * triangles).  Returns 0 on out of memory. */
-static int make_caps(const double *X, const uint32_t *tris, uint32_t nt, const uint32_t *remap, tri3 **caps,
-                     uint32_t *ncaps, cg_sdf_mesh_info *info) {
+static int make_caps(const double *X, uint32_t nv, const uint32_t *tris, uint32_t nt, const uint32_t *remap,
+                     tri3 **caps, uint32_t *ncaps, cg_sdf_mesh_info *info) {
     *caps = NULL;
     *ncaps = 0;
-    /* net count per undirected edge: +1 for each use lo -> hi, -1 for hi -> lo */
-    keymap em = {0};
-    int oom = 0;
-    uint32_t *ea = malloc(((size_t)nt * 3 + 1) * sizeof *ea), *eb = malloc(((size_t)nt * 3 + 1) * sizeof *eb);
-    int32_t *net = calloc((size_t)nt * 3 + 1, sizeof *net);
-    if (!ea || !eb || !net) return free(ea), free(eb), free(net), 0;
-    for (uint32_t t = 0; t < nt && !oom; t++)
+    /* The directed edges by origin vertex (compressed rows: a vertex has
+     * about six), then for each edge a -> b the net count uses(a -> b) -
+     * uses(b -> a), read from the two short rows: cache-friendly where a
+     * hash of all edges is not. */
+    uint32_t *start = cg_calloc_big((size_t)nv + 2, sizeof *start);
+    uint32_t *dst = cg_alloc_big(((size_t)nt * 3 + 1) * sizeof *dst);
+    if (!start || !dst) return free(start), free(dst), 0;
+    for (uint32_t t = 0; t < nt; t++)
         for (int e = 0; e < 3; e++) {
             uint32_t a = remap[tris[3 * t + e]], b = remap[tris[3 * t + (e + 1) % 3]];
-            if (a == b) continue;
-            uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
-            uint32_t id = km_get(&em, ((uint64_t)lo << 32) | hi, 1, &oom);
-            if (oom) break;
-            ea[id] = lo, eb[id] = hi;
-            net[id] += a < b ? 1 : -1;
+            if (a != b) start[a + 2]++;
         }
-    uint32_t ne = em.n;
-    km_free(&em);
-    if (oom) return free(ea), free(eb), free(net), 0;
-    uint32_t nb = 0;
-    for (uint32_t i = 0; i < ne; i++) nb += (uint32_t)abs(net[i]);
+    for (uint32_t v = 0; v < nv; v++) start[v + 2] += start[v + 1];
+    for (uint32_t t = 0; t < nt; t++)
+        for (int e = 0; e < 3; e++) {
+            uint32_t a = remap[tris[3 * t + e]], b = remap[tris[3 * t + (e + 1) % 3]];
+            if (a != b) dst[start[a + 1]++] = b;
+        }
+    /* start[v] .. start[v + 1] is now v's row */
+    uint32_t nb = 0, cap = 0, *from = NULL, *to = NULL;
+    for (uint32_t a = 0; a < nv; a++)
+        for (uint32_t i = start[a]; i < start[a + 1]; i++) {
+            uint32_t b = dst[i], seen = 0, m_ab = 0, m_ba = 0;
+            for (uint32_t k = start[a]; k < i && !seen; k++) seen = dst[k] == b;
+            if (seen) continue; /* each distinct a -> b once */
+            for (uint32_t k = i; k < start[a + 1]; k++) m_ab += dst[k] == b;
+            for (uint32_t k = start[b]; k < start[b + 1]; k++) m_ba += dst[k] == a;
+            for (uint32_t c = m_ba; c < m_ab; c++) {
+                if (nb == cap) {
+                    cap = cap ? cap * 2 : 256;
+                    uint32_t *f = realloc(from, (size_t)cap * sizeof *f);
+                    if (f) from = f;
+                    uint32_t *g = f ? realloc(to, (size_t)cap * sizeof *g) : NULL;
+                    if (g) to = g;
+                    if (!f || !g) return free(start), free(dst), free(from), free(to), 0;
+                }
+                from[nb] = a, to[nb++] = b;
+            }
+        }
+    free(start), free(dst);
     info->boundary_edges = nb;
-    if (!nb) return free(ea), free(eb), free(net), 1;
-    uint32_t *from = malloc((size_t)nb * sizeof *from), *to = malloc((size_t)nb * sizeof *to);
-    if (!from || !to) return free(ea), free(eb), free(net), free(from), free(to), 0;
-    uint32_t j = 0;
-    for (uint32_t i = 0; i < ne; i++)
-        for (int32_t c = 0; c < abs(net[i]); c++) {
-            from[j] = net[i] > 0 ? ea[i] : eb[i];
-            to[j++] = net[i] > 0 ? eb[i] : ea[i];
-        }
-    free(ea), free(eb), free(net);
+    if (!nb) return 1;
+    int oom = 0;
 
     /* out-edges per vertex: sort edge ids by from (counting sort over the
      * distinct vertices, renumbered) */
@@ -219,7 +234,8 @@ static int make_caps(const double *X, const uint32_t *tris, uint32_t nt, const u
         if (oom) goto fail;
     }
     uint32_t nvb = vm.n;
-    uint32_t *start = calloc((size_t)nvb + 1, sizeof *start), *cursor = NULL;
+    uint32_t *cursor = NULL;
+    start = calloc((size_t)nvb + 1, sizeof *start);
     if (!start) goto fail;
     for (uint32_t e = 0; e < nb; e++) start[vid[e] + 1]++;
     for (uint32_t i = 0; i < nvb; i++) start[i + 1] += start[i];
@@ -270,9 +286,9 @@ static int make_caps(const double *X, const uint32_t *tris, uint32_t nt, const u
         for (uint32_t i = 0; i < n; i++) {
             tri3 *t = &out[nout++];
             for (int k = 0; k < 3; k++) {
-                t->p[0][k] = c[k];
-                t->p[1][k] = X[3 * (size_t)to[loop[i]] + k];
-                t->p[2][k] = X[3 * (size_t)from[loop[i]] + k];
+                t->p[0][k] = (float)c[k];
+                t->p[1][k] = (float)X[3 * (size_t)to[loop[i]] + k];
+                t->p[2][k] = (float)X[3 * (size_t)from[loop[i]] + k];
             }
         }
         info->loops++;
@@ -300,6 +316,7 @@ typedef struct row_consts {
     float h, hz;                 /* plane distance at z = 0 and its slope */
     int face;
     float r2;
+    float cx, cy2, cz, R;        /* bounding sphere: centre z, (x, y) part of |p - c|^2, radius */
 } row_consts;
 
 #if defined(__SSE2__)
@@ -327,10 +344,21 @@ static inline __m128 row4(const row_consts *c, __m128 z) {
 }
 
 static void splat_row(const row_consts *c, float *row) {
+    /* a row whose voxels all have a nearer triangle than this one's
+     * bounding sphere can offer is skipped: on fine meshes most are */
+    __m128 cur0 = _mm_loadu_ps(row), cur1 = _mm_loadu_ps(row + 4);
+    __m128 z0 = _mm_setr_ps(0, 1, 2, 3), z1 = _mm_setr_ps(4, 5, 6, 7);
+    __m128 cz = _mm_set1_ps(c->cz), cy2 = _mm_set1_ps(c->cy2), R = _mm_set1_ps(c->R);
+    __m128 dz0 = _mm_sub_ps(z0, cz), dz1 = _mm_sub_ps(z1, cz);
+    __m128 lb0 = _mm_sub_ps(_mm_sqrt_ps(_mm_add_ps(cy2, _mm_mul_ps(dz0, dz0))), R);
+    __m128 lb1 = _mm_sub_ps(_mm_sqrt_ps(_mm_add_ps(cy2, _mm_mul_ps(dz1, dz1))), R);
+    __m128 need0 = _mm_cmplt_ps(_mm_mul_ps(lb0, _mm_max_ps(lb0, _mm_setzero_ps())), cur0);
+    __m128 need1 = _mm_cmplt_ps(_mm_mul_ps(lb1, _mm_max_ps(lb1, _mm_setzero_ps())), cur1);
+    if (!_mm_movemask_ps(_mm_or_ps(need0, need1))) return;
     __m128 r2 = _mm_set1_ps(c->r2);
-    __m128 lo = row4(c, _mm_setr_ps(0, 1, 2, 3)), hi = row4(c, _mm_setr_ps(4, 5, 6, 7));
-    _mm_storeu_ps(row, _mm_min_ps(_mm_loadu_ps(row), _mm_min_ps(lo, r2)));
-    _mm_storeu_ps(row + 4, _mm_min_ps(_mm_loadu_ps(row + 4), _mm_min_ps(hi, r2)));
+    __m128 lo = row4(c, z0), hi = row4(c, z1);
+    _mm_storeu_ps(row, _mm_min_ps(cur0, _mm_min_ps(lo, r2)));
+    _mm_storeu_ps(row + 4, _mm_min_ps(cur1, _mm_min_ps(hi, r2)));
 }
 #else
 static void splat_row(const row_consts *c, float *row) {
@@ -427,6 +455,7 @@ static void splat_triangle(const tri3 *t, const int32_t org[3], double r, float 
             rc.hz = n[2] * nin;
             rc.face = face;
             rc.r2 = r2;
+            rc.cz = cen[2], rc.cy2 = dx * dx + dy * dy, rc.R = sqrtf(R2);
             splat_row(&rc, d2 + CG_VOL_OFFSET(x, y, 0));
         }
 }
@@ -863,11 +892,11 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     if (!m->nv || !m->nf) return CG_OK;
     progress(o, "triangles", 0);
     if ((rc = cg_mesh_triangle_list(m, &tris, NULL, &nt, err))) return rc;
-    X = malloc((size_t)m->nv * 3 * sizeof *X);
-    fX = malloc((size_t)m->nv * 3 * sizeof *fX);
-    remap = malloc((size_t)m->nv * sizeof *remap);
-    ftris = malloc(((size_t)nt + 1) * 3 * sizeof *ftris);
-    tri = malloc(((size_t)nt + 1) * sizeof *tri);
+    X = cg_alloc_big((size_t)m->nv * 3 * sizeof *X);
+    fX = cg_alloc_big((size_t)m->nv * 3 * sizeof *fX);
+    remap = cg_alloc_big((size_t)m->nv * sizeof *remap);
+    ftris = cg_alloc_big(((size_t)nt + 1) * 3 * sizeof *ftris);
+    tri = cg_alloc_big(((size_t)nt + 1) * sizeof *tri);
     if (!X || !fX || !remap || !ftris || !tri) goto oom;
     for (uint32_t i = 0; i < 3 * m->nv; i++) {
         X[i] = (m->pos[i] - o->origin[i % 3]) / o->voxel;
@@ -892,7 +921,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
         }
         for (int c = 0; c < 3; c++) {
             ftris[3 * (size_t)nsurf + c] = tris[3 * t + c];
-            for (int k = 0; k < 3; k++) tri[nsurf].p[c][k] = X[3 * (size_t)tris[3 * t + c] + k];
+            for (int k = 0; k < 3; k++) tri[nsurf].p[c][k] = (float)X[3 * (size_t)tris[3 * t + c] + k];
         }
         nsurf++;
     }
@@ -909,7 +938,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     if (!o->unsigned_distance) {
         progress(o, "boundary", 0);
         cg_weld_exact(m->pos, m->nv, remap);
-        if (!make_caps(X, ftris, nsurf, remap, &caps, &ncaps, info)) goto oom;
+        if (!make_caps(X, m->nv, ftris, nsurf, remap, &caps, &ncaps, info)) goto oom;
         if (ncaps) {
             tri3 *all = realloc(tri, ((size_t)nsurf + ncaps) * sizeof *all);
             if (!all) goto oom;
@@ -923,6 +952,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
      * that exist */
     progress(o, "bin", 0);
     bin_ctx bc = {&km, &pr, 0, 1, 0};
+    if (!km_resize(&km, 4096)) goto oom;
     if (o->dense) {
         double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
         for (uint32_t t = 0; t < nsurf; t++)

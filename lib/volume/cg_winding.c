@@ -77,6 +77,9 @@ cg_result cg_winding_build(cg_winding *w, const float *pos, uint32_t nv, const u
     w->beta = beta > 0 ? beta : 3.0;
     cg_bvh_options bo = {0};
     bo.leaf_size = 8;
+    /* median splits: a winding number needs a balanced tree, not the
+     * tightest boxes, and they build several times faster than SAH */
+    bo.median_split = 1;
     cg_result r = cg_bvh_build(&w->bvh, pos, nv, tris, ntris, &bo, err);
     if (r) return r;
     if (w->bvh.depth > WIND_STACK - 2) {
