@@ -581,9 +581,101 @@ static void leaf_task(void *ctx, unsigned t) {
 
 /* ---- signs ----------------------------------------------------------------------- */
 
+/* The mesh's winding number for the few points that need it (a sample
+ * per region, the centres of empty 64^3 blocks), on the leaves the band
+ * already made instead of a tree of its own: each triangle belongs to the
+ * leaf of its centroid, each leaf keeps its triangles' area vector, centre
+ * and radius (Barill et al.'s dipole at the leaf level), and a query takes
+ * the dipole of every leaf farther than beta radii, the triangles of the
+ * rest.  Building it is one pass over the triangles. */
+typedef struct homes {
+    uint32_t n;            /* leaves */
+    uint32_t *start, *tri; /* triangles of leaf i: tri[start[i] .. start[i + 1]) */
+    double *dip;           /* per leaf: area vector (3), centre (3), radius */
+    double beta2;
+} homes;
+
+static void homes_free(homes *h) {
+    free(h->start), free(h->tri), free(h->dip);
+    memset(h, 0, sizeof *h);
+}
+
+static uint32_t home_of(const cg_volume *v, const tri3 *t) {
+    int32_t q[3];
+    for (int k = 0; k < 3; k++) q[k] = (int32_t)floor((t->p[0][k] + t->p[1][k] + t->p[2][k]) / 3.0 + 0.5);
+    const cg_vol_leaf *l = cg_volume_find_leaf(v, q[0], q[1], q[2]);
+    return l ? l->index : 0; /* the centroid's voxel is in the band, so its leaf exists */
+}
+
+static int homes_build(homes *h, const cg_volume *v, const tri3 *tri, uint32_t n, double beta) {
+    memset(h, 0, sizeof *h);
+    h->n = v->nleaves;
+    h->beta2 = (beta > 0 ? beta : 3) * (beta > 0 ? beta : 3);
+    h->start = calloc((size_t)h->n + 2, sizeof *h->start);
+    h->tri = cg_alloc_big(((size_t)n + 1) * sizeof *h->tri);
+    h->dip = calloc((size_t)h->n * 7 + 1, sizeof *h->dip);
+    uint32_t *home = cg_alloc_big(((size_t)n + 1) * sizeof *home);
+    if (!h->start || !h->tri || !h->dip || !home) return free(home), homes_free(h), 0;
+    double *area = calloc((size_t)h->n + 1, sizeof *area);
+    if (!area) return free(home), homes_free(h), 0;
+    for (uint32_t t = 0; t < n; t++) {
+        uint32_t L = home[t] = home_of(v, &tri[t]);
+        h->start[L + 2]++;
+        double n3[3];
+        tri_normal(&tri[t], n3);
+        double ar = 0.5 * sqrt(dot3(n3, n3));
+        double *d = h->dip + 7 * (size_t)L;
+        for (int k = 0; k < 3; k++) {
+            d[k] += 0.5 * n3[k];
+            d[3 + k] += ar * (tri[t].p[0][k] + tri[t].p[1][k] + tri[t].p[2][k]) / 3.0;
+        }
+        area[L] += ar;
+    }
+    for (uint32_t L = 0; L < h->n; L++) {
+        double *d = h->dip + 7 * (size_t)L;
+        const cg_vol_leaf *l = v->leaves[L];
+        for (int k = 0; k < 3; k++) d[3 + k] = area[L] > 0 ? d[3 + k] / area[L] : l->origin[k] + 3.5;
+        h->start[L + 2] += h->start[L + 1];
+    }
+    free(area);
+    for (uint32_t t = 0; t < n; t++) {
+        uint32_t L = home[t];
+        h->tri[h->start[L + 1]++] = t;
+        double *d = h->dip + 7 * (size_t)L;
+        for (int c = 0; c < 3; c++) {
+            double e = 0;
+            for (int k = 0; k < 3; k++) e += (tri[t].p[c][k] - d[3 + k]) * (tri[t].p[c][k] - d[3 + k]);
+            if (e > d[6] * d[6]) d[6] = sqrt(e);
+        }
+    }
+    free(home);
+    return 1;
+}
+
+static double homes_winding(const homes *h, const tri3 *tri, const double p[3]) {
+    double sum = 0;
+    for (uint32_t L = 0; L < h->n; L++) {
+        const double *d = h->dip + 7 * (size_t)L;
+        double q[3] = {d[3] - p[0], d[4] - p[1], d[5] - p[2]};
+        double d2 = dot3(q, q);
+        if (d2 > h->beta2 * d[6] * d[6]) {
+            sum += (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / (d2 * sqrt(d2));
+            continue;
+        }
+        for (uint32_t i = h->start[L]; i < h->start[L + 1]; i++) {
+            const tri3 *t = &tri[h->tri[i]];
+            double a[3] = {t->p[0][0], t->p[0][1], t->p[0][2]}, b[3] = {t->p[1][0], t->p[1][1], t->p[1][2]},
+                   c[3] = {t->p[2][0], t->p[2][1], t->p[2][2]};
+            sum += cg_solid_angle(p, a, b, c);
+        }
+    }
+    return sum / (4.0 * M_PI);
+}
+
 typedef struct sign_job {
     sdf_job *j;
-    const cg_winding *surf, *caps;   /* caps may be NULL */
+    const homes *surf;               /* the mesh */
+    const cg_winding *caps;          /* NULL when closed */
     const uint32_t *base;            /* first global region of each leaf */
     uint32_t *uf;                    /* flattened: region -> root */
     uint32_t nregions;
@@ -608,7 +700,7 @@ static void region_task(void *ctx, unsigned t, size_t b, size_t e) {
         const cg_vol_leaf *l = s->j->v->leaves[smp / 512];
         double p[3];
         voxel_point(l, smp % 512, p);
-        double w = cg_winding_number(s->surf, p) + (s->caps ? cg_winding_number(s->caps, p) : 0);
+        double w = homes_winding(s->surf, s->j->tri, p) + (s->caps ? cg_winding_number(s->caps, p) : 0);
         double k = floor(w + 0.5);
         s->k[r] = (int32_t)k;
         s->err[r] = fabs(w - k);
@@ -644,7 +736,8 @@ static cg_result sign_band(sdf_job *j, const float *fpos, uint32_t nfv, const ui
                            cg_sdf_mesh_info *info, cg_error *err) {
     cg_volume *v = j->v;
     cg_result rc = CG_OK;
-    cg_winding surf = {0}, caps = {0};
+    homes surf = {0};
+    cg_winding caps = {0};
     int have_caps = j->ntri > j->nsurf;
     uint32_t *base = malloc(((size_t)v->nleaves + 1) * sizeof *base);
     uint32_t *uf = NULL, *sample = NULL;
@@ -704,7 +797,8 @@ static cg_result sign_band(sdf_job *j, const float *fpos, uint32_t nfv, const ui
     }
     free(best);
     for (uint32_t r = 0; r < nreg; r++) info->regions += uf[r] == r;
-    if ((rc = cg_winding_build(&surf, fpos, nfv, ftris, nft, j->o->beta, err))) goto done;
+    (void)fpos, (void)nfv, (void)ftris, (void)nft;
+    if (!homes_build(&surf, v, j->tri, j->nsurf, j->o->beta)) goto oom;
     if (have_caps) {
         uint32_t nc = j->ntri - j->nsurf;
         cap_pos = malloc((size_t)nc * 9 * sizeof *cap_pos);
@@ -739,7 +833,7 @@ static cg_result sign_band(sdf_job *j, const float *fpos, uint32_t nfv, const ui
                 for (int32_t z = cg_vol_floor64(lo[2]); z <= hi[2]; z += 64) {
                     if (cg_volume_find_node(v, x, y, z)) continue;
                     double p[3] = {x + 31.5, y + 31.5, z + 31.5};
-                    double w = cg_winding_number(&surf, p);
+                    double w = homes_winding(&surf, j->tri, p);
                     if (w <= 0.5) continue;
                     cg_vol_node *n = cg_volume_touch_node(v, x, y, z);
                     if (!n) goto oom;
@@ -750,7 +844,7 @@ static cg_result sign_band(sdf_job *j, const float *fpos, uint32_t nfv, const ui
 oom:
     rc = cg_error_set(err, CG_ERR_NOMEM, "out of memory signing the distance band");
 done:
-    cg_winding_free(&surf);
+    homes_free(&surf);
     cg_winding_free(&caps);
     free(base), free(uf), free(sample), free(k), free(rerr), free(cap_pos), free(cap_tris);
     return rc;
@@ -767,6 +861,58 @@ static int bin_leaf(void *u, int32_t lx, int32_t ly, int32_t lz) {
     if (id == UINT32_MAX) return 1;
     if (!pairs_push(b->pr, id, b->tri)) return b->oom = 1, 0;
     return 1;
+}
+
+/* Binning on several threads: part t of the mesh's triangles into a map
+ * and pair list of its own (or, dense, looked up in the shared map). */
+typedef struct bin_task { keymap km; pairs pr; uint32_t *map; int oom; } bin_task;
+typedef struct bin_job {
+    bin_task *task;
+    const tri3 *tri;
+    uint32_t n;
+    keymap *shared;   /* dense: the leaves exist, look them up only */
+    double reach;
+    unsigned parts;
+} bin_job;
+
+static void bin_part(void *ctx, unsigned t) {
+    bin_job *j = ctx;
+    bin_task *bt = &j->task[t];
+    uint32_t b = (uint32_t)cg_parallel_split(j->n, t, j->parts), e = (uint32_t)cg_parallel_split(j->n, t + 1, j->parts);
+    bin_ctx bc = {j->shared ? j->shared : &bt->km, &bt->pr, 0, !j->shared, 0};
+    if (!j->shared && !km_resize(&bt->km, 4096)) {
+        bt->oom = 1;
+        return;
+    }
+    for (uint32_t i = b; i < e; i++) {
+        bc.tri = i;
+        if (!for_leaves(&j->tri[i], j->reach, bin_leaf, &bc)) break;
+    }
+    bt->oom = bc.oom;
+}
+
+/* Numbers a part's leaves (local numbers) into km's: bt->map (none for a
+ * dense part, which used km's numbers).  0 on out of memory. */
+static int merge_part(bin_task *bt, keymap *km, int dense) {
+    int oom = 0;
+    if (dense) return 1;
+    bt->map = malloc(((size_t)bt->km.n + 1) * sizeof *bt->map);
+    uint64_t *keys = malloc(((size_t)bt->km.n + 1) * sizeof *keys);
+    if (!bt->map || !keys) return free(keys), 0;
+    for (uint32_t b = 0; b < bt->km.cap; b++)
+        if (bt->km.val[b] != UINT32_MAX) keys[bt->km.val[b]] = bt->km.key[b];
+    for (uint32_t i = 0; i < bt->km.n && !oom; i++) bt->map[i] = km_get(km, keys[i], 1, &oom);
+    free(keys);
+    return !oom;
+}
+
+/* Calls fn for every (leaf in km's numbers, triangle) pair: the parts' in
+ * order, then pr's. */
+static uint32_t part_leaf(const bin_task *bt, size_t p) { return bt->map ? bt->map[bt->pr.leaf[p]] : bt->pr.leaf[p]; }
+
+static int cmp_key(const void *a, const void *b) {
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
 }
 
 /* Adds the 26 neighbours of every leaf in the map, layers times (the
@@ -886,6 +1032,8 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     uint32_t ncaps = 0, nsurf = 0;
     keymap km = {0};
     pairs pr = {0};
+    bin_task bt[CG_PARALLEL_MAX];
+    unsigned nparts = 0;
     sdf_job j;
     memset(&j, 0, sizeof j);
     cg_bvh bvh = {0};
@@ -973,17 +1121,34 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
      * then binned for their crossings only, and the leaves grown to the
      * band's width by layers. */
     int wide = !o->dense && band > 6;
-    for (uint32_t t = 0; t < ntri; t++) {
+    /* the mesh's triangles on all threads, each into a map and pair list of
+     * its own (the maps are small: one entry per leaf), merged in thread
+     * order; then the caps, which only look leaves up */
+    {
+        unsigned nt = o->threads ? o->threads : 2;
+        if (nt > CG_PARALLEL_MAX) nt = CG_PARALLEL_MAX;
+        if (nsurf < 20000) nt = 1;
+        memset(bt, 0, sizeof bt);
+        nparts = nt;
+        bin_job bj = {bt, tri, nsurf, o->dense ? &km : NULL, o->dense || wide ? 1.5 : band, nt};
+        cg_parallel_run(nt, bin_part, &bj);
+        int failed = 0;
+        for (unsigned t = 0; t < nt; t++) failed |= bt[t].oom;
+        for (unsigned t = 0; t < nt && !failed; t++) failed = !merge_part(&bt[t], &km, o->dense);
+        for (unsigned t = 0; t < nt; t++) km_free(&bt[t].km);
+        if (failed) goto oom;
+    }
+    progress(o, "bin", 0.9);
+    bc.add = 0;
+    for (uint32_t t = nsurf; t < ntri; t++) {
         bc.tri = t;
-        bc.add = !o->dense && t < nsurf;
-        /* crossings need a reach of one voxel; distances the band */
-        double reach = o->dense || wide ? 1.5 : band;
-        if (!for_leaves(&tri[t], reach, bin_leaf, &bc)) goto oom;
-        if (t % 65536 == 0) progress(o, "bin", (double)t / ntri);
+        if (!for_leaves(&tri[t], 1.5, bin_leaf, &bc)) goto oom;
     }
     if (wide && !grow_leaves(&km, (int)ceil((band - 1.5) / 8.0))) goto oom;
     /* the exact leaf count, checked before the leaves are made */
-    uint64_t need = (uint64_t)km.n * (sizeof(cg_vol_leaf) + 512 * 4 + 192 + 1024 + 16) + pr.n * 8;
+    size_t npairs = pr.n;
+    for (unsigned t = 0; t < nparts; t++) npairs += bt[t].pr.n;
+    uint64_t need = (uint64_t)km.n * (sizeof(cg_vol_leaf) + 512 * 4 + 192 + 1024 + 16) + npairs * 8;
     if (need > cap) {
         rc = cg_error_set(err, CG_ERR_INVALID, "the %s needs %.1f GiB (limit %.1f GiB): use a coarser voxel or raise the limit",
                           o->dense ? "dense grid" : "band", need / 1073741824.0, cap / 1073741824.0);
@@ -1000,7 +1165,9 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
         }
         for (uint32_t b = 0; b < km.cap; b++)
             if (km.val[b] != UINT32_MAX) keys[km.val[b]] = km.key[b];
-        /* make the leaves in first-seen order; the volume numbers them so */
+        /* make the leaves in key order (x-major, as the volume's offsets),
+         * whatever the threads saw first; the volume numbers them so */
+        qsort(keys, nl, sizeof *keys, cmp_key);
         for (uint32_t i = 0; i < nl; i++) {
             uint64_t k = keys[i];
             int32_t lx = (int32_t)((k >> (2 * KEY_BITS)) & ((1u << KEY_BITS) - 1)) - KEY_HALF;
@@ -1011,15 +1178,17 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
                 free(keys), free(newid);
                 goto oom;
             }
-            newid[i] = l->index;
+            newid[km_get(&km, k, 0, &bc.oom)] = l->index;
         }
         free(keys);
         j.off = calloc((size_t)out->nleaves + 1, sizeof *j.off);
-        j.list = malloc((pr.n + 1) * sizeof *j.list);
+        j.list = cg_alloc_big((npairs + 1) * sizeof *j.list);
         if (!j.off || !j.list) {
             free(newid);
             goto oom;
         }
+        for (unsigned t = 0; t < nparts; t++)
+            for (size_t p = 0; p < bt[t].pr.n; p++) j.off[newid[part_leaf(&bt[t], p)] + 1]++;
         for (size_t p = 0; p < pr.n; p++) j.off[newid[pr.leaf[p]] + 1]++;
         for (uint32_t i = 0; i < out->nleaves; i++) j.off[i + 1] += j.off[i];
         uint32_t *fill = malloc(((size_t)out->nleaves + 1) * sizeof *fill);
@@ -1028,12 +1197,16 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
             goto oom;
         }
         memcpy(fill, j.off, ((size_t)out->nleaves + 1) * sizeof *fill);
+        for (unsigned t = 0; t < nparts; t++)
+            for (size_t p = 0; p < bt[t].pr.n; p++) j.list[fill[newid[part_leaf(&bt[t], p)]]++] = bt[t].pr.tri[p];
         for (size_t p = 0; p < pr.n; p++) j.list[fill[newid[pr.leaf[p]]]++] = pr.tri[p];
         free(fill);
         free(newid);
     }
     free(pr.leaf), free(pr.tri);
     memset(&pr, 0, sizeof pr);
+    for (unsigned t = 0; t < nparts; t++) free(bt[t].pr.leaf), free(bt[t].pr.tri), free(bt[t].map);
+    nparts = 0;
     km_free(&km);
 
     progress(o, "distance", 0);
@@ -1070,6 +1243,7 @@ done:
     cg_bvh_free(&bvh);
     free(tris), free(X), free(fX), free(remap), free(ftris), free(tri), free(caps);
     free(pr.leaf), free(pr.tri);
+    for (unsigned t = 0; t < nparts; t++) free(bt[t].pr.leaf), free(bt[t].pr.tri), free(bt[t].map);
     km_free(&km);
     free(j.off), free(j.list), free(j.nlocal);
     cg_free_big(j.d2), cg_free_big(j.cut), cg_free_big(j.label);
