@@ -63,11 +63,6 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
 
 static void progress(void *user, const char *step, double done) { cli_progress(user, step, done); }
 
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 int main(int argc, char **argv) {
     cli c = {.usage = usage};
@@ -76,14 +71,14 @@ int main(int argc, char **argv) {
     cli_parse(&c, argc, argv, options, &a);
     if (c.ninputs != 1) cli_usage_error(&c, "one volume file expected");
     const char *name = c.inputs[0];
-    double t0 = now();
+    double t0 = cli_now();
     cg_volume v;
     cli_read_volume(&c, name, &v);
     if (c.progress) {
         a.o.progress = progress;
         a.o.progress_user = &c;
     }
-    double t1 = now();
+    double t1 = cli_now();
     cg_mesh out;
     cg_mesh_init(&out);
     cg_contour_info info;
@@ -95,7 +90,7 @@ int main(int argc, char **argv) {
         cg_volume_free(&v);
         return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
     }
-    double t2 = now();
+    double t2 = cli_now();
     /* the verdict is measured, not assumed: closed, manifold, oriented */
     cg_report rep;
     cg_report_options ro = {0, 0};
@@ -108,7 +103,7 @@ int main(int argc, char **argv) {
     cg_volume_stats st;
     cg_volume_stats_compute(&v, &st);
     cli_write(&c, &out, NULL);
-    double t3 = now();
+    double t3 = cli_now();
     const char *method = a.o.method == CG_CONTOUR_DC ? "dc" : "mc";
     if (c.json) {
         FILE *f = (!c.output || !strcmp(c.output, "-")) ? stderr : stdout; /* stdout may carry the mesh */

@@ -124,11 +124,6 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
 
 static void progress(void *user, const char *step, double f) { cli_progress(user, step, f); }
 
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 /* Longest side of the box of m's finite vertices (0 when none). */
 static double longest_side(const cg_mesh *m) {
@@ -231,7 +226,7 @@ int main(int argc, char **argv) {
     if (c.ninputs != 1) cli_usage_error(&c, "give one mesh or one expression");
     if (!a.resolution == !(a.voxel > 0)) cli_usage_error(&c, "give one of --resolution N or --voxel S");
     const char *in = c.inputs[0];
-    double t0 = now();
+    double t0 = cli_now();
     cg_error err = {0};
     cg_volume v;
     cg_volume_init(&v, 1, 1, CG_VOL_LEVEL_SET);
@@ -257,7 +252,7 @@ int main(int argc, char **argv) {
         if (rc) return rc;
         rc = cli_write_volume(&c, &v);
         if (rc) return rc;
-        report(&c, &v, &mi, now() - t0);
+        report(&c, &v, &mi, cli_now() - t0);
         if (!mi.triangles) {
             cli_error(&c, "%s: no usable triangle: the volume is empty", in);
             return CG_EXIT_DEFECTS;
@@ -314,7 +309,7 @@ int main(int argc, char **argv) {
     if (rc) return rc;
     rc = cli_write_volume(&c, &v);
     if (rc) return rc;
-    report(&c, &v, NULL, now() - t0);
+    report(&c, &v, NULL, cli_now() - t0);
     cg_volume_stats st;
     cg_volume_stats_compute(&v, &st);
     for (uint32_t i = 0; i < next; i++) cg_volume_free(&fields[i]);

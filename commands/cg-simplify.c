@@ -73,11 +73,6 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
 
 static void progress(void *user, double done) { cli_progress(user, "simplifying", done); }
 
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 int main(int argc, char **argv) {
     cli c = {.usage = usage};
@@ -90,7 +85,7 @@ int main(int argc, char **argv) {
         cli_usage_error(&c, "--error bounds the collapse mode; --sloppy takes a face target");
     cg_mesh m, out;
     cg_mesh_init(&out);
-    double t0 = now();
+    double t0 = cli_now();
     cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
     if (c.progress) {
         a.o.progress = progress;
@@ -98,7 +93,7 @@ int main(int argc, char **argv) {
     }
     cg_simplify_stats st;
     cg_error err = {0};
-    double t1 = now();
+    double t1 = cli_now();
     cg_simplify_within_stats ws = {0, 0, 0};
     cg_result r = a.max_distance > 0 ? cg_simplify_within(&m, &out, &a.o, a.max_distance, &st, &ws, &err)
                                      : cg_simplify(&m, &out, &a.o, &st, &err);
@@ -106,11 +101,11 @@ int main(int argc, char **argv) {
         cli_error(&c, "%s: %s", c.ninputs ? c.inputs[0] : "<stdin>", err.msg);
         return err.code == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
     }
-    double t2 = now();
+    double t2 = cli_now();
     cli_progress_end(&c);
     cg_mesh_free(&m);
     cli_write(&c, &out, NULL);
-    double t3 = now();
+    double t3 = cli_now();
     /* A face target counts as met within 1% (or when the error limit stopped us). */
     int met = !a.have_target || out.nf <= st.target_faces + st.target_faces / 100 + 1 ||
               (a.o.max_error > 0 && st.error <= a.o.max_error) || a.max_distance > 0;

@@ -320,7 +320,7 @@ void cli_input_free(cli_input *in) {
 static double progress_last; /* when the line was last drawn */
 static int progress_shown;
 
-static double mono_s(void) {
+double cli_now(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec + ts.tv_nsec * 1e-9;
@@ -328,7 +328,7 @@ static double mono_s(void) {
 
 void cli_progress(const cli *c, const char *what, double fraction) {
     if (!c->progress) return;
-    double t = mono_s();
+    double t = cli_now();
     /* at most ten redraws a second; a new step is drawn at once */
     if (progress_shown && t - progress_last < 0.1 && fraction > 0) return;
     progress_last = t;

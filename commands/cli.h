@@ -120,6 +120,8 @@ int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt);
  * cli_progress_end clears the line before other output. */
 void cli_progress(const cli *c, const char *what, double fraction);
 void cli_progress_end(const cli *c);
+/* Seconds on the monotonic clock, for the timings commands report. */
+double cli_now(void);
 /* Parse numbers strictly; return 0 on success. */
 int cli_parse_double(const char *s, double *out);
 int cli_parse_uint(const char *s, unsigned long *out);

@@ -329,17 +329,9 @@ static inline double vol_sample(cg_vol_acc *a, const double p[3]) {
         return v0; /* a tile or the background: constant over the block */
     const float *b = l->v + CG_VOL_OFFSET(i & 7, j & 7, k & 7);
     double tx = p[0] - fx, ty = p[1] - fy, tz = p[2] - fz;
-    double c[2][2][2];
-    for (int dx = 0; dx < 2; dx++)
-        for (int dy = 0; dy < 2; dy++)
-            for (int dz = 0; dz < 2; dz++) c[dx][dy][dz] = b[(dx << 6) | (dy << 3) | dz];
-    double r = 0;
-    for (int dx = 0; dx < 2; dx++)
-        for (int dy = 0; dy < 2; dy++) {
-            double e = c[dx][dy][0] + (c[dx][dy][1] - c[dx][dy][0]) * tz;
-            r += e * (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty);
-        }
-    return (float)r;
+    double c[8];
+    for (int q = 0; q < 8; q++) c[q] = b[(((q >> 2) & 1) << 6) | (((q >> 1) & 1) << 3) | (q & 1)];
+    return (float)cg_vol_lerp3(c, tx, ty, tz);
 }
 
 static inline double field_g(const raster_vol *rv, cg_vol_acc *a, const double p[3]) {

@@ -123,11 +123,7 @@ double cg_volume_sample_world(const cg_volume *v, const double p[3]) {
     } else {
         for (int q = 0; q < 8; q++) c[q] = cg_volume_get(v, i[0] + ((q >> 2) & 1), i[1] + ((q >> 1) & 1), i[2] + (q & 1));
     }
-    double tx = x[0] - f[0], ty = x[1] - f[1], tz = x[2] - f[2];
-    double r = 0;
-    for (int q = 0; q < 8; q++)
-        r += c[q] * ((q >> 2) & 1 ? tx : 1 - tx) * ((q >> 1) & 1 ? ty : 1 - ty) * (q & 1 ? tz : 1 - tz);
-    return r;
+    return cg_vol_lerp3(c, x[0] - f[0], x[1] - f[1], x[2] - f[2]);
 }
 
 static double field_fn(void *user, const double p[3]) { return cg_volume_sample_world(user, p); }

@@ -235,17 +235,9 @@ float cg_vol_acc_sample(cg_vol_acc *a, double x, double y, double z) {
     if (!(fabs(fx) < CG_VOL_LIMIT && fabs(fy) < CG_VOL_LIMIT && fabs(fz) < CG_VOL_LIMIT)) return a->v->background;
     int32_t i = (int32_t)fx, j = (int32_t)fy, k = (int32_t)fz;
     double tx = x - fx, ty = y - fy, tz = z - fz;
-    double c[2][2][2];
-    for (int dx = 0; dx < 2; dx++)
-        for (int dy = 0; dy < 2; dy++)
-            for (int dz = 0; dz < 2; dz++) c[dx][dy][dz] = cg_vol_acc_get(a, i + dx, j + dy, k + dz);
-    double r = 0;
-    for (int dx = 0; dx < 2; dx++)
-        for (int dy = 0; dy < 2; dy++) {
-            double e = c[dx][dy][0] + (c[dx][dy][1] - c[dx][dy][0]) * tz;
-            r += e * (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty);
-        }
-    return (float)r;
+    double c[8];
+    for (int q = 0; q < 8; q++) c[q] = cg_vol_acc_get(a, i + ((q >> 2) & 1), j + ((q >> 1) & 1), k + (q & 1));
+    return (float)cg_vol_lerp3(c, tx, ty, tz);
 }
 
 /* ---- statistics ------------------------------------------------------------ */

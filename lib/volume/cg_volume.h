@@ -144,6 +144,17 @@ static inline float cg_vol_acc_get(cg_vol_acc *a, int32_t i, int32_t j, int32_t 
         return a->leaf->v[CG_VOL_OFFSET(i & 7, j & 7, k & 7)];
     return cg_vol_acc_slow(a, i, j, k);
 }
+/* Trilinear interpolation of the 8 corner values c[(dx << 2) | (dy << 1) |
+ * dz] at fractions (tx, ty, tz) of the cell: the one interpolation every
+ * sampler (accessor, world sampling, the ray marcher) uses. */
+static inline double cg_vol_lerp3(const double c[8], double tx, double ty, double tz) {
+    double r = 0;
+    for (int q = 0; q < 4; q++) {
+        double e = c[2 * q] + (c[2 * q + 1] - c[2 * q]) * tz;
+        r += e * ((q >> 1) ? tx : 1 - tx) * ((q & 1) ? ty : 1 - ty);
+    }
+    return r;
+}
 /* Trilinear interpolation at a point in index space (voxel centres at
  * integers). */
 float cg_vol_acc_sample(cg_vol_acc *a, double x, double y, double z);
