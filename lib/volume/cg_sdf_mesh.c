@@ -158,9 +158,27 @@ static int for_leaves(const tri3 *t, double r, leaf_fn fn, void *u) {
     int plane = nl > 0;
     if (plane) n[0] /= nl, n[1] /= nl, n[2] /= nl;
     double reach = r + 3.5 * sqrt(3.0);
+    /* and those farther than r from the triangle's bounding sphere: a
+     * voxel within r of the triangle is within R + r of its centre */
+    double cen[3], R2 = 0;
+    for (int k = 0; k < 3; k++) cen[k] = 0.5 * (lo[k] + hi[k]);
+    for (int i = 0; i < 3; i++) {
+        double d2 = 0;
+        for (int k = 0; k < 3; k++) d2 += (t->p[i][k] - cen[k]) * (t->p[i][k] - cen[k]);
+        if (d2 > R2) R2 = d2;
+    }
+    double ball = sqrt(R2) + r, ball2 = ball * ball;
     for (int32_t x = l0[0]; x <= l1[0]; x++)
         for (int32_t y = l0[1]; y <= l1[1]; y++)
             for (int32_t z = l0[2]; z <= l1[2]; z++) {
+                int32_t q[3] = {x, y, z};
+                double e2 = 0;
+                for (int k = 0; k < 3; k++) {
+                    double a = q[k] * 8.0 - cen[k], b = cen[k] - (q[k] * 8.0 + 7);
+                    double e = a > 0 ? a : b > 0 ? b : 0;
+                    e2 += e * e;
+                }
+                if (e2 > ball2) continue;
                 if (plane) {
                     double c[3] = {x * 8.0 + 3.5 - t->p[0][0], y * 8.0 + 3.5 - t->p[0][1], z * 8.0 + 3.5 - t->p[0][2]};
                     if (fabs(dot3(c, n)) > reach) continue;
@@ -1168,6 +1186,10 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
         /* make the leaves in key order (x-major, as the volume's offsets),
          * whatever the threads saw first; the volume numbers them so */
         qsort(keys, nl, sizeof *keys, cmp_key);
+        if (cg_volume_reserve(out, nl)) {
+            free(keys), free(newid);
+            goto oom;
+        }
         for (uint32_t i = 0; i < nl; i++) {
             uint64_t k = keys[i];
             int32_t lx = (int32_t)((k >> (2 * KEY_BITS)) & ((1u << KEY_BITS) - 1)) - KEY_HALF;
@@ -1232,9 +1254,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
         if ((rc = sign_band(&j, fX, m->nv, ftris, nsurf, info, err))) goto done;
     }
     cg_volume_prune(out);
-    cg_volume_stats st;
-    cg_volume_stats_compute(out, &st);
-    info->active_voxels = st.active_voxels;
+    for (uint32_t li = 0; li < out->nleaves; li++) info->active_voxels += cg_vol_leaf_count_active(out->leaves[li]);
     goto done;
 oom:
     rc = cg_error_set(err, CG_ERR_NOMEM, "out of memory making the distance field");

@@ -1,6 +1,7 @@
 /* cg_volume.c - the sparse volume store (see cg_volume.h). */
 #include "cg_volume.h"
 
+#include "cg_alloc_internal.h"
 #include "cg_parallel.h"
 
 #include <math.h>
@@ -20,7 +21,8 @@ void cg_volume_init(cg_volume *v, double voxel, float background, cg_vol_class c
 }
 
 void cg_volume_free(cg_volume *v) {
-    for (uint32_t i = 0; i < v->nleaves; i++) free(v->leaves[i]);
+    for (uint32_t i = 0; i < v->nchunks; i++) free(v->chunks[i]);
+    free(v->chunks);
     for (uint32_t i = 0; i < v->nnodes; i++) free(v->nodes[i]);
     free(v->leaves);
     free(v->nodes);
@@ -37,6 +39,29 @@ void cg_volume_move(cg_volume *dst, cg_volume *src) {
     *dst = *src;
     memset(src, 0, sizeof *src);
     cg_volume_init(src, dst->voxel, dst->background, dst->grid_class);
+}
+
+cg_result cg_volume_copy(cg_volume *dst, const cg_volume *src, cg_error *err) {
+    cg_volume_init(dst, src->voxel, src->background, src->grid_class);
+    memcpy(dst->origin, src->origin, sizeof dst->origin);
+    memcpy(dst->name, src->name, sizeof dst->name);
+    for (uint32_t n = 0; n < src->nnodes; n++) {
+        const cg_vol_node *a = src->nodes[n];
+        cg_vol_node *b = cg_volume_touch_node(dst, a->origin[0], a->origin[1], a->origin[2]);
+        if (!b) goto oom;
+        memcpy(b->tile, a->tile, sizeof b->tile);
+    }
+    for (uint32_t i = 0; i < src->nleaves; i++) {
+        const cg_vol_leaf *a = src->leaves[i];
+        cg_vol_leaf *b = cg_volume_touch_leaf(dst, a->origin[0], a->origin[1], a->origin[2]);
+        if (!b) goto oom;
+        memcpy(b->active, a->active, sizeof b->active);
+        memcpy(b->v, a->v, sizeof b->v);
+    }
+    return CG_OK;
+oom:
+    cg_volume_free(dst);
+    return cg_error_set(err, CG_ERR_NOMEM, "out of memory copying a volume");
 }
 
 static uint32_t node_hash(int32_t i, int32_t j, int32_t k) {
@@ -120,6 +145,83 @@ cg_vol_leaf *cg_volume_find_leaf(const cg_volume *v, int32_t i, int32_t j, int32
     return node_has_leaf(n, s) ? v->leaves[n->leaf[s]] : NULL;
 }
 
+static int leaf_chunk(cg_volume *v, size_t n);
+
+/* A leaf's storage: a dropped one, else the next of the last chunk, else
+ * a new chunk twice the last (16 leaves up to one 2 MiB huge page). */
+static cg_vol_leaf *leaf_alloc(cg_volume *v) {
+    cg_vol_leaf *l = v->spare;
+    if (l) {
+        memcpy(&v->spare, l->v, sizeof v->spare);
+        v->nspare--;
+        return l;
+    }
+    if (!v->chunk_left && !leaf_chunk(v, 0)) return NULL;
+    cg_vol_leaf *base = v->chunks[v->nchunks - 1];
+    return &base[v->chunk_size - v->chunk_left--];
+}
+
+/* A new chunk of exactly n leaves (n = 0: twice the last one, 16 up to a
+ * 2 MiB huge page).  0 on out of memory. */
+static int leaf_chunk(cg_volume *v, size_t n) {
+    if (!n) {
+        size_t per = CG_HUGE_PAGE / sizeof(cg_vol_leaf);
+        n = v->chunk_size ? 2 * (size_t)v->chunk_size : 16;
+        if (n > per) n = per;
+    }
+    if (v->nchunks == v->chunk_cap) {
+        uint32_t cap = v->chunk_cap ? v->chunk_cap * 2 : 16;
+        void **a = realloc(v->chunks, (size_t)cap * sizeof *a);
+        if (!a) return 0;
+        v->chunks = a;
+        v->chunk_cap = cap;
+    }
+    void *c = cg_alloc_big(n * sizeof(cg_vol_leaf));
+    if (!c) return 0;
+    v->chunks[v->nchunks++] = c;
+    v->chunk_size = v->chunk_left = (uint32_t)n;
+    v->chunk_bytes += n * sizeof(cg_vol_leaf);
+    return 1;
+}
+
+cg_result cg_volume_reserve(cg_volume *v, uint32_t nleaves) {
+    if (nleaves <= v->chunk_left) return CG_OK;
+    return leaf_chunk(v, nleaves) ? CG_OK : CG_ERR_NOMEM;
+}
+
+/* After leaves were dropped: the live ones into one chunk of their exact
+ * size, so that the memory reported (and held) is what the leaves need.
+ * Indices do not change, only where the leaves live. */
+static void compact_leaves(cg_volume *v) {
+    /* a few spare leaves are cheaper kept (and counted) than copied away */
+    if (!v->nleaves || (uint64_t)v->nspare * 16 < v->nleaves) return;
+    cg_vol_leaf *c = cg_alloc_big((size_t)v->nleaves * sizeof(cg_vol_leaf));
+    void **list = malloc(16 * sizeof *list);
+    if (!c || !list) { /* keep the old storage: correct, only larger */
+        free(c), free(list);
+        return;
+    }
+    for (uint32_t i = 0; i < v->nleaves; i++) {
+        memcpy(&c[i], v->leaves[i], sizeof *c);
+        v->leaves[i] = &c[i];
+    }
+    for (uint32_t i = 0; i < v->nchunks; i++) free(v->chunks[i]);
+    free(v->chunks);
+    v->chunks = list;
+    v->chunks[0] = c;
+    v->nchunks = 1, v->chunk_cap = 16;
+    v->chunk_size = v->nleaves, v->chunk_left = 0;
+    v->chunk_bytes = (uint64_t)v->nleaves * sizeof(cg_vol_leaf);
+    v->spare = NULL;
+    v->nspare = 0;
+}
+
+static void leaf_release(cg_volume *v, cg_vol_leaf *l) {
+    memcpy(l->v, &v->spare, sizeof v->spare);
+    v->spare = l;
+    v->nspare++;
+}
+
 cg_vol_leaf *cg_volume_touch_leaf(cg_volume *v, int32_t i, int32_t j, int32_t k) {
     cg_vol_node *n = cg_volume_touch_node(v, i, j, k);
     if (!n) return NULL;
@@ -132,7 +234,7 @@ cg_vol_leaf *cg_volume_touch_leaf(cg_volume *v, int32_t i, int32_t j, int32_t k)
         v->leaves = a;
         v->leaf_cap = cap;
     }
-    cg_vol_leaf *l = malloc(sizeof *l);
+    cg_vol_leaf *l = leaf_alloc(v);
     if (!l) return NULL;
     l->origin[0] = cg_vol_floor8(i);
     l->origin[1] = cg_vol_floor8(j);
@@ -153,7 +255,7 @@ static void drop_leaf(cg_volume *v, cg_vol_node *n, unsigned s) {
     cg_vol_leaf *l = v->leaves[li];
     n->child[s >> 6] &= ~((uint64_t)1 << (s & 63));
     n->leaf[s] = UINT32_MAX;
-    free(l);
+    leaf_release(v, l);
     uint32_t last = --v->nleaves;
     if (li != last) {
         cg_vol_leaf *m = v->leaves[last];
@@ -247,7 +349,7 @@ void cg_volume_stats_compute(const cg_volume *v, cg_volume_stats *s) {
     s->leaves = v->nleaves;
     s->nodes = v->nnodes;
     s->bytes = sizeof *v + (uint64_t)v->leaf_cap * sizeof(void *) + (uint64_t)v->node_cap * sizeof(void *) +
-               (uint64_t)v->hash_cap * sizeof(uint32_t) + (uint64_t)v->nleaves * sizeof(cg_vol_leaf) +
+               (uint64_t)v->hash_cap * sizeof(uint32_t) + v->chunk_bytes + (uint64_t)v->chunk_cap * sizeof(void *) +
                (uint64_t)v->nnodes * sizeof(cg_vol_node);
     int first = 1;
     s->value_min = s->value_max = 0;
@@ -261,25 +363,37 @@ void cg_volume_stats_compute(const cg_volume *v, cg_volume_stats *s) {
     }
     for (uint32_t li = 0; li < v->nleaves; li++) {
         const cg_vol_leaf *l = v->leaves[li];
-        for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++) {
-            if (v->grid_class == CG_VOL_LEVEL_SET && l->v[o] < 0) s->interior_voxels++;
-            if (!cg_vol_leaf_is_active(l, o)) continue;
-            int32_t p[3] = {l->origin[0] + (int32_t)(o >> 6), l->origin[1] + (int32_t)((o >> 3) & 7),
-                            l->origin[2] + (int32_t)(o & 7)};
-            float x = l->v[o];
-            if (first) {
-                for (int c = 0; c < 3; c++) s->active_min[c] = s->active_max[c] = p[c];
-                s->value_min = s->value_max = x;
-                first = 0;
-            }
-            for (int c = 0; c < 3; c++) {
-                if (p[c] < s->active_min[c]) s->active_min[c] = p[c];
-                if (p[c] > s->active_max[c]) s->active_max[c] = p[c];
-            }
-            if (x < s->value_min) s->value_min = x;
-            if (x > s->value_max) s->value_max = x;
-            s->active_voxels++;
+        if (v->grid_class == CG_VOL_LEVEL_SET) {
+            unsigned neg = 0;
+            for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++) neg += l->v[o] < 0;
+            s->interior_voxels += neg;
         }
+        uint32_t na = cg_vol_leaf_count_active(l);
+        if (!na) continue;
+        s->active_voxels += na;
+        /* the box: a leaf's active voxels lie in its 8^3, so only leaves
+         * that could extend it are scanned voxel by voxel */
+        int extends = first;
+        for (int c = 0; c < 3 && !extends; c++)
+            extends = l->origin[c] < s->active_min[c] || l->origin[c] + 7 > s->active_max[c];
+        for (int w = 0; w < 8; w++)
+            for (uint64_t m = l->active[w]; m; m &= m - 1) {
+                unsigned o = (unsigned)w * 64 + (unsigned)__builtin_ctzll(m);
+                float x = l->v[o];
+                if (first) s->value_min = s->value_max = x;
+                if (x < s->value_min) s->value_min = x;
+                if (x > s->value_max) s->value_max = x;
+                if (!extends) continue;
+                int32_t p[3] = {l->origin[0] + (int32_t)(o >> 6), l->origin[1] + (int32_t)((o >> 3) & 7),
+                                l->origin[2] + (int32_t)(o & 7)};
+                if (first)
+                    for (int c = 0; c < 3; c++) s->active_min[c] = s->active_max[c] = p[c];
+                first = 0;
+                for (int c = 0; c < 3; c++) {
+                    if (p[c] < s->active_min[c]) s->active_min[c] = p[c];
+                    if (p[c] > s->active_max[c]) s->active_max[c] = p[c];
+                }
+            }
     }
     s->bytes_per_active = s->active_voxels ? (double)s->bytes / (double)s->active_voxels : 0;
 }
@@ -338,6 +452,7 @@ void cg_volume_prune(cg_volume *v) {
         memset(v->hash, 0, (size_t)v->hash_cap * sizeof *v->hash);
         for (uint32_t n = 0; n < kept; n++) hash_insert(v, v->hash, v->hash_cap, n);
     }
+    compact_leaves(v);
 }
 
 /* ---- signed flood fill -------------------------------------------------------- */
@@ -354,14 +469,16 @@ static int fill_leaf(cg_vol_leaf *l, float bg) {
     if (!any) return 0;
     /* sign per voxel: 0 unknown, 1 outside, -1 inside */
     signed char sg[CG_VOL_LEAF_VOXELS];
+    unsigned unknown = CG_VOL_LEAF_VOXELS - cg_vol_leaf_count_active(l);
+    if (!unknown) return 1;
     for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++)
         sg[o] = cg_vol_leaf_is_active(l, o) ? (l->v[o] < 0 ? -1 : 1) : 0;
-    /* sweeps along each axis, forward and back, until nothing changes
-     * (two rounds reach any voxel of a brick with an active voxel) */
+    /* sweeps along each axis, forward and back, until every voxel has a
+     * sign (z, y, x: three sweeps reach any voxel of a brick with an
+     * active voxel, so one round nearly always does) */
     static const unsigned stride[3] = {64, 8, 1};
-    for (int changed = 1, round = 0; changed && round < 4; round++) {
-        changed = 0;
-        for (int ax = 2; ax >= 0; ax--) {
+    for (int round = 0; unknown && round < 4; round++) {
+        for (int ax = 2; ax >= 0 && unknown; ax--) {
             unsigned st = stride[ax];
             for (unsigned base = 0; base < CG_VOL_LEAF_VOXELS; base++) {
                 if ((base / st) % 8) continue; /* base = start of a line along ax */
@@ -369,13 +486,13 @@ static int fill_leaf(cg_vol_leaf *l, float bg) {
                 for (int t = 0; t < 8; t++) {
                     unsigned o = base + (unsigned)t * st;
                     if (sg[o]) cur = sg[o];
-                    else if (cur) sg[o] = cur, changed = 1;
+                    else if (cur) sg[o] = cur, unknown--;
                 }
                 cur = 0;
                 for (int t = 7; t >= 0; t--) {
                     unsigned o = base + (unsigned)t * st;
                     if (sg[o]) cur = sg[o];
-                    else if (cur) sg[o] = cur, changed = 1;
+                    else if (cur) sg[o] = cur, unknown--;
                 }
             }
         }

@@ -24,9 +24,10 @@
  * masks of distinct leaves, while no thread adds or removes leaves).  The
  * structure itself (touch, set_tile, prune) is single-threaded.
  *
- * Memory per leaf: sizeof(cg_vol_leaf) = 2 KiB + 80 bytes; per node 4 KiB +
- * 80 bytes; cg_volume_stats reports the total and the bytes per active
- * voxel (OpenVDB's memUsage counts the same things). */
+ * Memory per leaf: sizeof(cg_vol_leaf) = 2 KiB + 80 bytes, from chunks of
+ * up to 2 MiB (no per-leaf malloc: a band has tens of thousands); per node
+ * 4 KiB + 80 bytes; cg_volume_stats reports the total allocated and the
+ * bytes per active voxel (OpenVDB's memUsage counts the same things). */
 #ifndef CG_VOLUME_H
 #define CG_VOLUME_H
 
@@ -82,6 +83,15 @@ typedef struct cg_volume {
     uint32_t nnodes, node_cap;
     uint32_t *hash;        /* node index + 1 per bucket, 0 = empty */
     uint32_t hash_cap;     /* power of two */
+
+    /* Leaf storage (private): leaves are carved from chunks that double up
+     * to 2 MiB (one huge page each), dropped leaves are reused first. */
+    void **chunks;
+    uint32_t nchunks, chunk_cap;
+    uint32_t chunk_size, chunk_left; /* leaves in the last chunk, and left unused there */
+    uint64_t chunk_bytes;       /* total bytes of the chunks */
+    cg_vol_leaf *spare;         /* dropped leaves, linked through v[0] */
+    uint32_t nspare;
 } cg_volume;
 
 /* An empty volume (no nodes): every voxel has the background value. */
@@ -106,6 +116,9 @@ cg_vol_leaf *cg_volume_touch_leaf(cg_volume *v, int32_t i, int32_t j, int32_t k)
 /* The node containing ijk, made when missing with all slots tiles of the
  * background value.  NULL on out of memory / out of range. */
 cg_vol_node *cg_volume_touch_node(cg_volume *v, int32_t i, int32_t j, int32_t k);
+/* Room for the next nleaves leaves in one piece of memory (for a caller
+ * that knows how many it will make).  CG_ERR_NOMEM. */
+cg_result cg_volume_reserve(cg_volume *v, uint32_t nleaves);
 /* Sets the 8^3 block containing ijk to an inactive tile of value (a leaf
  * there is dropped).  CG_ERR_NOMEM when the node cannot be made. */
 cg_result cg_volume_set_tile(cg_volume *v, int32_t i, int32_t j, int32_t k, float value);
@@ -183,7 +196,8 @@ int cg_volume_index_bounds(const cg_volume *v, int32_t min[3], int32_t max[3]);
 
 /* Drops leaves with no active voxel whose values are all one value, making
  * them tiles; drops nodes that are all background tiles.  Leaf indices
- * change (the array is compacted). */
+ * change (the array is compacted), and the leaves move to storage of their
+ * exact size (pointers to leaves do not survive a prune). */
 void cg_volume_prune(cg_volume *v);
 
 /* Level sets: gives every inactive voxel and tile the sign of the active
