@@ -101,6 +101,9 @@ cg_result convert(const openvdb::FloatGrid &g, const char *src, cg_volume *v, cg
     std::snprintf(v->name, sizeof v->name, "%s", g.getName().c_str());
 
     const openvdb::FloatTree &tree = g.tree();
+    if (tree.leafCount() < UINT32_MAX && cg_volume_reserve(v, (uint32_t)tree.leafCount()))
+        return cg_error_set(err, CG_ERR_NOMEM, "%.200s: out of memory for %llu leaves", src,
+                            (unsigned long long)tree.leafCount());
     for (auto it = tree.cbeginLeaf(); it; ++it) {
         const openvdb::FloatTree::LeafNodeType &leaf = *it;
         openvdb::Coord o = leaf.origin();

@@ -83,6 +83,8 @@ cg_result cg_volume_from_sdf(const cg_sdf *s, const cg_sdf_volume_options *o, cg
     }
     margin *= o->voxel;
     float bg = out->background;
+    block *blocks = NULL;
+    size_t nb = 0, capb = 0;
     for (int32_t x = b0[0]; x <= b1[0]; x += 8)
         for (int32_t y = b0[1]; y <= b1[1]; y += 8)
             for (int32_t z = b0[2]; z <= b1[2]; z += 8) {
@@ -93,13 +95,26 @@ cg_result cg_volume_from_sdf(const cg_sdf *s, const cg_sdf_volume_options *o, cg
                     if (d < 0 && cg_volume_set_tile(out, x, y, z, -bg)) goto oom;
                     continue;
                 }
-                if (!cg_volume_touch_leaf(out, x, y, z)) goto oom;
+                if (nb == capb) {
+                    size_t c2 = capb ? 2 * capb : 1024;
+                    block *nbk = realloc(blocks, c2 * sizeof *nbk);
+                    if (!nbk) goto oom;
+                    blocks = nbk, capb = c2;
+                }
+                blocks[nb++] = (block){{x, y, z}};
             }
+    /* the leaves in one piece of memory of their exact size */
+    if (nb > UINT32_MAX || cg_volume_reserve(out, (uint32_t)nb)) goto oom;
+    for (size_t i = 0; i < nb; i++)
+        if (!cg_volume_touch_leaf(out, blocks[i].o[0], blocks[i].o[1], blocks[i].o[2])) goto oom;
+    free(blocks);
+    blocks = NULL;
     sample_job j = {s, out, band * o->voxel};
     cg_parallel_for(o->threads ? o->threads : 2, out->nleaves, sample_leaves, &j);
     cg_volume_prune(out);
     return CG_OK;
 oom:
+    free(blocks);
     cg_volume_free(out);
     return cg_error_set(err, CG_ERR_NOMEM, "out of memory sampling the expression");
 }

@@ -51,6 +51,7 @@ cg_result cg_volume_copy(cg_volume *dst, const cg_volume *src, cg_error *err) {
         if (!b) goto oom;
         memcpy(b->tile, a->tile, sizeof b->tile);
     }
+    if (cg_volume_reserve(dst, src->nleaves)) goto oom;
     for (uint32_t i = 0; i < src->nleaves; i++) {
         const cg_vol_leaf *a = src->leaves[i];
         cg_vol_leaf *b = cg_volume_touch_leaf(dst, a->origin[0], a->origin[1], a->origin[2]);

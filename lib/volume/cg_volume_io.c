@@ -295,6 +295,9 @@ static cg_result read_body(rd *r, cg_volume *v) {
         }
     }
     float nbg = -bg;
+    /* the count was checked against the bytes left: room for exactly that many */
+    if (nleaves && res == CG_OK && cg_volume_reserve(v, nleaves))
+        res = cg_error_set(r->err, CG_ERR_NOMEM, "%.100s: out of memory for %u leaves", r->src, nleaves);
     for (uint32_t i = 0; i < nleaves && res == CG_OK; i++) {
         size_t rec = r->pos;
         if (!have(r, LEAF_MIN)) {
