@@ -107,6 +107,17 @@ peer_best() {
   done
   if [ $ok = 0 ]; then sed 's/^/    | /' "$work/last.err" | head -3 >&2; return 1; fi
 }
+# best in-process contouring time of cg-contour ("contour_seconds" of --json)
+cg_contour_in() {
+  local r s best="-"
+  for ((r = 0; r < runs; r++)); do
+    s=$("$con" "$1" -o "$work/cg_in.ply" --json 2>/dev/null | jq -r .contour_seconds) || s=""
+    [ -n "$s" ] && [ "$s" != null ] || continue
+    if [ "$best" = "-" ] || awk "BEGIN{exit !($s < $best)}"; then best=$s; fi
+  done
+  rm -f "$work/cg_in.ply"
+  echo "$best"
+}
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN{ if (a == "-" || b == "-" || b + 0 <= 0) print "-"; else printf "%.2f", a / b }'; }
 # bytes per active voxel of cg's grid, from cg-info --json (any key holding
 # "bytes_per_active"), "-" when cg-info or the field is absent
@@ -163,16 +174,17 @@ done
 if [ $contour = 1 ]; then
   echo
   echo "# contouring OpenVDB's level sets at iso 0: vdb_s = volumeToMesh alone (in process); vdb_proc = whole vdb_peer"
-  echo "# tomesh process (read + contour + write PLY); cg_s = whole cg-contour process; ratio = vdb_s / cg_s (bar >= 1)"
-  printf '%-32s %9s %9s %9s %7s %7s %11s %11s\n' grid vdb_s vdb_proc cg_s ratio ratio_p vdb_tris vdb_tri/s
+  echo "# tomesh process (read + contour + write PLY); cg_s = whole cg-contour process; cg_in = cg's contouring alone"
+  echo "# (in process, contour_seconds); ratio_in = vdb_s / cg_in (the bar: >= 1); ratio_p = vdb_proc / cg_s"
+  printf '%-32s %9s %9s %9s %9s %8s %7s %11s %11s\n' grid vdb_s vdb_proc cg_in cg_s ratio_in ratio_p vdb_tris vdb_tri/s
   for g in $lsets; do
     [ -s "$g" ] || continue
     if ! peer_best tomesh "$g" --threads "$threads"; then printf '%-32s failed\n' "$(basename "$g")"; continue; fi
     vs=$(jq -r .seconds "$work/peer.json"); vt=$(jq -r .triangles "$work/peer.json"); vr=$(jq -r .triangles_per_second "$work/peer.json")
     vp=$(timed "$peer" tomesh "$g" --threads "$threads" -o "$work/vdb_mesh.ply")
-    cs="-"
-    [ -n "$con" ] && cs=$(timed "$con" "$g" -o "$work/cg_mesh.ply")
-    printf '%-32s %9s %9s %9s %7s %7s %11s %11s\n' "$(basename "$g")" "$vs" "$vp" "$cs" "$(ratio "$vs" "$cs")" \
+    cs="-"; ci="-"
+    [ -n "$con" ] && cs=$(timed "$con" "$g" -o "$work/cg_mesh.ply") && ci=$(cg_contour_in "$g")
+    printf '%-32s %9s %9s %9s %9s %8s %7s %11s %11s\n' "$(basename "$g")" "$vs" "$vp" "$ci" "$cs" "$(ratio "$vs" "$ci")" \
       "$(ratio "$vp" "$cs")" "$vt" "$vr"
   done
 fi
@@ -198,10 +210,11 @@ if [ "$dense" -gt 0 ] 2>/dev/null; then
   if peer_best tomesh "$dv" --threads "$threads"; then
     vs=$(jq -r .seconds "$work/peer.json"); vt=$(jq -r .triangles "$work/peer.json")
   fi
-  cs="-"
-  [ -n "$con" ] && cs=$(timed "$con" "$dv" -o "$work/cg_dense.ply")
-  printf '%-10s %9s %14s %11s %9s %11s %9s %9s %9s\n' tool vtk_s vtk_voxels/s vtk_tris vdb_s vdb_tris cg_s vtk/cg vdb/cg
-  printf '%-10s %9s %14s %11s %9s %11s %9s %9s %9s\n' "dense$dense" "$vtks" "$vtkv" "$vtkt" "$vs" "$vt" "$cs" \
-    "$(ratio "$vtks" "$cs")" "$(ratio "$vs" "$cs")"
+  cs="-"; ci="-"
+  [ -n "$con" ] && cs=$(timed "$con" "$dv" -o "$work/cg_dense.ply") && ci=$(cg_contour_in "$dv")
+  echo "# cg_in = cg's contouring alone (contour_seconds), the figure comparable to vtk_s and vdb_s"
+  printf '%-10s %9s %14s %11s %9s %11s %9s %9s %9s %9s\n' tool vtk_s vtk_voxels/s vtk_tris vdb_s vdb_tris cg_in cg_s vtk/cg_in vdb/cg_in
+  printf '%-10s %9s %14s %11s %9s %11s %9s %9s %9s %9s\n' "dense$dense" "$vtks" "$vtkv" "$vtkt" "$vs" "$vt" "$ci" "$cs" \
+    "$(ratio "$vtks" "$ci")" "$(ratio "$vs" "$ci")"
   rm -f "$work/cg_dense.ply"
 fi
