@@ -28,4 +28,12 @@ $B/cg-render --grid --size 320x320 "$O"/lod/lod*.ply -o "$O/elephant_lod.png"
 echo "== 5. the same as one pipe: repair | simplify | render"
 $B/cg-repair -q data/block_hole.stl | $B/cg-subdivide --scheme loop --levels 2 | \
   $B/cg-simplify --ratio 0.5 | $B/cg-render -o "$O/block_pipe.png"
+echo "== 6. volumes: the holed elephant as a signed distance field (its holes spanned by"
+echo "   winding numbers), remeshed by marching cubes, and a smooth union with a sphere"
+$B/cg-sdf "$in" --resolution 128 -o "$O/elephant.cgv"
+$B/cg-info "$O/elephant.cgv"
+$B/cg-contour "$O/elephant.cgv" -o "$O/elephant_remeshed.ply" && $B/cg-check "$O/elephant_remeshed.ply"
+$B/cg-sdf "\"$O/elephant.cgv\" |~0.05 translate(0,0.3,0, sphere(0.25))" --resolution 128 | \
+  $B/cg-contour - -o "$O/elephant_blob.ply"
+$B/cg-render --size 640x640 "$O/elephant.cgv" -o "$O/elephant_volume.png"
 ls -l "$O"/*.png
