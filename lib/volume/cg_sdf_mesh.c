@@ -33,6 +33,7 @@ typedef struct sdf_job {
     /* triangles in index space: mesh first (nsurf), caps after */
     tri3 *tri;
     uint32_t nsurf, ntri;
+    const uint8_t *hole;    /* per cap: its loop is a hole's rim (the cap takes part in distances) */
     /* per leaf: triangle list (offsets nleaves + 1) */
     uint32_t *off, *list;
     /* per leaf: 3 x 512 crossing bits; labels; local region counts */
@@ -194,8 +195,9 @@ static int for_leaves(const tri3 *t, double r, leaf_fn fn, void *u) {
  * fans from each loop's centroid, appended to *caps (index-space
  * triangles).  Returns 0 on out of memory. */
 static int make_caps(const double *X, uint32_t nv, const uint32_t *tris, uint32_t nt, const uint32_t *remap,
-                     tri3 **caps, uint32_t *ncaps, cg_sdf_mesh_info *info) {
+                     tri3 **caps, uint8_t **holes, uint32_t *ncaps, cg_sdf_mesh_info *info) {
     *caps = NULL;
+    *holes = NULL;
     *ncaps = 0;
     /* The directed edges by origin vertex (compressed rows: a vertex has
      * about six), then for each edge a -> b the net count uses(a -> b) -
@@ -217,6 +219,7 @@ static int make_caps(const double *X, uint32_t nv, const uint32_t *tris, uint32_
         }
     /* start[v] .. start[v + 1] is now v's row */
     uint32_t nb = 0, cap = 0, *from = NULL, *to = NULL;
+    uint8_t *simple = NULL; /* the edge bounds one face: a hole's edge, not a fin's or a flip's */
     for (uint32_t a = 0; a < nv; a++)
         for (uint32_t i = start[a]; i < start[a + 1]; i++) {
             uint32_t b = dst[i], seen = 0, m_ab = 0, m_ba = 0;
@@ -231,14 +234,19 @@ static int make_caps(const double *X, uint32_t nv, const uint32_t *tris, uint32_
                     if (f) from = f;
                     uint32_t *g = f ? realloc(to, (size_t)cap * sizeof *g) : NULL;
                     if (g) to = g;
-                    if (!f || !g) return free(start), free(dst), free(from), free(to), 0;
+                    uint8_t *h = g ? realloc(simple, cap) : NULL;
+                    if (h) simple = h;
+                    if (!f || !g || !h) return free(start), free(dst), free(from), free(to), free(simple), 0;
                 }
+                simple[nb] = m_ab == 1 && m_ba == 0;
                 from[nb] = a, to[nb++] = b;
             }
         }
     free(start), free(dst);
     info->boundary_edges = nb;
     if (!nb) return 1;
+    uint8_t *hole = malloc((size_t)nb);
+    if (!hole) return free(from), free(to), free(simple), 0;
     int oom = 0;
 
     /* out-edges per vertex: sort edge ids by from (counting sort over the
@@ -301,7 +309,10 @@ static int make_caps(const double *X, uint32_t nv, const uint32_t *tris, uint32_
         for (int k = 0; k < 3; k++) c[k] /= n;
         /* fan (c, to, from): its boundary is the loop reversed, so that
          * mesh + caps is closed */
+        int is_hole = 1;
+        for (uint32_t i = 0; i < n; i++) is_hole &= simple[loop[i]];
         for (uint32_t i = 0; i < n; i++) {
+            hole[nout] = (uint8_t)is_hole;
             tri3 *t = &out[nout++];
             for (int k = 0; k < 3; k++) {
                 t->p[0][k] = (float)c[k];
@@ -311,13 +322,14 @@ static int make_caps(const double *X, uint32_t nv, const uint32_t *tris, uint32_
         }
         info->loops++;
     }
-    free(loop), free(start), free(cursor), free(order), free(used), free(vid), free(from), free(to);
+    free(loop), free(start), free(cursor), free(order), free(used), free(vid), free(from), free(to), free(simple);
     km_free(&vm);
     *caps = out;
+    *holes = hole;
     *ncaps = nout;
     return 1;
 fail:
-    free(order), free(used), free(vid), free(from), free(to);
+    free(order), free(used), free(vid), free(from), free(to), free(simple), free(hole);
     km_free(&vm);
     return 0;
 }
@@ -584,7 +596,7 @@ static void leaf_task(void *ctx, unsigned t) {
         }
         for (uint32_t s = j->off[li]; s < j->off[li + 1]; s++) {
             uint32_t ti = j->list[s];
-            if (!j->bvh && ti < j->nsurf) splat_triangle(&j->tri[ti], l->origin, j->band, d2);
+            if (!j->bvh && (ti < j->nsurf || j->hole[ti - j->nsurf])) splat_triangle(&j->tri[ti], l->origin, j->band, d2);
             if (!j->o->unsigned_distance) cut_triangle(&j->tri[ti], l->origin, cut);
         }
         float vox = (float)j->v->voxel, bg = j->v->background;
@@ -1047,6 +1059,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     double *X = NULL;
     float *fX = NULL;
     tri3 *tri = NULL, *caps = NULL;
+    uint8_t *holes = NULL;
     uint32_t ncaps = 0, nsurf = 0;
     keymap km = {0};
     pairs pr = {0};
@@ -1104,7 +1117,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     if (!o->unsigned_distance) {
         progress(o, "boundary", 0);
         cg_weld_exact(m->pos, m->nv, remap);
-        if (!make_caps(X, m->nv, ftris, nsurf, remap, &caps, &ncaps, info)) goto oom;
+        if (!make_caps(X, m->nv, ftris, nsurf, remap, &caps, &holes, &ncaps, info)) goto oom;
         if (ncaps) {
             tri3 *all = realloc(tri, ((size_t)nsurf + ncaps) * sizeof *all);
             if (!all) goto oom;
@@ -1157,11 +1170,17 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
         if (failed) goto oom;
     }
     progress(o, "bin", 0.9);
-    bc.add = 0;
+    /* the caps of holes span them: they make leaves and distances as the
+     * mesh does, so the surface across a hole is the cap (where the
+     * winding number is 1/2 for a flat hole), not a voxel staircase; the
+     * other caps (of fins and flips, which lie on the mesh) only mark */
     for (uint32_t t = nsurf; t < ntri; t++) {
+        int h = holes[t - nsurf] && !o->dense;
         bc.tri = t;
-        if (!for_leaves(&tri[t], 1.5, bin_leaf, &bc)) goto oom;
+        bc.add = h;
+        if (!for_leaves(&tri[t], h && !wide ? band : 1.5, bin_leaf, &bc)) goto oom;
     }
+    bc.add = 0;
     if (wide && !grow_leaves(&km, (int)ceil((band - 1.5) / 8.0))) goto oom;
     /* the exact leaf count, checked before the leaves are made */
     size_t npairs = pr.n;
@@ -1232,7 +1251,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     km_free(&km);
 
     progress(o, "distance", 0);
-    j.o = o, j.band = band, j.v = out, j.tri = tri, j.nsurf = nsurf, j.ntri = ntri;
+    j.o = o, j.band = band, j.v = out, j.tri = tri, j.nsurf = nsurf, j.ntri = ntri, j.hole = holes;
     j.threads = o->threads ? o->threads : 2;
     if (j.threads > CG_PARALLEL_MAX) j.threads = CG_PARALLEL_MAX;
     size_t nl = out->nleaves;
@@ -1261,7 +1280,7 @@ oom:
 done:
     if (rc) cg_volume_free(out);
     cg_bvh_free(&bvh);
-    free(tris), free(X), free(fX), free(remap), free(ftris), free(tri), free(caps);
+    free(tris), free(X), free(fX), free(remap), free(ftris), free(tri), free(caps), free(holes);
     free(pr.leaf), free(pr.tri);
     for (unsigned t = 0; t < nparts; t++) free(bt[t].pr.leaf), free(bt[t].pr.tri), free(bt[t].map);
     km_free(&km);

@@ -31,6 +31,12 @@
  * (near a hole's rim) or beyond [-1/2, 3/2] (overlaps, inverted shells)
  * are counted in the info: the verdict a caller should pass on.
  *
+ * A cap whose loop is a hole's rim (every edge bounds one face) also takes
+ * part in the distances, so the surface across a hole is the cap, where
+ * the winding number is 1/2 for a flat hole, and not a staircase of voxel
+ * faces; caps of fins and flipped patches lie on the mesh and only split
+ * regions.
+ *
  * Outside the band, values are +-band * voxel (the background), signed by
  * flood fill from the band (OpenVDB's convention), and 64^3 blocks with no
  * surface take the sign of w at their centre.

@@ -4,6 +4,7 @@
 #include "test.h"
 #include "test_sphere.h"
 #include "cg_bvh.h"
+#include "cg_contour.h"
 #include "cg_sdf_mesh.h"
 #include "cg_winding.h"
 
@@ -138,6 +139,24 @@ static void test_open_sphere(void) {
     }
     CHECK(same > 10000);
     CHECK(differ * 1000 <= same); /* within 0.1% */
+    /* the surface across the hole is its cap: the contour's vertices over
+     * the hole lie on the rim's plane (a flat ring here), within a
+     * fraction of a voxel, not on a staircase of voxel faces */
+    cg_mesh cm;
+    cg_mesh_init(&cm);
+    cg_error err = {0};
+    REQUIRE(cg_volume_contour(&vo, NULL, &cm, NULL, &err) == CG_OK);
+    double rim = cos(3 * M_PI / 16), worst = 0;
+    uint32_t over = 0;
+    for (uint32_t i = 0; i < cm.nv; i++) {
+        const float *p = cm.pos + 3 * i;
+        if (p[1] < 0.7 || p[0] * p[0] + p[2] * p[2] > 0.35 * 0.35) continue;
+        over++;
+        worst = fmax(worst, fabs(p[1] - rim));
+    }
+    CHECK(over > 50);
+    CHECK(worst < 0.05 * h);
+    cg_mesh_free(&cm);
     /* the centre is still inside, through the hole */
     CHECK(cg_volume_get(&vo, 0, 0, 0) < 0);
     CHECK(cg_volume_get(&vo, 0, 14, 0) < 0);   /* inside, below the rim's plane */
