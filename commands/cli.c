@@ -112,6 +112,7 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
                   "  --json         machine-readable output on stdout\n"
                   "  -q, --quiet    no progress or notes on stderr\n"
                   "  --force        allow -o to replace one of the input files\n"
+                  "  --grid NAME    the grid of a volume file to read (default: the first float grid)\n"
                   "  -h, --help     this help\n"
                   "  --version      print the version\n"
                   "Exit codes: 0 ok, 1 defects found / target not met, 2 usage, 3 bad input, 4 output error\n"
@@ -135,6 +136,12 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
             else c->in_format = v;
             continue;
         }
+        if (!strcmp(a, "--grid")) {
+            if (i + 1 >= argc) cli_usage_error(c, "option --grid needs a value");
+            c->grid = argv[++i];
+            continue;
+        }
+        if (!strncmp(a, "--grid=", 7)) { c->grid = a + 7; continue; }
         if (!strncmp(a, "--output=", 9)) { c->output = a + 9; continue; }
         if (a[1] != '-' && a[2] && strchr("ofi", a[1])) { /* -oFILE, -fply */
             if (a[1] == 'o') c->output = a + 2;
@@ -232,8 +239,8 @@ int cli_read(const cli *c, const char *path, cg_mesh *m) {
 }
 
 cg_volume_read_options cli_volume_read_options(const cli *c) {
-    (void)c;
     cg_volume_read_options o = {0};
+    o.grid = c->grid;
 #ifdef CG_HAVE_OPENVDB
     o.vdb_read = cg_openvdb_read;
 #endif
