@@ -762,8 +762,7 @@ static void sign_task(void *ctx, unsigned t, size_t b, size_t e) {
 }
 
 /* Signs every active voxel (steps 2 and 3 of the header). */
-static cg_result sign_band(sdf_job *j, const float *fpos, uint32_t nfv, const uint32_t *ftris, uint32_t nft,
-                           cg_sdf_mesh_info *info, cg_error *err) {
+static cg_result sign_band(sdf_job *j, cg_sdf_mesh_info *info, cg_error *err) {
     cg_volume *v = j->v;
     cg_result rc = CG_OK;
     homes surf = {0};
@@ -827,7 +826,6 @@ static cg_result sign_band(sdf_job *j, const float *fpos, uint32_t nfv, const ui
     }
     free(best);
     for (uint32_t r = 0; r < nreg; r++) info->regions += uf[r] == r;
-    (void)fpos, (void)nfv, (void)ftris, (void)nft;
     if (!homes_build(&surf, v, j->tri, j->nsurf, j->o->beta)) goto oom;
     if (have_caps) {
         uint32_t nc = j->ntri - j->nsurf;
@@ -1270,7 +1268,7 @@ cg_result cg_sdf_from_mesh(const cg_mesh *m, const cg_sdf_mesh_options *o, cg_vo
     cg_parallel_run(j.threads, leaf_task, &j);
     if (!o->unsigned_distance) {
         progress(o, "sign", 0);
-        if ((rc = sign_band(&j, fX, m->nv, ftris, nsurf, info, err))) goto done;
+        if ((rc = sign_band(&j, info, err))) goto done;
     }
     cg_volume_prune(out);
     for (uint32_t li = 0; li < out->nleaves; li++) info->active_voxels += cg_vol_leaf_count_active(out->leaves[li]);
