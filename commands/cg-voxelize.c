@@ -1,0 +1,216 @@
+/* cg-voxelize - a mesh's voxels: solid (centres inside, by winding numbers)
+ * or conservative surface (every voxel a triangle touches), written as a
+ * sparse volume (.vdb, .cgv) or a dense grid (.binvox, .nrrd). */
+#include "cli.h"
+#include "cg_voxel_io.h"
+#include "cg_voxelize.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static const char usage[] =
+    "Usage: cg-voxelize MESH (--resolution N | --voxel S) (--solid | --surface) [options] -o OUT\n"
+    "The voxels of a mesh: --solid marks the voxels whose centre is inside (by\n"
+    "generalized winding numbers, so open and broken meshes fill), --surface\n"
+    "every voxel whose cube the surface touches (exact triangle-box overlap).\n"
+    "  --resolution N     voxel = the longest side of the bounding box / N\n"
+    "  --voxel S          the voxel size in world units\n"
+    "  --solid | --surface  what to mark (one is required)\n"
+    "  --max-memory SIZE  refuse work above SIZE bytes (K, M, G suffixes; default 4G)\n"
+    "  --threads N        worker threads (default 2)\n"
+    "OUT: .vdb (OpenVDB fog volume: 1 occupied, tiles of 1 for uniform\n"
+    "interiors), .cgv or - (the cg volume stream), .binvox or .nrrd (dense\n"
+    "uint8 grids, at most 2^31 voxels), by the extension; -f vdb|cgv forces one.\n";
+
+typedef struct args {
+    unsigned long resolution;
+    double voxel;
+    int mode; /* 's' solid, 'f' surface */
+    uint64_t max_memory;
+    unsigned threads;
+} args;
+
+static int parse_size(const char *s, uint64_t *out) {
+    char *end;
+    double d = strtod(s, &end);
+    if (end == s || !(d > 0)) return -1;
+    double mul = 1;
+    if (*end == 'K' || *end == 'k') mul = 1024.0, end++;
+    else if (*end == 'M' || *end == 'm') mul = 1048576.0, end++;
+    else if (*end == 'G' || *end == 'g') mul = 1073741824.0, end++;
+    else if (*end == 'T' || *end == 't') mul = 1099511627776.0, end++;
+    if (*end == 'B' || *end == 'b') end++;
+    if (*end || d * mul > 1.8e19) return -1;
+    *out = (uint64_t)(d * mul);
+    return 0;
+}
+
+static int options(cli *c, int argc, char **argv, int i, void *user) {
+    args *a = user;
+    const char *s = argv[i];
+    if (!strcmp(s, "--solid") || !strcmp(s, "--surface")) {
+        int m = s[3] == 'o' ? 's' : 'f';
+        if (a->mode && a->mode != m) return cli_error(c, "give one of --solid or --surface"), -1;
+        return a->mode = m, 1;
+    }
+    if (strcmp(s, "--resolution") && strcmp(s, "--voxel") && strcmp(s, "--max-memory") && strcmp(s, "--threads"))
+        return 0;
+    if (i + 1 >= argc) return cli_error(c, "option %s needs a value", s), -1;
+    const char *v = argv[i + 1];
+    unsigned long u;
+    if (!strcmp(s, "--resolution") || !strcmp(s, "--threads")) {
+        if (cli_parse_uint(v, &u) || u == 0 || u > 1000000)
+            return cli_error(c, "%s: expected a positive integer, got '%s'", s, v), -1;
+        if (s[2] == 'r') a->resolution = u;
+        else a->threads = (unsigned)(u > 64 ? 64 : u);
+        return 2;
+    }
+    if (!strcmp(s, "--max-memory")) {
+        if (parse_size(v, &a->max_memory)) return cli_error(c, "--max-memory: expected a size like 8G, got '%s'", v), -1;
+        return 2;
+    }
+    double d;
+    if (cli_parse_double(v, &d) || !(d > 0) || !isfinite(d))
+        return cli_error(c, "%s: expected a positive number, got '%s'", s, v), -1;
+    a->voxel = d;
+    return 2;
+}
+
+/* Longest side of the box of m's finite vertices (0 when none); the box's
+ * sides in side[3] when not NULL. */
+static double longest_side(const cg_mesh *m, double side[3]) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < m->nv; i++)
+        for (int k = 0; k < 3; k++) {
+            double x = m->pos[3 * (size_t)i + k];
+            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
+        }
+    double L = 0;
+    for (int k = 0; k < 3; k++)
+        if (hi[k] - lo[k] > L) L = hi[k] - lo[k];
+    for (int k = 0; side && k < 3; k++) side[k] = hi[k] > lo[k] ? hi[k] - lo[k] : 0;
+    return L;
+}
+
+static int ends_with(const char *s, const char *ext) {
+    size_t n = strlen(s), e = strlen(ext);
+    if (n < e) return 0;
+    for (size_t i = 0; i < e; i++)
+        if ((s[n - e + i] | 0x20) != ext[i]) return 0;
+    return 1;
+}
+
+/* 'b' binvox, 'n' nrrd, 'v' a sparse volume (cli_write_volume decides). */
+static int out_kind(const cli *c) {
+    if (c->format) return 'v'; /* cli_parse takes -f for volume and mesh formats only */
+    const char *o = c->output ? c->output : "-";
+    return ends_with(o, ".binvox") ? 'b' : ends_with(o, ".nrrd") ? 'n' : 'v';
+}
+
+int main(int argc, char **argv) {
+    cli c = {.usage = usage};
+    args a;
+    memset(&a, 0, sizeof a);
+    cli_parse(&c, argc, argv, options, &a);
+    if (c.ninputs != 1) cli_usage_error(&c, "give one mesh");
+    if (!a.resolution == !(a.voxel > 0)) cli_usage_error(&c, "give one of --resolution N or --voxel S");
+    if (!a.mode) cli_usage_error(&c, "give one of --solid or --surface");
+    int kind = out_kind(&c);
+    const char *out = c.output ? c.output : "-";
+    if (kind != 'v' && !strcmp(out, "-") && isatty(1))
+        cli_usage_error(&c, "refusing to write a binary grid to a terminal; use -o FILE or a pipe");
+    if (kind != 'v' && strcmp(out, "-")) cli_check_output(&c, out);
+    const char *in = c.inputs[0];
+    double t0 = cli_now();
+    cg_mesh m;
+    cli_read(&c, in, &m);
+    cg_voxelize_options o = {0};
+    double ext[3];
+    double L = longest_side(&m, ext);
+    o.voxel = a.voxel > 0 ? a.voxel : L / (double)a.resolution;
+    o.threads = a.threads, o.max_memory = a.max_memory;
+    if (!(o.voxel > 0)) {
+        cli_error(&c, "%s: the mesh has no extent: give --voxel", in);
+        return CG_EXIT_INPUT;
+    }
+    if (kind != 'v') {
+        /* the dense grid from the bounding box (a voxel more per side than
+         * the surface can reach), refused before the work is done */
+        double n = 1, D = 0;
+        for (int k = 0; k < 3; k++) {
+            double dk = floor(ext[k] / o.voxel) + 2;
+            n *= dk, D = fmax(D, dk);
+        }
+        if (kind == 'b') n = D * D * D;
+        if (n > (double)CG_VOXEL_DENSE_MAX) {
+            cli_error(&c, "a dense %s grid of about %.0f voxels (%.2f GiB) is over the limit of %llu; lower "
+                          "--resolution or write .vdb",
+                      kind == 'b' ? "binvox" : "nrrd", n, n / 1073741824.0, (unsigned long long)CG_VOXEL_DENSE_MAX);
+            return CG_EXIT_USAGE;
+        }
+    }
+    cg_volume v;
+    cg_volume_init(&v, o.voxel, 0, CG_VOL_FOG);
+    cg_error err = {0};
+    cg_result r = a.mode == 's' ? cg_voxelize_solid(&m, &o, &v, &err) : cg_voxelize_surface(&m, &o, &v, &err);
+    cg_mesh_free(&m);
+    if (r) {
+        cli_error(&c, "%s: %s", in, err.msg);
+        /* the memory estimate's refusal is the command line's fault */
+        if (r == CG_ERR_INVALID && strstr(err.msg, "GiB")) return CG_EXIT_USAGE;
+        return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
+    }
+    int32_t lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
+    uint64_t occupied = cg_voxel_count(&v, lo, hi);
+    if (kind == 'v') {
+        cli_write_volume(&c, &v);
+    } else {
+        /* refuse before a byte is written: a dense grid of billions of
+         * voxels is a mistake in --resolution, not a file anyone wants */
+        uint64_t n = kind == 'b' ? cg_binvox_voxels(&v) : cg_nrrd_voxels(&v);
+        if (n > CG_VOXEL_DENSE_MAX) {
+            cli_error(&c, "a dense %s grid of %llu voxels (%.2f GiB) is over the limit of %llu; lower --resolution or "
+                          "write .vdb",
+                      kind == 'b' ? "binvox" : "nrrd", (unsigned long long)n, (double)n / 1073741824.0,
+                      (unsigned long long)CG_VOXEL_DENSE_MAX);
+            return CG_EXIT_USAGE;
+        }
+        cg_out f;
+        cli_out_open(&c, out, &f);
+        r = kind == 'b' ? cg_write_binvox(&v, f.f, &err) : cg_write_nrrd(&v, f.f, &err);
+        if (r) {
+            cli_out_abort(&f);
+            cli_error(&c, "%s", err.msg);
+            return CG_EXIT_OUTPUT;
+        }
+        if (cli_out_commit(&c, &f) != CG_EXIT_OK) return CG_EXIT_OUTPUT;
+    }
+    double secs = cli_now() - t0;
+    uint64_t dims[3];
+    for (int k = 0; k < 3; k++) dims[k] = occupied ? (uint64_t)((int64_t)hi[k] - lo[k] + 1) : 0;
+    cg_volume_stats st;
+    cg_volume_stats_compute(&v, &st);
+    if (c.json) {
+        FILE *f = strcmp(out, "-") ? stdout : stderr;
+        fprintf(f,
+                "{\"mode\": \"%s\", \"voxel_size\": %.9g, \"resolution\": %lu, \"occupied_voxels\": %llu, "
+                "\"dims\": [%llu, %llu, %llu], \"index_min\": [%d, %d, %d], \"active_voxels\": %llu, "
+                "\"seconds\": %.3f}\n",
+                a.mode == 's' ? "solid" : "surface", o.voxel, a.resolution, (unsigned long long)occupied,
+                (unsigned long long)dims[0], (unsigned long long)dims[1], (unsigned long long)dims[2], lo[0], lo[1],
+                lo[2], (unsigned long long)st.active_voxels, secs);
+    } else if (!c.quiet) {
+        fprintf(stderr, "%s: %s, voxel %.6g, %llu voxels occupied in a %llu x %llu x %llu box, %.3f s\n", c.prog,
+                a.mode == 's' ? "solid" : "surface", o.voxel, (unsigned long long)occupied, (unsigned long long)dims[0],
+                (unsigned long long)dims[1], (unsigned long long)dims[2], secs);
+    }
+    cg_volume_free(&v);
+    if (!occupied) {
+        cli_error(&c, "%s: no voxel occupied", in);
+        return CG_EXIT_DEFECTS;
+    }
+    return CG_EXIT_OK;
+}
