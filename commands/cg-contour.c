@@ -11,7 +11,7 @@
 
 static const char usage[] =
     "Usage: cg-contour [options] VOLUME\n"
-    "The iso-surface of a volume (.cgv, .vdb) as a closed, oriented triangle mesh.\n"
+    "The iso-surface of a volume (.cgv, .vdb, NRRD, MetaImage) as a closed, oriented triangle mesh.\n"
     "  --iso V           the iso value (default 0: a level set's surface)\n"
     "  --method mc|dc    marching cubes (default) or manifold dual contouring\n"
     "                    (sharp edges and corners, one vertex per cell sheet)\n"
@@ -89,6 +89,18 @@ int main(int argc, char **argv) {
         cli_error(&c, "%s: %s", name, err.msg);
         cg_volume_free(&v);
         return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
+    }
+    /* a fog volume (density, CT / MRI intensities) is dense inside: its
+     * surface faces towards decreasing values, so the mesh is turned
+     * outward (the contour faces towards increasing values) */
+    if (v.grid_class == CG_VOL_FOG && !out.offsets) {
+        for (uint32_t f = 0; f < out.nf; f++) {
+            uint32_t t = out.corners[3 * f + 1];
+            out.corners[3 * f + 1] = out.corners[3 * f + 2];
+            out.corners[3 * f + 2] = t;
+        }
+        if (out.nrm)
+            for (size_t q = 0; q < 3 * (size_t)out.nv; q++) out.nrm[q] = -out.nrm[q];
     }
     double t2 = cli_now();
     /* the verdict is measured, not assumed: closed, manifold, oriented */

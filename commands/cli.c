@@ -257,7 +257,7 @@ cg_volume_write_options cli_volume_write_options(const cli *c) {
 }
 
 int cli_is_volume(const cli *c, const char *path) {
-    uint8_t head[CG_VOLUME_MAGIC_LEN];
+    uint8_t head[CG_VOLUME_SNIFF_LEN];
     if (is_stdin(path)) {
         uint8_t *data;
         size_t size;
@@ -281,6 +281,7 @@ cg_result cli_load_volume(const cli *c, const char *path, cg_volume *v, cg_error
     cg_result r = load_bytes(c, path, &data, &size, &mapped, &owned, err);
     if (r != CG_OK) return r;
     cg_volume_read_options o = cli_volume_read_options(c);
+    if (!is_stdin(path)) o.path = path; /* a header's data file lies beside it */
     r = cg_volume_read_any(data, size, source_name(path), &o, v, err);
     release_bytes(data, size, mapped, owned);
     return r;
@@ -307,6 +308,7 @@ cg_result cli_load_any(const cli *c, const char *path, const cg_read_options *ro
     const char *name = source_name(path);
     if (!c->in_format && cg_volume_sniff(data, size)) {
         cg_volume_read_options o = cli_volume_read_options(c);
+        if (!is_stdin(path)) o.path = path;
         in->is_volume = 1;
         r = cg_volume_read_any(data, size, name, &o, &in->vol, err);
     } else {

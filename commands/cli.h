@@ -69,7 +69,7 @@ int cli_read(const cli *c, const char *path, cg_mesh *m);
 cg_volume_read_options cli_volume_read_options(const cli *c);
 cg_volume_write_options cli_volume_write_options(const cli *c);
 /* What path ("-"/NULL: stdin, refused with usage when a terminal) holds:
- * CG_VOLFMT_NATIVE / CG_VOLFMT_VDB for a volume, 0 for anything else (a
+ * CG_VOLFMT_NATIVE / VDB / NRRD / META for a volume, 0 for anything else (a
  * mesh, or a file that cannot be opened: the reader says why). */
 int cli_is_volume(const cli *c, const char *path);
 /* Read a volume from path ("-"/NULL: stdin); "x.vdb: OpenVDB support not

@@ -27,14 +27,22 @@ extern "C" {
 #endif
 
 /* What cg_volume_sniff and the format look-ups return. */
-enum { CG_VOLFMT_NONE = 0, CG_VOLFMT_NATIVE = 1, CG_VOLFMT_VDB = 2 };
+enum {
+    CG_VOLFMT_NONE = 0,
+    CG_VOLFMT_NATIVE = 1,
+    CG_VOLFMT_VDB = 2,
+    CG_VOLFMT_NRRD = 3, /* NRRD .nrrd / .nhdr (cg_scalar_io.h), read only */
+    CG_VOLFMT_META = 4  /* MetaImage .mha / .mhd (cg_scalar_io.h), read only */
+};
 
 #define CG_VOLUME_MAGIC "CGVOL1\n" /* 8 bytes with its NUL */
 #define CG_VOLUME_MAGIC_LEN 8
 
 /* 0 when buf (the first n bytes of an input) is not a volume, CG_VOLFMT_NATIVE
  * for the native format, CG_VOLFMT_VDB for OpenVDB (magic 0x56444220, " BDV"
- * little-endian).  8 bytes are enough. */
+ * little-endian), CG_VOLFMT_NRRD / CG_VOLFMT_META for the scalar volumes of
+ * cg_scalar_io.h.  CG_VOLUME_SNIFF_LEN bytes are enough. */
+#define CG_VOLUME_SNIFF_LEN 64
 int cg_volume_sniff(const uint8_t *buf, size_t n);
 /* "cgv" -> CG_VOLFMT_NATIVE, "vdb" -> CG_VOLFMT_VDB (case-insensitive), else 0. */
 int cg_volume_format_by_name(const char *name);
@@ -47,7 +55,7 @@ cg_result cg_volume_write(FILE *f, const cg_volume *v, cg_error *err);
 /* Read the native format from buf[0..n); src names the input in messages. */
 cg_result cg_volume_read_mem(const uint8_t *buf, size_t n, const char *src, cg_volume *v, cg_error *err);
 
-/* Zeroed options mean defaults (native format only; .vdb refused). */
+/* Zeroed options mean defaults (.vdb refused, detached NRRD/MetaImage data refused). */
 typedef struct cg_volume_read_options {
     /* OpenVDB reader for .vdb input (cg_openvdb_read from the bridge):
      * reads the grid named grid (NULL = the first float grid) of the .vdb
@@ -55,6 +63,9 @@ typedef struct cg_volume_read_options {
     cg_result (*vdb_read)(const uint8_t *buf, size_t n, const char *src, const char *grid, cg_volume *v,
                           cg_error *err);
     const char *grid; /* name of the grid to read, NULL = the first float grid */
+    /* The input's file path, for headers that name a data file beside them
+     * (NRRD .nhdr, MetaImage .mhd); NULL: such input is refused. */
+    const char *path;
 } cg_volume_read_options;
 
 typedef struct cg_volume_write_options {

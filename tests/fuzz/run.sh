@@ -5,7 +5,8 @@
 #   CG_FUZZ_TARGETS="gltf pipeline" bash tests/fuzz/run.sh 600
 #
 # Harnesses: one per reader (ply obj stl off glb), gltf (JSON text), cgv
-# (the volume stream; seeds from tests/fuzz/cgv_seeds.py), drc
+# (the volume stream; seeds from tests/fuzz/cgv_seeds.py), scalar (NRRD and
+# MetaImage; seeds from tests/fuzz/scalar_seeds.py), drc
 # (Draco, through the bridge's decoder compiled into the harness), probe (no
 # format forced) and pipeline (any format, then report, repair, simplify).
 # Seeds: small files (<= 64 KiB) of the matching format from the shared
@@ -18,7 +19,7 @@
 # Environment: CG_FUZZ_RUNS (N runs from CG_FUZZ_SEED, default 1, instead of
 # SECONDS: repeatable; scripts/test.sh sets 40000), CG_FUZZ_BUILD (build dir, default <repo>/build-fuzz),
 # CG_FUZZ_CC (default clang-14, else clang), CG_FUZZ_TARGETS (default
-# "ply obj stl off glb gltf cgv drc probe pipeline"), CG_DATA (corpus root).
+# "ply obj stl off glb gltf cgv scalar drc probe pipeline"), CG_DATA (corpus root).
 # A harness this configuration cannot build (drc without libdraco-dev or
 # clang++) is skipped with a note, or fails under CG_REQUIRE_BRIDGES=1.
 set -u
@@ -26,7 +27,7 @@ secs=${1:-20}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${CG_FUZZ_BUILD:-$root/build-fuzz}
 data=${CG_DATA:-$root/../shared/data}
-targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb gltf cgv drc probe pipeline"}
+targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb gltf cgv scalar drc probe pipeline"}
 cc=${CG_FUZZ_CC:-}
 if [ -z "$cc" ]; then
   if command -v clang-14 >/dev/null 2>&1; then cc=clang-14
@@ -102,6 +103,7 @@ for t in $run_targets; do
   case $t in gltf|probe|pipeline) gltf_seeds "$seeds" "$data" "$root/data";; esac
   # the corpus has no .cgv: small valid streams made from the format's description
   case $t in cgv) python3 "$root/tests/fuzz/cgv_seeds.py" "$seeds";; esac
+  case $t in scalar) python3 "$root/tests/fuzz/scalar_seeds.py" "$seeds";; esac
   nseeds=$(find "$seeds" -type f | wc -l)
   dict=""
   [ -f "$root/tests/fuzz/$t.dict" ] && dict="-dict=$root/tests/fuzz/$t.dict"
