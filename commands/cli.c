@@ -112,7 +112,7 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
                   "  --json         machine-readable output on stdout\n"
                   "  -q, --quiet    no progress or notes on stderr\n"
                   "  --force        allow -o to replace one of the input files\n"
-                  "  --grid NAME    the grid of a volume file to read (default: the first float grid)\n"
+                  "  --grid-name NAME  the grid of a .vdb file to read (default: the first float grid)\n"
                   "  -h, --help     this help\n"
                   "  --version      print the version\n"
                   "Exit codes: 0 ok, 1 defects found / target not met, 2 usage, 3 bad input, 4 output error\n"
@@ -136,12 +136,12 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
             else c->in_format = v;
             continue;
         }
-        if (!strcmp(a, "--grid")) {
-            if (i + 1 >= argc) cli_usage_error(c, "option --grid needs a value");
+        if (!strcmp(a, "--grid-name")) {
+            if (i + 1 >= argc) cli_usage_error(c, "option --grid-name needs a value");
             c->grid = argv[++i];
             continue;
         }
-        if (!strncmp(a, "--grid=", 7)) { c->grid = a + 7; continue; }
+        if (!strncmp(a, "--grid-name=", 12)) { c->grid = a + 12; continue; }
         if (!strncmp(a, "--output=", 9)) { c->output = a + 9; continue; }
         if (a[1] != '-' && a[2] && strchr("ofi", a[1])) { /* -oFILE, -fply */
             if (a[1] == 'o') c->output = a + 2;

@@ -29,7 +29,7 @@ typedef struct cli {
     const char *in_format;
     int json, quiet, verbose;
     int force;                /* --force: allow -o to replace an input file */
-    const char *grid;         /* --grid NAME: the grid of a .vdb to read (default: the first float grid) */
+    const char *grid;         /* --grid-name NAME: the grid of a .vdb to read (default: the first float grid) */
     int progress;             /* stderr is a terminal and not --quiet */
 } cli;
 

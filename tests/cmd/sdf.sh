@@ -98,8 +98,8 @@ check "empty volume said" grep -q "empty" "$T/err"
 if "$BIN/cg-sdf" "$DATA/scans/cgal_bunny00_closed.off" --resolution 64 -o "$T/b.vdb" 2>"$T/err"; then
   "$BIN/cg-info" "$T/b.vdb" --json > "$T/vi.json"
   check "vdb read back" test "$(json "$T/vi.json" "j['active_voxels'] > 50000")" = True
-  expect_exit 0 "$BIN/cg-info" --grid surface "$T/b.vdb"
-  expect_exit 3 "$BIN/cg-info" --grid nope "$T/b.vdb"
+  expect_exit 0 "$BIN/cg-info" --grid-name surface "$T/b.vdb"
+  expect_exit 3 "$BIN/cg-info" --grid-name nope "$T/b.vdb"
   check "a missing grid named, with the grids there are" grep -q "no grid 'nope' (grids: 'surface' float)" "$T/err"
   if python3 -c "import pyopenvdb" 2>/dev/null; then
     check "pyopenvdb reads the level set" python3 -c "import pyopenvdb as v,sys; g=v.read(sys.argv[1],'surface'); sys.exit(0 if g.gridClass==v.GridClass.LEVEL_SET and g.activeVoxelCount()>50000 else 1)" "$T/b.vdb"
