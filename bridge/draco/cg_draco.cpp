@@ -4,9 +4,37 @@
 #include <draco/compression/decode.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <new>
+
+/* Draco trusts the counts in a file's header: 423 crafted bytes make it
+ * ask for 5 GiB (found by tests/fuzz/fuzz_drc).  While a buffer decodes,
+ * a single allocation larger than the most such a buffer can describe
+ * (64 MiB + 4 KiB per input byte) throws bad_alloc, which cg_draco_decode
+ * reports as an error instead of the process being killed.  The global
+ * operator new of a cg command is this one; outside a decode the cap is 0
+ * (none) and it is plain malloc. */
+namespace {
+thread_local size_t g_alloc_cap = 0;
+struct alloc_cap {
+    explicit alloc_cap(size_t n) { g_alloc_cap = ((size_t)64 << 20) + (n > ((size_t)1 << 40) ? (size_t)1 << 52 : n << 12); }
+    ~alloc_cap() { g_alloc_cap = 0; }
+};
+} // namespace
+
+void *operator new(size_t n) {
+    if (g_alloc_cap && n > g_alloc_cap) throw std::bad_alloc();
+    void *p = std::malloc(n ? n : 1);
+    if (!p) throw std::bad_alloc();
+    return p;
+}
+void *operator new[](size_t n) { return operator new(n); }
+void operator delete(void *p) noexcept { std::free(p); }
+void operator delete[](void *p) noexcept { std::free(p); }
+void operator delete(void *p, size_t) noexcept { std::free(p); }
+void operator delete[](void *p, size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -124,6 +152,7 @@ extern "C" cg_result cg_draco_decode(const uint8_t *buf, size_t n, const char *s
                                      cg_error *err) {
     cg_mesh_init(out);
     try {
+        alloc_cap cap(n);
         return decode(buf, n, src, ids, out, err);
     } catch (const std::bad_alloc &) {
         cg_mesh_free(out);
