@@ -31,6 +31,15 @@ void *operator new(size_t n) {
     return p;
 }
 void *operator new[](size_t n) { return operator new(n); }
+/* the nothrow forms too, so that every new of the program pairs with the
+ * deletes below (malloc and free underneath) */
+void *operator new(size_t n, const std::nothrow_t &) noexcept {
+    if (g_alloc_cap && n > g_alloc_cap) return nullptr;
+    return std::malloc(n ? n : 1);
+}
+void *operator new[](size_t n, const std::nothrow_t &t) noexcept { return operator new(n, t); }
+void operator delete(void *p, const std::nothrow_t &) noexcept { std::free(p); }
+void operator delete[](void *p, const std::nothrow_t &) noexcept { std::free(p); }
 void operator delete(void *p) noexcept { std::free(p); }
 void operator delete[](void *p) noexcept { std::free(p); }
 void operator delete(void *p, size_t) noexcept { std::free(p); }
