@@ -50,21 +50,6 @@ typedef struct args {
     double op_r[8];
 } args;
 
-static int parse_size(const char *s, uint64_t *out) {
-    char *end;
-    double d = strtod(s, &end);
-    if (end == s || !(d > 0)) return -1;
-    double mul = 1;
-    if (*end == 'K' || *end == 'k') mul = 1024.0, end++;
-    else if (*end == 'M' || *end == 'm') mul = 1048576.0, end++;
-    else if (*end == 'G' || *end == 'g') mul = 1073741824.0, end++;
-    else if (*end == 'T' || *end == 't') mul = 1099511627776.0, end++;
-    if (*end == 'B' || *end == 'b') end++;
-    if (*end || d * mul > 1.8e19) return -1;
-    *out = (uint64_t)(d * mul);
-    return 0;
-}
-
 static int options(cli *c, int argc, char **argv, int i, void *user) {
     args *a = user;
     const char *s = argv[i];
@@ -96,7 +81,7 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
         return 2;
     }
     if (!strcmp(s, "--max-memory")) {
-        if (parse_size(v, &a->max_memory)) return cli_error(c, "--max-memory: expected a size like 8G, got '%s'", v), -1;
+        if (cli_parse_size(v, &a->max_memory)) return cli_error(c, "--max-memory: expected a size like 8G, got '%s'", v), -1;
         return 2;
     }
     if (!strcmp(s, "--bounds")) {

@@ -526,3 +526,20 @@ int cli_write_volume(const cli *c, const cg_volume *v) {
     if (cli_out_commit(c, &o) != CG_EXIT_OK) exit(CG_EXIT_OUTPUT);
     return 0;
 }
+
+/* A byte count: a positive number with an optional K, M, G or T (powers
+ * of 1024) and an optional B, as --max-memory takes it. */
+int cli_parse_size(const char *s, uint64_t *out) {
+    char *end;
+    double d = strtod(s, &end);
+    if (end == s || !(d > 0)) return -1;
+    double mul = 1;
+    if (*end == 'K' || *end == 'k') mul = 1024.0, end++;
+    else if (*end == 'M' || *end == 'm') mul = 1048576.0, end++;
+    else if (*end == 'G' || *end == 'g') mul = 1073741824.0, end++;
+    else if (*end == 'T' || *end == 't') mul = 1099511627776.0, end++;
+    if (*end == 'B' || *end == 'b') end++;
+    if (*end || d * mul > 1.8e19) return -1;
+    *out = (uint64_t)(d * mul);
+    return 0;
+}

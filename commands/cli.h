@@ -126,4 +126,6 @@ double cli_now(void);
 /* Parse numbers strictly; return 0 on success. */
 int cli_parse_double(const char *s, double *out);
 int cli_parse_uint(const char *s, unsigned long *out);
+/* A size such as 8G or 512M (powers of 1024); 0 when it parses. */
+int cli_parse_size(const char *s, uint64_t *out);
 #endif
