@@ -14,11 +14,13 @@
 static const char usage[] =
     "Usage: cg-voxelize MESH (--resolution N | --voxel S) (--solid | --surface) [options] -o OUT\n"
     "The voxels of a mesh: --solid marks the voxels whose centre is inside (by\n"
-    "generalized winding numbers, so open and broken meshes fill), --surface\n"
-    "every voxel whose cube the surface touches (exact triangle-box overlap).\n"
+    "winding numbers, so open and broken meshes fill), --surface every voxel\n"
+    "whose cube the surface touches (exact triangle-box overlap).\n"
     "  --resolution N     voxel = the longest side of the bounding box / N\n"
     "  --voxel S          the voxel size in world units\n"
     "  --solid | --surface  what to mark (one is required)\n"
+    "  --method auto|scanline|winding  --solid's route (default auto: exact z-rays\n"
+    "                     for a closed mesh, generalized winding numbers otherwise)\n"
     "  --max-memory SIZE  refuse work above SIZE bytes (K, M, G suffixes; default 4G)\n"
     "  --threads N        worker threads (default 2)\n"
     "OUT: .vdb (OpenVDB fog volume: 1 occupied, tiles of 1 for uniform\n"
@@ -31,6 +33,7 @@ typedef struct args {
     int mode; /* 's' solid, 'f' surface */
     uint64_t max_memory;
     unsigned threads;
+    cg_voxelize_method method;
 } args;
 
 static int options(cli *c, int argc, char **argv, int i, void *user) {
@@ -41,10 +44,18 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
         if (a->mode && a->mode != m) return cli_error(c, "give one of --solid or --surface"), -1;
         return a->mode = m, 1;
     }
-    if (strcmp(s, "--resolution") && strcmp(s, "--voxel") && strcmp(s, "--max-memory") && strcmp(s, "--threads"))
+    if (strcmp(s, "--resolution") && strcmp(s, "--voxel") && strcmp(s, "--max-memory") && strcmp(s, "--threads") &&
+        strcmp(s, "--method"))
         return 0;
     if (i + 1 >= argc) return cli_error(c, "option %s needs a value", s), -1;
     const char *v = argv[i + 1];
+    if (!strcmp(s, "--method")) {
+        if (!strcmp(v, "auto")) a->method = CG_VOXELIZE_AUTO;
+        else if (!strcmp(v, "scanline")) a->method = CG_VOXELIZE_SCANLINE;
+        else if (!strcmp(v, "winding")) a->method = CG_VOXELIZE_WINDING;
+        else return cli_error(c, "--method: expected auto, scanline or winding, got '%s'", v), -1;
+        return 2;
+    }
     unsigned long u;
     if (!strcmp(s, "--resolution") || !strcmp(s, "--threads")) {
         if (cli_parse_uint(v, &u) || u == 0 || u > 1000000)
@@ -95,6 +106,11 @@ static int out_kind(const cli *c) {
     return ends_with(o, ".binvox") ? 'b' : ends_with(o, ".nrrd") ? 'n' : 'v';
 }
 
+static const char *method_name(int mode, cg_voxelize_method used) {
+    if (mode != 's') return "overlap";
+    return used == CG_VOXELIZE_SCANLINE ? "scanline" : "winding";
+}
+
 int main(int argc, char **argv) {
     cli c = {.usage = usage};
     args a;
@@ -116,7 +132,9 @@ int main(int argc, char **argv) {
     double ext[3];
     double L = longest_side(&m, ext);
     o.voxel = a.voxel > 0 ? a.voxel : L / (double)a.resolution;
-    o.threads = a.threads, o.max_memory = a.max_memory;
+    o.threads = a.threads, o.max_memory = a.max_memory, o.method = a.method;
+    cg_voxelize_method used = CG_VOXELIZE_AUTO;
+    o.used = &used;
     if (!(o.voxel > 0)) {
         cli_error(&c, "%s: the mesh has no extent: give --voxel", in);
         return CG_EXIT_INPUT;
@@ -181,15 +199,16 @@ int main(int argc, char **argv) {
     if (c.json) {
         FILE *f = strcmp(out, "-") ? stdout : stderr;
         fprintf(f,
-                "{\"mode\": \"%s\", \"voxel_size\": %.9g, \"resolution\": %lu, \"occupied_voxels\": %llu, "
+                "{\"mode\": \"%s\", \"method\": \"%s\", \"voxel_size\": %.9g, \"resolution\": %lu, \"occupied_voxels\": %llu, "
                 "\"dims\": [%llu, %llu, %llu], \"index_min\": [%d, %d, %d], \"active_voxels\": %llu, "
                 "\"seconds\": %.3f}\n",
-                a.mode == 's' ? "solid" : "surface", o.voxel, a.resolution, (unsigned long long)occupied,
+                a.mode == 's' ? "solid" : "surface", method_name(a.mode, used), o.voxel, a.resolution,
+                (unsigned long long)occupied,
                 (unsigned long long)dims[0], (unsigned long long)dims[1], (unsigned long long)dims[2], lo[0], lo[1],
                 lo[2], (unsigned long long)st.active_voxels, secs);
     } else if (!c.quiet) {
-        fprintf(stderr, "%s: %s, voxel %.6g, %llu voxels occupied in a %llu x %llu x %llu box, %.3f s\n", c.prog,
-                a.mode == 's' ? "solid" : "surface", o.voxel, (unsigned long long)occupied, (unsigned long long)dims[0],
+        fprintf(stderr, "%s: %s (%s), voxel %.6g, %llu voxels occupied in a %llu x %llu x %llu box, %.3f s\n",
+                c.prog, a.mode == 's' ? "solid" : "surface", method_name(a.mode, used), o.voxel, (unsigned long long)occupied, (unsigned long long)dims[0],
                 (unsigned long long)dims[1], (unsigned long long)dims[2], secs);
     }
     cg_volume_free(&v);

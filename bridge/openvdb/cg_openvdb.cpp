@@ -143,7 +143,9 @@ cg_result convert(const openvdb::FloatGrid &g, const char *src, cg_volume *v, cg
             for (int32_t j = 0; j < dim[1]; j += 8)
                 for (int32_t k = 0; k < dim[2]; k += 8) {
                     int32_t p[3] = {lo[0] + i, lo[1] + j, lo[2] + k};
-                    if (!on) {
+                    /* a fog volume's active tiles are its uniform interiors
+                     * (what cg writes, see cg_openvdb_write): tiles here too */
+                    if (!on || cls == CG_VOL_FOG) {
                         if (cg_volume_set_tile(v, p[0], p[1], p[2], x) != CG_OK)
                             return cg_error_set(err, CG_ERR_NOMEM, "%.200s: out of memory", src);
                         continue;
@@ -336,7 +338,10 @@ extern "C" cg_result cg_openvdb_write(FILE *f, const cg_volume *v, cg_error *err
                 if (bits(nd->tile[s]) == bgb) continue;
                 openvdb::Coord c(nd->origin[0] + int32_t(s >> 6) * 8, nd->origin[1] + int32_t((s >> 3) & 7) * 8,
                                  nd->origin[2] + int32_t(s & 7) * 8);
-                tree.addTile(1, c, nd->tile[s], false);
+                /* a fog volume's tiles are occupied space (a solid's
+                 * interior): active, as OpenVDB's fog convention has it,
+                 * so activeVoxelCount and interior masks see the solid */
+                tree.addTile(1, c, nd->tile[s], v->grid_class == CG_VOL_FOG);
             }
         }
         std::ostringstream os(std::ios::binary);

@@ -6,6 +6,10 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+
+#ifdef CG_HAVE_ZLIB
+#include <zlib.h>
+#endif
 #include <strings.h>
 
 #include "cg_io.h"
@@ -34,10 +38,21 @@ static void crc_table(uint32_t t[256]) {
     }
 }
 
+/* CRC-32 (IEEE, zlib's): zlib's own when linked, several bytes a step */
 static uint32_t crc_update(const uint32_t t[256], uint32_t crc, const uint8_t *p, size_t n) {
+#ifdef CG_HAVE_ZLIB
+    (void)t;
+    while (n) {
+        uInt k = n > (1u << 30) ? (1u << 30) : (uInt)n;
+        crc = (uint32_t)crc32(crc, p, k);
+        p += k, n -= k;
+    }
+    return crc;
+#else
     crc = ~crc;
     for (size_t i = 0; i < n; i++) crc = t[(crc ^ p[i]) & 0xff] ^ (crc >> 8);
     return ~crc;
+#endif
 }
 
 static uint32_t fbits(float x) {
@@ -75,16 +90,30 @@ static void node_tile_mask(const cg_vol_node *n, float bg, uint64_t m[8]) {
 
 /* ---- writer --------------------------------------------------------------- */
 
+/* Values go out a few bytes at a time: they gather in a buffer, which the
+ * checksum and fwrite see in one piece. */
 typedef struct wr {
     FILE *f;
     uint32_t crc, t[256];
     uint64_t written;
+    size_t len;
+    uint8_t buf[1 << 16];
 } wr;
 
+static void flush_wr(wr *w) {
+    w->crc = crc_update(w->t, w->crc, w->buf, w->len);
+    fwrite(w->buf, 1, w->len, w->f);
+    w->len = 0;
+}
 static void put(wr *w, const void *p, size_t n) {
-    w->crc = crc_update(w->t, w->crc, p, n);
     w->written += n;
-    fwrite(p, 1, n, w->f);
+    const uint8_t *q = p;
+    while (n) {
+        if (w->len == sizeof w->buf) flush_wr(w);
+        size_t k = sizeof w->buf - w->len < n ? sizeof w->buf - w->len : n;
+        memcpy(w->buf + w->len, q, k);
+        w->len += k, q += k, n -= k;
+    }
 }
 static void put_u8(wr *w, uint8_t x) { put(w, &x, 1); }
 static void put_u32(wr *w, uint32_t x) {
@@ -122,37 +151,39 @@ cg_result cg_volume_write(FILE *f, const cg_volume *v, cg_error *err) {
         const cg_vol_leaf *l = v->leaves[i];
         total += leaf_sparse(l, v->background) ? LEAF_MIN + 4u * cg_vol_leaf_count_active(l) : LEAF_FULL;
     }
-    wr w = {.f = f};
-    crc_table(w.t);
-    put(&w, CG_VOLUME_MAGIC, CG_VOLUME_MAGIC_LEN);
-    put_u64(&w, total);
-    put_f64(&w, v->voxel);
-    for (int c = 0; c < 3; c++) put_f64(&w, v->origin[c]);
-    put_f32(&w, v->background);
-    put_u32(&w, (uint32_t)v->grid_class);
-    put_u32(&w, v->nnodes);
-    put_u32(&w, v->nleaves);
-    put_u32(&w, (uint32_t)namelen);
-    put_u32(&w, 0); /* flags */
-    put(&w, v->name, namelen);
+    wr *wp = malloc(sizeof *wp);
+    if (!wp) return cg_error_set(err, CG_ERR_NOMEM, "volume writer: out of memory");
+    wp->f = f, wp->crc = 0, wp->written = 0, wp->len = 0;
+    crc_table(wp->t);
+    put(wp, CG_VOLUME_MAGIC, CG_VOLUME_MAGIC_LEN);
+    put_u64(wp, total);
+    put_f64(wp, v->voxel);
+    for (int c = 0; c < 3; c++) put_f64(wp, v->origin[c]);
+    put_f32(wp, v->background);
+    put_u32(wp, (uint32_t)v->grid_class);
+    put_u32(wp, v->nnodes);
+    put_u32(wp, v->nleaves);
+    put_u32(wp, (uint32_t)namelen);
+    put_u32(wp, 0); /* flags */
+    put(wp, v->name, namelen);
     for (uint32_t n = 0; n < v->nnodes; n++) {
         const cg_vol_node *nd = v->nodes[n];
         uint64_t m[8];
         node_tile_mask(nd, v->background, m);
-        for (int c = 0; c < 3; c++) put_i32(&w, nd->origin[c]);
-        put_mask(&w, m);
+        for (int c = 0; c < 3; c++) put_i32(wp, nd->origin[c]);
+        put_mask(wp, m);
         for (unsigned s = 0; s < CG_VOL_NODE_SLOTS; s++)
-            if ((m[s >> 6] >> (s & 63)) & 1u) put_f32(&w, nd->tile[s]);
+            if ((m[s >> 6] >> (s & 63)) & 1u) put_f32(wp, nd->tile[s]);
     }
     uint32_t nb = fbits(-v->background);
     for (uint32_t i = 0; i < v->nleaves; i++) {
         const cg_vol_leaf *l = v->leaves[i];
         int sparse = leaf_sparse(l, v->background);
-        for (int c = 0; c < 3; c++) put_i32(&w, l->origin[c]);
-        put_u8(&w, sparse ? ENC_SPARSE : ENC_FULL);
-        put_mask(&w, l->active);
+        for (int c = 0; c < 3; c++) put_i32(wp, l->origin[c]);
+        put_u8(wp, sparse ? ENC_SPARSE : ENC_FULL);
+        put_mask(wp, l->active);
         if (!sparse) {
-            for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++) put_f32(&w, l->v[o]);
+            for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++) put_f32(wp, l->v[o]);
             continue;
         }
         uint64_t neg[8] = {0};
@@ -160,16 +191,20 @@ cg_result cg_volume_write(FILE *f, const cg_volume *v, cg_error *err) {
         for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++)
             if (!cg_vol_leaf_is_active(l, o) && fbits(l->v[o]) == nb && fbits(l->v[o]) != fbits(v->background))
                 neg[o >> 6] |= (uint64_t)1 << (o & 63);
-        put_mask(&w, neg);
+        put_mask(wp, neg);
         for (unsigned o = 0; o < CG_VOL_LEAF_VOXELS; o++)
-            if (cg_vol_leaf_is_active(l, o)) put_f32(&w, l->v[o]);
+            if (cg_vol_leaf_is_active(l, o)) put_f32(wp, l->v[o]);
     }
-    uint32_t crc = w.crc;
-    put_u32(&w, crc);
+    flush_wr(wp);
+    uint32_t crc = wp->crc;
+    put_u32(wp, crc);
+    flush_wr(wp);
+    uint64_t written = wp->written;
+    free(wp);
     if (fflush(f) != 0 || ferror(f)) return cg_error_set(err, CG_ERR_IO, "write error");
-    if (w.written != total)
+    if (written != total)
         return cg_error_set(err, CG_ERR_INVALID, "volume writer: %llu bytes written, %llu announced",
-                            (unsigned long long)w.written, (unsigned long long)total);
+                            (unsigned long long)written, (unsigned long long)total);
     return CG_OK;
 }
 

@@ -1,5 +1,6 @@
-/* cg_voxelize.c - solid voxels from the sign of cg_sdf_from_mesh, surface
- * voxels by triangle-box overlap (cg_voxelize.h). */
+/* cg_voxelize.c - solid voxels by z-rays (closed chains, voxelize_scan.c)
+ * or the sign of cg_sdf_from_mesh, surface voxels by triangle-box overlap
+ * (cg_voxelize.h). */
 #include "cg_voxelize.h"
 
 #include <math.h>
@@ -8,12 +9,44 @@
 
 #include "cg_parallel.h"
 #include "cg_sdf_mesh.h"
+#include "voxelize_internal.h"
 
 /* ---- solid --------------------------------------------------------------- */
+
+static cg_result solid_by_winding(const cg_mesh *m, const cg_voxelize_options *o, cg_volume *out, cg_error *err);
 
 cg_result cg_voxelize_solid(const cg_mesh *m, const cg_voxelize_options *o, cg_volume *out, cg_error *err) {
     if (!o || !(o->voxel > 0) || !isfinite(o->voxel))
         return cg_error_set(err, CG_ERR_INVALID, "voxelize: the voxel size must be positive");
+    if (o->method == CG_VOXELIZE_WINDING) {
+        if (o->used) *o->used = CG_VOXELIZE_WINDING;
+        return solid_by_winding(m, o, out, err);
+    }
+    uint32_t *tris = NULL, ntris = 0;
+    cg_result r = cg_mesh_triangle_list(m, &tris, NULL, &ntris, err);
+    if (r) return r;
+    int closed = cg_voxelize_closed_chain(m, tris, ntris);
+    if (closed < 0) {
+        free(tris);
+        return cg_error_set(err, CG_ERR_NOMEM, "voxelize: out of memory");
+    }
+    if (closed) {
+        if (o->used) *o->used = CG_VOXELIZE_SCANLINE;
+        r = cg_voxelize_scanline(m, tris, ntris, o, out, err);
+        free(tris);
+        return r;
+    }
+    free(tris);
+    if (o->method == CG_VOXELIZE_SCANLINE)
+        return cg_error_set(err, CG_ERR_INVALID,
+                            "voxelize: the scanline route needs a closed mesh (an edge is used more often one way "
+                            "than the other); the winding-number route takes any mesh");
+    if (o->used) *o->used = CG_VOXELIZE_WINDING;
+    return solid_by_winding(m, o, out, err);
+}
+
+/* The sign of the winding-number distance field, as occupancy. */
+static cg_result solid_by_winding(const cg_mesh *m, const cg_voxelize_options *o, cg_volume *out, cg_error *err) {
     cg_sdf_mesh_options so = {0};
     so.voxel = o->voxel;
     memcpy(so.origin, o->origin, sizeof so.origin);
@@ -245,12 +278,21 @@ uint64_t cg_voxel_count(const cg_volume *v, int32_t lo[3], int32_t hi[3]) {
     int32_t a[3] = {INT32_MAX, INT32_MAX, INT32_MAX}, b[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
     for (uint32_t li = 0; li < v->nleaves; li++) {
         const cg_vol_leaf *l = v->leaves[li];
-        for (unsigned q = 0; q < CG_VOL_LEAF_VOXELS; q++) {
-            if (!(l->v[q] > 0.5f)) continue;
-            int32_t x[3] = {l->origin[0] + (int32_t)(q >> 6), l->origin[1] + (int32_t)((q >> 3) & 7),
-                            l->origin[2] + (int32_t)(q & 7)};
-            for (int k = 0; k < 3; k++) a[k] = x[k] < a[k] ? x[k] : a[k], b[k] = x[k] > b[k] ? x[k] : b[k];
-            n++;
+        /* which local x, y and z hold an occupied voxel: 8 bits each */
+        unsigned mx = 0, my = 0, mz = 0, c = 0;
+        for (unsigned q = 0; q < CG_VOL_LEAF_VOXELS; q += 8) {
+            unsigned row = 0;
+            for (unsigned z = 0; z < 8; z++) row |= (unsigned)(l->v[q + z] > 0.5f) << z;
+            if (!row) continue;
+            c += (unsigned)__builtin_popcount(row);
+            mx |= 1u << (q >> 6), my |= 1u << ((q >> 3) & 7), mz |= row;
+        }
+        if (!c) continue;
+        n += c;
+        const unsigned m3[3] = {mx, my, mz};
+        for (int k = 0; k < 3; k++) {
+            int32_t x0 = l->origin[k] + __builtin_ctz(m3[k]), x1 = l->origin[k] + 31 - __builtin_clz(m3[k]);
+            a[k] = x0 < a[k] ? x0 : a[k], b[k] = x1 > b[k] ? x1 : b[k];
         }
     }
     for (uint32_t ni = 0; ni < v->nnodes; ni++) {

@@ -11,11 +11,21 @@
  * 512 per tile of 1 (cg_voxel_count).  Tiles are what makes a solid at
  * resolution 1024 cost its surface, not its volume.
  *
- * SOLID.  A voxel is inside when its centre is: the sign of
- * cg_sdf_from_mesh (the generalized winding number's, w > 1/2), so open
- * scans, soups and broken meshes fill as their winding numbers say, where
- * a flood fill from outside leaks through the first hole.  A centre on the
- * surface (distance 0) counts as outside.
+ * SOLID.  A voxel is inside when its centre's winding number is > 1/2;
+ * a centre on the surface counts as outside.  Two routes, one answer:
+ *   SCANLINE  for a closed chain (positions welded exactly, every edge
+ *             used as often a->b as b->a: closed meshes, also with
+ *             overlapping shells, self-intersections and non-manifold
+ *             edges), where the winding number is an integer: z-rays
+ *             through the voxel centres, exact crossing tests with
+ *             symbolic perturbation (voxelize_scan.c).  Costs the rays
+ *             and crossings, not the volume.
+ *   WINDING   for anything else: the sign of cg_sdf_from_mesh (the
+ *             generalized winding number, Barill et al. 2018), so open
+ *             scans, soups and broken meshes fill as their winding numbers
+ *             say, where a flood fill or a ray parity leaks through the
+ *             first hole.
+ * CG_VOXELIZE_AUTO takes the scanline when the mesh is a closed chain.
  *
  * SURFACE.  Conservative: every voxel whose closed cube meets a triangle,
  * by the separating axis test of Akenine-Moller ("Fast 3D triangle-box
@@ -32,11 +42,19 @@
 extern "C" {
 #endif
 
+typedef enum cg_voxelize_method {
+    CG_VOXELIZE_AUTO = 0,
+    CG_VOXELIZE_SCANLINE, /* CG_ERR_INVALID when the mesh is not a closed chain */
+    CG_VOXELIZE_WINDING
+} cg_voxelize_method;
+
 typedef struct cg_voxelize_options {
     double voxel;        /* world voxel size, > 0 (required) */
     double origin[3];    /* world centre of voxel (0,0,0); zero = the world origin */
     unsigned threads;    /* 0 = 2 */
-    uint64_t max_memory; /* bytes; 0 = 4 GiB (solid: checked by cg_sdf_from_mesh) */
+    uint64_t max_memory; /* bytes; 0 = 4 GiB, checked before the big allocations */
+    cg_voxelize_method method;  /* solid only */
+    cg_voxelize_method *used;   /* optional out (solid): the route taken */
 } cg_voxelize_options;
 
 /* out is initialised here (pass a zeroed or initialised volume). */

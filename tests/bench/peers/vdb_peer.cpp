@@ -3,6 +3,7 @@
 // small mesh reader, nothing from lib/.
 //
 //   vdb_peer tolevelset MESH N [--band W] [--threads T] [-o OUT.vdb]
+//   vdb_peer solid MESH N [--band W] [--threads T] [--against OURS.vdb]
 //   vdb_peer tomesh IN.vdb [--iso V] [--adaptivity A] [--threads T] [-o OUT.ply]
 //   vdb_peer sample IN.vdb POINTS.bin          (float32 values to stdout)
 //   vdb_peer compare A.vdb B.vdb [--threads T]
@@ -15,6 +16,7 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
+#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
@@ -447,7 +449,7 @@ const char *class_name(openvdb::GridClass c) {
 // ---------------------------------------------------------------- options
 struct Args {
     std::vector<std::string> pos;
-    std::string out;
+    std::string out, against;
     double band = 3, iso = 0, adapt = 0;
     int threads = 2;
 };
@@ -468,6 +470,7 @@ Args parse(int argc, char **argv, int first) {
             return d;
         };
         if (s == "-o") a.out = val();
+        else if (s == "--against") a.against = val();
         else if (s == "--band") a.band = num();
         else if (s == "--iso") a.iso = num();
         else if (s == "--adaptivity") a.adapt = num();
@@ -521,6 +524,63 @@ int cmd_tolevelset(const Args &a) {
                 act ? (double)bytes / (double)act : 0.0);
     std::fflush(stdout);
     if (!a.out.empty()) write_grid(a.out, g);
+    return 0;
+}
+
+// Solid voxelization the OpenVDB way: meshToLevelSet, then sdfInteriorMask
+// (the voxels and tiles with a negative distance).  With --against, the
+// voxels of another occupancy grid (value > 1/2, voxels and tiles, active
+// or not) compared voxel by voxel in index space: only_ours, only_openvdb.
+int cmd_solid(const Args &a) {
+    if (a.pos.size() != 2) throw Usage("solid MESH N [--band W] [--threads T] [--against OURS.vdb]");
+    const long N = parse_n(a.pos[1]);
+    if (a.band < 1) throw Usage("--band must be >= 1");
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, (size_t)a.threads);
+    double tr0 = wall_now();
+    Mesh m = read_mesh(a.pos[0]);
+    double read_s = wall_now() - tr0;
+    Vec3s lo = m.v[0], hi = m.v[0];
+    for (const Vec3s &p : m.v) {
+        lo = openvdb::math::minComponent(lo, p);
+        hi = openvdb::math::maxComponent(hi, p);
+    }
+    const double side = std::max({(double)hi[0] - lo[0], (double)hi[1] - lo[1], (double)hi[2] - lo[2]});
+    if (!(side > 0)) throw BadInput(a.pos[0] + ": degenerate bounding box");
+    const double voxel = side / (double)N;
+    auto xform = openvdb::math::Transform::createLinearTransform(voxel);
+    double c0 = cpu_now(), w0 = wall_now();
+    openvdb::FloatGrid::Ptr g = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, m.v, m.t, (float)a.band);
+    double ls_s = wall_now() - w0;
+    openvdb::BoolGrid::Ptr mask = openvdb::tools::sdfInteriorMask(*g);
+    double secs = wall_now() - w0, cpus = cpu_now() - c0;
+    const auto inside = mask->activeVoxelCount();
+    long long only_ours = -1, only_vdb = -1, ours_n = -1;
+    if (!a.against.empty()) {
+        openvdb::FloatGrid::Ptr o = read_float_grid(a.against);
+        if (std::fabs(o->voxelSize()[0] - voxel) > 1e-6 * voxel)
+            throw BadInput(a.against + ": its voxel is not the voxel of N");
+        openvdb::BoolGrid::Ptr om = openvdb::BoolGrid::create(false);
+        for (auto it = o->tree().cbeginValueAll(); it; ++it) {
+            if (!(*it > 0.5f)) continue;
+            if (it.isVoxelValue()) om->tree().setValueOn(it.getCoord(), true);
+            else {
+                openvdb::CoordBBox b;
+                it.getBoundingBox(b);
+                om->tree().fill(b, true, true);
+            }
+        }
+        ours_n = (long long)om->activeVoxelCount();
+        openvdb::BoolGrid::Ptr d1 = om->deepCopy(), d2 = mask->deepCopy();
+        d1->tree().topologyDifference(mask->tree());
+        d2->tree().topologyDifference(om->tree());
+        only_ours = (long long)d1->activeVoxelCount(), only_vdb = (long long)d2->activeVoxelCount();
+    }
+    std::printf("{\"tool\":\"openvdb\",\"op\":\"solid\",\"mesh\":\"%s\",\"n\":%ld,\"band\":%g,\"threads\":%d,"
+                "\"voxel\":%.9g,\"triangles\":%zu,\"read_seconds\":%.6f,\"levelset_seconds\":%.6f,"
+                "\"seconds\":%.6f,\"cpu_seconds\":%.6f,\"inside_voxels\":%llu,\"ours_voxels\":%lld,"
+                "\"only_ours\":%lld,\"only_openvdb\":%lld}\n",
+                a.pos[0].c_str(), N, a.band, a.threads, voxel, m.t.size(), read_s, ls_s, secs, cpus,
+                (unsigned long long)inside, ours_n, only_ours, only_vdb);
     return 0;
 }
 
@@ -742,6 +802,7 @@ int cmd_raw(const Args &a) {
 
 const char *USAGE =
     "usage: vdb_peer tolevelset MESH N [--band W] [--threads T] [-o OUT.vdb]\n"
+    "       vdb_peer solid MESH N [--band W] [--threads T] [--against OURS.vdb]\n"
     "       vdb_peer tomesh IN.vdb [--iso V] [--adaptivity A] [--threads T] [-o OUT.ply]\n"
     "       vdb_peer sample IN.vdb POINTS.bin\n"
     "       vdb_peer compare A.vdb B.vdb [--threads T]\n"
@@ -761,6 +822,7 @@ int main(int argc, char **argv) {
         openvdb::initialize();
         Args a = parse(argc, argv, 2);
         if (cmd == "tolevelset") return cmd_tolevelset(a);
+        if (cmd == "solid") return cmd_solid(a);
         if (cmd == "tomesh") return cmd_tomesh(a);
         if (cmd == "sample") return cmd_sample(a);
         if (cmd == "compare") return cmd_compare(a);
