@@ -83,11 +83,17 @@ static inline int edge_side(double ax, double ay, double bx, double by, double p
 /* ---- crossings ---------------------------------------------------------------- */
 
 /* A crossing: its ray, the direction bit (top bit: the winding number
- * drops, the triangle faces +z), and z in index space. */
+ * drops, the triangle faces +z), and z in index space.  Bit 30 marks the
+ * ends of an exclusion instead (a vertical triangle the ray lies in). */
 typedef struct xing {
     uint32_t ray;
     float z;
 } xing;
+
+#define XDOWN 0x80000000u
+#define XLO 0x40000000u
+#define XHI 0xc0000000u
+#define XRAY 0x3fffffffu
 
 typedef struct scan_ctx {
     const float *p;        /* 3 per vertex, index space */
@@ -112,6 +118,44 @@ static int push(scan_ctx *s, unsigned t, uint32_t ray, float z) {
     return 0;
 }
 
+/* A vertical triangle's rays: those exactly on its projected segment get
+ * the z-interval the triangle covers there, as an exclusion (two entries,
+ * XLO then XHI): centres in it lie on the surface. */
+static int vertical(scan_ctx *s, unsigned t, const float *A, const float *B, const float *C) {
+    const float *P[3] = {A, B, C};
+    double lo[2], hi[2];
+    for (int k = 0; k < 2; k++)
+        lo[k] = fmin(A[k], fmin(B[k], C[k])), hi[k] = fmax(A[k], fmax(B[k], C[k]));
+    int d = hi[0] - lo[0] >= hi[1] - lo[1] ? 0 : 1; /* the segment's longer axis */
+    /* the two ends of the segment: least and greatest along d */
+    const float *E0 = P[0], *E1 = P[0];
+    for (int q = 1; q < 3; q++) {
+        if (P[q][d] < E0[d]) E0 = P[q];
+        if (P[q][d] > E1[d]) E1 = P[q];
+    }
+    for (int32_t i = (int32_t)ceil(lo[0]); i <= (int32_t)floor(hi[0]); i++)
+        for (int32_t j = (int32_t)ceil(lo[1]); j <= (int32_t)floor(hi[1]); j++) {
+            double r[2] = {i, j};
+            if (E0 != E1 && orient_sign(E0[0], E0[1], E1[0], E1[1], r[0], r[1])) continue;
+            double z0 = INFINITY, z1 = -INFINITY;
+            for (int q = 0; q < 3; q++) {
+                const float *U = P[q], *V = P[(q + 1) % 3];
+                double su = U[d], sv = V[d];
+                if (su == sv) {
+                    if (su != r[d]) continue;
+                    z0 = fmin(z0, fmin(U[2], V[2])), z1 = fmax(z1, fmax(U[2], V[2]));
+                } else if ((r[d] - su) * (r[d] - sv) <= 0) {
+                    double z = U[2] + ((double)V[2] - U[2]) * (r[d] - su) / (sv - su);
+                    z0 = fmin(z0, z), z1 = fmax(z1, z);
+                }
+            }
+            if (!(z0 <= z1)) continue;
+            uint32_t ray = (uint32_t)(i - s->lo[0]) * s->nr[1] + (uint32_t)(j - s->lo[1]);
+            if (push(s, t, ray | XLO, (float)z0) || push(s, t, ray | XHI, (float)z1)) return -1;
+        }
+    return 0;
+}
+
 static void scan_task(void *user, unsigned t) {
     scan_ctx *s = user;
     size_t b = cg_parallel_split(s->ntris, t, s->ntasks), e = cg_parallel_split(s->ntris, t + 1, s->ntasks);
@@ -120,7 +164,15 @@ static void scan_task(void *user, unsigned t) {
                     *C = s->p + 3 * (size_t)s->tris[3 * ti + 2];
         double ax = A[0], ay = A[1], bx = B[0], by = B[1], cx = C[0], cy = C[1];
         int o = orient_sign(ax, ay, bx, by, cx, cy);
-        if (!o) continue; /* vertical: no perturbed ray meets it */
+        if (!o) {
+            /* vertical: no perturbed ray meets it, but the centres on it
+             * are on the surface, and those are outside */
+            if (vertical(s, t, A, B, C)) {
+                s->oom = 1;
+                return;
+            }
+            continue;
+        }
         int32_t i0 = (int32_t)ceil(fmin(ax, fmin(bx, cx))), i1 = (int32_t)floor(fmax(ax, fmax(bx, cx)));
         int32_t j0 = (int32_t)ceil(fmin(ay, fmin(by, cy))), j1 = (int32_t)floor(fmax(ay, fmax(by, cy)));
         /* the perturbation moves a ray up and right by an infinitesimal, so
@@ -133,7 +185,7 @@ static void scan_task(void *user, unsigned t) {
         double gx = -(uy * vz - uz * vy) / nz, gy = -(uz * vx - ux * vz) / nz;
         /* facing +z (counter-clockwise seen from above) the ray leaves the
          * solid here: the winding number drops */
-        uint32_t dir = o > 0 ? 0x80000000u : 0;
+        uint32_t dir = o > 0 ? XDOWN : 0;
         for (int32_t i = i0; i <= i1; i++)
             for (int32_t j = j0; j <= j1; j++) {
                 double px = i, py = j;
@@ -160,26 +212,80 @@ typedef struct run_ctx {
     uint32_t *nrun;
     size_t nrays;
     unsigned ntasks;
+    int oom;
 } run_ctx;
+
+/* a before b along the ray; at one z an exclusion's start comes first */
+static inline int xing_before(const xing *a, const xing *b) {
+    if (a->z != b->z) return a->z < b->z;
+    return a->ray == XLO && b->ray != XLO;
+}
+
+/* runs minus the integer centres of the exclusions (both sorted, the
+ * exclusions disjoint); returns the new run count, written to out */
+static uint32_t subtract(const int32_t *run, uint32_t nr, const int32_t *ex, uint32_t ne, int32_t *out) {
+    uint32_t m = 0, e = 0;
+    for (uint32_t i = 0; i < nr; i++) {
+        int32_t a = run[2 * i], b = run[2 * i + 1];
+        while (e < ne && ex[2 * e + 1] < a) e++;
+        for (uint32_t f = e; f < ne && ex[2 * f] <= b && a <= b; f++) {
+            if (ex[2 * f] > a) out[2 * m] = a, out[2 * m + 1] = ex[2 * f] - 1, m++;
+            if (ex[2 * f + 1] >= a) a = ex[2 * f + 1] + 1;
+        }
+        if (a <= b) out[2 * m] = a, out[2 * m + 1] = b, m++;
+    }
+    return m;
+}
 
 static void runs_task(void *user, unsigned t) {
     run_ctx *s = user;
     size_t b = cg_parallel_split(s->nrays, t, s->ntasks), e = cg_parallel_split(s->nrays, t + 1, s->ntasks);
+    int32_t *tmp = NULL;
+    uint32_t tmp_cap = 0;
     for (size_t r = b; r < e; r++) {
         xing *x = s->x + s->start[r];
-        uint32_t n = s->start[r + 1] - s->start[r], nr = 0;
+        uint32_t n = s->start[r + 1] - s->start[r], nr = 0, nx = 0;
         /* insertion sort: a ray meets a handful of sheets */
         for (uint32_t i = 1; i < n; i++) {
             xing c = x[i];
             uint32_t j = i;
-            while (j && x[j - 1].z > c.z) x[j] = x[j - 1], j--;
+            while (j && xing_before(&c, &x[j - 1])) x[j] = x[j - 1], j--;
             x[j] = c;
+        }
+        for (uint32_t i = 0; i < n; i++) nx += (x[i].ray & XLO) != 0;
+        /* the exclusions' union, as integer centres, aside (rare: rays in
+         * axis-aligned walls) */
+        if (nx && n + nx > tmp_cap) {
+            int32_t *q = realloc(tmp, 4 * (size_t)(n + nx) * sizeof *q);
+            if (!q) {
+                s->oom = 1;
+                break;
+            }
+            tmp = q, tmp_cap = n + nx;
+        }
+        uint32_t ne = 0;
+        if (nx) {
+            int depth = 0;
+            float e0 = 0;
+            for (uint32_t i = 0; i < n; i++) {
+                if (!(x[i].ray & XLO)) continue;
+                if (x[i].ray == XLO) {
+                    if (!depth++) e0 = x[i].z;
+                } else if (!--depth) {
+                    int32_t k0 = (int32_t)ceilf(e0), k1 = (int32_t)floorf(x[i].z);
+                    if (k0 <= k1) {
+                        if (ne && tmp[2 * ne - 1] + 1 >= k0) tmp[2 * ne - 1] = k1;
+                        else tmp[2 * ne] = k0, tmp[2 * ne + 1] = k1, ne++;
+                    }
+                }
+            }
         }
         int32_t *run = (int32_t *)x; /* a run takes the 8 bytes of one crossing */
         int w = 0;
         float zin = 0;
         for (uint32_t i = 0; i < n; i++) {
-            int w1 = w + ((x[i].ray & 0x80000000u) ? -1 : 1);
+            if (x[i].ray & XLO) continue;
+            int w1 = w + ((x[i].ray & XDOWN) ? -1 : 1);
             if (w <= 0 && w1 > 0) zin = x[i].z;
             if (w > 0 && w1 <= 0) {
                 /* centres strictly between the crossings; on a crossing is outside */
@@ -193,8 +299,15 @@ static void runs_task(void *user, unsigned t) {
             }
             w = w1;
         }
+        if (ne && nr) {
+            /* at most one more run per exclusion: within the ray's n slots */
+            int32_t *out = tmp + 2 * ne;
+            nr = subtract(run, nr, tmp, ne, out);
+            memcpy(run, out, 2 * (size_t)nr * sizeof *run);
+        }
         s->nrun[r] = nr;
     }
+    free(tmp);
 }
 
 /* A block of 8 x 8 rays and 8 voxels: a leaf (its 64 row bytes kept) or a
@@ -376,6 +489,11 @@ cg_result cg_voxelize_scanline(const cg_mesh *m, const uint32_t *tris, uint32_t 
     }
     size_t nrays = (size_t)s.nr[0] * s.nr[1];
     /* the ray table (a start per ray) and a run count per ray */
+    if (nrays > XRAY) {
+        cg_free_big(p);
+        return cg_error_set(err, CG_ERR_INVALID, "voxelize: %u x %u rays are more than 2^30; lower the resolution",
+                            s.nr[0], s.nr[1]);
+    }
     if ((double)nrays * 8 > (double)max_memory) {
         cg_free_big(p);
         return cg_error_set(err, CG_ERR_INVALID, "voxelize: %u x %u rays need %.2f GiB, over the limit of %.2f GiB",
@@ -398,20 +516,24 @@ cg_result cg_voxelize_scanline(const cg_mesh *m, const uint32_t *tris, uint32_t 
     }
     /* counting sort by ray; the ray field keeps only the direction */
     for (unsigned t = 0; t < s.ntasks; t++)
-        for (size_t q = 0; q < n[t]; q++) start[(buf[t][q].ray & 0x7fffffffu) + 1]++;
+        for (size_t q = 0; q < n[t]; q++) start[(buf[t][q].ray & XRAY) + 1]++;
     for (size_t q = 0; q < nrays; q++) start[q + 1] += start[q];
     for (unsigned t = 0; t < s.ntasks; t++) {
         for (size_t q = 0; q < n[t]; q++) {
-            uint32_t ray = buf[t][q].ray & 0x7fffffffu;
+            uint32_t ray = buf[t][q].ray & XRAY;
             uint32_t at = start[ray]++;
-            x[at] = (xing){buf[t][q].ray & 0x80000000u, buf[t][q].z};
+            x[at] = (xing){buf[t][q].ray & ~XRAY, buf[t][q].z};
         }
         free(buf[t]), buf[t] = NULL;
     }
     memmove(start + 1, start, nrays * sizeof *start);
     start[0] = 0;
-    run_ctx rc = {start, x, nrun, nrays, nt};
+    run_ctx rc = {start, x, nrun, nrays, nt, 0};
     cg_parallel_run(nt, runs_task, &rc);
+    if (rc.oom) {
+        r = cg_error_set(err, CG_ERR_NOMEM, "voxelize: out of memory");
+        goto done;
+    }
 
     blk_ctx bc = {0};
     blk *blks[CG_PARALLEL_MAX] = {0};

@@ -249,9 +249,145 @@ static void test_writers(void) {
     cg_mesh_free(&m);
 }
 
+/* ---- the scanline route ------------------------------------------------- */
+
+static cg_result vox_method(const cg_mesh *m, double h, cg_voxelize_method method, unsigned threads, cg_volume *v,
+                            cg_voxelize_method *used) {
+    cg_voxelize_options o = {0};
+    o.voxel = h, o.threads = threads, o.method = method, o.used = used;
+    cg_error err = {0};
+    memset(v, 0, sizeof *v);
+    cg_result r = cg_voxelize_solid(m, &o, v, &err);
+    if (r && method != CG_VOXELIZE_SCANLINE) fprintf(stderr, "voxelize: %s\n", err.msg);
+    return r;
+}
+
+/* An octahedron |x| + |y| + |z| <= 5 with its vertices on voxel centres: z-rays
+ * run through its vertices, along its edges' projections and through its
+ * apexes, where only exact tests with one consistent tie rule count each
+ * sheet once.  Inside: |x| + |y| + |z| <= 4, 129 centres; the 4 * 25 + 2
+ * centres on the surface are outside. */
+static void make_octahedron(cg_mesh *m, float r, float cx, float cy, float cz) {
+    static const float p[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    static const int f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    cg_error err = {0};
+    cg_mesh_init(m);
+    if (cg_mesh_alloc(m, 6, 0, 8, 24, 0, &err)) return;
+    for (int i = 0; i < 6; i++)
+        m->pos[3 * i] = cx + r * p[i][0], m->pos[3 * i + 1] = cy + r * p[i][1], m->pos[3 * i + 2] = cz + r * p[i][2];
+    for (int t = 0; t < 8; t++)
+        for (int k = 0; k < 3; k++) m->corners[3 * t + k] = (uint32_t)f[t][k];
+}
+
+/* Two meshes as one (b's faces reversed when flip). */
+static void concat(cg_mesh *out, const cg_mesh *a, const cg_mesh *b, int flip) {
+    cg_error err = {0};
+    cg_mesh_init(out);
+    if (cg_mesh_alloc(out, a->nv + b->nv, 0, a->nf + b->nf, 3 * (a->nf + b->nf), 0, &err)) return;
+    memcpy(out->pos, a->pos, 3 * sizeof(float) * a->nv);
+    memcpy(out->pos + 3 * a->nv, b->pos, 3 * sizeof(float) * b->nv);
+    memcpy(out->corners, a->corners, 3 * sizeof(uint32_t) * a->nf);
+    for (uint32_t f = 0; f < b->nf; f++)
+        for (int k = 0; k < 3; k++) out->corners[3 * (a->nf + f) + k] = a->nv + b->corners[3 * f + (flip ? 2 - k : k)];
+}
+
+static void test_scanline(void) {
+    cg_voxelize_method used = CG_VOXELIZE_AUTO;
+    cg_volume v, w;
+    cg_mesh m, n, u;
+    /* degenerate rays: the octahedron on the lattice, also off the origin
+     * and across the block boundaries */
+    make_octahedron(&m, 5, 0, 0, 0);
+    REQUIRE(vox_method(&m, 1, CG_VOXELIZE_AUTO, 1, &v, &used) == CG_OK);
+    CHECK(used == CG_VOXELIZE_SCANLINE);
+    CHECK_EQ(cg_voxel_count(&v, NULL, NULL), 129);
+    CHECK(cg_volume_get(&v, 0, 0, 4) == 1.0f && cg_volume_get(&v, 0, 0, 5) == 0.0f && cg_volume_get(&v, 2, 2, 0) == 1.0f);
+    cg_volume_free(&v), cg_mesh_free(&m);
+    make_octahedron(&m, 37, 5, 7, -3); /* inside: |x|+|y|+|z| <= 36: (2n+1)(2n^2+2n+3)/3, n = 36 */
+    REQUIRE(vox_method(&m, 1, CG_VOXELIZE_AUTO, 2, &v, &used) == CG_OK);
+    CHECK_EQ(cg_voxel_count(&v, NULL, NULL), 73 * (2 * 36 * 36 + 2 * 36 + 3) / 3);
+    cg_volume_free(&v), cg_mesh_free(&m);
+    /* the cube with its faces on centres: 9^3 strictly inside */
+    make_cube(&m, 0, 1);
+    REQUIRE(vox_method(&m, 0.1, CG_VOXELIZE_SCANLINE, 2, &v, NULL) == CG_OK);
+    CHECK_EQ(cg_voxel_count(&v, NULL, NULL), 729);
+    cg_volume_free(&v);
+    /* turned 45 degrees about z, corners on centres: the vertical walls hold
+     * the rays x + y = 0, 10 and x - y = -10, 0 (on the surface: outside);
+     * inside |x| + |y - 5| <= 4 (41 rays) times z = 1 .. 9 */
+    cg_mesh_free(&m);
+    make_cube(&m, 0, 1);
+    for (uint32_t i = 0; i < m.nv; i++) {
+        float x = m.pos[3 * i], y = m.pos[3 * i + 1];
+        m.pos[3 * i] = 5 * (x - y), m.pos[3 * i + 1] = 5 * (x + y), m.pos[3 * i + 2] *= 10;
+    }
+    REQUIRE(vox_method(&m, 1, CG_VOXELIZE_SCANLINE, 2, &v, NULL) == CG_OK);
+    CHECK_EQ(cg_voxel_count(&v, NULL, NULL), 41 * 9);
+    REQUIRE(vox_method(&m, 1, CG_VOXELIZE_WINDING, 2, &w, NULL) == CG_OK);
+    CHECK_EQ(cg_voxel_count(&w, NULL, NULL), 41 * 9);
+    cg_volume_free(&v), cg_volume_free(&w), cg_mesh_free(&m);
+    make_cube(&m, 0, 1);
+    /* reversed: winding -1 everywhere inside, nothing is in */
+    concat(&u, &m, &m, 1);
+    u.nf = 12, u.ncorners = 36;
+    for (uint32_t f = 0; f < 12; f++) {
+        uint32_t t = u.corners[3 * f];
+        u.corners[3 * f] = u.corners[3 * f + 2], u.corners[3 * f + 2] = t;
+    }
+    REQUIRE(vox_method(&u, 0.1, CG_VOXELIZE_SCANLINE, 2, &v, NULL) == CG_OK);
+    CHECK_EQ(cg_voxel_count(&v, NULL, NULL), 0);
+    cg_volume_free(&v), cg_mesh_free(&u);
+    /* two overlapping cubes in one mesh (winding 2 where they overlap):
+     * their union; a cube with a reversed cube inside: the shell between */
+    make_cube(&n, 0.513, 1.0);
+    cg_mesh_free(&m), make_cube(&m, 0.013, 1.0);
+    concat(&u, &m, &n, 0);
+    REQUIRE(vox_method(&u, 0.1, CG_VOXELIZE_AUTO, 2, &v, &used) == CG_OK);
+    CHECK(used == CG_VOXELIZE_SCANLINE);
+    CHECK_EQ(cg_voxel_count(&v, NULL, NULL), 2 * 1000 - 5 * 5 * 5);
+    REQUIRE(vox_method(&u, 0.1, CG_VOXELIZE_WINDING, 2, &w, &used) == CG_OK);
+    CHECK(used == CG_VOXELIZE_WINDING);
+    CHECK_EQ(cg_voxel_count(&w, NULL, NULL), 2 * 1000 - 5 * 5 * 5);
+    cg_volume_free(&v), cg_volume_free(&w), cg_mesh_free(&u), cg_mesh_free(&n);
+    make_cube(&n, 0.313, 0.4); /* centres 0.4 .. 0.7 inside it: 4^3 */
+    concat(&u, &m, &n, 1);
+    REQUIRE(vox_method(&u, 0.1, CG_VOXELIZE_AUTO, 2, &v, &used) == CG_OK);
+    CHECK_EQ(cg_voxel_count(&v, NULL, NULL), 1000 - 64);
+    cg_volume_free(&v), cg_mesh_free(&u), cg_mesh_free(&n), cg_mesh_free(&m);
+    /* the UV sphere: both routes, both thread counts, voxel for voxel */
+    make_sphere(&m, 48, 24, 1.0f);
+    for (double h = 0.013; h < 0.2; h *= 2.3) {
+        REQUIRE(vox_method(&m, h, CG_VOXELIZE_SCANLINE, 1, &v, NULL) == CG_OK);
+        REQUIRE(vox_method(&m, h, CG_VOXELIZE_WINDING, 2, &w, NULL) == CG_OK);
+        uint64_t a = cg_voxel_count(&v, NULL, NULL), b = cg_voxel_count(&w, NULL, NULL);
+        CHECK_EQ(a, b);
+        int32_t lo[3], hi[3];
+        cg_voxel_count(&w, lo, hi);
+        uint64_t differ = 0;
+        for (int32_t i = lo[0]; i <= hi[0]; i++)
+            for (int32_t j = lo[1]; j <= hi[1]; j++)
+                for (int32_t k = lo[2]; k <= hi[2]; k++) differ += cg_volume_get(&v, i, j, k) != cg_volume_get(&w, i, j, k);
+        CHECK_EQ(differ, 0);
+        cg_volume_free(&v), cg_volume_free(&w);
+        REQUIRE(vox_method(&m, h, CG_VOXELIZE_SCANLINE, 2, &v, NULL) == CG_OK);
+        CHECK_EQ(cg_voxel_count(&v, NULL, NULL), a);
+        cg_volume_free(&v);
+    }
+    cg_mesh_free(&m);
+    /* an open mesh: the scanline refuses, auto takes the winding numbers */
+    open_sphere(&m);
+    CHECK(vox_method(&m, 0.05, CG_VOXELIZE_SCANLINE, 2, &v, NULL) == CG_ERR_INVALID);
+    cg_volume_free(&v);
+    REQUIRE(vox_method(&m, 0.05, CG_VOXELIZE_AUTO, 2, &v, &used) == CG_OK);
+    CHECK(used == CG_VOXELIZE_WINDING);
+    CHECK(cg_voxel_count(&v, NULL, NULL) > 20000);
+    cg_volume_free(&v), cg_mesh_free(&m);
+}
+
 int main(void) {
     RUN(test_cube);
     RUN(test_sphere);
+    RUN(test_scanline);
     RUN(test_surface_brute);
     RUN(test_surface_square);
     RUN(test_writers);
