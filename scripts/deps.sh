@@ -6,7 +6,7 @@ pkgs=(build-essential cmake pkg-config python3 clang-14 libclang-rt-14-dev
       libopenmesh-dev libopenvdb-dev libtbb-dev libtet1.5-dev libdraco-dev
       libassimp-dev libtinyobjloader-dev libmeshoptimizer-dev libosmesa6-dev libosd-dev
       admesh parallel
-      python3-numpy python3-open3d python3-meshio)   # independent readers of cg's outputs (tests)
+      python3-numpy python3-open3d python3-meshio python3-openvdb)   # independent readers of cg's outputs (tests)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

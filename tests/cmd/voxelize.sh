@@ -1,11 +1,12 @@
 # cg-voxelize: the closed bunny solid and surface to .vdb, .binvox and .nrrd
 # with the same count in every format (the dense files parsed here in
 # Python, independently of the writers), threads agree, an open scan still
-# fills, errors write nothing.
+# fills, both solid routes agree, errors write nothing.
 . "$(dirname "$0")/common.bash"
 need_bin cg-voxelize cg-info
 need_data scans/cgal_bunny00_closed.off scans/stanford_bunny_bun_zipper.ply
 M="$DATA/scans/cgal_bunny00_closed.off"
+PY=${PYTHON:-/usr/bin/python3}
 
 expect_exit 0 "$BIN/cg-voxelize" --help
 expect_exit 2 "$BIN/cg-voxelize" "$M" --resolution 32 -o "$T/x.cgv"                    # no mode
@@ -53,6 +54,16 @@ for mode in solid surface; do
   if have_bridge openvdb "$BIN/cg-voxelize" "$M" --$mode --resolution 64 -o "$T/$mode.vdb"; then
     expect_exit 0 "$BIN/cg-info" --json "$T/$mode.vdb"
     check "$mode: .vdb active voxels + 512 per tile = occupied" test "$(json "$T/out" "j['active_voxels'] + 512 * j['tiles'] == $n and j['class'] == 'fog'")" = True
+    # OpenVDB's own reader (pyopenvdb): a fog volume whose active voxels,
+    # interior tiles included, are the occupied ones
+    if "$PY" -c 'import pyopenvdb' >/dev/null 2>&1; then
+      check "$mode: pyopenvdb counts the same active voxels" test "$("$PY" -c '
+import sys, pyopenvdb as vdb
+g = vdb.read(sys.argv[1], "occupancy")
+print(g.activeVoxelCount() if g.gridClass == vdb.GridClass.FOG_VOLUME else -1)' "$T/$mode.vdb")" = "$n"
+    else
+      _part_missing bridge "pyopenvdb: '$PY -c \"import pyopenvdb\"' fails (apt install python3-openvdb)"
+    fi
   fi
   for ext in binvox nrrd; do
     expect_exit 0 "$BIN/cg-voxelize" "$M" --$mode --resolution 64 -o "$T/$mode.$ext"
@@ -62,6 +73,21 @@ for mode in solid surface; do
   check "$mode: one thread, the same count" test "$(json "$T/out" "j['occupied_voxels']")" = "$n"
 done
 check "solid: interior tiles" test "$(json "$T/solid.json" "j['occupied_voxels'] > j['active_voxels']")" = True
+
+# the two solid routes: a closed mesh takes the exact z-rays, and the
+# winding numbers give the same count; an open one cannot take the rays
+for f in scans/cgal_bunny00_closed.off large/stanford_dragon_vrip.ply; do
+  have_data "$f" || continue
+  expect_exit 0 "$BIN/cg-voxelize" "$DATA/$f" --solid --resolution 96 -o "$T/a.cgv" --json
+  check "$f: auto takes the scanline" test "$(json "$T/out" "j['method']")" = scanline
+  na=$(json "$T/out" "j['occupied_voxels']")
+  expect_exit 0 "$BIN/cg-voxelize" "$DATA/$f" --solid --resolution 96 --method winding -o "$T/w.cgv" --json
+  check "$f: the winding route counts the same" test "$(json "$T/out" "j['occupied_voxels']")" = "$na"
+done
+expect_exit 3 "$BIN/cg-voxelize" "$DATA/scans/stanford_bunny_bun_zipper.ply" --solid --resolution 32 --method scanline -o "$T/s.cgv"
+check "scanline on an open mesh: the reason" grep -q "closed" "$T/err"
+check "scanline on an open mesh: nothing written" test ! -e "$T/s.cgv"
+expect_exit 2 "$BIN/cg-voxelize" "$M" --solid --resolution 32 --method parity -o "$T/s.cgv"
 
 # the scan with five holes fills: its solid is within 5% of its closed remesh's count (scaled)
 expect_exit 0 "$BIN/cg-voxelize" "$DATA/scans/stanford_bunny_bun_zipper.ply" --solid --resolution 64 -o "$T/z.nrrd" --json
