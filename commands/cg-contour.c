@@ -12,7 +12,7 @@
 #include <time.h>
 
 static const char usage[] =
-    "Usage: cg-contour [options] VOLUME\n"
+    "Usage: cg-contour [options] [VOLUME]\n"
     "The iso-surface of a volume (.cgv, .vdb, NRRD, MetaImage) as a closed, oriented triangle mesh.\n"
     "  --iso V           the iso value (default 0: a level set's surface)\n"
     "  --method mc|dc|cubes  marching cubes (default), manifold dual contouring\n"
@@ -79,10 +79,10 @@ int main(int argc, char **argv) {
     args a;
     memset(&a, 0, sizeof a);
     cli_parse(&c, argc, argv, options, &a);
-    if (c.ninputs != 1) cli_usage_error(&c, "one volume file expected");
+    if (c.ninputs > 1) cli_usage_error(&c, "one volume file expected");
     if (a.cubes && a.o.adaptivity > 0) cli_usage_error(&c, "--adaptivity is for mc and dc, not cubes");
     if ((a.no_merge || a.polygons) && !a.cubes) cli_usage_error(&c, "--no-merge and --polygons are for --method cubes");
-    const char *name = c.inputs[0];
+    const char *name = c.ninputs ? c.inputs[0] : "-"; /* a pipe: cg-voxelize ... | cg-contour */
     double t0 = cli_now();
     cg_volume v;
     cli_read_volume(&c, name, &v);

@@ -46,7 +46,7 @@ expect_exit 2 "$BIN/cg-contour" --no-such-option "$T/sphere.cgv"
 expect_exit 2 "$BIN/cg-contour" --method xx "$T/sphere.cgv"
 expect_exit 2 "$BIN/cg-contour" --adaptivity -1 "$T/sphere.cgv"
 expect_exit 2 "$BIN/cg-contour" --iso nan "$T/sphere.cgv"
-expect_exit 2 "$BIN/cg-contour"
+expect_exit 3 "$BIN/cg-contour" < /dev/null   # no file: stdin, empty here
 expect_exit 3 "$BIN/cg-contour" "$T/does-not-exist.cgv" -o "$T/x.ply"
 printf 'not a volume' > "$T/junk.cgv"
 expect_exit 3 "$BIN/cg-contour" "$T/junk.cgv" -o "$T/x.ply"
@@ -97,4 +97,50 @@ check "adaptivity simplifies" test "$(json "$T/out" "j['simplified'] and j['tria
 expect_exit 1 "$BIN/cg-contour" --iso 100 "$T/sphere.cgv" -o "$T/e.ply"
 check "empty said" grep -q 'no surface at iso 100' "$T/err"
 check "empty mesh written" test -s "$T/e.ply"
+# cubes: voxels back to a mesh (a solid's voxels, from cg-voxelize): closed,
+# manifold, no self-intersection, its volume the voxels' (to the split
+# step), merged below two triangles per face; an edge contact splits
+if have_data scans/cgal_bunny00_closed.off broken/trimesh_bunny.ply && [ -x "$BIN/cg-voxelize" ]; then
+  for f in scans/cgal_bunny00_closed.off broken/trimesh_bunny.ply; do
+    expect_exit 0 "$BIN/cg-voxelize" "$DATA/$f" --solid --resolution 48 -o "$T/vox.cgv" --json
+    nvox=$(json "$T/out" "j['occupied_voxels']"); h=$(json "$T/out" "j['voxel_size']")
+    expect_exit 0 "$BIN/cg-contour" --method cubes "$T/vox.cgv" -o "$T/cubes.ply" --json
+    cp "$T/out" "$T/cubes.json"
+    check "$f cubes: closed manifold, all voxels" test "$(json "$T/out" "j['closed'] and j['manifold'] and j['oriented'] and j['method'] == 'cubes' and j['occupied_voxels'] == $nvox")" = True
+    check "$f cubes: volume = voxels x h^3" test "$(json "$T/out" "abs(j['volume'] / ($nvox * $h ** 3) - 1) < 1e-3")" = True
+    check "$f cubes: merged" test "$(json "$T/out" "j['triangles'] < 2 * j['unit_faces']")" = True
+    expect_exit 0 "$BIN/cg-check" --self-intersections "$T/cubes.ply"
+    "$BIN/cg-contour" -q --method cubes --no-merge "$T/vox.cgv" -o "$T/unit.ply" --json > "$T/u.json"
+    # (a face beside an edge contact has the edge's midpoint: a triangle more)
+    check "$f cubes: unmerged = 2 per face, the same surface" test "$(json "$T/u.json" "2 * j['unit_faces'] <= j['triangles'] <= 2 * j['unit_faces'] + 4 * j['split_vertices'] and j['closed']")" = True
+  done
+  # read back by Open3D (an independent reader): the counts
+  PY=${PYTHON:-/usr/bin/python3}
+  if "$PY" -c 'import open3d' >/dev/null 2>&1; then
+    check "open3d reads the cubes" test "$("$PY" -c '
+import sys, open3d as o3d
+m = o3d.io.read_triangle_mesh(sys.argv[1])
+print(len(m.triangles), m.is_edge_manifold(), m.is_vertex_manifold(), m.is_watertight())' "$T/cubes.ply")" = "$(json "$T/cubes.json" "j['triangles']") True True True"
+  else
+    _part_missing bridge "Open3D: '$PY -c \"import open3d\"' fails (apt install python3-open3d)"
+  fi
+  # the pipe, and polygons
+  "$BIN/cg-voxelize" "$DATA/scans/cgal_bunny00_closed.off" --solid --resolution 24 -q | "$BIN/cg-contour" -q --method cubes --polygons -o "$T/poly.obj"
+  check "cubes from a pipe, as polygons" test "$(grep -c '^f' "$T/poly.obj")" -gt 100
+  expect_exit 2 "$BIN/cg-contour" --method cubes --adaptivity 1 "$T/vox.cgv" -o "$T/x.ply"
+  expect_exit 2 "$BIN/cg-contour" --no-merge "$T/vox.cgv" -o "$T/x.ply"
+  check "usage errors write nothing" test ! -e "$T/x.ply"
+fi
+# two voxels along an edge, from NRRD: split into two closed pieces
+python3 - "$T/two.nrrd" <<'PY'
+import sys
+n = 4
+d = bytearray(n ** 3)
+d[1 + n * (1 + n * 1)] = 200
+d[2 + n * (2 + n * 1)] = 200
+open(sys.argv[1], "wb").write(b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n\n" + bytes(d))
+PY
+expect_exit 0 "$BIN/cg-contour" --method cubes --iso 100 "$T/two.nrrd" -o "$T/two.ply" --json
+check "edge contact: two closed pieces, 18 vertices" test "$(json "$T/out" "j['closed'] and j['manifold'] and j['components'] == 2 and j['vertices'] == 18 and j['split_vertices'] == 3")" = True
+expect_exit 0 "$BIN/cg-check" --self-intersections "$T/two.ply"
 finish
