@@ -82,20 +82,7 @@ fi
 
 export TBB_NUM_THREADS=$threads OMP_NUM_THREADS=$threads CG_THREADS=$threads
 
-# whole-process wall seconds of a command (bash's EPOCHREALTIME around it) (best of $runs); its stdout goes to
-# $work/last.out, stderr to $work/last.err; echoes "-" when it failed.
-timed() {
-  local best="" r t t0
-  for ((r = 0; r < runs; r++)); do
-    t0=$EPOCHREALTIME
-    if ! "$@" >"$work/last.out" 2>"$work/last.err"; then
-      echo "-"; sed 's/^/    | /' "$work/last.err" | head -3 >&2; return 1
-    fi
-    t=$(awk -v a="$t0" -v b="$EPOCHREALTIME" 'BEGIN{printf "%.3f", b - a}')
-    if [ -z "$best" ] || awk "BEGIN{exit !($t < $best)}"; then best=$t; fi
-  done
-  echo "$best"
-}
+. "$here/bench_lib.bash"   # timed, ratio
 # best in-process figure of vdb_peer: runs it $runs times, keeps the JSON of
 # the run with the smallest "seconds" in $work/peer.json
 peer_best() {
@@ -118,7 +105,6 @@ cg_contour_in() {
   rm -f "$work/cg_in.ply"
   echo "$best"
 }
-ratio() { awk -v a="$1" -v b="$2" 'BEGIN{ if (a == "-" || b == "-" || b + 0 <= 0) print "-"; else printf "%.2f", a / b }'; }
 # bytes per active voxel of cg's grid, from cg-info --json (any key holding
 # "bytes_per_active"), "-" when cg-info or the field is absent
 cg_bpa() {
