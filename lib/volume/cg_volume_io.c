@@ -15,6 +15,7 @@
 #include "cg_io.h"
 #include "cg_out.h"
 #include "cg_scalar_io.h"
+#include "cg_voxel_io.h"
 
 /* ---- layout (doc/volume-format.md) ----------------------------------------- */
 
@@ -444,6 +445,7 @@ int cg_volume_sniff(const uint8_t *buf, size_t n) {
     if (n >= CG_VOLUME_MAGIC_LEN && !memcmp(buf, CG_VOLUME_MAGIC, CG_VOLUME_MAGIC_LEN)) return CG_VOLFMT_NATIVE;
     /* OpenVDB: int32 0x56444220 little-endian, then the file version */
     if (n >= 8 && buf[0] == 0x20 && buf[1] == 0x42 && buf[2] == 0x44 && buf[3] == 0x56) return CG_VOLFMT_VDB;
+    if (cg_binvox_sniff(buf, n)) return CG_VOLFMT_BINVOX;
     return cg_scalar_sniff(buf, n); /* NRRD, MetaImage */
 }
 
@@ -488,12 +490,13 @@ cg_result cg_volume_read_any(const uint8_t *buf, size_t n, const char *src, cons
         if (r != CG_OK) cg_volume_free(v);
         return r;
     }
+    if (kind == CG_VOLFMT_BINVOX) return cg_read_binvox(buf, n, src, v, err);
     if (kind == CG_VOLFMT_NRRD || kind == CG_VOLFMT_META)
         return (kind == CG_VOLFMT_NRRD ? cg_nrrd_read : cg_metaimage_read)(buf, n, src, o->path, v, err);
     if (kind != CG_VOLFMT_NATIVE) {
         cg_volume_init(v, 1.0, 0.0f, CG_VOL_UNKNOWN);
         return cg_error_set(err, CG_ERR_PARSE,
-                            "%.200s: byte 0: not a volume (neither a cg volume stream, OpenVDB, NRRD nor MetaImage)",
+                            "%.200s: byte 0: not a volume (neither a cg volume stream, OpenVDB, NRRD, MetaImage nor binvox)",
                             src);
     }
     cg_result r = cg_volume_read_mem(buf, n, src, v, err);

@@ -32,7 +32,8 @@ enum {
     CG_VOLFMT_NATIVE = 1,
     CG_VOLFMT_VDB = 2,
     CG_VOLFMT_NRRD = 3, /* NRRD .nrrd / .nhdr (cg_scalar_io.h), read only */
-    CG_VOLFMT_META = 4  /* MetaImage .mha / .mhd (cg_scalar_io.h), read only */
+    CG_VOLFMT_META = 4, /* MetaImage .mha / .mhd (cg_scalar_io.h), read only */
+    CG_VOLFMT_BINVOX = 5 /* binvox (cg_voxel_io.h): read here, written by cg-voxelize */
 };
 
 #define CG_VOLUME_MAGIC "CGVOL1\n" /* 8 bytes with its NUL */

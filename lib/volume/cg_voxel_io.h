@@ -1,6 +1,6 @@
 /* cg_voxel_io.h - dense voxel formats for occupancy volumes (cg_voxelize.h):
- * binvox (Min's format, common in machine learning) and NRRD (raw uint8,
- * read by ParaView, 3D Slicer, teem, pynrrd).
+ * binvox (Min's format, common in machine learning; written and read) and
+ * NRRD (raw uint8, read by ParaView, 3D Slicer, teem, pynrrd).
  *
  * Both cover the tight box of the occupied voxels (lo..hi of
  * cg_voxel_count), a voxel is occupied when its value is > 1/2, and both
@@ -38,6 +38,16 @@ uint64_t cg_binvox_voxels(const cg_volume *v);
 uint64_t cg_nrrd_voxels(const cg_volume *v);
 
 cg_result cg_write_binvox(const cg_volume *v, FILE *f, cg_error *err);
+
+/* 1 when buf starts as a binvox file ("#binvox"). */
+int cg_binvox_sniff(const uint8_t *buf, size_t n);
+/* A binvox file (any dims, each at most 2^20, at most CG_VOXEL_DENSE_MAX
+ * voxels) as the occupancy volume cg-voxelize makes: fog, value 1 and
+ * active where occupied, uniform 8^3 blocks as tiles; grid cell (x, y, z)
+ * is voxel (x, y, z), the voxel scale / (the longest dim), its centre
+ * translate + voxel * (x + 1/2, ...).  Every header field and run is
+ * checked: CG_ERR_PARSE naming the line or byte, nothing half-made. */
+cg_result cg_read_binvox(const uint8_t *buf, size_t n, const char *src, cg_volume *v, cg_error *err);
 cg_result cg_write_nrrd(const cg_volume *v, FILE *f, cg_error *err);
 
 #ifdef __cplusplus

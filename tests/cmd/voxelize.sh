@@ -74,6 +74,20 @@ print(g.activeVoxelCount() if g.gridClass == vdb.GridClass.FOG_VOLUME else -1)' 
 done
 check "solid: interior tiles" test "$(json "$T/solid.json" "j['occupied_voxels'] > j['active_voxels']")" = True
 
+# binvox read back (cg-info, cg-contour): the same voxels; corrupt files:
+# one line naming the line or byte, exit 3
+expect_exit 0 "$BIN/cg-info" --json "$T/solid.binvox"
+check "binvox read: the same occupied count" test "$(json "$T/out" "j['active_voxels'] + 512 * j['tiles']")" = "$(json "$T/solid.json" "j['occupied_voxels']")"
+printf '#binvox 1\ndim 2 2 2\ndata\n\001\005' > "$T/short.binvox"
+expect_exit 3 "$BIN/cg-info" "$T/short.binvox"
+check "binvox: early end named" grep -q "byte 27: the data ends after 5 of 8 voxels" "$T/err"
+printf '#binvox 1\ndim 2 2 2\nscale -1\ndata\n' > "$T/scale.binvox"
+expect_exit 3 "$BIN/cg-info" "$T/scale.binvox"
+check "binvox: bad scale named" grep -q "line 3: scale" "$T/err"
+printf '#binvox 1\ndim 2 2 2\ndata\n\003\010' > "$T/val.binvox"
+expect_exit 3 "$BIN/cg-contour" --method cubes "$T/val.binvox" -o "$T/val.ply"
+check "binvox: bad value named, nothing written" test ! -e "$T/val.ply"
+
 # the two solid routes: a closed mesh takes the exact z-rays, and the
 # winding numbers give the same count; an open one cannot take the rays
 for f in scans/cgal_bunny00_closed.off large/stanford_dragon_vrip.ply; do

@@ -1,4 +1,4 @@
-"""Small valid NRRD and MetaImage files for fuzz_scalar (python3 scalar_seeds.py OUTDIR)."""
+"""Small valid NRRD, MetaImage and binvox files for fuzz_scalar (python3 scalar_seeds.py OUTDIR)."""
 import gzip, os, struct, sys, zlib
 
 out = sys.argv[1]
@@ -14,6 +14,7 @@ seeds = {
              + zlib.compress(d),
     "d.mha": b"ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nElementType = MET_USHORT\nBinaryDataByteOrderMSB = True\n"
              b"HeaderSize = -1\nElementDataFile = LOCAL\nxx" + d,
+    "e.binvox": b"#binvox 1\ndim 4 3 2\ntranslate -1 0.5 2\nscale 2\ndata\n" + bytes([0, 5, 1, 10, 0, 255][:4] + [0, 9]),
 }
 for name, data in seeds.items():
     open(os.path.join(out, name), "wb").write(data)
