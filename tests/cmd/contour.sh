@@ -110,6 +110,9 @@ if have_data scans/cgal_bunny00_closed.off broken/trimesh_bunny.ply && [ -x "$BI
     check "$f cubes: volume = voxels x h^3" test "$(json "$T/out" "abs(j['volume'] / ($nvox * $h ** 3) - 1) < 1e-3")" = True
     check "$f cubes: merged" test "$(json "$T/out" "j['triangles'] < 2 * j['unit_faces']")" = True
     expect_exit 0 "$BIN/cg-check" --self-intersections "$T/cubes.ply"
+    # and smooth, through marching cubes at the occupancy's half
+    expect_exit 0 "$BIN/cg-contour" --iso 0.5 "$T/vox.cgv" -o "$T/smooth.ply" --json
+    check "$f voxels, smooth: closed, near the voxels' volume" test "$(json "$T/out" "j['closed'] and j['manifold'] and abs(j['volume'] / ($nvox * $h ** 3) - 1) < 0.05")" = True
     "$BIN/cg-contour" -q --method cubes --no-merge "$T/vox.cgv" -o "$T/unit.ply" --json > "$T/u.json"
     # (a face beside an edge contact has the edge's midpoint: a triangle more)
     check "$f cubes: unmerged = 2 per face, the same surface" test "$(json "$T/u.json" "2 * j['unit_faces'] <= j['triangles'] <= 2 * j['unit_faces'] + 4 * j['split_vertices'] and j['closed']")" = True
