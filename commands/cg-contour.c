@@ -100,7 +100,7 @@ int main(int argc, char **argv) {
     cg_error err = {0};
     cg_result r;
     if (a.cubes) {
-        cg_cubes_options co = {a.o.iso, a.no_merge, a.polygons};
+        cg_cubes_options co = {a.o.iso, a.no_merge, a.polygons, (unsigned)a.o.threads};
         r = cg_volume_cubes(&v, &co, &out, &cinfo, &err);
     } else {
         r = cg_volume_contour(&v, &a.o, &out, &info, &err);

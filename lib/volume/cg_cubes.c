@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "cg_alloc_internal.h"
+#include "cg_parallel.h"
 #include "cg_uf.h"
 
 #define BITS 20
@@ -449,6 +450,117 @@ static int merge(const uint64_t *k, size_t n, int a, int s, int no_merge, rect *
     return 0;
 }
 
+/* ---- the parallel steps ---------------------------------------------------------- */
+
+typedef struct faces_ctx {
+    const occ *oc;
+    unsigned nt;
+    keys f[CG_PARALLEL_MAX][6];
+    uint64_t voxels[CG_PARALLEL_MAX];
+    int oom;
+} faces_ctx;
+
+static void faces_task(void *user, unsigned t) {
+    faces_ctx *c = user;
+    occ oc = *c->oc; /* an accessor of its own */
+    cg_vol_acc_init(&oc.acc, oc.v);
+    const cg_volume *v = oc.v;
+    keys *f = c->f[t];
+    size_t b = cg_parallel_split(v->nleaves, t, c->nt), e = cg_parallel_split(v->nleaves, t + 1, c->nt);
+    for (size_t li = b; li < e; li++) {
+        const cg_vol_leaf *l = v->leaves[li];
+        for (unsigned q = 0; q < CG_VOL_LEAF_VOXELS; q++) {
+            if (!occupied_value(&oc, l->v[q])) continue;
+            c->voxels[t]++;
+            int32_t x[3] = {l->origin[0] + (int32_t)(q >> 6) - oc.O[0], l->origin[1] + (int32_t)((q >> 3) & 7) - oc.O[1],
+                            l->origin[2] + (int32_t)(q & 7) - oc.O[2]};
+            if (voxel_faces(&oc, x, 63, l, f)) {
+                c->oom = 1;
+                return;
+            }
+        }
+    }
+    b = cg_parallel_split(v->nnodes, t, c->nt), e = cg_parallel_split(v->nnodes, t + 1, c->nt);
+    for (size_t ni = b; ni < e; ni++) {
+        const cg_vol_node *nd = v->nodes[ni];
+        for (unsigned q = 0; q < CG_VOL_NODE_SLOTS; q++) {
+            if (((nd->child[q >> 6] >> (q & 63)) & 1u) || !occupied_value(&oc, nd->tile[q])) continue;
+            c->voxels[t] += 512;
+            int32_t o[3] = {nd->origin[0] + 8 * (int32_t)(q >> 6) - oc.O[0],
+                            nd->origin[1] + 8 * (int32_t)((q >> 3) & 7) - oc.O[1], nd->origin[2] + 8 * (int32_t)(q & 7) - oc.O[2]};
+            /* a side against another occupied tile has no face: only the
+             * sides against leaves and empty blocks are looked at */
+            unsigned sides = 0;
+            for (int d = 0; d < 6; d++) {
+                int32_t nb[3] = {o[0] + oc.O[0], o[1] + oc.O[1], o[2] + oc.O[2]};
+                nb[d >> 1] += d & 1 ? 8 : -8;
+                if (!tile_occupied(&oc, nb)) sides |= 1u << d;
+            }
+            for (int i = 0; i < 8 && sides; i++)
+                for (int j = 0; j < 8; j++)
+                    for (int k = 0; k < 8; k++) {
+                        unsigned on = (i == 0 ? 1u : 0) | (i == 7 ? 2u : 0) | (j == 0 ? 4u : 0) | (j == 7 ? 8u : 0) |
+                                      (k == 0 ? 16u : 0) | (k == 7 ? 32u : 0);
+                        if (!(on & sides)) continue;
+                        int32_t x[3] = {o[0] + i, o[1] + j, o[2] + k};
+                        if (voxel_faces(&oc, x, on & sides, NULL, f)) {
+                            c->oom = 1;
+                            return;
+                        }
+                    }
+        }
+    }
+}
+
+typedef struct merge_ctx {
+    keys *f; /* 6 facings */
+    unsigned nt;
+    int no_merge;
+    rect *rects[6];
+    size_t n[6], cap[6];
+    int oom;
+} merge_ctx;
+
+static void merge_task(void *user, unsigned t) {
+    merge_ctx *c = user;
+    for (unsigned d = t; d < 6; d += c->nt) {
+        if (sort_keys(c->f[d].k, c->f[d].n)) {
+            c->oom = 1;
+            return;
+        }
+        c->f[d].n = unique_keys(c->f[d].k, c->f[d].n);
+        if (merge(c->f[d].k, c->f[d].n, (int)(d >> 1), (int)(d & 1), c->no_merge, &c->rects[d], &c->n[d], &c->cap[d])) {
+            c->oom = 1;
+            return;
+        }
+    }
+}
+
+typedef struct poly_ctx {
+    const build *proto;
+    const rect *rects;
+    size_t nrect;
+    unsigned nt;
+    build part[CG_PARALLEL_MAX];
+    int oom;
+} poly_ctx;
+
+static void poly_task(void *user, unsigned t) {
+    poly_ctx *c = user;
+    build *B = &c->part[t];
+    occ oc = *c->proto->o;
+    cg_vol_acc_init(&oc.acc, oc.v);
+    memset(B, 0, sizeof *B);
+    B->o = &oc, B->st = c->proto->st, B->bp = c->proto->bp, B->nbp = c->proto->nbp;
+    size_t b = cg_parallel_split(c->nrect, t, c->nt), e = cg_parallel_split(c->nrect, t + 1, c->nt);
+    for (size_t i = b; i < e; i++)
+        if (push_rect(B, &c->rects[i])) {
+            c->oom = 1;
+            break;
+        }
+    B->o = NULL;
+}
+
 cg_result cg_volume_cubes(const cg_volume *v, const cg_cubes_options *opt, cg_mesh *out, cg_cubes_info *info,
                           cg_error *err) {
     cg_cubes_options o = {0};
@@ -503,49 +615,39 @@ cg_result cg_volume_cubes(const cg_volume *v, const cg_cubes_options *opt, cg_me
     memset(&B, 0, sizeof B);
     uint32_t *ids = NULL;
     cg_result r = CG_OK;
-    /* every occupied voxel's boundary faces: leaves voxel by voxel, tiles
-     * over their six sides only */
-    for (uint32_t li = 0; li < v->nleaves && !r; li++) {
-        const cg_vol_leaf *l = v->leaves[li];
-        for (unsigned q = 0; q < CG_VOL_LEAF_VOXELS && !r; q++) {
-            if (!occupied_value(&oc, l->v[q])) continue;
-            inf.voxels++;
-            int32_t x[3] = {l->origin[0] + (int32_t)(q >> 6) - oc.O[0], l->origin[1] + (int32_t)((q >> 3) & 7) - oc.O[1],
-                            l->origin[2] + (int32_t)(q & 7) - oc.O[2]};
-            if (voxel_faces(&oc, x, 63, l, f)) r = CG_ERR_NOMEM;
-        }
-    }
-    for (uint32_t ni = 0; ni < v->nnodes && !r; ni++) {
-        const cg_vol_node *nd = v->nodes[ni];
-        for (unsigned q = 0; q < CG_VOL_NODE_SLOTS && !r; q++) {
-            if (((nd->child[q >> 6] >> (q & 63)) & 1u) || !occupied_value(&oc, nd->tile[q])) continue;
-            inf.voxels += 512;
-            int32_t b[3] = {nd->origin[0] + 8 * (int32_t)(q >> 6) - oc.O[0],
-                            nd->origin[1] + 8 * (int32_t)((q >> 3) & 7) - oc.O[1], nd->origin[2] + 8 * (int32_t)(q & 7) - oc.O[2]};
-            /* a side against another occupied tile has no face: only the
-             * sides against leaves and empty blocks are looked at */
-            unsigned sides = 0;
-            for (int d = 0; d < 6; d++) {
-                int32_t nb[3] = {b[0] + oc.O[0], b[1] + oc.O[1], b[2] + oc.O[2]};
-                nb[d >> 1] += d & 1 ? 8 : -8;
-                if (!tile_occupied(&oc, nb)) sides |= 1u << d;
-            }
-            for (int i = 0; i < 8 && !r && sides; i++)
-                for (int j = 0; j < 8 && !r; j++)
-                    for (int k = 0; k < 8 && !r; k++) {
-                        unsigned on = (i == 0 ? 1u : 0) | (i == 7 ? 2u : 0) | (j == 0 ? 4u : 0) | (j == 7 ? 8u : 0) |
-                                      (k == 0 ? 16u : 0) | (k == 7 ? 32u : 0);
-                        if (!(on & sides)) continue;
-                        int32_t x[3] = {b[0] + i, b[1] + j, b[2] + k};
-                        if (voxel_faces(&oc, x, on & sides, NULL, f)) r = CG_ERR_NOMEM;
-                    }
-        }
-    }
-    for (int d = 0; d < 6 && !r; d++) {
-        if (sort_keys(f[d].k, f[d].n)) r = CG_ERR_NOMEM;
-        else f[d].n = unique_keys(f[d].k, f[d].n);
+    /* every occupied voxel's boundary faces, on both cores: leaves voxel
+     * by voxel, tiles over their six sides only */
+    unsigned nt = o.threads ? o.threads : 2;
+    if (nt > CG_PARALLEL_MAX) nt = CG_PARALLEL_MAX;
+    faces_ctx fc = {&oc, nt, {{{0}}}, {0}, 0};
+    cg_parallel_run(nt, faces_task, &fc);
+    for (unsigned t = 0; t < nt; t++) inf.voxels += fc.voxels[t];
+    r = fc.oom ? CG_ERR_NOMEM : CG_OK;
+    for (int d = 0; d < 6 && !r; d++)
+        for (unsigned t = 0; t < nt && !r; t++)
+            for (size_t q = 0; q < fc.f[t][d].n && !r; q++)
+                if (keys_push(&f[d], fc.f[t][d].k[q])) r = CG_ERR_NOMEM;
+    for (unsigned t = 0; t < nt; t++)
+        for (int d = 0; d < 6; d++) free(fc.f[t][d].k);
+    /* each facing sorted and merged on its own */
+    merge_ctx mc = {f, nt, o.no_merge, {0}, {0}, {0}, 0};
+    if (!r) cg_parallel_run(nt, merge_task, &mc);
+    if (mc.oom) r = CG_ERR_NOMEM;
+    for (int d = 0; d < 6; d++) {
         inf.unit_faces += f[d].n;
-        if (!r && merge(f[d].k, f[d].n, d >> 1, d & 1, o.no_merge, &rects, &nrect, &caprect)) r = CG_ERR_NOMEM;
+        for (size_t q = 0; q < mc.n[d] && !r; q++) {
+            if (nrect == caprect) {
+                size_t c = caprect ? 2 * caprect : 4096;
+                rect *pr = realloc(rects, c * sizeof *pr);
+                if (!pr) {
+                    r = CG_ERR_NOMEM;
+                    break;
+                }
+                rects = pr, caprect = c;
+            }
+            rects[nrect++] = mc.rects[d][q];
+        }
+        free(mc.rects[d]);
         free(f[d].k), f[d].k = NULL;
     }
     /* break points: both ends of every rectangle edge, on its line */
@@ -565,8 +667,34 @@ cg_result cg_volume_cubes(const cg_volume *v, const cg_cubes_options *opt, cg_me
     if (!r) {
         sheet_table_init(st);
         B.o = &oc, B.st = st, B.bp = bp.k, B.nbp = bp.n;
-        for (size_t i = 0; i < nrect && !r; i++)
-            if (push_rect(&B, &rects[i])) r = CG_ERR_NOMEM;
+        poly_ctx pc = {&B, rects, nrect, nt, {{0}}, 0};
+        cg_parallel_run(nt, poly_task, &pc);
+        if (pc.oom) r = CG_ERR_NOMEM;
+        /* the parts in order: the same lists as one thread makes */
+        for (unsigned t = 0; t < nt; t++) {
+            build *P = &pc.part[t];
+            for (size_t i = 0; i < P->nface && !r; i++) {
+                uint32_t nrec_i = (uint32_t)((i + 1 < P->nface ? P->off[i + 1] : P->nrec / 4) - P->off[i]);
+                if (B.nface + 2 > B.capface) {
+                    size_t c = B.capface ? 2 * B.capface : 1 << 12;
+                    uint32_t *q1 = realloc(B.off, c * sizeof *q1), *q2 = q1 ? realloc(B.corner, 4 * c * sizeof *q2) : NULL;
+                    if (q1) B.off = q1;
+                    if (!q2) {
+                        r = CG_ERR_NOMEM;
+                        break;
+                    }
+                    B.corner = q2, B.capface = c;
+                }
+                B.off[B.nface] = (uint32_t)(B.nrec / 4);
+                memcpy(B.corner + 4 * B.nface, P->corner + 4 * i, 4 * sizeof *B.corner);
+                B.nface++;
+                for (uint32_t q = 0; q < nrec_i && !r; q++) {
+                    const uint32_t *R4 = P->rec + 4 * ((size_t)P->off[i] + q);
+                    if (push_rec(&B, R4[0], R4[1], R4[2], R4[3])) r = CG_ERR_NOMEM;
+                }
+            }
+            free(P->rec), free(P->off), free(P->corner);
+        }
     }
     free(bp.k);
     /* a centre vertex for each rectangle that may need one (triangles) */

@@ -42,6 +42,7 @@ typedef struct cg_cubes_options {
     double iso;  /* occupancy threshold (default 0: any positive fog value, any negative distance) */
     int no_merge; /* 1: one quad per unit face (no greedy merging) */
     int polygons; /* 1: rectangles as polygons (with their straight-angle vertices), not triangles */
+    unsigned threads; /* 0 = 2; the result is the same for any number */
 } cg_cubes_options;
 
 typedef struct cg_cubes_info {

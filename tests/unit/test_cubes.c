@@ -166,6 +166,18 @@ static void test_random(void) {
         CHECK_EQ(rep.components, repu.components);
         CHECK_NEAR(rep.area, repu.area, 1e-5 * repu.area + 4.0 / 1024 * info.split_vertices * 0.0625);
         CHECK(info.rectangles <= info.unit_faces);
+        /* one thread makes the same mesh as two */
+        {
+            cg_cubes_options o1 = {0};
+            o1.threads = 1;
+            cg_mesh m1;
+            cg_error e1 = {0};
+            cg_mesh_init(&m1);
+            REQUIRE(cg_volume_cubes(&v, &o1, &m1, NULL, &e1) == CG_OK);
+            CHECK(m1.nf == m.nf && m1.nv == m.nv && !memcmp(m1.corners, m.corners, 3 * sizeof *m.corners * m.nf) &&
+                  !memcmp(m1.pos, m.pos, 3 * sizeof *m.pos * m.nv));
+            cg_mesh_free(&m1);
+        }
         tri_merged += m.nf, tri_unit += u.nf;
         if (!ok || !oku) bad++;
         cg_report_free(&rep), cg_report_free(&repu);
