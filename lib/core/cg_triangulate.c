@@ -1,6 +1,7 @@
 /* cg_triangulate.c - polygons to triangles: ear clipping in the polygon's
  * plane with exact orientation tests (see cg_triangulate.h). */
 #include "cg_triangulate.h"
+#include "cg_predicates.h"
 
 #include "cg_alloc_internal.h"
 
@@ -12,45 +13,10 @@
 
 /* ---- exact orientation ------------------------------------------------------ */
 
-/* Knuth's two-sum: x + y == a + b exactly, x = fl(a + b). */
-static inline void two_sum(double a, double b, double *x, double *y) {
-    double s = a + b, bv = s - a, av = s - bv;
-    *x = s;
-    *y = (a - av) + (b - bv);
-}
-
-/* Sign of t[0] + ... + t[k-1], exactly (Shewchuk's grow-expansion with zero
- * elimination; the components come out non-overlapping, increasing in
- * magnitude, so the last one carries the sign).  k <= 6. */
-static int exact_sign(const double *t, int k) {
-    double e[8];
-    int m = 0;
-    for (int i = 0; i < k; i++) {
-        double q = t[i];
-        int mm = 0;
-        for (int j = 0; j < m; j++) {
-            double s, r;
-            two_sum(q, e[j], &s, &r);
-            if (r != 0) e[mm++] = r;
-            q = s;
-        }
-        if (q != 0) e[mm++] = q;
-        m = mm;
-    }
-    return m ? (e[m - 1] > 0 ? 1 : -1) : 0;
-}
-
 /* Twice the signed area of (a, b, c), or only its sign (+-1, 0) when the
- * double evaluation cannot be trusted.  Coordinates are floats (widened),
- * so each product x*y is exact in double and the expansion below is the
- * exact determinant. */
+ * double evaluation cannot be trusted (coordinates are floats, widened). */
 static inline double orient(const double *x, const double *y, uint32_t a, uint32_t b, uint32_t c) {
-    double ax = x[a], ay = y[a], bx = x[b], by = y[b], cx = x[c], cy = y[c];
-    double l = (bx - ax) * (cy - ay), r = (by - ay) * (cx - ax), det = l - r;
-    double bound = 3.3306690738754716e-16 * (fabs(l) + fabs(r)); /* (3 + 16 eps) eps, Shewchuk's ccwerrboundA */
-    if (det > bound || -det > bound) return det;
-    double t[6] = {bx * cy, -(bx * ay), -(ax * cy), -(by * cx), by * ax, ay * cx};
-    return exact_sign(t, 6);
+    return cg_orient2d_f(x[a], y[a], x[b], y[b], x[c], y[c]);
 }
 
 /* ---- scratch ------------------------------------------------------------------ */

@@ -30,43 +30,15 @@
 
 #include "cg_alloc_internal.h"
 #include "cg_parallel.h"
+#include "cg_predicates.h"
 #include "voxelize_internal.h"
 
 /* ---- exact orientation on float coordinates -------------------------------- */
 
-static inline void two_sum(double a, double b, double *x, double *y) {
-    double s = a + b, bv = s - a, av = s - bv;
-    *x = s;
-    *y = (a - av) + (b - bv);
-}
-
-static int exact_sign6(const double *t) {
-    double e[8];
-    int m = 0;
-    for (int i = 0; i < 6; i++) {
-        double q = t[i];
-        int mm = 0;
-        for (int j = 0; j < m; j++) {
-            double s, r;
-            two_sum(q, e[j], &s, &r);
-            if (r != 0) e[mm++] = r;
-            q = s;
-        }
-        if (q != 0) e[mm++] = q;
-        m = mm;
-    }
-    return m ? (e[m - 1] > 0 ? 1 : -1) : 0;
-}
-
-/* Sign of twice the area of (a, b, c); floats widened, so each product is
- * exact and the six-term expansion is the exact determinant. */
+/* Sign of twice the area of (a, b, c), exactly (floats widened). */
 static inline int orient_sign(double ax, double ay, double bx, double by, double cx, double cy) {
-    double l = (bx - ax) * (cy - ay), r = (by - ay) * (cx - ax), det = l - r;
-    double bound = 3.3306690738754716e-16 * (fabs(l) + fabs(r));
-    if (det > bound) return 1;
-    if (-det > bound) return -1;
-    double t[6] = {bx * cy, -(bx * ay), -(ax * cy), -(by * cx), by * ax, ay * cx};
-    return exact_sign6(t);
+    double d = cg_orient2d_f(ax, ay, bx, by, cx, cy);
+    return (d > 0) - (d < 0);
 }
 
 /* The side of edge a->b the ray (px + e, py + e^2) is on: the exact sign,

@@ -489,6 +489,19 @@ long parse_n(const std::string &s) {
     return n;
 }
 
+// The voxel of resolution N: the longest side of the mesh's box / N (as
+// cg's --resolution).
+double voxel_of(const Mesh &m, long N, const std::string &path) {
+    Vec3s lo = m.v[0], hi = m.v[0];
+    for (const Vec3s &p : m.v) {
+        lo = openvdb::math::minComponent(lo, p);
+        hi = openvdb::math::maxComponent(hi, p);
+    }
+    const double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    if (!(side > 0)) throw BadInput(path + ": degenerate bounding box");
+    return side / (double)N;
+}
+
 // ---------------------------------------------------------------- subcommands
 int cmd_tolevelset(const Args &a) {
     if (a.pos.size() != 2) throw Usage("tolevelset MESH N [--band W] [--threads T] [-o OUT.vdb]");
@@ -498,14 +511,7 @@ int cmd_tolevelset(const Args &a) {
     double tr0 = wall_now();
     Mesh m = read_mesh(a.pos[0]);
     double read_s = wall_now() - tr0;
-    Vec3s lo = m.v[0], hi = m.v[0];
-    for (const Vec3s &p : m.v) {
-        lo = openvdb::math::minComponent(lo, p);
-        hi = openvdb::math::maxComponent(hi, p);
-    }
-    const double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-    if (!(side > 0)) throw BadInput(a.pos[0] + ": degenerate bounding box");
-    const double voxel = side / (double)N;
+    const double voxel = voxel_of(m, N, a.pos[0]);
     auto xform = openvdb::math::Transform::createLinearTransform(voxel);
     double c0 = cpu_now(), w0 = wall_now();
     openvdb::FloatGrid::Ptr g = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, m.v, m.t, (float)a.band);
@@ -539,14 +545,7 @@ int cmd_solid(const Args &a) {
     double tr0 = wall_now();
     Mesh m = read_mesh(a.pos[0]);
     double read_s = wall_now() - tr0;
-    Vec3s lo = m.v[0], hi = m.v[0];
-    for (const Vec3s &p : m.v) {
-        lo = openvdb::math::minComponent(lo, p);
-        hi = openvdb::math::maxComponent(hi, p);
-    }
-    const double side = std::max({(double)hi[0] - lo[0], (double)hi[1] - lo[1], (double)hi[2] - lo[2]});
-    if (!(side > 0)) throw BadInput(a.pos[0] + ": degenerate bounding box");
-    const double voxel = side / (double)N;
+    const double voxel = voxel_of(m, N, a.pos[0]);
     auto xform = openvdb::math::Transform::createLinearTransform(voxel);
     double c0 = cpu_now(), w0 = wall_now();
     openvdb::FloatGrid::Ptr g = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, m.v, m.t, (float)a.band);
