@@ -6,6 +6,7 @@
 #   cgal/   target cg_cgal   defines CG_HAVE_CGAL_BRIDGE (and CG_HAVE_CGAL)
 #   draco/  target cg_draco  defines CG_HAVE_DRACO
 #   openvdb/ target cg_openvdb defines CG_HAVE_OPENVDB
+#   tetgen/ target cg_tetgen defines CG_HAVE_TETGEN
 #
 # Each folder finds its own library and, when it is missing, builds nothing
 # and says so: the other bridges do not depend on it.  Each target defines
@@ -13,8 +14,7 @@
 # the bridge exists.  cg_bridge (INTERFACE) is the umbrella the commands link:
 # every bridge that was built.
 #
-# A new bridge (tetgen/: its library is looked for below) is
-# one more folder with its CMakeLists.txt (find its library, return() when
+# A new bridge is one more folder with its CMakeLists.txt (find its library, return() when
 # missing, add_library(cg_<lib> STATIC ...), cg_bridge_library(cg_<lib>),
 # its CG_HAVE_<LIB> PUBLIC) and one name in CG_BRIDGE_LIBS below.  Code that
 # only tests and benchmarks need (oracles, peers) is not a bridge: it lives
@@ -43,32 +43,10 @@ function(cg_bridge_library target)
   target_link_libraries(${target} PUBLIC cg)
 endfunction()
 
-set(CG_BRIDGE_LIBS cgal draco openvdb)
+set(CG_BRIDGE_LIBS cgal draco openvdb tetgen)
 foreach(lib ${CG_BRIDGE_LIBS})
   add_subdirectory(${lib})
 endforeach()
-
-# ---- libraries for the bridges to come --------------------------------------
-# Found here so that configure reports them; each block moves into its
-# bridge's own CMakeLists.txt (bridge/tetgen/) with the bridge.
-#
-# TetGen (libtet1.5-dev): no cmake package; tetgen.h + libtet.  Debian builds
-# it with TETLIBRARY, which tetgen.h needs defined to declare the library API.
-find_path(CG_TETGEN_INCLUDE_DIR tetgen.h)
-find_library(CG_TETGEN_LIBRARY NAMES tet tetgen)
-if(CG_TETGEN_INCLUDE_DIR AND CG_TETGEN_LIBRARY)
-  set(CG_HAVE_TETGEN 1)
-  if(NOT TARGET cg::tetgen)
-    add_library(cg::tetgen UNKNOWN IMPORTED)
-    set_target_properties(cg::tetgen PROPERTIES
-      IMPORTED_LOCATION "${CG_TETGEN_LIBRARY}"
-      INTERFACE_INCLUDE_DIRECTORIES "${CG_TETGEN_INCLUDE_DIR}"
-      INTERFACE_COMPILE_DEFINITIONS "TETLIBRARY")
-  endif()
-else()
-  set(CG_HAVE_TETGEN 0)
-endif()
-cg_bridge_note(TetGen CG_HAVE_TETGEN)
 
 get_property(found GLOBAL PROPERTY CG_BRIDGE_FOUND)
 get_property(missing GLOBAL PROPERTY CG_BRIDGE_MISSING)
