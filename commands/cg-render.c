@@ -12,6 +12,7 @@
 #include "cg_png.h"
 #include "cg_raster.h"
 #include "cg_render_sheet.h"
+#include "cg_tet.h"
 #include "cg_report.h"
 #include "cg_volume.h"
 #include "cg_volume_io.h"
@@ -69,7 +70,12 @@ static const char usage[] =
     "  --depth FILE        also write the depth image (near white, far dark) as PNG\n"
     "  --normals FILE      also write the view-space normal image as PNG\n"
     "  --compression L     zlib level 0..9 (default 1: fast)\n"
-    "  --stats             print timings to stderr\n";
+    "  --clip NX,NY,NZ,D   cut away what lies where NX*x+NY*y+NZ*z > D: faces whose\n"
+    "                      centroid is there are dropped; a tet mesh (.vtu, .msh,\n"
+    "                      .node, .ele) shows the boundary of its kept tets whole\n"
+    "                      (a crinkle clip: the inner tets become visible)\n"
+    "  --stats             print timings to stderr\n"
+    "A tet mesh without --clip is drawn as its boundary.\n";
 
 #define MAX_VIEWS 16
 #define MAX_VOLUMES 8
@@ -88,6 +94,8 @@ typedef struct opts {
     int nvol_paths;
     float iso, vol_color[3];
     int iso_set;
+    double clip[4]; /* --clip */
+    int clip_set;
 } opts;
 
 static int parse_hex_color(const char *s, float out[3]) {
@@ -266,6 +274,20 @@ static int on_option(cli *c, int argc, char **argv, int i, void *user) {
         if (parse_color(v, o->vol_color)) return cli_usage_error(c, "bad colour '%s'", v), -1;
         if (!o->vol_color[0] && !o->vol_color[1] && !o->vol_color[2]) o->vol_color[0] = 1e-6f; /* zero means "default" */
         return 2;
+    }
+    if (!strcmp(a, "--clip")) {
+        NEED();
+        char *e;
+        const char *p = v;
+        for (int k = 0; k < 4; k++) {
+            o->clip[k] = strtod(p, &e);
+            if (e == p || !isfinite(o->clip[k]) || (k < 3 ? *e != ',' : *e != 0))
+                return cli_usage_error(c, "--clip: expected NX,NY,NZ,D, got '%s'", v), -1;
+            p = e + 1;
+        }
+        if (o->clip[0] == 0 && o->clip[1] == 0 && o->clip[2] == 0)
+            return cli_usage_error(c, "--clip: the normal is zero"), -1;
+        return o->clip_set = 1, 2;
     }
     if (!strcmp(a, "--ortho")) return o->ortho = 1, 1;
     if (!strcmp(a, "--wireframe")) return o->ro.wireframe = 1, 1;
@@ -546,12 +568,28 @@ static cg_scene_volume scene_volume(const opts *o, const cg_volume *v) {
 /* Read input path as a mesh (into m) or, when it holds a volume and no
  * mesh format is forced with -i, a volume (into v): returns 1 for a
  * volume.  Exits 3 with the reader's message on failure. */
-static int read_input(const cli *c, const char *path, cg_mesh *m, cg_volume *v) {
+static int read_input(const cli *c, const opts *o, const char *path, cg_mesh *m, cg_volume *v) {
+    if (!c->in_format && path && cg_tet_format_by_path(path) != CG_TETFMT_NONE) {
+        /* a tet mesh: the boundary of (the kept part of) it */
+        cg_tetmesh t;
+        cg_error err = {0};
+        uint8_t *keep = NULL;
+        if (cg_tet_read_file(path, &t, &err) != CG_OK ||
+            (o->clip_set && cg_tet_clip_mask(&t, o->clip, &keep, NULL, &err) != CG_OK) ||
+            cg_tet_boundary(&t, keep, m, NULL, &err) != CG_OK) {
+            cli_error(c, "%s", err.msg);
+            exit(CG_EXIT_INPUT);
+        }
+        free(keep);
+        cg_tetmesh_free(&t);
+        return 0;
+    }
     if (!c->in_format && cli_is_volume(c, path)) {
         cli_read_volume(c, path, v);
         return 1;
     }
     cli_read(c, path, m);
+    if (o->clip_set) cg_mesh_clip_faces(m, o->clip);
     return 0;
 }
 
@@ -588,7 +626,7 @@ int main(int argc, char **argv) {
         cg_volume inv;
         int in_vol = 0, nsv = 0;
         double t0 = now_ms();
-        if (!no_input) in_vol = read_input(&c, c.ninputs ? c.inputs[0] : "-", &m, &inv);
+        if (!no_input) in_vol = read_input(&c, &o, c.ninputs ? c.inputs[0] : "-", &m, &inv);
         ms_read += now_ms() - t0;
         if (in_vol) sv[nsv++] = scene_volume(&o, &inv);
         for (int k = 0; k < o.nvol_paths; k++) sv[nsv++] = scene_volume(&o, &extra[k]);
@@ -637,7 +675,7 @@ int main(int argc, char **argv) {
         cg_mesh_init(&m);
         cg_volume inv;
         int in_vol = 0, nsv = 0;
-        if (!no_input) in_vol = read_input(&c, path, &m, &inv);
+        if (!no_input) in_vol = read_input(&c, &o, path, &m, &inv);
         if (in_vol) sv[nsv++] = scene_volume(&o, &inv);
         for (int k = 0; k < o.nvol_paths; k++) sv[nsv++] = scene_volume(&o, &extra[k]);
         for (int v = 0; v < nviews && st == CG_EXIT_OK; v++) {

@@ -290,3 +290,42 @@ cg_result cg_tet_boundary(const cg_tetmesh *t, const uint8_t *keep, cg_mesh *out
     free(vmap), free(tri);
     return r;
 }
+
+/* ---- clipping by a plane ------------------------------------------------- */
+
+cg_result cg_tet_clip_mask(const cg_tetmesh *t, const double plane[4], uint8_t **keep, uint32_t *kept, cg_error *err) {
+    *keep = malloc((size_t)t->nt + 1);
+    if (!*keep) return cg_error_set(err, CG_ERR_NOMEM, "out of memory for %u tets", t->nt);
+    uint32_t k = 0;
+    for (uint32_t i = 0; i < t->nt; i++) {
+        double s = 0;
+        for (int c = 0; c < 4; c++) s += dot3(plane, t->pos + 3 * (size_t)t->tets[4 * (size_t)i + c]);
+        (*keep)[i] = s / 4 <= plane[3];
+        k += (*keep)[i];
+    }
+    if (kept) *kept = k;
+    return CG_OK;
+}
+
+uint32_t cg_mesh_clip_faces(cg_mesh *m, const double plane[4]) {
+    uint32_t nf = 0, nc = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        uint32_t k = cg_mesh_face_size(m, f), start = m->offsets ? m->offsets[f] : 3 * f;
+        double s = 0;
+        for (uint32_t j = 0; j < k; j++) {
+            const float *p = m->pos + 3 * (size_t)m->corners[start + j];
+            s += plane[0] * p[0] + plane[1] * p[1] + plane[2] * p[2];
+        }
+        if (k && s / k > plane[3]) continue; /* on the side the normal points to: cut away */
+        /* compact in place: the kept face's corners move down */
+        memmove(m->corners + nc, m->corners + start, sizeof *m->corners * k);
+        if (m->offsets) m->offsets[nf] = nc;
+        if (m->group) m->group[nf] = m->group[f];
+        if (m->material) m->material[nf] = m->material[f];
+        nc += k, nf++;
+    }
+    uint32_t removed = m->nf - nf;
+    m->nf = nf, m->ncorners = nc;
+    if (m->offsets) m->offsets[nf] = nc;
+    return removed;
+}

@@ -80,6 +80,15 @@ cg_result cg_tet_boundary(const cg_tetmesh *t, const uint8_t *keep, cg_mesh *out
 cg_result cg_tet_boundary_faces(const cg_tetmesh *t, const uint8_t *keep, uint32_t **faces, uint32_t *nfaces,
                                 uint32_t *nonmanifold, cg_error *err);
 
+/* Clipping by the plane (n, d) = plane[0..2], plane[3]: what lies where
+ * n.x > d is cut away.  keep[i] (malloc'ed, caller frees) is 1 for the tets
+ * whose centroid is kept, the "crinkle clip" of ParaView: the boundary of
+ * the kept tets (cg_tet_boundary with keep) shows the inner tets whole. */
+cg_result cg_tet_clip_mask(const cg_tetmesh *t, const double plane[4], uint8_t **keep, uint32_t *kept, cg_error *err);
+/* The same for a surface, in place: faces whose centroid is cut away are
+ * dropped (vertices stay).  Returns the number dropped. */
+uint32_t cg_mesh_clip_faces(cg_mesh *m, const double plane[4]);
+
 /* ---- files (cg_tet_io.c) -------------------------------------------------
  * Formats: VTK XML unstructured grid (.vtu, ASCII data arrays, cell type 10;
  * boundary faces are not stored), Gmsh 4.1 ASCII (.msh: one volume entity

@@ -117,6 +117,7 @@ cg_result cg_tet_repair_surface(cg_mesh *m, const cg_selfint_hooks *hooks, cg_se
     ro.selfint = hooks;
     ro.no_report = 1;
     cg_mesh before;
+    cg_mesh_init(&before);
     cg_result r = cg_mesh_copy(&before, m, err);
     if (r != CG_OK) return r;
     if ((r = cg_repair(m, &ro, NULL, err)) != CG_OK) goto done;
