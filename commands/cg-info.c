@@ -4,6 +4,7 @@
  * counts, memory and value range (cg_volume_stats). */
 #include "cli.h"
 #include "cg_report.h"
+#include "cg_tet.h"
 
 #include <string.h>
 
@@ -14,7 +15,9 @@ static const char usage[] =
     "With --json, print the cg.report/1 schema (an array when several files).\n"
     "A volume (.vdb, .cgv or the volume stream) is described instead: voxel\n"
     "size, bounds, active voxels, leaves, nodes, tiles, memory, value range\n"
-    "(--json: the cg.volume/1 schema, \"kind\": \"volume\").\n";
+    "(--json: the cg.volume/1 schema, \"kind\": \"volume\").\n"
+    "A tet mesh (.vtu, .msh, .node, .ele) is described by its points, tets,\n"
+    "boundary faces, volume and quality (--json: \"kind\": \"tetmesh\").\n";
 
 static void print_triple(FILE *f, const char *open, const double x[3], const char *close) {
     fprintf(f, "%s%.9g %.9g %.9g%s", open, x[0], x[1], x[2], close);
@@ -102,6 +105,28 @@ int main(int argc, char **argv) {
         /* a NaN or Inf vertex is a defect to report, not a reason to refuse */
         cg_read_options ropt = cli_read_options(&c);
         ropt.allow_nonfinite = 1;
+        if (!c.in_format && cg_tet_format_by_path(path) != CG_TETFMT_NONE) {
+            /* a tet mesh: its counts, volume and quality (cg_tet.h) */
+            cg_tetmesh t;
+            cg_tet_quality q;
+            if (cg_tet_read_file(path, &t, &err) != CG_OK || cg_tet_quality_compute(&t, &q, &err) != CG_OK) {
+                cli_error(&c, "%s", err.msg);
+                status = CG_EXIT_INPUT;
+                continue;
+            }
+            if (c.json) {
+                if (n > 1 && i > 0) fputs(",\n", stdout);
+                fputs("{\"schema\": \"cg.tetmesh/1\", \"source\": ", stdout);
+                cg_json_string(stdout, path);
+                fputs(", \"kind\": \"tetmesh\", \"quality\": ", stdout);
+                cg_tet_quality_print_json(&q, stdout);
+                fputs("}\n", stdout);
+            } else {
+                cg_tet_quality_print_text(&q, path, stdout);
+            }
+            cg_tetmesh_free(&t);
+            continue;
+        }
         cli_input in;
         if (cli_load_any(&c, path, &ropt, &in, &err) != CG_OK) {
             cli_error(&c, "%s", err.msg);
