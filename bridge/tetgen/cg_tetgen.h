@@ -23,7 +23,10 @@
  * runs in a forked child that sends the mesh back through a pipe, so an
  * abort (its asserts), a crash or a run past time_limit seconds comes back
  * as an error naming what happened, and whatever TetGen prints goes to
- * stderr (or nowhere when quiet), never to stdout.
+ * stderr (or nowhere when quiet), never to stdout.  Without isolate, a
+ * bad input can take the process down: TetGen 1.5 segfaults on two cubes
+ * crossing each other (tests/bridge/test_tetgen.c), where the child's
+ * death comes back as "TetGen crashed (signal 11 ...)".
  *
  * Tets come out positive (cg_tet.h: det(b-a, c-a, d-a) > 0, TetGen's own
  * order); out->faces is left empty (cg_tet_boundary computes the boundary).
