@@ -26,15 +26,14 @@ cg_result cg_tet_input_from_mesh(const cg_mesh *m, cg_tet_input *in, cg_error *e
         return cg_error_set(err, CG_ERR_NOMEM, "out of memory for %u vertices", m->nv);
     }
     /* weld exactly equal positions (seams are no cracks), then number the
-     * used classes in order of first use */
+     * used classes in vertex order: a clean mesh's vertex i is point i */
     cg_weld_exact(m->pos, m->nv, remap);
     for (uint32_t v = 0; v < m->nv; v++) id[v] = UINT32_MAX;
+    for (size_t i = 0; i < 3 * (size_t)ntri; i++) id[remap[tris[i]]] = 0;
     uint32_t np = 0;
-    for (size_t i = 0; i < 3 * (size_t)ntri; i++) {
-        uint32_t c = remap[tris[i]];
-        if (id[c] == UINT32_MAX) id[c] = np++;
-        tris[i] = id[c];
-    }
+    for (uint32_t v = 0; v < m->nv; v++)
+        if (id[v] != UINT32_MAX) id[v] = np++;
+    for (size_t i = 0; i < 3 * (size_t)ntri; i++) tris[i] = id[remap[tris[i]]];
     double *pts = malloc(3 * sizeof *pts * ((size_t)np + 1));
     if (!pts) {
         free(tris), free(remap), free(id);
