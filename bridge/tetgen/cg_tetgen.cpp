@@ -19,6 +19,9 @@
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 
 namespace {
 
@@ -149,6 +152,7 @@ cg_result isolated(const double *pts, uint32_t np, const uint32_t *tris, uint32_
     if (pipe(fds) != 0) return cg_error_set(err, CG_ERR_IO, "pipe: %s", std::strerror(errno));
     std::fflush(stdout);
     std::fflush(stderr);
+    pid_t parent = getpid();
     pid_t pid = fork();
     if (pid < 0) {
         int e = errno;
@@ -160,6 +164,12 @@ cg_result isolated(const double *pts, uint32_t np, const uint32_t *tris, uint32_
         // handlers (which remove the parent's outputs) back to the defaults
         close(fds[0]);
         for (int s : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGQUIT}) std::signal(s, SIG_DFL);
+#ifdef __linux__
+        // the child dies with the command (killed, or stopped by a signal
+        // while TetGen runs), never meshing on as an orphan
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent) _exit(1);
+#endif
         int to = o->quiet ? open("/dev/null", O_WRONLY) : dup(2);
         if (to >= 0) dup2(to, 1), close(to);
         cg_tetmesh t;

@@ -131,6 +131,30 @@ expect_exit 3 "$BIN/cg-tetra" "$E" --quality 1.01 --min-dihedral 30 --time-limit
 check "time limit: said so" grep -q "did not finish within" "$T/err"
 check "time limit: nothing written" test ! -e "$T/slow.vtu"
 
+# the contract (cg(7)): a full disk leaves nothing, not even part of the
+# TetGen set; a signal while TetGen runs ends both processes, nothing left
+full=$T/full; mkdir -p "$full"
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=64k tmpfs "$full" 2>/dev/null; then
+  trap 'umount "$full" 2>/dev/null; rm -rf "$T"' EXIT
+  for o in x.node x.vtu x.msh; do
+    expect_exit 4 "$BIN/cg-tetra" "$E" --quality 1.414 -o "$full/$o"
+    check "full disk ($o): says why" grep -q "No space left on device" "$T/err"
+    check "full disk ($o): nothing left ($(ls -A "$full" | tr '\n' ' '))" test -z "$(ls -A "$full")"
+  done
+  umount "$full"
+else
+  _part_missing data "full-disk checks need root (mount -t tmpfs)"
+fi
+mkdir -p "$T/sig"
+env --default-signal=TERM "$BIN/cg-tetra" "$E" --quality 1.02 -q -o "$T/sig/slow.vtu" >/dev/null 2>&1 &
+pid=$!; sleep 1.5; kill -TERM $pid 2>/dev/null; wait $pid; rc=$?
+check "SIGTERM: status 143 ($rc)" test $rc = 143
+sleep 0.3
+left=$(pgrep -f "$T/sig/slow.vtu" | tr '\n' ' ')
+check "SIGTERM: TetGen's child is gone too ($left)" test -z "$left"
+[ -n "$left" ] && kill -9 $left 2>/dev/null
+check "SIGTERM: nothing left ($(ls -A "$T/sig" | tr '\n' ' '))" test -z "$(ls -A "$T/sig")"
+
 # corrupt tet files: one line naming the file and the line
 head -c 3000 "$T/f.vtu" > "$T/cut.vtu"
 expect_exit 3 "$BIN/cg-info" "$T/cut.vtu"
