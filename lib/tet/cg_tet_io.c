@@ -291,6 +291,9 @@ static int xml_attr(const uint8_t *b, size_t n, size_t p, const char *name, char
             if (e >= end || e - s >= cap) return -1;
             memcpy(v, b + s, e - s);
             v[e - s] = 0;
+            /* values are echoed in messages, which are one line */
+            for (char *c = v; *c; c++)
+                if ((unsigned char)*c < 0x20 || *c == 0x7f) *c = '?';
             return 1;
         }
     }

@@ -6,7 +6,8 @@
 #
 # Harnesses: one per reader (ply obj stl off glb), gltf (JSON text), cgv
 # (the volume stream; seeds from tests/fuzz/cgv_seeds.py), scalar (NRRD and
-# MetaImage; seeds from tests/fuzz/scalar_seeds.py), drc
+# MetaImage; seeds from tests/fuzz/scalar_seeds.py), tet (the .vtu, .msh and
+# TetGen readers, a selector byte first; seeds: a cube in each), drc
 # (Draco, through the bridge's decoder compiled into the harness), probe (no
 # format forced) and pipeline (any format, then report, repair, simplify).
 # Seeds: small files (<= 64 KiB) of the matching format from the shared
@@ -19,7 +20,7 @@
 # Environment: CG_FUZZ_RUNS (N runs from CG_FUZZ_SEED, default 1, instead of
 # SECONDS: repeatable; scripts/test.sh sets 40000), CG_FUZZ_BUILD (build dir, default <repo>/build-fuzz),
 # CG_FUZZ_CC (default clang-14, else clang), CG_FUZZ_TARGETS (default
-# "ply obj stl off glb gltf cgv scalar drc probe pipeline"), CG_DATA (corpus root).
+# "ply obj stl off glb gltf cgv scalar tet drc probe pipeline"), CG_DATA (corpus root).
 # A harness this configuration cannot build (drc without libdraco-dev or
 # clang++) is skipped with a note, or fails under CG_REQUIRE_BRIDGES=1.
 set -u
@@ -27,7 +28,7 @@ secs=${1:-20}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${CG_FUZZ_BUILD:-$root/build-fuzz}
 data=${CG_DATA:-$root/../shared/data}
-targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb gltf cgv scalar drc probe pipeline"}
+targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb gltf cgv scalar tet drc probe pipeline"}
 cc=${CG_FUZZ_CC:-}
 if [ -z "$cc" ]; then
   if command -v clang-14 >/dev/null 2>&1; then cc=clang-14
@@ -83,6 +84,13 @@ for d in sys.argv[2:]:
                 open(os.path.join(out, hashlib.md5(p.encode()).hexdigest()[:12] + "-" + f), "wb").write(t)
 PY
 }
+# tet seeds: the unit cube in five tets in each format, behind its selector byte
+tet_seeds() { # tet_seeds OUTDIR
+  local P="0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n" T="0 1 3 4\n2 1 3 6\n5 4 1 6\n7 6 3 4\n1 3 4 6\n"
+  printf '\000<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"><UnstructuredGrid><Piece NumberOfPoints="8" NumberOfCells="5"><Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">\n'"$P"'</DataArray></Points><Cells><DataArray type="Int64" Name="connectivity" format="ascii">\n'"$T"'</DataArray><DataArray type="Int64" Name="offsets" format="ascii">4 8 12 16 20</DataArray><DataArray type="UInt8" Name="types" format="ascii">10 10 10 10 10</DataArray></Cells></Piece></UnstructuredGrid></VTKFile>\n' > "$1/cube.vtu"
+  printf '\001$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 8 1 8\n3 1 0 8\n1\n2\n3\n4\n5\n6\n7\n8\n'"$P"'$EndNodes\n$Elements\n2 6 1 6\n3 1 4 5\n1 1 2 4 5\n2 3 2 4 7\n3 6 5 2 7\n4 8 7 4 5\n5 2 4 5 7\n2 1 2 1\n6 1 3 2\n$EndElements\n' > "$1/cube.msh"
+  printf '\0028 3 0 0\n0 0 0 0\n1 1 0 0\n2 1 1 0\n3 0 1 0\n4 0 0 1\n5 1 0 1\n6 1 1 1\n7 0 1 1\n# c\n|5 4 0\n0 0 1 3 4\n1 2 1 3 6\n2 5 4 1 6\n3 7 6 3 4\n4 1 3 4 6\n|1 1\n0 0 2 1 -1\n' > "$1/cube.node"
+}
 for t in $run_targets; do
   bin=$build/tests/fuzz/fuzz_$t
   seeds=$work/seeds/$t corpus=$work/corpus/$t artifacts=$work/artifacts/$t
@@ -90,7 +98,7 @@ for t in $run_targets; do
   [ -n "${CG_FUZZ_RUNS:-}" ] && rm -rf "$corpus"
   mkdir -p "$seeds" "$corpus" "$artifacts"
   # seeds by extension (case-insensitive: .STL exists in the corpus)
-  case $t in probe|pipeline) exts="ply obj stl off glb";; gltf) exts="";; *) exts=$t;; esac
+  case $t in probe|pipeline) exts="ply obj stl off glb";; gltf|tet) exts="";; *) exts=$t;; esac
   for dir in "$data" "$root/data"; do
     [ -d "$dir" ] || continue
     for x in $exts; do
@@ -104,6 +112,7 @@ for t in $run_targets; do
   # the corpus has no .cgv: small valid streams made from the format's description
   case $t in cgv) python3 "$root/tests/fuzz/cgv_seeds.py" "$seeds";; esac
   case $t in scalar) python3 "$root/tests/fuzz/scalar_seeds.py" "$seeds";; esac
+  case $t in tet) tet_seeds "$seeds";; esac
   nseeds=$(find "$seeds" -type f | wc -l)
   dict=""
   [ -f "$root/tests/fuzz/$t.dict" ] && dict="-dict=$root/tests/fuzz/$t.dict"
