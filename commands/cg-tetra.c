@@ -149,6 +149,8 @@ int main(int argc, char **argv) {
         cli_error(&c, "%s: unknown tet mesh format (.vtu, .msh, .node, .ele; --surface for a mesh)", out);
         return CG_EXIT_OUTPUT;
     }
+    if (a.surface && cg_tet_format_by_path(out) != CG_TETFMT_NONE)
+        cli_usage_error(&c, "--surface writes a surface mesh: %s names a tet mesh format", out);
     if (strcmp(out, "-")) cli_check_output(&c, out);
     if (!HAVE_TETGEN) {
         cli_error(&c, "built without the TetGen bridge (apt-get install libtet1.5-dev, then rebuild)");

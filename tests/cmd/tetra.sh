@@ -13,6 +13,8 @@ need_bridge tetgen "$BIN/cg-tetra" -q "$LOW" -o "$T/probe.vtu"
 expect_exit 0 "$BIN/cg-tetra" --help
 expect_exit 2 "$BIN/cg-tetra" "$LOW"                               # no -o
 expect_exit 2 "$BIN/cg-tetra" "$LOW" --quality 0.9 -o "$T/x.vtu"   # TetGen never ends below 1
+expect_exit 2 "$BIN/cg-tetra" "$LOW" --surface -o "$T/x.vtu"     # --surface writes meshes
+check "nothing written for --surface into .vtu" test ! -e "$T/x.vtu"
 expect_exit 4 "$BIN/cg-tetra" "$LOW" -o "$T/x.unknown"
 check "nothing written for an unknown extension" test ! -e "$T/x.unknown"
 expect_exit 3 "$BIN/cg-tetra" "$T/none.off" -o "$T/x.vtu"
