@@ -37,7 +37,8 @@ if sys.argv[2]:
 print(ok)
 PY
 }
-for m in scans/bunny_npm_lowres.obj scans/cgal_elephant.off scans/cgal_fandisk.off scans/spot_quadrangulated.obj; do
+for m in scans/bunny_npm_lowres.obj scans/cgal_elephant.off scans/cgal_fandisk.off scans/spot_quadrangulated.obj \
+         scans/cgal_bunny00_closed.off more/scans/igl_armadillo.obj; do
   have_data "$m" || continue
   n=$(basename "$m"); n=${n%.*}
   expect_exit 0 "$BIN/cg-tetra" "$DATA/$m" --keep-boundary --json -o "$T/$n.vtu"
@@ -46,7 +47,7 @@ for m in scans/bunny_npm_lowres.obj scans/cgal_elephant.off scans/cgal_fandisk.o
   # the boundary as a mesh: closed, oriented, the input's triangle count and volume
   expect_exit 0 "$BIN/cg-tetra" "$DATA/$m" --keep-boundary --surface -q -o "$T/$n.b.ply"
   expect_exit 0 "$BIN/cg-info" --json "$T/$n.b.ply"
-  check "$n: --surface is the closed input" test "$(json "$T/out" "j['closed'] and j['oriented'] and j['faces'] == $(json "$T/$n.json" "j['surface']['triangles']")")" = True
+  check "$n: --surface is the closed input" test "$(json "$T/out" "j['closed'] and j['oriented'] and j['faces'] == $(json "$T/$n.json" "j['surface']['triangles']") and abs(j['volume'] - $(json "$T/$n.json" "j['surface']['volume']")) <= 1e-6 * abs(j['volume'])")" = True
 done
 # quality refinement: more tets, the same volume, dihedrals bounded away from 0
 E="$DATA/scans/cgal_elephant.off"
