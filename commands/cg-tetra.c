@@ -211,20 +211,29 @@ int main(int argc, char **argv) {
     cg_mesh_free(&m);
     cg_tetgen_options to = {.quality = a.quality, .min_dihedral = a.min_dihedral, .max_volume = a.max_volume,
                             .keep_boundary = a.keep_boundary, .quiet = !c.verbose, .verbose = c.verbose,
-                            .isolate = 1, .time_limit = a.time_limit};
+                            .isolate = 1, .time_limit = a.time_limit, .regions = 1};
     char sw[128];
     cg_tetgen_switches(&to, sw, sizeof sw);
     cli_progress(&c, "tetrahedralizing", -1);
     cg_tetmesh t;
     cg_result r = cg_tetgen_tetrahedralize(ti.pts, ti.np, ti.tris, ti.ntri, &to, &t, &err);
-    uint32_t surf_tris = ti.ntri, surf_points = ti.np;
+    uint32_t surf_tris = ti.ntri, surf_points = ti.np, cavity = 0;
+    double t_tet = cli_now();
+    if (r == CG_OK) {
+        /* TetGen fills the cavities of hollow solids too: keep the regions inside */
+        float *fp = malloc(3 * sizeof *fp * ((size_t)ti.np + 1));
+        if (!fp) r = cg_error_set(&err, CG_ERR_NOMEM, "out of memory");
+        for (size_t i = 0; fp && i < 3 * (size_t)ti.np; i++) fp[i] = (float)ti.pts[i];
+        if (fp) r = cg_tet_keep_inside(&t, fp, ti.np, ti.tris, ti.ntri, &cavity, &err);
+        free(fp);
+        if (r == CG_OK && t.nt == 0) r = cg_error_set(&err, CG_ERR_TOPOLOGY, "no tetrahedron is inside the surface");
+    }
     cg_tet_input_free(&ti);
     cli_progress_end(&c);
     if (r != CG_OK) {
         cli_error(&c, "%s: %s", name, err.msg);
         return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
     }
-    double t_tet = cli_now();
     cg_tet_quality q;
     uint32_t nonmanifold = 0;
     if (cg_tet_quality_compute(&t, &q, &err) != CG_OK ||
@@ -269,6 +278,7 @@ int main(int argc, char **argv) {
         fprintf(f, ", \"selfint_checked\": %s, \"surface\": {\"points\": %u, \"triangles\": %u, \"volume\": %.17g}, "
                    "\"tets\": ", HAVE_CGAL ? "true" : "false", surf_points, surf_tris, surf_volume);
         cg_tet_quality_print_json(&q, f);
+        fprintf(f, ", \"cavity_tets_dropped\": %u", cavity);
         fprintf(f, ", \"volume_error\": %.3g, \"tets_per_second\": %.0f, \"seconds\": {\"check\": %.3f, "
                    "\"tetgen\": %.3f, \"write\": %.3f, \"total\": %.3f}}\n",
                 vol_err, t_tet > t_check ? q.tets / (t_tet - t_check) : 0, t_check - t0, t_tet - t_check,
@@ -279,6 +289,7 @@ int main(int argc, char **argv) {
                 surf_tris, q.tets, q.points, sw, t_tet - t_check, t_tet > t_check ? q.tets / (t_tet - t_check) : 0);
         fprintf(stderr, "  %u boundary faces; volume %.9g (surface %.9g, %+.2g)\n", q.boundary_faces, q.volume,
                 surf_volume, vol_err);
+        if (cavity) fprintf(stderr, "  %u tets of cavities (outside the surface) dropped\n", cavity);
         fprintf(stderr, "  dihedral %.3f .. %.3f deg, radius-edge max %.4f (mean %.4f); %u negative, %u zero tets\n",
                 q.min_dihedral, q.max_dihedral, q.max_radius_edge, q.mean_radius_edge, q.negative, q.zero);
         if (!HAVE_CGAL) fprintf(stderr, "  (self-intersections were left to TetGen: no CGAL bridge)\n");

@@ -75,6 +75,18 @@ cg_result run(const double *pts, uint32_t np, const uint32_t *tris, uint32_t ntr
         cg_result r = cg_tetmesh_alloc(out, (uint32_t)res.numberofpoints, (uint32_t)res.numberoftetrahedra, 0, err);
         if (r != CG_OK) return r;
         std::memcpy(out->pos, res.pointlist, sizeof(double) * 3 * (size_t)out->np);
+        if (o->regions && res.numberoftetrahedronattributes >= 1 && res.tetrahedronattributelist) {
+            out->region = static_cast<uint32_t *>(std::malloc(sizeof(uint32_t) * ((size_t)out->nt + 1)));
+            if (!out->region) {
+                cg_tetmesh_free(out);
+                return cg_error_set(err, CG_ERR_NOMEM, "out of memory for %u region numbers", out->nt);
+            }
+            const int na = res.numberoftetrahedronattributes;
+            for (size_t i = 0; i < out->nt; i++) {
+                double g = res.tetrahedronattributelist[i * (size_t)na];
+                out->region[i] = g >= 0 && g < 4294967295.0 ? (uint32_t)g : 0;
+            }
+        }
         for (size_t i = 0; i < 4 * (size_t)out->nt; i++) {
             int v = res.tetrahedronlist[i];
             if (v < 0 || (uint32_t)v >= out->np) {
@@ -101,6 +113,7 @@ cg_result run(const double *pts, uint32_t np, const uint32_t *tris, uint32_t ntr
 struct answer {
     int32_t code;
     uint32_t np, nt;
+    int32_t has_region;
     char msg[512];
 };
 
@@ -180,11 +193,12 @@ cg_result isolated(const double *pts, uint32_t np, const uint32_t *tris, uint32_
         a.code = (int32_t)r;
         std::memcpy(a.msg, e.msg, sizeof a.msg);
         a.msg[sizeof a.msg - 1] = 0;
-        if (r == CG_OK) a.np = t.np, a.nt = t.nt;
+        if (r == CG_OK) a.np = t.np, a.nt = t.nt, a.has_region = t.region != nullptr;
         bool ok = write_all(fds[1], &a, sizeof a);
         if (ok && r == CG_OK)
             ok = write_all(fds[1], t.pos, sizeof(double) * 3 * (size_t)t.np) &&
-                 write_all(fds[1], t.tets, sizeof(uint32_t) * 4 * (size_t)t.nt);
+                 write_all(fds[1], t.tets, sizeof(uint32_t) * 4 * (size_t)t.nt) &&
+                 (!t.region || write_all(fds[1], t.region, sizeof(uint32_t) * (size_t)t.nt));
         _exit(ok ? 0 : 1);
     }
     close(fds[1]);
@@ -200,6 +214,11 @@ cg_result isolated(const double *pts, uint32_t np, const uint32_t *tris, uint32_
         if (r == CG_OK) {
             k = read_all(fds[0], out->pos, sizeof(double) * 3 * (size_t)a.np, deadline);
             if (k == 1) k = read_all(fds[0], out->tets, sizeof(uint32_t) * 4 * (size_t)a.nt, deadline);
+            if (k == 1 && a.has_region) {
+                out->region = static_cast<uint32_t *>(std::malloc(sizeof(uint32_t) * ((size_t)a.nt + 1)));
+                if (!out->region) r = cg_error_set(err, CG_ERR_NOMEM, "out of memory for %u region numbers", a.nt);
+                else k = read_all(fds[0], out->region, sizeof(uint32_t) * (size_t)a.nt, deadline);
+            }
         }
     }
     if (k == -1) kill(pid, SIGKILL);
@@ -207,7 +226,10 @@ cg_result isolated(const double *pts, uint32_t np, const uint32_t *tris, uint32_
     int st = 0;
     while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
     }
-    if (r != CG_OK && k == 1) return r; // TetGen's own error, already set
+    if (r != CG_OK && k == 1) { // TetGen's own error (or no memory here), already set
+        cg_tetmesh_free(out);
+        return r;
+    }
     if (k == -1) {
         cg_tetmesh_free(out);
         return cg_error_set(err, CG_ERR_INVALID, "TetGen did not finish within %g s (stopped)", o->time_limit);
@@ -230,7 +252,7 @@ cg_result isolated(const double *pts, uint32_t np, const uint32_t *tris, uint32_
 }  // namespace
 
 extern "C" void cg_tetgen_switches(const cg_tetgen_options *o, char *buf, size_t n) {
-    int k = std::snprintf(buf, n, "pz%s%s%s", o->verbose ? "V" : "Q", o->keep_boundary ? "Y" : "", "");
+    int k = std::snprintf(buf, n, "pz%s%s%s", o->verbose ? "V" : "Q", o->keep_boundary ? "Y" : "", o->regions ? "A" : "");
     if (k < 0 || (size_t)k >= n) return;
     if (o->quality > 0 || o->min_dihedral > 0) {
         double q = o->quality > 0 ? o->quality : 2.0;

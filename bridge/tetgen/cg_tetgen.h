@@ -30,6 +30,8 @@
  *
  * Tets come out positive (cg_tet.h: det(b-a, c-a, d-a) > 0, TetGen's own
  * order); out->faces is left empty (cg_tet_boundary computes the boundary).
+ * TetGen fills every region the surface bounds, the cavity of a hollow
+ * solid too: with regions, out->region tells them apart.
  * Available when the build defines CG_HAVE_TETGEN. */
 #ifndef CG_TETGEN_H
 #define CG_TETGEN_H
@@ -49,6 +51,8 @@ typedef struct cg_tetgen_options { /* zeroed = plain -p, in process */
     int isolate;          /* run TetGen in a child process (see above) */
     double time_limit;    /* seconds, isolate only; 0 = none */
     int verbose;          /* -V */
+    int regions;          /* -A: out->region numbers the regions the surface separates
+                           * (cg_tet_keep_inside then drops the cavities) */
 } cg_tetgen_options;
 
 /* TetGen's switch string for o ("pzQq1.414/0a0.1"), into buf of size n. */

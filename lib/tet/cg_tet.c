@@ -1,5 +1,6 @@
 /* cg_tet.c - the tetrahedral mesh type, its quality and its boundary (cg_tet.h). */
 #include "cg_tet.h"
+#include "cg_winding.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -11,6 +12,7 @@ void cg_tetmesh_free(cg_tetmesh *t) {
     free(t->pos);
     free(t->tets);
     free(t->faces);
+    free(t->region);
     memset(t, 0, sizeof *t);
 }
 
@@ -328,4 +330,70 @@ uint32_t cg_mesh_clip_faces(cg_mesh *m, const double plane[4]) {
     m->nf = nf, m->ncorners = nc;
     if (m->offsets) m->offsets[nf] = nc;
     return removed;
+}
+
+/* ---- regions: keep what the surface encloses ----------------------------- */
+
+cg_result cg_tet_keep_inside(cg_tetmesh *t, const float *pos, uint32_t nv, const uint32_t *tris, uint32_t ntris,
+                             uint32_t *dropped, cg_error *err) {
+    if (dropped) *dropped = 0;
+    if (!t->region || !t->nt) return CG_OK;
+    uint32_t maxr = 0;
+    for (uint32_t i = 0; i < t->nt; i++)
+        if (t->region[i] > maxr) maxr = t->region[i];
+    if (maxr > t->nt) return cg_error_set(err, CG_ERR_INVALID, "region number %u of %u tets", maxr, t->nt);
+    /* 0 = not seen, 1 = outside, 2 = inside */
+    uint8_t *state = calloc((size_t)maxr + 1, 1);
+    uint32_t *pmap = malloc(sizeof *pmap * ((size_t)t->np + 1));
+    if (!state || !pmap) {
+        free(state), free(pmap);
+        return cg_error_set(err, CG_ERR_NOMEM, "out of memory for %u regions", maxr);
+    }
+    cg_winding w;
+    cg_result r = cg_winding_build(&w, pos, nv, tris, ntris, 0, err);
+    if (r != CG_OK) {
+        free(state), free(pmap);
+        return r;
+    }
+    for (uint32_t i = 0; i < t->nt; i++) {
+        uint32_t g = t->region[i];
+        if (state[g]) continue;
+        double c[3] = {0, 0, 0};
+        for (int k = 0; k < 4; k++)
+            for (int j = 0; j < 3; j++) c[j] += t->pos[3 * (size_t)t->tets[4 * (size_t)i + k] + j] / 4;
+        /* exact for the usual one or two regions, the tree's for many */
+        double wn = maxr <= 16 ? cg_winding_number_exact(&w, c) : cg_winding_number(&w, c);
+        state[g] = wn > 0.5 ? 2 : 1;
+    }
+    cg_winding_free(&w);
+    uint32_t nt = 0;
+    for (uint32_t i = 0; i < t->nt; i++) {
+        if (state[t->region[i]] != 2) continue;
+        memmove(t->tets + 4 * (size_t)nt, t->tets + 4 * (size_t)i, 4 * sizeof *t->tets);
+        t->region[nt++] = t->region[i];
+    }
+    free(state);
+    if (dropped) *dropped = t->nt - nt;
+    if (nt == t->nt) {
+        free(pmap);
+        return CG_OK;
+    }
+    t->nt = nt;
+    /* the points only dropped tets used go too, the rest keep their order */
+    for (uint32_t v = 0; v < t->np; v++) pmap[v] = UINT32_MAX;
+    for (size_t i = 0; i < 4 * (size_t)nt; i++) pmap[t->tets[i]] = 0;
+    uint32_t np = 0;
+    for (uint32_t v = 0; v < t->np; v++)
+        if (pmap[v] != UINT32_MAX) {
+            pmap[v] = np;
+            memmove(t->pos + 3 * (size_t)np, t->pos + 3 * (size_t)v, 3 * sizeof *t->pos);
+            np++;
+        }
+    for (size_t i = 0; i < 4 * (size_t)nt; i++) t->tets[i] = pmap[t->tets[i]];
+    t->np = np;
+    free(pmap);
+    /* faces given before no longer index the points */
+    free(t->faces);
+    t->faces = NULL, t->nb = 0;
+    return CG_OK;
 }

@@ -29,6 +29,7 @@ typedef struct cg_tetmesh {
     uint32_t *tets;   /* 4*nt */
     uint32_t nb;      /* boundary triangles (optional; 0 = none given) */
     uint32_t *faces;  /* 3*nb or NULL */
+    uint32_t *region; /* nt region numbers (TetGen -A), or NULL; not written to files */
 } cg_tetmesh;
 
 void cg_tetmesh_init(cg_tetmesh *t);
@@ -88,6 +89,15 @@ cg_result cg_tet_clip_mask(const cg_tetmesh *t, const double plane[4], uint8_t *
 /* The same for a surface, in place: faces whose centroid is cut away are
  * dropped (vertices stay).  Returns the number dropped. */
 uint32_t cg_mesh_clip_faces(cg_mesh *m, const double plane[4]);
+
+/* Keep only the regions (t->region) that are inside surface (triangles
+ * tris[3*ntris] over pos[3*nv]), by the exact winding number at the
+ * centroid of one tet of each region (> 1/2: inside), then drop the points
+ * no kept tet uses.  What TetGen fills but the surface does not enclose --
+ * the cavity of a hollow solid -- goes.  *dropped (may be NULL) = tets
+ * removed.  Without regions nothing changes. */
+cg_result cg_tet_keep_inside(cg_tetmesh *t, const float *pos, uint32_t nv, const uint32_t *tris, uint32_t ntris,
+                             uint32_t *dropped, cg_error *err);
 
 /* ---- files (cg_tet_io.c) -------------------------------------------------
  * Formats: VTK XML unstructured grid (.vtu, ASCII data arrays, cell type 10;

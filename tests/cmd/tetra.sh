@@ -129,6 +129,27 @@ if have_bridge cgal "$BIN/cg-check" --self-intersections "$LOW"; then
   check "self-intersecting + --repair: positive tets" test "$(judge "$T/out")" = True
 fi
 
+# a hollow ball (the inner shell inward): TetGen fills the cavity too, the
+# winding number of each region drops it, the volume is the shell's
+python3 - "$DATA/csg/ballA.off" > "$T/hollow.off" <<'PY'
+import sys
+w = [l.split() for l in open(sys.argv[1]) if l.strip() and not l.startswith('#')]
+nv, nf = int(w[1][0]), int(w[1][1])
+V = [list(map(float, v)) for v in w[2:2 + nv]]; F = [list(map(int, f[1:])) for f in w[2 + nv:2 + nv + nf]]
+c = [sum(v[k] for v in V) / nv for k in range(3)]
+print('OFF'); print(2 * nv, 2 * nf, 0)
+for v in V: print(*v)
+for v in V: print(*[c[k] + 0.5 * (v[k] - c[k]) for k in range(3)])
+for f in F: print(3, *f)
+for f in F: print(3, *[i + nv for i in reversed(f)])
+PY
+for q in "" "--quality 1.414"; do
+  # shellcheck disable=SC2086
+  expect_exit 0 "$BIN/cg-tetra" "$T/hollow.off" $q --json -o "$T/hollow.vtu"
+  check "hollow ($q): the shell's volume, positive tets" test "$(judge "$T/out")" = True
+  check "hollow ($q): the cavity's tets dropped" test "$(json "$T/out" "j['cavity_tets_dropped'] > 0")" = True
+done
+
 # TetGen past its time limit is stopped: an error, nothing written
 expect_exit 3 "$BIN/cg-tetra" "$E" --quality 1.01 --min-dihedral 30 --time-limit 0.3 -o "$T/slow.vtu"
 check "time limit: said so" grep -q "did not finish within" "$T/err"

@@ -104,6 +104,34 @@ static void test_cube6(void) {
     cg_tetmesh_free(&t);
 }
 
+static void test_keep_inside(void) {
+    /* the Kuhn cube, regions 1 (tets 0-2) and 2 (tets 3-5); the surface is
+     * the boundary of region 1 alone: region 2 is dropped, and the points
+     * only region 2 used (4 and 5) go */
+    cg_tetmesh t;
+    make(&t, cube6, 6);
+    orient(&t);
+    cg_error err = {0};
+    uint8_t keep[6] = {1, 1, 1, 0, 0, 0};
+    cg_mesh b;
+    REQUIRE(cg_tet_boundary(&t, keep, &b, NULL, &err) == CG_OK);
+    t.region = malloc(6 * sizeof *t.region);
+    REQUIRE(t.region != NULL);
+    for (int i = 0; i < 6; i++) t.region[i] = i < 3 ? 1 : 2;
+    uint32_t dropped = 0;
+    REQUIRE(cg_tet_keep_inside(&t, b.pos, b.nv, b.corners, b.nf, &dropped, &err) == CG_OK);
+    CHECK_EQ(dropped, 3);
+    CHECK_EQ(t.nt, 3);
+    CHECK_EQ(t.np, 6);
+    CHECK(cg_tetmesh_validate(&t, "kept", &err) == CG_OK);
+    cg_tet_quality q;
+    REQUIRE(cg_tet_quality_compute(&t, &q, &err) == CG_OK);
+    CHECK_NEAR(q.volume, 0.5, 1e-15);
+    CHECK_EQ(q.negative, 0);
+    cg_mesh_free(&b);
+    cg_tetmesh_free(&t);
+}
+
 static void test_surface(void) {
     /* the cube's boundary as a surface input: welded, counted, judged */
     cg_tetmesh t;
@@ -238,6 +266,7 @@ static void test_corrupt(void) {
 int main(void) {
     RUN(test_cube5);
     RUN(test_cube6);
+    RUN(test_keep_inside);
     RUN(test_surface);
     RUN(test_roundtrip);
     RUN(test_corrupt);
