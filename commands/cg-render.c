@@ -9,6 +9,7 @@
 #include "cli.h"
 #include "cg_geom.h"
 #include "cg_io.h"
+#include "cg_obj_lines.h"
 #include "cg_png.h"
 #include "cg_raster.h"
 #include "cg_render_sheet.h"
@@ -55,6 +56,7 @@ static const char usage[] =
     "                      metalness=M, ior=N, specular=S\n"
     "  --color C           base colour, #rrggbb (shortcut for --material color=C)\n"
     "  --wireframe         draw the triangle edges over the surface\n"
+    "  --lines FILE.obj    draw the OBJ's line elements over it (cg-octree --cells)\n"
     "  --background C      #rrggbb, gradient (default), white, black, grey\n"
     "  --transparent       RGBA output, transparent background\n"
     "  --grid              contact sheet of all inputs and views\n"
@@ -88,6 +90,7 @@ typedef struct opts {
     int nvol_paths;
     float iso, vol_color[3];
     int iso_set;
+    cg_obj_lines cells; /* --lines FILE.obj: e.g. cg-octree --cells */
 } opts;
 
 static int parse_hex_color(const char *s, float out[3]) {
@@ -269,6 +272,12 @@ static int on_option(cli *c, int argc, char **argv, int i, void *user) {
     }
     if (!strcmp(a, "--ortho")) return o->ortho = 1, 1;
     if (!strcmp(a, "--wireframe")) return o->ro.wireframe = 1, 1;
+    if (!strcmp(a, "--lines")) {
+        NEED();
+        cg_error err = {0};
+        if (cg_obj_lines_read(v, &o->cells, &err)) cli_error(c, "%s", err.msg), exit(CG_EXIT_INPUT);
+        return 2;
+    }
     if (!strcmp(a, "--grid")) return o->grid = 1, 1;
     if (!strcmp(a, "--no-labels")) return o->no_labels = 1, 1;
     if (!strcmp(a, "--defects")) return o->defects = 1, 1;
@@ -404,7 +413,7 @@ static int render_one(const cli *c, opts *o, cg_mesh *m, const cg_scene_volume *
     cg_scene s;
     cg_scene_from_mesh(&s, m);
     s.volumes = sv, s.nvolumes = (uint32_t)nsv;
-    cg_lines lines[2];
+    cg_lines lines[3];
     cg_points pts;
     if (o->defects && m != &none) {
         cg_report_options ropt = {.keep_lists = 1};
@@ -420,6 +429,11 @@ static int render_one(const cli *c, opts *o, cg_mesh *m, const cg_scene_volume *
                           .color = {1.0f, 0.85f, 0.0f}, .radius = 3.5f};
         s.lines = lines, s.nlines = 2;
         s.points = &pts, s.npoints = 1;
+    }
+    if (o->cells.n) {
+        lines[s.nlines] = (cg_lines){.pos = o->cells.pos, .pairs = o->cells.pairs, .n = o->cells.n,
+                                     .color = {0.1f, 0.4f, 0.85f}, .width = 1.0f};
+        s.lines = lines, s.nlines++;
     }
     double center[3], radius, dir[3], up[3];
     frame_sphere(m, sv, nsv, center, &radius);

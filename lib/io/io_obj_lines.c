@@ -1,0 +1,86 @@
+/* io_obj_lines.c - OBJ line elements (cg_obj_lines.h). */
+#include "cg_obj_lines.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+void cg_obj_lines_free(cg_obj_lines *l) {
+    free(l->pos);
+    free(l->pairs);
+    memset(l, 0, sizeof *l);
+}
+
+static int grow(void **p, uint32_t *cap, uint32_t need, size_t elem) {
+    if (need <= *cap) return 1;
+    uint64_t c = *cap ? (uint64_t)*cap * 2 : 1024;
+    while (c < need) c *= 2;
+    if (c > UINT32_MAX / 4) return 0;
+    void *q = realloc(*p, c * elem);
+    if (!q) return 0;
+    *p = q, *cap = (uint32_t)c;
+    return 1;
+}
+
+cg_result cg_obj_lines_read(const char *path, cg_obj_lines *out, cg_error *err) {
+    memset(out, 0, sizeof *out);
+    FILE *f = fopen(path, "rb");
+    if (!f) return cg_error_set(err, CG_ERR_IO, "%s: %s", path, strerror(errno));
+    char line[4096];
+    unsigned long ln = 0;
+    uint32_t vcap = 0, pcap = 0;
+    cg_result r = CG_OK;
+    while (r == CG_OK && fgets(line, sizeof line, f)) {
+        ln++;
+        char *s = line;
+        while (*s == ' ' || *s == '\t') s++;
+        if (s[0] == 'v' && (s[1] == ' ' || s[1] == '\t')) {
+            char *e = s + 1;
+            if (!grow((void **)&out->pos, &vcap, 3 * (out->nv + 1), sizeof(float))) {
+                r = cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory", path);
+                break;
+            }
+            for (int c = 0; c < 3; c++) {
+                char *q;
+                double x = strtod(e, &q);
+                if (q == e || !isfinite(x)) {
+                    r = cg_error_set(err, CG_ERR_PARSE, "%s:%lu: bad vertex coordinate", path, ln);
+                    break;
+                }
+                out->pos[3 * (size_t)out->nv + c] = (float)x;
+                e = q;
+            }
+            out->nv++;
+        } else if (s[0] == 'l' && (s[1] == ' ' || s[1] == '\t')) {
+            char *e = s + 1;
+            long prev = -1;
+            for (;;) {
+                char *q;
+                long i = strtol(e, &q, 10);
+                if (q == e) break;
+                while (*q && *q != ' ' && *q != '\t' && *q != '\r' && *q != '\n') q++; /* "i/t" */
+                e = q;
+                long idx = i > 0 ? i - 1 : (long)out->nv + i;
+                if (i == 0 || idx < 0 || idx >= (long)out->nv) {
+                    r = cg_error_set(err, CG_ERR_PARSE, "%s:%lu: line index %ld names no vertex", path, ln, i);
+                    break;
+                }
+                if (prev >= 0) {
+                    if (!grow((void **)&out->pairs, &pcap, 2 * (out->n + 1), sizeof(uint32_t))) {
+                        r = cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory", path);
+                        break;
+                    }
+                    out->pairs[2 * (size_t)out->n] = (uint32_t)prev, out->pairs[2 * (size_t)out->n + 1] = (uint32_t)idx;
+                    out->n++;
+                }
+                prev = idx;
+            }
+        }
+    }
+    if (r == CG_OK && ferror(f)) r = cg_error_set(err, CG_ERR_IO, "%s: read error", path);
+    fclose(f);
+    if (r) cg_obj_lines_free(out);
+    return r;
+}
