@@ -53,10 +53,16 @@
  * construction.  A leaf's vertex minimises the quadric error of the
  * crossings on its 12 edges (normals from the trilinear gradient), with a
  * truncated pseudo-inverse about their mass point, clamped to the leaf.
- * On a closed surface away from the root's faces the mesh is closed; it is
- * manifold where every contoured leaf holds one sheet (the simplification
- * keeps that; a finest leaf with an ambiguous face can still give a
- * non-manifold edge, as uniform DC without the manifold split does).
+ * On a closed surface away from the root's faces the mesh is closed
+ * (watertight whatever the field).  It is manifold where every leaf holds
+ * one simple sheet: the simplification only merges such leaves, and before
+ * contouring, a leaf whose corner signs are not one sheet (an ambiguous
+ * face, whose dual edge 4 quads would share; two components, one vertex
+ * for two sheets) has its corner nearest the iso value moved just across
+ * it, in every leaf sharing that corner (a topology change below the cell
+ * size; info->moved_corners counts them: a few dozen on a scan).  A leaf
+ * merged from children whose finer samples hold two sheets could still
+ * give a non-manifold vertex; none was seen on the corpus scans.
  *
  * Errors: CG_ERR_INVALID (bad options, empty or unbounded input),
  * CG_ERR_NOMEM, CG_ERR_UNSUPPORTED (more than 2^32 - 1 nodes). */
@@ -186,6 +192,7 @@ cg_result cg_octree_to_dense(const cg_octree *o, cg_dense *out, cg_error *err);
  * triangles, world positions, normals towards increasing values. */
 typedef struct cg_octree_contour_info {
     uint32_t vertices, triangles, quads, degenerate; /* degenerate: quads that were triangles */
+    uint32_t moved_corners;  /* corners moved across iso to make every leaf one sheet */
 } cg_octree_contour_info;
 cg_result cg_octree_contour(const cg_octree *o, cg_mesh *out, cg_octree_contour_info *info, cg_error *err);
 

@@ -16,6 +16,7 @@
 
 typedef struct dc_ctx {
     const cg_octree *o;
+    float *val;    /* the corner values, disambiguated (a copy of o->val) */
     uint32_t *vid; /* vertex of each node, UINT32_MAX = none yet */
     float *pos;
     uint32_t nv, vcap;
@@ -74,7 +75,7 @@ static void jacobi3(double a[3][3], double v[3][3]) {
 static uint32_t leaf_vertex(dc_ctx *D, const cg_oct_cell *c, const double fallback[3]) {
     if (D->vid[c->node] != UINT32_MAX) return D->vid[c->node];
     const cg_octree *o = D->o;
-    const float *fv = o->val + 8 * (size_t)c->node;
+    const float *fv = D->val + 8 * (size_t)c->node;
     double cv[8], size = cg_octree_cell(o) * (double)(1u << (o->depth - c->level)), lo[3];
     for (int k = 0; k < 8; k++) cv[k] = fv[k];
     for (int k = 0; k < 3; k++) lo[k] = o->origin[k] + size * c->xyz[k];
@@ -168,7 +169,7 @@ static void process_edge(dc_ctx *D, const cg_oct_cell q[4], int e) {
         if (q[k].level > q[deep].level) deep = k;
     unsigned su = (unsigned)deep >> 1, sv = (unsigned)deep & 1;
     unsigned c0 = (su ? 0 : abit(u)) | (sv ? 0 : abit(v)), c1 = c0 | abit(e);
-    const float *fv = o->val + 8 * (size_t)q[deep].node;
+    const float *fv = D->val + 8 * (size_t)q[deep].node;
     double v0 = fv[c0] - o->iso, v1 = fv[c1] - o->iso;
     if ((v0 < 0) == (v1 < 0)) return;
     /* the crossing, for a leaf none of whose own edges is crossed */
@@ -270,6 +271,65 @@ static void cell_proc(dc_ctx *D, const cg_oct_cell *c) {
     }
 }
 
+/* Gives lattice point i the value v in every leaf that has it as a corner
+ * (so the leaves around it keep agreeing on its sign). */
+static void set_lattice(const cg_octree *o, float *val, const uint32_t i[3], float v) {
+    uint32_t full = 1u << o->depth;
+    for (unsigned oct = 0; oct < 8; oct++) {
+        uint32_t q[3];
+        int ok = 1;
+        for (int c = 0; c < 3; c++) {
+            uint32_t side = (oct >> (2 - c)) & 1;
+            if (side ? i[c] >= full : i[c] == 0) ok = 0;
+            q[c] = side ? i[c] : i[c] - 1;
+        }
+        cg_oct_cell c;
+        if (!ok || !cg_octree_find(o, o->depth, q, &c)) continue;
+        uint32_t s = 1u << (o->depth - c.level);
+        unsigned corner = 0;
+        for (int a = 0; a < 3; a++) {
+            uint32_t lo = c.xyz[a] * s;
+            if (i[a] == lo) continue;
+            if (i[a] == lo + s) corner |= abit(a);
+            else ok = 0;
+        }
+        if (ok) val[8 * (size_t)c.node + corner] = v;
+    }
+}
+
+/* Leaves whose corner signs are not one simple sheet (an ambiguous face:
+ * two sheets meeting at one dual edge, a non-manifold edge of the mesh;
+ * two components: one vertex for two sheets) get the corner nearest the
+ * iso value moved just across it, in every leaf that shares the corner,
+ * until none is left (at most 16 passes).  A change of topology below the
+ * resolution of the cell, as marching cubes' face rule makes; returns the
+ * number of moves. */
+static uint32_t disambiguate(const cg_octree *o, float *val, const cg_oct_cell *cells, uint32_t n) {
+    uint32_t moves = 0;
+    double h = cg_octree_cell(o);
+    for (int pass = 0; pass < 16; pass++) {
+        uint32_t before = moves;
+        for (uint32_t k = 0; k < n; k++) {
+            float *v = val + 8 * (size_t)cells[k].node;
+            unsigned inside = 0;
+            for (unsigned c = 0; c < 8; c++)
+                if (v[c] < o->iso) inside |= 1u << c;
+            if (cg_oct_simple_sheet(inside)) continue;
+            unsigned best = 0;
+            for (unsigned c = 1; c < 8; c++)
+                if (fabsf(v[c] - o->iso) < fabsf(v[best] - o->iso)) best = c;
+            float nv = v[best] < o->iso ? o->iso : (float)(o->iso - 1e-4 * h);
+            if (nv == v[best]) nv = (float)(o->iso - 1e-3 * h);
+            uint32_t s = 1u << (o->depth - cells[k].level), at[3];
+            for (int a = 0; a < 3; a++) at[a] = cells[k].xyz[a] * s + ((best & abit(a)) ? s : 0);
+            set_lattice(o, val, at, nv);
+            moves++;
+        }
+        if (moves == before) break;
+    }
+    return moves;
+}
+
 cg_result cg_octree_contour(const cg_octree *o, cg_mesh *out, cg_octree_contour_info *info, cg_error *err) {
     cg_mesh_free(out);
     cg_mesh_init(out);
@@ -279,18 +339,29 @@ cg_result cg_octree_contour(const cg_octree *o, cg_mesh *out, cg_octree_contour_
     memset(&D, 0, sizeof D);
     D.o = o;
     D.vid = malloc((size_t)o->nnodes * sizeof *D.vid);
-    if (!D.vid) return cg_error_set(err, CG_ERR_NOMEM, "out of memory contouring an octree");
+    D.val = malloc((size_t)o->nnodes * 8 * sizeof *D.val);
+    cg_oct_cell *cells = NULL;
+    uint32_t n = 0;
+    if (!D.vid || !D.val || cg_octree_leaves(o, &cells, &n, err)) {
+        free(D.vid), free(D.val);
+        return cg_error_set(err, CG_ERR_NOMEM, "out of memory contouring an octree");
+    }
     memset(D.vid, 0xff, (size_t)o->nnodes * sizeof *D.vid);
+    memcpy(D.val, o->val, (size_t)o->nnodes * 8 * sizeof *D.val);
+    uint32_t moved = disambiguate(o, D.val, cells, n);
+    free(cells);
     cg_oct_cell root = {0, 0, {0, 0, 0}};
     cell_proc(&D, &root);
-    free(D.vid);
+    free(D.vid), free(D.val);
     if (D.fail) {
         free(D.pos), free(D.tri);
         return cg_error_set(err, CG_ERR_NOMEM, "out of memory contouring an octree");
     }
     out->nv = D.nv, out->pos = D.pos;
     out->nf = D.nt, out->ncorners = 3 * D.nt, out->corners = D.tri;
-    if (info) info->vertices = D.nv, info->triangles = D.nt, info->quads = D.quads, info->degenerate = D.degenerate;
+    if (info)
+        info->vertices = D.nv, info->triangles = D.nt, info->quads = D.quads, info->degenerate = D.degenerate,
+        info->moved_corners = moved;
     return CG_OK;
 }
 
