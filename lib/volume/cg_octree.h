@@ -58,9 +58,11 @@
  * one simple sheet: the simplification only merges such leaves, and before
  * contouring, a leaf whose corner signs are not one sheet (an ambiguous
  * face, whose dual edge 4 quads would share; two components, one vertex
- * for two sheets) has its corner nearest the iso value moved just across
- * it, in every leaf sharing that corner (a topology change below the cell
- * size; info->moved_corners counts them: a few dozen on a scan).  A leaf
+ * for two sheets) has an inside corner moved out to the iso value (the
+ * nearest of those that make it one sheet), in every leaf sharing that
+ * corner, until every leaf is one sheet: corners only move out, so this
+ * ends (a topology change below the cell size; info->moved_corners counts
+ * them: 2 to 15 on the closed bunny at depths 4 to 7).  A leaf
  * merged from children whose finer samples hold two sheets could still
  * give a non-manifold vertex; none was seen on the corpus scans.
  *

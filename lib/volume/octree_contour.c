@@ -69,7 +69,7 @@ static void jacobi3(double a[3][3], double v[3][3]) {
 
 /* The leaf's vertex: the QEF minimiser of its edge crossings (truncated
  * pseudo-inverse about the mass point, eigenvalues below a tenth of the
- * largest dropped: Lindstrom 2000 / Ju et al. 2002), clamped to the leaf;
+ * largest dropped: Lindstrom 2000 / Ju et al. 2002), clamped into the leaf;
  * fallback (a crossing of the minimal edge that asked) when none of its
  * own edges is crossed. */
 static uint32_t leaf_vertex(dc_ctx *D, const cg_oct_cell *c, const double fallback[3]) {
@@ -126,8 +126,10 @@ static uint32_t leaf_vertex(dc_ctx *D, const cg_oct_cell *c, const double fallba
             double proj = ev[0][e] * rhs[0] + ev[1][e] * rhs[1] + ev[2][e] * rhs[2];
             for (int k = 0; k < 3; k++) x[k] += ev[k][e] * proj / lam;
         }
-        for (int k = 0; k < 3; k++) x[k] = fmin(fmax(x[k], lo[k]), lo[k] + size);
     }
+    /* inside the leaf by a hair, so that the vertices of two leaves never
+     * meet on their common boundary (a weld would pinch the mesh there) */
+    for (int k = 0; k < 3; k++) x[k] = fmin(fmax(x[k], lo[k] + 1e-3 * size), lo[k] + (1 - 1e-3) * size);
     if (D->nv == D->vcap) {
         uint32_t cap = D->vcap ? D->vcap * 2 : 1024;
         float *p = cap > D->vcap ? realloc(D->pos, (size_t)cap * 3 * sizeof *p) : NULL;
@@ -299,15 +301,15 @@ static void set_lattice(const cg_octree *o, float *val, const uint32_t i[3], flo
 
 /* Leaves whose corner signs are not one simple sheet (an ambiguous face:
  * two sheets meeting at one dual edge, a non-manifold edge of the mesh;
- * two components: one vertex for two sheets) get the corner nearest the
- * iso value moved just across it, in every leaf that shares the corner,
- * until none is left (at most 16 passes).  A change of topology below the
- * resolution of the cell, as marching cubes' face rule makes; returns the
- * number of moves. */
+ * two components: one vertex for two sheets) get an inside corner moved
+ * just outside (to iso), in every leaf that shares the corner: the one
+ * nearest iso among those that make the leaf one sheet, else the nearest.
+ * Corners only ever move out, so the passes end (at most 64 are run); a
+ * topology change below the resolution of the cell, as marching cubes'
+ * face rule makes.  Returns the number of moves. */
 static uint32_t disambiguate(const cg_octree *o, float *val, const cg_oct_cell *cells, uint32_t n) {
     uint32_t moves = 0;
-    double h = cg_octree_cell(o);
-    for (int pass = 0; pass < 16; pass++) {
+    for (int pass = 0; pass < 64; pass++) {
         uint32_t before = moves;
         for (uint32_t k = 0; k < n; k++) {
             float *v = val + 8 * (size_t)cells[k].node;
@@ -315,14 +317,16 @@ static uint32_t disambiguate(const cg_octree *o, float *val, const cg_oct_cell *
             for (unsigned c = 0; c < 8; c++)
                 if (v[c] < o->iso) inside |= 1u << c;
             if (cg_oct_simple_sheet(inside)) continue;
-            unsigned best = 0;
-            for (unsigned c = 1; c < 8; c++)
-                if (fabsf(v[c] - o->iso) < fabsf(v[best] - o->iso)) best = c;
-            float nv = v[best] < o->iso ? o->iso : (float)(o->iso - 1e-4 * h);
-            if (nv == v[best]) nv = (float)(o->iso - 1e-3 * h);
+            int best = -1, good = 0;
+            for (unsigned c = 0; c < 8; c++) {
+                if (!(inside >> c & 1)) continue;
+                int g = cg_oct_simple_sheet(inside & ~(1u << c));
+                if (best < 0 || g > good || (g == good && fabsf(v[c] - o->iso) < fabsf(v[best] - o->iso)))
+                    best = (int)c, good = g;
+            }
             uint32_t s = 1u << (o->depth - cells[k].level), at[3];
-            for (int a = 0; a < 3; a++) at[a] = cells[k].xyz[a] * s + ((best & abit(a)) ? s : 0);
-            set_lattice(o, val, at, nv);
+            for (int a = 0; a < 3; a++) at[a] = cells[k].xyz[a] * s + (((unsigned)best & abit(a)) ? s : 0);
+            set_lattice(o, val, at, o->iso);
             moves++;
         }
         if (moves == before) break;

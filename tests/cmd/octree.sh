@@ -1,7 +1,7 @@
 # cg-octree: adaptive octrees of corpus meshes (a closed bunny, the open
 # zippered scan, a broken decimation), a volume and an expression: the
-# stats JSON, the contour closed where the input is (and watertight
-# always), fewer triangles than uniform marching cubes, volume output, the
+# stats JSON, the contour a closed manifold (the open and broken inputs
+# too: their inside is the winding number's), fewer triangles than uniform marching cubes, volume output, the
 # --cells preview through cg-render --lines, errors leaving nothing behind.
 . "$(dirname "$0")/common.bash"
 need_bin cg-octree cg-check cg-render cg-sdf cg-contour
@@ -40,10 +40,9 @@ expect_exit 0 "$O" --depth 7 --balance --json "$CLOSED" -o "$T/bb.ply" --cells "
 check "balanced" test "$(json "$T/out" 'j["balanced"] and j["closed"] and j["manifold"]')" = True
 check "surface cells only" test "$(grep -c '^l ' "$T/sc.obj")" = "$(( 12 * $(json "$T/out" 'j["surface_leaves"]') ))"
 
-# open scan and broken mesh (winding-number signs): watertight contours
+# open scan and broken mesh (winding-number signs): closed manifold contours
 for m in scans/stanford_bunny_bun_zipper.ply broken/trimesh_bunny.ply; do
-  "$O" --depth 7 --json "$DATA/$m" -o "$T/o.ply" >"$T/out" 2>"$T/err"; st=$?
-  check "$m: exit 0 or 1 (defects), got $st" test "$st" -le 1
+  expect_exit 0 "$O" --depth 7 --json "$DATA/$m" -o "$T/o.ply"
   check "$m: a contour" test "$(json "$T/out" 'j["triangles"] > 1000')" = True
   "$BIN/cg-check" --json "$T/o.ply" >"$T/chk" 2>/dev/null
   check "$m: watertight (no boundary edge)" test "$(json "$T/chk" 'j["boundary_edges"]')" = 0
