@@ -8,6 +8,7 @@
 #include "cg_report.h"
 #include "cg_sdf.h"
 #include "cg_sdf_volume.h"
+#include "test_sphere.h"
 
 static const double C[3] = {0.1, -0.05, 0.03}, R = 1.0;
 
@@ -300,6 +301,38 @@ static void test_contour(void) {
     cg_octree_free(&ref);
 }
 
+/* A mesh: triangle-box refinement on both cores, the same tree on one. */
+static void test_mesh(void) {
+    cg_mesh m;
+    make_sphere(&m, 64, 32, 1.0f);
+    cg_error err = {0};
+    cg_octree a, b;
+    cg_octree_init(&a), cg_octree_init(&b);
+    cg_octree_options o2 = {.depth = 7, .threads = 2}, o1 = {.depth = 7, .threads = 1};
+    REQUIRE(cg_octree_from_mesh(&m, &o2, &a, &err) == CG_OK);
+    REQUIRE(cg_octree_from_mesh(&m, &o1, &b, &err) == CG_OK);
+    CHECK_EQ(a.nnodes, b.nnodes);
+    CHECK(a.nnodes == b.nnodes && !memcmp(a.child, b.child, a.nnodes * sizeof *a.child) &&
+          !memcmp(a.val, b.val, a.nnodes * 8 * sizeof *a.val));
+    cg_octree_stats st;
+    cg_octree_stats_compute(&a, &st);
+    CHECK(st.level[7].surface_leaves > 0);
+    /* a point on the sphere samples to ~0, the centre inside */
+    double p[3] = {0, 0, 1}, c[3] = {0, 0, 0};
+    CHECK(fabs(cg_octree_sample(&a, p)) < 0.05);
+    CHECK(cg_octree_sample(&a, c) < 0);
+    cg_mesh out;
+    cg_mesh_init(&out);
+    REQUIRE(cg_octree_contour(&a, &out, NULL, &err) == CG_OK);
+    cg_report r;
+    CHECK(closed_manifold(&out, &r));
+    CHECK_NEAR(r.volume, 4.0 / 3 * M_PI, 0.03 * 4.0 / 3 * M_PI); /* the polygon sphere is a little smaller */
+    cg_report_free(&r);
+    cg_mesh_free(&out);
+    cg_mesh_free(&m);
+    cg_octree_free(&a), cg_octree_free(&b);
+}
+
 static void test_errors(void) {
     cg_octree o;
     cg_octree_init(&o);
@@ -327,6 +360,7 @@ int main(void) {
     RUN(test_queries);
     RUN(test_conversions);
     RUN(test_contour);
+    RUN(test_mesh);
     RUN(test_errors);
     return TEST_RESULT();
 }

@@ -4,6 +4,7 @@
 //
 //   vdb_peer tolevelset MESH N [--band W] [--threads T] [-o OUT.vdb]
 //   vdb_peer solid MESH N [--band W] [--threads T] [--against OURS.vdb]
+//   vdb_peer tree MESH --voxel H [--band W] [--threads T]   (tests/bench/octree.sh)
 //   vdb_peer tomesh IN.vdb [--iso V] [--adaptivity A] [--threads T] [-o OUT.ply]
 //   vdb_peer sample IN.vdb POINTS.bin          (float32 values to stdout)
 //   vdb_peer compare A.vdb B.vdb [--threads T]
@@ -450,7 +451,7 @@ const char *class_name(openvdb::GridClass c) {
 struct Args {
     std::vector<std::string> pos;
     std::string out, against;
-    double band = 3, iso = 0, adapt = 0;
+    double band = 3, iso = 0, adapt = 0, voxel = 0;
     int threads = 2;
 };
 
@@ -475,6 +476,7 @@ Args parse(int argc, char **argv, int first) {
         else if (s == "--iso") a.iso = num();
         else if (s == "--adaptivity") a.adapt = num();
         else if (s == "--threads") a.threads = (int)num();
+        else if (s == "--voxel") a.voxel = num();
         else if (s.size() > 1 && s[0] == '-' && !std::isdigit((unsigned char)s[1])) throw Usage("unknown option " + s);
         else a.pos.push_back(s);
     }
@@ -776,6 +778,35 @@ int cmd_dense(const Args &a) {
     return 0;
 }
 
+// The tree of a mesh's level set at a given voxel size (the octree
+// benchmark's finest cell): build time of meshToLevelSet alone, memUsage,
+// nodes per level (leaf, the two internal levels), leaf and active voxels.
+int cmd_tree(const Args &a) {
+    if (a.pos.size() != 1 || !(a.voxel > 0)) throw Usage("tree MESH --voxel H [--band W] [--threads T]");
+    if (a.band < 1) throw Usage("--band must be >= 1");
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, (size_t)a.threads);
+    Mesh m = read_mesh(a.pos[0]);
+    auto xform = openvdb::math::Transform::createLinearTransform(a.voxel);
+    double c0 = cpu_now(), w0 = wall_now();
+    openvdb::FloatGrid::Ptr g = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, m.v, m.t, (float)a.band);
+    double secs = wall_now() - w0, cpus = cpu_now() - c0;
+    const auto &tree = g->tree();
+    std::vector<openvdb::Index32> nodes = tree.nodeCount(); // leaf level first
+    const auto act = tree.activeVoxelCount();
+    const auto leaves = tree.leafCount();
+    const auto bytes = g->memUsage();
+    const double leaf_voxels = (double)leaves * openvdb::FloatTree::LeafNodeType::NUM_VALUES;
+    std::printf("{\"tool\":\"openvdb\",\"op\":\"tree\",\"mesh\":\"%s\",\"voxel\":%.9g,\"band\":%g,\"threads\":%d,"
+                "\"triangles\":%zu,\"seconds\":%.6f,\"cpu_seconds\":%.6f,\"leaf_nodes\":%llu,\"internal1\":%llu,"
+                "\"internal2\":%llu,\"leaf_voxels\":%.0f,\"active_voxels\":%llu,\"bytes\":%llu,"
+                "\"bytes_per_leaf_voxel\":%.4f,\"bytes_per_active\":%.4f}\n",
+                a.pos[0].c_str(), a.voxel, a.band, a.threads, m.t.size(), secs, cpus, (unsigned long long)leaves,
+                (unsigned long long)(nodes.size() > 1 ? nodes[1] : 0), (unsigned long long)(nodes.size() > 2 ? nodes[2] : 0),
+                leaf_voxels, (unsigned long long)act, (unsigned long long)bytes,
+                leaf_voxels > 0 ? (double)bytes / leaf_voxels : 0.0, act ? (double)bytes / (double)act : 0.0);
+    return 0;
+}
+
 // The same field, raw float32 little-endian, x fastest: value (i,j,k) at
 // float offset i + N*(j + N*k) -- vtkImageData's point order (numpy shape
 // (N,N,N) indexed [k][j][i]).  Spacing 1/N, origin 0, as the VDB grid.
@@ -802,6 +833,7 @@ int cmd_raw(const Args &a) {
 const char *USAGE =
     "usage: vdb_peer tolevelset MESH N [--band W] [--threads T] [-o OUT.vdb]\n"
     "       vdb_peer solid MESH N [--band W] [--threads T] [--against OURS.vdb]\n"
+    "       vdb_peer tree MESH --voxel H [--band W] [--threads T]\n"
     "       vdb_peer tomesh IN.vdb [--iso V] [--adaptivity A] [--threads T] [-o OUT.ply]\n"
     "       vdb_peer sample IN.vdb POINTS.bin\n"
     "       vdb_peer compare A.vdb B.vdb [--threads T]\n"
@@ -823,6 +855,7 @@ int main(int argc, char **argv) {
         if (cmd == "tolevelset") return cmd_tolevelset(a);
         if (cmd == "solid") return cmd_solid(a);
         if (cmd == "tomesh") return cmd_tomesh(a);
+        if (cmd == "tree") return cmd_tree(a);
         if (cmd == "sample") return cmd_sample(a);
         if (cmd == "compare") return cmd_compare(a);
         if (cmd == "stats") return cmd_stats(a);
