@@ -185,6 +185,12 @@ int main(int argc, char **argv) {
             cli_error(&c, "%s: %s", name, err.msg);
             return CG_EXIT_OUTPUT;
         }
+        /* a fog volume is dense inside: turned outward, as cg-contour does */
+        if (o.grid_class == CG_VOL_FOG)
+            for (uint32_t f = 0; f < m.nf; f++) {
+                uint32_t t = m.corners[3 * f + 1];
+                m.corners[3 * f + 1] = m.corners[3 * f + 2], m.corners[3 * f + 2] = t;
+            }
         cg_report_options ro = {0, 0};
         if (cg_report_compute(&m, &ro, &rep, &err)) {
             cli_error(&c, "%s: %s", name, err.msg);
