@@ -55,6 +55,13 @@ expect_exit 0 "$O" --depth 7 --quiet "$CLOSED" -o "$T/r.cgv"
 check "quiet: nothing on stderr" test ! -s "$T/err"
 expect_exit 0 "$BIN/cg-contour" "$T/r.cgv" -o "$T/r.ply"
 
+# a fog volume (a solid voxelization, dense inside): turned outward
+if [ -x "$BIN/cg-voxelize" ]; then
+  expect_exit 0 "$BIN/cg-voxelize" --solid --resolution 48 "$CLOSED" -o "$T/fog.cgv"
+  expect_exit 0 "$O" --depth 6 --iso 0.5 --json "$T/fog.cgv" -o "$T/fog.ply"
+  check "fog: closed manifold facing out" test "$(json "$T/out" 'j["closed"] and j["manifold"] and j["volume"] > 0')" = True
+fi
+
 # an expression
 expect_exit 0 "$O" --depth 6 --json 'torus(1, 0.3) | sphere(0.5)' -o "$T/e.obj"
 check "expression: closed manifold" test "$(json "$T/out" 'j["closed"] and j["manifold"]')" = True
