@@ -18,7 +18,7 @@ static const char usage[] =
     "-o OUT is its dual contour (a mesh format) or a resampled volume (.cgv, .vdb).\n"
     "  --depth D          deepest level, 3..16: the finest cell is the box / (2^D - 4)\n"
     "  --error E          merge 8 leaves while the field stays within E finest cells\n"
-    "                     (default 0.05; 0 = default; -1 = no merging: uniform at the surface)\n"
+    "                     (default 0.25; 0 = default; -1 = no merging: uniform at the surface)\n"
     "  --balance          make the tree 2:1 (face neighbours at most one level apart)\n"
     "  --iso V            the iso value of a volume (default 0)\n"
     "  --cells FILE.obj   the leaves as boxes of OBJ lines (cg-render --lines FILE.obj)\n"

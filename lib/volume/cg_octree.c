@@ -615,7 +615,8 @@ static void simplify_rec(oct_simplify *S, const cg_oct_cell *c) {
     for (unsigned k = 0; k < 8; k++)
         if (pv[k] < o->iso) inside |= 1u << k;
     if (!cg_oct_simple_sheet(inside)) return;
-    double cv[8], worst = 0, emax = 0;
+    double cv[8], worst = 0, emax = 0, near = INFINITY;
+    int side = -1, one_side = 1;
     for (unsigned k = 0; k < 8; k++) cv[k] = pv[k], emax = fmax(emax, S->e[first + k]);
     for (unsigned a = 0; a < 3; a++)
         for (unsigned b = 0; b < 3; b++)
@@ -626,8 +627,15 @@ static void simplify_rec(oct_simplify *S, const cg_oct_cell *c) {
                 double t = cg_vol_lerp3(cv, 0.5 * a, 0.5 * b, 0.5 * d);
                 if ((v < o->iso) != (t < o->iso)) return;
                 worst = fmax(worst, fabs(v - t));
+                near = fmin(near, fabs(v - o->iso));
+                if (side < 0) side = v < o->iso;
+                else if (side != (v < o->iso)) one_side = 0;
             }
-    if (emax + worst > S->tol) return;
+    /* away from the surface (every sample on one side) the bound grows to a
+     * quarter of the distance: such a leaf is never contoured, its values
+     * only need their sign and a fair distance */
+    double allow = one_side ? fmax(S->tol, 0.25 * near) : S->tol;
+    if (emax + worst > allow) return;
     if (S->keep_balance && collapse_unbalances(o, c)) return;
     o->child[c->node] = 0;
     S->e[c->node] = (float)(emax + worst);
@@ -703,7 +711,7 @@ static cg_result finish_build(oct_build *b, const cg_octree_options *opt, cg_oct
     cg_result r;
     if (opt->balance && (r = balance_with(o, lattice_from_source, b, err)) != CG_OK) return r;
     if (opt->error >= 0) {
-        double tol = (opt->error > 0 ? opt->error : 0.05) * cg_octree_cell(o);
+        double tol = (opt->error > 0 ? opt->error : 0.25) * cg_octree_cell(o);
         return simplify(o, tol, opt->balance, err);
     }
     return compact(o, err);

@@ -37,7 +37,9 @@
  * section 4, with a value test in place of their QEF test): 8 leaf children
  * are merged into their parent when the parent's trilinear interpolant is
  * within error * finest cell of the samples at the 27 lattice points of the
- * children (accumulated over merges), has their signs at all of them, and
+ * children (accumulated over merges; where all 27 lie on one side of the
+ * surface, within a quarter of their distance to it, as such a leaf is
+ * never contoured), has their signs at all of them, and
  * the parent's corner signs are one simple sheet (inside and outside
  * corners each edge-connected, no ambiguous face), so the contour's
  * topology is unchanged.  Then, with balance, the tree is made 2:1 (no two
@@ -102,7 +104,7 @@ typedef struct cg_oct_cell {
 
 typedef struct cg_octree_options {
     uint32_t depth;     /* 3 .. CG_OCT_MAX_DEPTH (required) */
-    double error;       /* simplification bound in finest cells; 0 = 0.05; < 0 = no simplification */
+    double error;       /* simplification bound in finest cells; 0 = 0.25; < 0 = no simplification */
     int balance;        /* make the tree 2:1 after simplification */
     float iso;          /* volumes: the iso value (default 0) */
     unsigned threads;   /* 0 = 2 */
