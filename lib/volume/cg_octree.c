@@ -539,7 +539,7 @@ static cg_result balance_with(cg_octree *o, lattice_fn fn, void *ctx, cg_error *
     cg_oct_cell *q;
     uint32_t n;
     if (cg_octree_leaves(o, &q, &n, err)) return err->code;
-    uint64_t cap = n > 64 ? n : 64;
+    uint64_t cap = n; /* what cg_octree_leaves allocated */
     oct_pool p; /* aliases o's arrays while splitting (split_leaf keeps o in step) */
     tree_to_pool(o, &p);
     o->child = p.child, o->val = p.val, o->nnodes = p.n, o->cap = p.cap;
