@@ -485,9 +485,9 @@ int cg_octree_is_balanced(const cg_octree *o) {
  * touching a point holds the same value there), else trilinear. */
 typedef float (*lattice_fn)(void *ctx, const cg_octree *o, const cg_oct_cell *parent, const uint32_t i[3]);
 
-static float lattice_from_tree(void *ctx, const cg_octree *o, const cg_oct_cell *parent, const uint32_t i[3]) {
-    (void)ctx;
+unsigned cg_oct_lattice_corners(const cg_octree *o, const uint32_t i[3], cg_oct_cell cell[8], unsigned corner[8]) {
     uint32_t full = 1u << o->depth;
+    unsigned n = 0;
     for (unsigned oct = 0; oct < 8; oct++) {
         uint32_t q[3];
         int ok = 1;
@@ -496,19 +496,27 @@ static float lattice_from_tree(void *ctx, const cg_octree *o, const cg_oct_cell 
             if (side ? i[c] >= full : i[c] == 0) ok = 0;
             q[c] = side ? i[c] : i[c] - 1;
         }
-        if (!ok) continue;
         cg_oct_cell c;
-        if (!cg_octree_find(o, o->depth, q, &c) || c.level <= parent->level) continue;
+        if (!ok || !cg_octree_find(o, o->depth, q, &c)) continue;
         uint32_t s = 1u << (o->depth - c.level);
-        unsigned corner = 0, ok2 = 1;
-        for (int a = 0; a < 3; a++) {
+        unsigned k = 0;
+        for (int a = 0; a < 3 && ok; a++) {
             uint32_t lo = c.xyz[a] * s;
             if (i[a] == lo) continue;
-            if (i[a] == lo + s) corner |= 4u >> a;
-            else ok2 = 0;
+            if (i[a] == lo + s) k |= 4u >> a;
+            else ok = 0;
         }
-        if (ok2) return o->val[8 * (size_t)c.node + corner];
+        if (ok) cell[n] = c, corner[n++] = k;
     }
+    return n;
+}
+
+static float lattice_from_tree(void *ctx, const cg_octree *o, const cg_oct_cell *parent, const uint32_t i[3]) {
+    (void)ctx;
+    cg_oct_cell cell[8];
+    unsigned corner[8], n = cg_oct_lattice_corners(o, i, cell, corner);
+    for (unsigned q = 0; q < n; q++)
+        if (cell[q].level > parent->level) return o->val[8 * (size_t)cell[q].node + corner[q]];
     double u[3] = {i[0], i[1], i[2]};
     return (float)cell_sample(o, parent, u);
 }

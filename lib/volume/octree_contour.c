@@ -276,27 +276,9 @@ static void cell_proc(dc_ctx *D, const cg_oct_cell *c) {
 /* Gives lattice point i the value v in every leaf that has it as a corner
  * (so the leaves around it keep agreeing on its sign). */
 static void set_lattice(const cg_octree *o, float *val, const uint32_t i[3], float v) {
-    uint32_t full = 1u << o->depth;
-    for (unsigned oct = 0; oct < 8; oct++) {
-        uint32_t q[3];
-        int ok = 1;
-        for (int c = 0; c < 3; c++) {
-            uint32_t side = (oct >> (2 - c)) & 1;
-            if (side ? i[c] >= full : i[c] == 0) ok = 0;
-            q[c] = side ? i[c] : i[c] - 1;
-        }
-        cg_oct_cell c;
-        if (!ok || !cg_octree_find(o, o->depth, q, &c)) continue;
-        uint32_t s = 1u << (o->depth - c.level);
-        unsigned corner = 0;
-        for (int a = 0; a < 3; a++) {
-            uint32_t lo = c.xyz[a] * s;
-            if (i[a] == lo) continue;
-            if (i[a] == lo + s) corner |= abit(a);
-            else ok = 0;
-        }
-        if (ok) val[8 * (size_t)c.node + corner] = v;
-    }
+    cg_oct_cell cell[8];
+    unsigned corner[8], n = cg_oct_lattice_corners(o, i, cell, corner);
+    for (unsigned q = 0; q < n; q++) val[8 * (size_t)cell[q].node + corner[q]] = v;
 }
 
 /* Leaves whose corner signs are not one simple sheet (an ambiguous face:

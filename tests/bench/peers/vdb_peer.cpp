@@ -504,16 +504,31 @@ double voxel_of(const Mesh &m, long N, const std::string &path) {
     return side / (double)N;
 }
 
+// MESH N of tolevelset and solid: the mesh, its read time and the voxel.
+struct MeshAt {
+    Mesh m;
+    long N;
+    double read_s, voxel;
+};
+MeshAt mesh_at(const Args &a) {
+    MeshAt r;
+    r.N = parse_n(a.pos[1]);
+    if (a.band < 1) throw Usage("--band must be >= 1");
+    double t0 = wall_now();
+    r.m = read_mesh(a.pos[0]);
+    r.read_s = wall_now() - t0;
+    r.voxel = voxel_of(r.m, r.N, a.pos[0]);
+    return r;
+}
+
 // ---------------------------------------------------------------- subcommands
 int cmd_tolevelset(const Args &a) {
     if (a.pos.size() != 2) throw Usage("tolevelset MESH N [--band W] [--threads T] [-o OUT.vdb]");
-    const long N = parse_n(a.pos[1]);
-    if (a.band < 1) throw Usage("--band must be >= 1");
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, (size_t)a.threads);
-    double tr0 = wall_now();
-    Mesh m = read_mesh(a.pos[0]);
-    double read_s = wall_now() - tr0;
-    const double voxel = voxel_of(m, N, a.pos[0]);
+    MeshAt in = mesh_at(a);
+    const long N = in.N;
+    const Mesh &m = in.m;
+    const double read_s = in.read_s, voxel = in.voxel;
     auto xform = openvdb::math::Transform::createLinearTransform(voxel);
     double c0 = cpu_now(), w0 = wall_now();
     openvdb::FloatGrid::Ptr g = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, m.v, m.t, (float)a.band);
@@ -541,13 +556,11 @@ int cmd_tolevelset(const Args &a) {
 // or not) compared voxel by voxel in index space: only_ours, only_openvdb.
 int cmd_solid(const Args &a) {
     if (a.pos.size() != 2) throw Usage("solid MESH N [--band W] [--threads T] [--against OURS.vdb]");
-    const long N = parse_n(a.pos[1]);
-    if (a.band < 1) throw Usage("--band must be >= 1");
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, (size_t)a.threads);
-    double tr0 = wall_now();
-    Mesh m = read_mesh(a.pos[0]);
-    double read_s = wall_now() - tr0;
-    const double voxel = voxel_of(m, N, a.pos[0]);
+    MeshAt in = mesh_at(a);
+    const long N = in.N;
+    const Mesh &m = in.m;
+    const double read_s = in.read_s, voxel = in.voxel;
     auto xform = openvdb::math::Transform::createLinearTransform(voxel);
     double c0 = cpu_now(), w0 = wall_now();
     openvdb::FloatGrid::Ptr g = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, m.v, m.t, (float)a.band);
