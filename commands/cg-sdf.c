@@ -72,17 +72,11 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
         return 0;
     if (i + 1 >= argc) return cli_error(c, "option %s needs a value", s), -1;
     const char *v = argv[i + 1];
-    unsigned long u;
-    if (!strcmp(s, "--resolution") || !strcmp(s, "--threads")) {
-        if (cli_parse_uint(v, &u) || u == 0 || u > 1000000)
-            return cli_error(c, "%s: expected a positive integer, got '%s'", s, v), -1;
-        if (s[2] == 'r') a->resolution = u;
-        else a->threads = (unsigned)(u > 64 ? 64 : u);
-        return 2;
-    }
-    if (!strcmp(s, "--max-memory")) {
-        if (cli_parse_size(v, &a->max_memory)) return cli_error(c, "--max-memory: expected a size like 8G, got '%s'", v), -1;
-        return 2;
+    cli_grid_args g = {a->resolution, a->threads, a->max_memory};
+    int took = cli_grid_option(c, s, v, &g);
+    if (took) {
+        a->resolution = g.resolution, a->threads = g.threads, a->max_memory = g.max_memory;
+        return took;
     }
     if (!strcmp(s, "--bounds")) {
         char *end;

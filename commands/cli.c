@@ -543,3 +543,19 @@ int cli_parse_size(const char *s, uint64_t *out) {
     *out = (uint64_t)(d * mul);
     return 0;
 }
+
+int cli_grid_option(cli *c, const char *s, const char *v, cli_grid_args *g) {
+    unsigned long u;
+    if (!strcmp(s, "--resolution") || !strcmp(s, "--threads")) {
+        if (cli_parse_uint(v, &u) || u == 0 || u > 1000000)
+            return cli_error(c, "%s: expected a positive integer, got '%s'", s, v), -1;
+        if (s[2] == 'r') g->resolution = u;
+        else g->threads = (unsigned)(u > 64 ? 64 : u);
+        return 2;
+    }
+    if (!strcmp(s, "--max-memory")) {
+        if (cli_parse_size(v, &g->max_memory)) return cli_error(c, "--max-memory: expected a size like 8G, got '%s'", v), -1;
+        return 2;
+    }
+    return 0;
+}

@@ -128,4 +128,14 @@ int cli_parse_double(const char *s, double *out);
 int cli_parse_uint(const char *s, unsigned long *out);
 /* A size such as 8G or 512M (powers of 1024); 0 when it parses. */
 int cli_parse_size(const char *s, uint64_t *out);
+/* The grid options of the volume builders (cg-sdf, cg-voxelize): option s
+ * with value v, when it is --resolution N (1..10^6), --threads N (capped
+ * at 64) or --max-memory SIZE: 2 when taken, -1 on a bad value (said),
+ * 0 when s is none of them. */
+typedef struct cli_grid_args {
+    unsigned long resolution;
+    unsigned threads;
+    uint64_t max_memory;
+} cli_grid_args;
+int cli_grid_option(cli *c, const char *s, const char *v, cli_grid_args *g);
 #endif
