@@ -195,40 +195,54 @@ int main(int argc, char **argv) {
             return CG_EXIT_DEFECTS;
         }
     }
-    cg_report rep;
-    if (cg_report_compute(&m, NULL, &rep, &err) != CG_OK) {
-        cli_error(&c, "%s: %s", name, err.msg);
-        return CG_EXIT_INPUT;
-    }
-    double surf_volume = rep.volume;
-    cg_report_free(&rep);
-    double t_check = cli_now();
-    cg_tet_input ti;
-    if (cg_tet_input_from_mesh(&m, &ti, &err) != CG_OK) {
-        cli_error(&c, "%s: %s", name, err.msg);
-        return CG_EXIT_INPUT;
-    }
-    cg_mesh_free(&m);
     cg_tetgen_options to = {.quality = a.quality, .min_dihedral = a.min_dihedral, .max_volume = a.max_volume,
                             .keep_boundary = a.keep_boundary, .quiet = !c.verbose, .verbose = c.verbose,
                             .isolate = 1, .time_limit = a.time_limit, .regions = 1};
     char sw[128];
     cg_tetgen_switches(&to, sw, sizeof sw);
-    cli_progress(&c, "tetrahedralizing", -1);
     cg_tetmesh t;
-    cg_result r = cg_tetgen_tetrahedralize(ti.pts, ti.np, ti.tris, ti.ntri, &to, &t, &err);
-    uint32_t surf_tris = ti.ntri, surf_points = ti.np, cavity = 0;
-    double t_tet = cli_now();
-    if (r == CG_OK) {
-        /* TetGen fills the cavities of hollow solids too: keep the regions inside */
-        float *fp = malloc(3 * sizeof *fp * ((size_t)ti.np + 1));
-        if (!fp) r = cg_error_set(&err, CG_ERR_NOMEM, "out of memory");
-        for (size_t i = 0; fp && i < 3 * (size_t)ti.np; i++) fp[i] = (float)ti.pts[i];
-        if (fp) r = cg_tet_keep_inside(&t, fp, ti.np, ti.tris, ti.ntri, &cavity, &err);
-        free(fp);
-        if (r == CG_OK && t.nt == 0) r = cg_error_set(&err, CG_ERR_TOPOLOGY, "no tetrahedron is inside the surface");
+    cg_result r;
+    double surf_volume = 0, t_check = 0, t_tet = 0;
+    uint32_t surf_tris = 0, surf_points = 0, cavity = 0;
+    for (;;) {
+        cg_report rep;
+        if (cg_report_compute(&m, NULL, &rep, &err) != CG_OK) {
+            cli_error(&c, "%s: %s", name, err.msg);
+            return CG_EXIT_INPUT;
+        }
+        surf_volume = rep.volume;
+        cg_report_free(&rep);
+        t_check = cli_now();
+        cg_tet_input ti;
+        if (cg_tet_input_from_mesh(&m, &ti, &err) != CG_OK) {
+            cli_error(&c, "%s: %s", name, err.msg);
+            return CG_EXIT_INPUT;
+        }
+        cli_progress(&c, "tetrahedralizing", -1);
+        r = cg_tetgen_tetrahedralize(ti.pts, ti.np, ti.tris, ti.ntri, &to, &t, &err);
+        surf_tris = ti.ntri, surf_points = ti.np, cavity = 0;
+        t_tet = cli_now();
+        if (r == CG_OK) {
+            /* TetGen fills the cavities of hollow solids too: keep the regions inside */
+            float *fp = malloc(3 * sizeof *fp * ((size_t)ti.np + 1));
+            if (!fp) r = cg_error_set(&err, CG_ERR_NOMEM, "out of memory");
+            for (size_t i = 0; fp && i < 3 * (size_t)ti.np; i++) fp[i] = (float)ti.pts[i];
+            if (fp) r = cg_tet_keep_inside(&t, fp, ti.np, ti.tris, ti.ntri, &cavity, &err);
+            free(fp);
+            if (r == CG_OK && t.nt == 0) r = cg_error_set(&err, CG_ERR_TOPOLOGY, "no tetrahedron is inside the surface");
+        }
+        cg_tet_input_free(&ti);
+        /* a surface that passed the checks and still fails TetGen (a crash
+         * on self-intersections too large to check): with --repair, once
+         * more through the distance-field remesh */
+        if (r == CG_OK || r == CG_ERR_NOMEM || !a.repair || sdf) break;
+        cli_error(&c, "%s: %s; remeshing through the distance field (--repair)", name, err.msg);
+        cli_progress(&c, "remeshing", -1);
+        if (cg_tet_remesh_surface(&m, 0, &err) != CG_OK) break;
+        repaired = 1, sdf = 1;
+        memset(&err, 0, sizeof err);
     }
-    cg_tet_input_free(&ti);
+    cg_mesh_free(&m);
     cli_progress_end(&c);
     if (r != CG_OK) {
         cli_error(&c, "%s: %s", name, err.msg);

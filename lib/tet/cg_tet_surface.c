@@ -105,6 +105,39 @@ static double seconds(void) {
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+cg_result cg_tet_remesh_surface(cg_mesh *m, uint32_t sdf_resolution, cg_error *err) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < m->nv; i++)
+        for (int k = 0; k < 3; k++) {
+            double x = m->pos[3 * (size_t)i + k];
+            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
+        }
+    double L = 0;
+    for (int k = 0; k < 3; k++) L = fmax(L, hi[k] - lo[k]);
+    if (!(L > 0) || !isfinite(L)) return cg_error_set(err, CG_ERR_INVALID, "the mesh has no extent: no distance field");
+    cg_sdf_mesh_options so;
+    memset(&so, 0, sizeof so);
+    so.voxel = L / (sdf_resolution ? sdf_resolution : 256);
+    cg_volume vol;
+    memset(&vol, 0, sizeof vol);
+    cg_volume_init(&vol, so.voxel, 0, CG_VOL_LEVEL_SET);
+    cg_result r = cg_sdf_from_mesh(m, &so, &vol, NULL, err);
+    if (r != CG_OK) {
+        cg_volume_free(&vol);
+        return r;
+    }
+    cg_mesh c;
+    cg_mesh_init(&c);
+    r = cg_volume_contour(&vol, NULL, &c, NULL, err);
+    cg_volume_free(&vol);
+    if (r != CG_OK) {
+        cg_mesh_free(&c);
+        return r;
+    }
+    cg_mesh_move(m, &c);
+    return CG_OK;
+}
+
 cg_result cg_tet_repair_surface(cg_mesh *m, const cg_selfint_hooks *hooks, cg_selfint_count_fn count,
                                 uint32_t sdf_resolution, cg_tet_repair_info *info, cg_error *err) {
     double t0 = seconds();
@@ -127,40 +160,11 @@ cg_result cg_tet_repair_surface(cg_mesh *m, const cg_selfint_hooks *hooks, cg_se
     if (v == CG_VERDICT_OK || v == CG_VERDICT_UNCHECKED) goto done;
     /* the distance field of the input (not of the repair's result: that may
      * have lost parts), signed by winding numbers */
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (uint32_t i = 0; i < before.nv; i++)
-        for (int k = 0; k < 3; k++) {
-            double x = before.pos[3 * (size_t)i + k];
-            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
-        }
-    double L = 0;
-    for (int k = 0; k < 3; k++) L = fmax(L, hi[k] - lo[k]);
-    if (!(L > 0) || !isfinite(L)) {
-        r = cg_error_set(err, CG_ERR_INVALID, "the mesh has no extent: no distance field");
-        goto done;
-    }
-    cg_sdf_mesh_options so;
-    memset(&so, 0, sizeof so);
-    so.voxel = L / (sdf_resolution ? sdf_resolution : 256);
-    cg_volume vol;
-    memset(&vol, 0, sizeof vol);
-    cg_volume_init(&vol, so.voxel, 0, CG_VOL_LEVEL_SET);
-    if ((r = cg_sdf_from_mesh(&before, &so, &vol, NULL, err)) != CG_OK) {
-        cg_volume_free(&vol);
-        goto done;
-    }
-    cg_mesh c;
-    cg_mesh_init(&c);
-    r = cg_volume_contour(&vol, NULL, &c, NULL, err);
-    cg_volume_free(&vol);
-    if (r != CG_OK) goto done;
+    if ((r = cg_tet_remesh_surface(&before, sdf_resolution, err)) != CG_OK) goto done;
     info->sdf_used = 1;
-    if ((r = cg_tet_check_surface(&c, count, &v, NULL, NULL, NULL, 0, err)) != CG_OK) {
-        cg_mesh_free(&c);
-        goto done;
-    }
+    if ((r = cg_tet_check_surface(&before, count, &v, NULL, NULL, NULL, 0, err)) != CG_OK) goto done;
     info->after_sdf = v;
-    cg_mesh_move(m, &c);
+    cg_mesh_move(m, &before);
 done:
     cg_mesh_free(&before);
     info->seconds = seconds() - t0;

@@ -60,6 +60,12 @@ typedef struct cg_tet_repair_info {
 cg_result cg_tet_repair_surface(cg_mesh *m, const cg_selfint_hooks *hooks, cg_selfint_count_fn count,
                                 uint32_t sdf_resolution, cg_tet_repair_info *info, cg_error *err);
 
+/* m replaced by the marching-cubes surface of its winding-number distance
+ * field at resolution sdf_resolution (0 = 256) along its longest side:
+ * closed, manifold, without self-intersections, details below a voxel
+ * lost.  The last resort of a repair. */
+cg_result cg_tet_remesh_surface(cg_mesh *m, uint32_t sdf_resolution, cg_error *err);
+
 #ifdef __cplusplus
 }
 #endif
