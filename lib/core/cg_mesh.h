@@ -110,6 +110,15 @@ int cg_mesh_is_triangles(const cg_mesh *m);
  * Caller frees both. */
 cg_result cg_mesh_triangle_list(const cg_mesh *m, uint32_t **tris, uint32_t **face_of, uint32_t *ntris,
                                 cg_error *err);
+/* The parts one after another in out (freed first): vertices and faces
+ * in order, part i's vertex v becoming v + the vertices before it.  An
+ * attribute (normals, uvs, colours) is kept only when every part has it;
+ * *dropped (may be NULL) gets the CG_ATTR_* flags some part had and some
+ * lacked.  Groups: a part's own, else labels[i] (labels may be NULL: then
+ * groups only when some part has them, "" for the others); materials
+ * merged by name, "default" for parts without.  Polygons stay polygons. */
+cg_result cg_mesh_concat(cg_mesh *out, const cg_mesh *const *parts, uint32_t nparts, const char *const *labels,
+                         unsigned *dropped, cg_error *err);
 /* Drop offsets if every face is a triangle (keeps the representation canonical). */
 void cg_mesh_compact_offsets(cg_mesh *m);
 
