@@ -104,19 +104,6 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
 static void progress(void *user, const char *step, double f) { cli_progress(user, step, f); }
 
 
-/* Longest side of the box of m's finite vertices (0 when none). */
-static double longest_side(const cg_mesh *m) {
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (uint32_t i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) {
-            double x = m->pos[3 * (size_t)i + k];
-            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
-        }
-    double L = 0;
-    for (int k = 0; k < 3; k++)
-        if (hi[k] - lo[k] > L) L = hi[k] - lo[k];
-    return L;
-}
 
 /* Refusals of the memory estimate are usage errors (exit 2); the rest is
  * about the input (exit 3). */
@@ -213,7 +200,7 @@ int main(int argc, char **argv) {
         cg_mesh m;
         cli_read(&c, in, &m);
         cg_sdf_mesh_options o = {0};
-        o.voxel = a.voxel > 0 ? a.voxel : longest_side(&m) / (double)a.resolution;
+        o.voxel = a.voxel > 0 ? a.voxel : cli_mesh_longest_side(&m, NULL) / (double)a.resolution;
         o.band = a.nops ? edit_band(&a, o.voxel) : a.band, o.dense = a.dense, o.unsigned_distance = a.unsigned_distance;
         if (a.nops && (a.dense || a.unsigned_distance)) cli_usage_error(&c, "edits need a signed band");
         o.threads = a.threads, o.max_memory = a.max_memory;

@@ -69,22 +69,6 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     return 2;
 }
 
-/* Longest side of the box of m's finite vertices (0 when none); the box's
- * sides in side[3] when not NULL. */
-static double longest_side(const cg_mesh *m, double side[3]) {
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (uint32_t i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) {
-            double x = m->pos[3 * (size_t)i + k];
-            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
-        }
-    double L = 0;
-    for (int k = 0; k < 3; k++)
-        if (hi[k] - lo[k] > L) L = hi[k] - lo[k];
-    for (int k = 0; side && k < 3; k++) side[k] = hi[k] > lo[k] ? hi[k] - lo[k] : 0;
-    return L;
-}
-
 static int ends_with(const char *s, const char *ext) {
     size_t n = strlen(s), e = strlen(ext);
     if (n < e) return 0;
@@ -124,7 +108,7 @@ int main(int argc, char **argv) {
     cli_read(&c, in, &m);
     cg_voxelize_options o = {0};
     double ext[3];
-    double L = longest_side(&m, ext);
+    double L = cli_mesh_longest_side(&m, ext);
     o.voxel = a.voxel > 0 ? a.voxel : L / (double)a.resolution;
     o.threads = a.threads, o.max_memory = a.max_memory, o.method = a.method;
     cg_voxelize_method used = CG_VOXELIZE_AUTO;

@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -558,4 +559,18 @@ int cli_grid_option(cli *c, const char *s, const char *v, cli_grid_args *g) {
         return 2;
     }
     return 0;
+}
+
+double cli_mesh_longest_side(const cg_mesh *m, double side[3]) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < m->nv; i++)
+        for (int k = 0; k < 3; k++) {
+            double x = m->pos[3 * (size_t)i + k];
+            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
+        }
+    double L = 0;
+    for (int k = 0; k < 3; k++)
+        if (hi[k] - lo[k] > L) L = hi[k] - lo[k];
+    for (int k = 0; side && k < 3; k++) side[k] = hi[k] > lo[k] ? hi[k] - lo[k] : 0;
+    return L;
 }

@@ -138,4 +138,8 @@ typedef struct cli_grid_args {
     uint64_t max_memory;
 } cli_grid_args;
 int cli_grid_option(cli *c, const char *s, const char *v, cli_grid_args *g);
+/* Longest side of the box of m's finite vertices (0 when none), the voxel
+ * of --resolution N being this / N; the box's sides in side[3] when not
+ * NULL. */
+double cli_mesh_longest_side(const cg_mesh *m, double side[3]);
 #endif
