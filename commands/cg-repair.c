@@ -115,20 +115,6 @@ static int opt_fn(cli *c, int argc, char **argv, int i, void *user) {
     return 2;
 }
 
-#if HAVE_CGAL
-static cg_result si_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
-    return cg_cgal_self_intersections(m, 0, pairs, NULL, err);
-}
-static cg_result si_resolve(cg_mesh *m, uint64_t *pairs_after, cg_error *err) {
-    return cg_cgal_resolve_self_intersections(m, pairs_after, err);
-}
-static cg_result si_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err) {
-    uint64_t n = 0;
-    return cg_cgal_self_intersections(m, 0, &n, pairs, err);
-}
-static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cgal_union_components,
-                                          cg_cgal_winding_union};
-#endif
 
 /* ---- reporting ------------------------------------------------------------- */
 
@@ -189,7 +175,7 @@ static void text_report(FILE *f, const char *name, const char *word, const cg_re
 static void setup_options(opts *o) {
     (void)o;
 #if HAVE_CGAL
-    if (!o->ro.no_selfint) o->ro.selfint = &si_hooks;
+    if (!o->ro.no_selfint) o->ro.selfint = cli_selfint_hooks();
     if (o->fill_cgal) o->ro.fill_hook = cg_cgal_fill_holes;
 #endif
 }

@@ -20,15 +20,6 @@
 #ifndef HAVE_TETGEN
 #define HAVE_TETGEN 0
 #endif
-#if defined(CG_HAVE_CGAL_BRIDGE) && defined(__has_include)
-#if __has_include("cg_cgal.h")
-#include "cg_cgal.h"
-#define HAVE_CGAL 1
-#endif
-#endif
-#ifndef HAVE_CGAL
-#define HAVE_CGAL 0
-#endif
 
 static const char usage[] =
     "Usage: cg-tetra MESH [options] -o OUT\n"
@@ -76,25 +67,10 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     return 2;
 }
 
-#if HAVE_CGAL
-static cg_result si_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
-    return cg_cgal_self_intersections(m, 0, pairs, NULL, err);
-}
-static cg_result si_resolve(cg_mesh *m, uint64_t *pairs_after, cg_error *err) {
-    return cg_cgal_resolve_self_intersections(m, pairs_after, err);
-}
-static cg_result si_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err) {
-    uint64_t n;
-    return cg_cgal_self_intersections(m, 0, &n, pairs, err);
-}
-static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cgal_union_components,
-                                          cg_cgal_winding_union};
-#define SELFINT_COUNT si_count
-#define SELFINT_HOOKS (&si_hooks)
-#else
-#define SELFINT_COUNT NULL
-#define SELFINT_HOOKS NULL
-#endif
+/* the CGAL bridge's exact self-intersection count and repair hooks (NULL
+ * without it) */
+#define SELFINT_HOOKS cli_selfint_hooks()
+#define SELFINT_COUNT (cli_selfint_hooks() ? cli_selfint_hooks()->count : NULL)
 
 /* Write t (faces set to its boundary) to path: one file, or TetGen's set
  * closed together before any is renamed. */
@@ -290,7 +266,7 @@ int main(int argc, char **argv) {
                 repaired ? "true" : "false", sdf ? "true" : "false");
         cg_json_string(f, repaired ? first_why : NULL);
         fprintf(f, ", \"selfint_checked\": %s, \"surface\": {\"points\": %u, \"triangles\": %u, \"volume\": %.17g}, "
-                   "\"tets\": ", HAVE_CGAL ? "true" : "false", surf_points, surf_tris, surf_volume);
+                   "\"tets\": ", cli_selfint_hooks() ? "true" : "false", surf_points, surf_tris, surf_volume);
         cg_tet_quality_print_json(&q, f);
         fprintf(f, ", \"cavity_tets_dropped\": %u", cavity);
         fprintf(f, ", \"volume_error\": %.3g, \"tets_per_second\": %.0f, \"seconds\": {\"check\": %.3f, "
@@ -306,7 +282,7 @@ int main(int argc, char **argv) {
         if (cavity) fprintf(stderr, "  %u tets of cavities (outside the surface) dropped\n", cavity);
         fprintf(stderr, "  dihedral %.3f .. %.3f deg, radius-edge max %.4f (mean %.4f); %u negative, %u zero tets\n",
                 q.min_dihedral, q.max_dihedral, q.max_radius_edge, q.mean_radius_edge, q.negative, q.zero);
-        if (!HAVE_CGAL) fprintf(stderr, "  (self-intersections were left to TetGen: no CGAL bridge)\n");
+        if (!cli_selfint_hooks()) fprintf(stderr, "  (self-intersections were left to TetGen: no CGAL bridge)\n");
     }
     cg_tetmesh_free(&t);
     return CG_EXIT_OK;

@@ -17,6 +17,9 @@
 #ifdef CG_HAVE_OPENVDB
 #include "cg_openvdb.h"
 #endif
+#ifdef CG_HAVE_CGAL_BRIDGE
+#include "cg_cgal.h"
+#endif
 
 static void vreport(const cli *c, const char *fmt, va_list ap) {
     fprintf(stderr, "%s: ", c->prog);
@@ -573,4 +576,27 @@ double cli_mesh_longest_side(const cg_mesh *m, double side[3]) {
         if (hi[k] - lo[k] > L) L = hi[k] - lo[k];
     for (int k = 0; side && k < 3; k++) side[k] = hi[k] > lo[k] ? hi[k] - lo[k] : 0;
     return L;
+}
+
+#ifdef CG_HAVE_CGAL_BRIDGE
+static cg_result si_count(const cg_mesh *m, uint64_t *pairs, cg_error *err) {
+    return cg_cgal_self_intersections(m, 0, pairs, NULL, err);
+}
+static cg_result si_resolve(cg_mesh *m, uint64_t *pairs_after, cg_error *err) {
+    return cg_cgal_resolve_self_intersections(m, pairs_after, err);
+}
+static cg_result si_pairs(const cg_mesh *m, cg_index_list *pairs, cg_error *err) {
+    uint64_t n = 0;
+    return cg_cgal_self_intersections(m, 0, &n, pairs, err);
+}
+static const cg_selfint_hooks si_hooks = {si_count, si_resolve, si_pairs, cg_cgal_union_components,
+                                          cg_cgal_winding_union};
+#endif
+
+const cg_selfint_hooks *cli_selfint_hooks(void) {
+#ifdef CG_HAVE_CGAL_BRIDGE
+    return &si_hooks;
+#else
+    return NULL;
+#endif
 }

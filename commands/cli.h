@@ -8,6 +8,7 @@
 #include "cg_io.h"
 #include "cg_out.h"
 #include "cg_volume_io.h"
+#include "cg_repair.h"
 
 enum {
     CG_EXIT_OK = 0,       /* success */
@@ -142,4 +143,7 @@ int cli_grid_option(cli *c, const char *s, const char *v, cli_grid_args *g);
  * of --resolution N being this / N; the box's sides in side[3] when not
  * NULL. */
 double cli_mesh_longest_side(const cg_mesh *m, double side[3]);
+/* The CGAL bridge's exact self-intersection hooks for cg_repair (count,
+ * resolve, pairs, union), or NULL when cg is built without it. */
+const cg_selfint_hooks *cli_selfint_hooks(void);
 #endif
