@@ -600,3 +600,15 @@ const cg_selfint_hooks *cli_selfint_hooks(void) {
     return NULL;
 #endif
 }
+
+#ifdef CG_HAVE_CGAL_BRIDGE
+static const cg_csg_hooks csg_hooks = {cg_cgal_csg_cut, cg_cgal_csg_winding, cg_cgal_csg_free};
+#endif
+
+const cg_csg_hooks *cli_csg_hooks(void) {
+#ifdef CG_HAVE_CGAL_BRIDGE
+    return &csg_hooks;
+#else
+    return NULL;
+#endif
+}

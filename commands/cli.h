@@ -9,6 +9,7 @@
 #include "cg_out.h"
 #include "cg_volume_io.h"
 #include "cg_repair.h"
+#include "cg_csg.h"
 
 enum {
     CG_EXIT_OK = 0,       /* success */
@@ -146,4 +147,6 @@ double cli_mesh_longest_side(const cg_mesh *m, double side[3]);
 /* The CGAL bridge's exact self-intersection hooks for cg_repair (count,
  * resolve, pairs, union), or NULL when cg is built without it. */
 const cg_selfint_hooks *cli_selfint_hooks(void);
+/* The CGAL bridge's exact cut for cg_csg, or NULL without it. */
+const cg_csg_hooks *cli_csg_hooks(void);
 #endif

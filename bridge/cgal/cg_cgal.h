@@ -33,6 +33,7 @@
 #include "cg_mesh.h"
 #include "cg_report.h"
 #include "cg_holefill.h"
+#include "cg_csg.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -104,6 +105,18 @@ cg_result cg_cgal_union_components(cg_mesh *m, uint32_t *merged, cg_error *err);
  * closed, or a winding number that no ray could find).
  * CG_ERR_TOPOLOGY when the mesh does not build as a manifold. */
 cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err);
+
+/* The cut hook of cg_csg (cg_csg.h's cg_csg_hooks): the same exact
+ * arrangement as the winding union, for the triangles of the given pairs
+ * only, and the exact ray that classifies a patch whose faces were all
+ * cut.  One thread at a time per cut (CGAL's lazy exact numbers are not
+ * shared safely). */
+cg_result cg_cgal_csg_cut(const double *pts, uint32_t np, const uint32_t *tri, uint32_t nt, const uint32_t *pairs,
+                          uint64_t npairs, cg_csg_cut *out, cg_error *err);
+cg_result cg_cgal_csg_winding(const cg_csg_cut *cut, uint32_t k, const double *pts, uint32_t np, const uint32_t *tri,
+                              const uint32_t *label, uint32_t nt, uint32_t nlabels, int *back, int *front, int *found,
+                              cg_error *err);
+void cg_cgal_csg_free(cg_csg_cut *cut);
 
 #ifdef __cplusplus
 }

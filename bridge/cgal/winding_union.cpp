@@ -64,6 +64,7 @@ struct Arrangement {
     std::vector<EP> P;
     std::map<EP, uint32_t> at;
     std::vector<std::array<uint32_t, 3>> F;
+    std::vector<uint32_t> Fsrc;   // the triangle (index into cut_plane's T) each face lies on
     uint32_t id(const EP &p) {
         auto r = at.emplace(p, (uint32_t)P.size());
         if (r.second) P.push_back(p);
@@ -158,6 +159,7 @@ static void cut_plane(Arrangement &ar, const std::vector<uint32_t> &mem, const s
             if (!one && (!CGAL::do_overlap(cb, box[m]) || !ET_of[mem[m]].has_on(c))) continue;
             if (flip[m]) ar.F.push_back({q[0], q[2], q[1]});
             else ar.F.push_back({q[0], q[1], q[2]});
+            ar.Fsrc.push_back(mem[m]);
         }
     }
 }
@@ -503,6 +505,241 @@ cg_result cg_cgal_winding_union(cg_mesh *m, uint32_t *united, cg_error *err) {
     } catch (...) {
         return cg_error_set(err, CG_ERR_INVALID, "cgal: winding union: %s failed", step);
     }
+}
+
+} // extern "C"
+
+namespace {
+
+// ---- the cut hook of cg_csg (cg_cgal_csg_cut, cg_cgal_csg_winding) ----------
+//
+// The arrangement above, for the triangles cg_csg found meeting: only
+// they are converted to exact points and cut (the rest of the soup never
+// enters CGAL).  Where every face of a patch was cut, its winding numbers
+// come from an exact ray per label, against every triangle of the soup,
+// filtered in doubles first.
+
+struct Csg_state {
+    Arrangement ar;
+    std::vector<uint32_t> in_id;   // arrangement point -> soup point, UINT32_MAX for a new one
+};
+
+static const int CSG_DIRS[][3] = {{7919, 104729, 1299709}, {-3571, 2741, 9973}, {15485863, -7727, 3001},
+                                  {-611953, -86243, 1033}, {4099, 611, -239}, {-7, 101, -1009},
+                                  {32452843, 49979687, -50331653}, {3, -5, 7}};
+
+// Could the ray (o, d) meet the box [lo, hi] grown by eps?  (doubles: a
+// filter only; every triangle it keeps is tested exactly)
+static bool ray_box(const double o[3], const double d[3], const double lo[3], const double hi[3], double eps) {
+    double t0 = 0, t1 = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        double l = lo[k] - eps, h = hi[k] + eps;
+        if (d[k] == 0) {
+            if (o[k] < l || o[k] > h) return false;
+            continue;
+        }
+        double a = (l - o[k]) / d[k], b = (h - o[k]) / d[k];
+        if (a > b) std::swap(a, b);
+        t0 = std::max(t0, a), t1 = std::min(t1, b);
+        if (t0 > t1 * (1 + 1e-12) + 1e-300) return false;
+    }
+    return true;
+}
+
+} // namespace
+
+extern "C" {
+
+cg_result cg_cgal_csg_cut(const double *pts, uint32_t np, const uint32_t *tri, uint32_t nt, const uint32_t *pairs,
+                          uint64_t npairs, cg_csg_cut *out, cg_error *err) {
+    std::memset(out, 0, sizeof *out);
+    Csg_state *st = nullptr;
+    try {
+        st = new Csg_state;
+        Arrangement &ar = st->ar;
+        // the cut triangles, numbered locally, their corners first in the arrangement
+        std::vector<uint32_t> loc(nt, UINT32_MAX), glob;
+        std::vector<uint32_t> pid(np, UINT32_MAX);
+        for (uint64_t i = 0; i < 2 * npairs; i++) {
+            uint32_t t = pairs[i];
+            if (t >= nt) return cg_error_set(err, CG_ERR_INVALID, "cgal: csg cut: pair names triangle %u of %u", t, nt);
+            if (loc[t] != UINT32_MAX) continue;
+            loc[t] = (uint32_t)glob.size();
+            glob.push_back(t);
+        }
+        std::vector<std::array<uint32_t, 3>> T(glob.size());
+        std::vector<Point> P;   // arrangement points in doubles, for cut_plane's boxes
+        for (size_t i = 0; i < glob.size(); i++)
+            for (int k = 0; k < 3; k++) {
+                uint32_t v = tri[3 * (size_t)glob[i] + k];
+                if (v >= np) return cg_error_set(err, CG_ERR_INVALID, "cgal: csg cut: corner %u of %u", v, np);
+                if (pid[v] == UINT32_MAX) {
+                    const double *q = pts + 3 * (size_t)v;
+                    pid[v] = ar.id(EP(q[0], q[1], q[2]));
+                    if (pid[v] == st->in_id.size()) st->in_id.push_back(v);
+                    P.push_back(Point(q[0], q[1], q[2]));
+                }
+                T[i][k] = pid[v];
+            }
+        std::vector<ET> ET_of(T.size());
+        for (size_t t = 0; t < T.size(); t++) ET_of[t] = ET(ar.P[T[t][0]], ar.P[T[t][1]], ar.P[T[t][2]]);
+        std::map<uint32_t, Constraints> cons;
+        for (uint64_t i = 0; i < npairs; i++) {
+            uint32_t a = loc[pairs[2 * i]], b = loc[pairs[2 * i + 1]];
+            add_intersection(ar, ET_of[a], ET_of[b], cons[a], cons[b]);
+        }
+        // coplanar triangles that meet are cut in one triangulation
+        std::vector<uint32_t> grp(T.size());
+        for (size_t t = 0; t < T.size(); t++) grp[t] = (uint32_t)t;
+        for (uint64_t i = 0; i < npairs; i++) {
+            uint32_t x0 = loc[pairs[2 * i]], y0 = loc[pairs[2 * i + 1]];
+            const std::array<uint32_t, 3> &a = T[x0], &b = T[y0];
+            bool coplanar = true;
+            for (int k = 0; k < 3 && coplanar; k++)
+                coplanar = CGAL::orientation(ar.P[a[0]], ar.P[a[1]], ar.P[a[2]], ar.P[b[k]]) == CGAL::COPLANAR;
+            if (!coplanar) continue;
+            uint32_t x = uf_root(grp, x0), y = uf_root(grp, y0);
+            if (x != y) grp[std::max(x, y)] = std::min(x, y);
+        }
+        std::map<uint32_t, std::vector<uint32_t>> members;
+        for (size_t t = 0; t < T.size(); t++) members[uf_root(grp, (uint32_t)t)].push_back((uint32_t)t);
+        std::vector<Point> Pd(P.begin(), P.end());
+        for (auto &g : members) {
+            const std::array<uint32_t, 3> &t = T[g.second[0]];
+            const EP &pa = ar.P[t[0]], &pb = ar.P[t[1]], &pc = ar.P[t[2]];
+            EK::Vector_3 n = CGAL::cross_product(pb - pa, pc - pa);
+            double ax[3] = {std::fabs(CGAL::to_double(n.x())), std::fabs(CGAL::to_double(n.y())),
+                            std::fabs(CGAL::to_double(n.z()))};
+            int drop = ax[0] >= ax[1] && ax[0] >= ax[2] ? 0 : ax[1] >= ax[2] ? 1 : 2;
+            if (drop == 0) cut_plane<CGAL::Projection_traits_yz_3<EK>>(ar, g.second, T, cons, ET_of, Pd);
+            else if (drop == 1) cut_plane<CGAL::Projection_traits_xz_3<EK>>(ar, g.second, T, cons, ET_of, Pd);
+            else cut_plane<CGAL::Projection_traits_xy_3<EK>>(ar, g.second, T, cons, ET_of, Pd);
+        }
+        // out: soup ids for soup points, np + k for new ones
+        st->in_id.resize(ar.P.size(), UINT32_MAX);
+        std::vector<uint32_t> oid(ar.P.size());
+        uint32_t nnew = 0;
+        for (size_t i = 0; i < ar.P.size(); i++) oid[i] = st->in_id[i] != UINT32_MAX ? st->in_id[i] : np + nnew++;
+        out->pts = (double *)std::malloc(((size_t)nnew + 1) * 3 * sizeof(double));
+        out->tri = (uint32_t *)std::malloc((ar.F.size() + 1) * 3 * sizeof(uint32_t));
+        out->src = (uint32_t *)std::malloc((ar.F.size() + 1) * sizeof(uint32_t));
+        if (!out->pts || !out->tri || !out->src) throw std::bad_alloc();
+        for (size_t i = 0; i < ar.P.size(); i++) {
+            if (st->in_id[i] != UINT32_MAX) continue;
+            double *q = out->pts + 3 * (size_t)(oid[i] - np);
+            for (int k = 0; k < 3; k++) q[k] = CGAL::to_double(ar.P[i][k]);
+        }
+        for (size_t f = 0; f < ar.F.size(); f++) {
+            for (int k = 0; k < 3; k++) out->tri[3 * f + k] = oid[ar.F[f][k]];
+            out->src[f] = glob[ar.Fsrc[f]];
+        }
+        out->npts = nnew;
+        out->ntri = (uint32_t)ar.F.size();
+        out->state = st;
+        return CG_OK;
+    } catch (const std::exception &e) {
+        delete st;
+        std::free(out->pts), std::free(out->tri), std::free(out->src);
+        std::memset(out, 0, sizeof *out);
+        return cg_error_set(err, dynamic_cast<const std::bad_alloc *>(&e) ? CG_ERR_NOMEM : CG_ERR_INVALID,
+                            "cgal: csg cut: %s", e.what());
+    }
+}
+
+cg_result cg_cgal_csg_winding(const cg_csg_cut *cut, uint32_t k, const double *pts, uint32_t np, const uint32_t *tri,
+                              const uint32_t *label, uint32_t nt, uint32_t nlabels, int *back, int *front, int *found,
+                              cg_error *err) {
+    *found = 0;
+    const Csg_state *st = (const Csg_state *)cut->state;
+    if (!st || k >= st->ar.F.size()) return cg_error_set(err, CG_ERR_INVALID, "cgal: csg winding: no piece %u", k);
+    try {
+        const Arrangement &ar = st->ar;
+        const EP &i = ar.P[ar.F[k][0]], &j = ar.P[ar.F[k][1]], &l = ar.P[ar.F[k][2]];
+        const EP p = CGAL::centroid(i, j, l);
+        const EK::Vector_3 n = CGAL::normal(i, j, l);
+        const double pk[3] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+        double big = 1;
+        for (int a = 0; a < 3; a++) big = std::max(big, std::fabs(pk[a]));
+        const double eps = 1e-6 * big;   // lattice units: doubles are far finer
+        auto ex = [&](uint32_t v) { const double *q = pts + 3 * (size_t)v; return EP(q[0], q[1], q[2]); };
+        auto box = [&](uint32_t t, double lo[3], double hi[3]) {
+            for (int a = 0; a < 3; a++) {
+                lo[a] = INFINITY, hi[a] = -INFINITY;
+                for (int c = 0; c < 3; c++) {
+                    double x = pts[3 * (size_t)tri[3 * (size_t)t + c] + a];
+                    lo[a] = std::min(lo[a], x), hi[a] = std::max(hi[a], x);
+                }
+            }
+        };
+        // the jump: triangles of p's plane that contain it
+        std::vector<int> jump(nlabels, 0);
+        std::vector<uint32_t> through;
+        for (uint32_t t = 0; t < nt; t++) {
+            double lo[3], hi[3];
+            box(t, lo, hi);
+            bool in = true;
+            for (int a = 0; a < 3 && in; a++) in = pk[a] >= lo[a] - eps && pk[a] <= hi[a] + eps;
+            if (!in) continue;
+            ET tr(ex(tri[3 * (size_t)t]), ex(tri[3 * (size_t)t + 1]), ex(tri[3 * (size_t)t + 2]));
+            if (CGAL::orientation(tr[0], tr[1], tr[2], p) != CGAL::COPLANAR || !tr.has_on(p)) continue;
+            const EK::Vector_3 nt2 = CGAL::normal(tr[0], tr[1], tr[2]);
+            if (CGAL::cross_product(nt2, n) != CGAL::NULL_VECTOR) return CG_OK;   // another plane through p
+            jump[label[t]] += CGAL::sign(nt2 * n) == CGAL::POSITIVE ? 1 : -1;
+            through.push_back(t);
+        }
+        std::vector<int> w(nlabels);
+        for (const auto &dv : CSG_DIRS) {
+            EK::Vector_3 d(dv[0], dv[1], dv[2]);
+            CGAL::Sign s = CGAL::sign(d * n);
+            if (s == CGAL::ZERO) continue;
+            if (s == CGAL::NEGATIVE) d = -d;
+            const double dd[3] = {CGAL::to_double(d.x()), CGAL::to_double(d.y()), CGAL::to_double(d.z())};
+            const EP q = p + d;
+            std::fill(w.begin(), w.end(), 0);
+            bool ok = true;
+            size_t ti = 0;
+            for (uint32_t t = 0; t < nt && ok; t++) {
+                if (ti < through.size() && through[ti] == t) { ti++; continue; }
+                double lo[3], hi[3];
+                box(t, lo, hi);
+                if (!ray_box(pk, dd, lo, hi, eps)) continue;
+                const EP a = ex(tri[3 * (size_t)t]), b = ex(tri[3 * (size_t)t + 1]), c = ex(tri[3 * (size_t)t + 2]);
+                CGAL::Orientation side = CGAL::orientation(a, b, c, p);
+                CGAL::Orientation o1 = CGAL::orientation(p, q, a, b), o2 = CGAL::orientation(p, q, b, c),
+                                  o3 = CGAL::orientation(p, q, c, a);
+                if (o1 != o2 || o2 != o3) {
+                    // a miss, unless the line grazes an edge or vertex
+                    if (o1 == CGAL::COPLANAR || o2 == CGAL::COPLANAR || o3 == CGAL::COPLANAR) {
+                        int nz = (o1 != CGAL::COPLANAR) + (o2 != CGAL::COPLANAR) + (o3 != CGAL::COPLANAR);
+                        CGAL::Orientation f = o1 != CGAL::COPLANAR ? o1 : o2 != CGAL::COPLANAR ? o2 : o3;
+                        bool rest_same = (o1 == CGAL::COPLANAR || o1 == f) && (o2 == CGAL::COPLANAR || o2 == f) &&
+                                         (o3 == CGAL::COPLANAR || o3 == f);
+                        if (nz && rest_same) ok = false;   // through an edge or vertex of this triangle
+                    }
+                    continue;
+                }
+                if (o1 == CGAL::COPLANAR) { ok = false; continue; }   // all three zero: the line lies in its plane
+                const EK::Vector_3 nt2 = CGAL::normal(a, b, c);
+                CGAL::Sign dn = CGAL::sign(d * nt2);
+                if (side == CGAL::COPLANAR || dn == CGAL::ZERO) { ok = false; continue; }
+                if ((side == CGAL::POSITIVE) == (dn == CGAL::POSITIVE)) continue;   // behind p
+                w[label[t]] += dn == CGAL::POSITIVE ? 1 : -1;
+            }
+            if (!ok) continue;
+            for (uint32_t a = 0; a < nlabels; a++) front[a] = w[a], back[a] = w[a] + jump[a];
+            *found = 1;
+            return CG_OK;
+        }
+        return CG_OK;
+    } catch (const std::exception &e) {
+        return cg_error_set(err, CG_ERR_INVALID, "cgal: csg winding: %s", e.what());
+    }
+}
+
+void cg_cgal_csg_free(cg_csg_cut *cut) {
+    delete (Csg_state *)cut->state;
+    std::free(cut->pts), std::free(cut->tri), std::free(cut->src);
+    std::memset(cut, 0, sizeof *cut);
 }
 
 } // extern "C"

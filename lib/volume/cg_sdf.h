@@ -115,7 +115,8 @@ typedef enum cg_sdf_kind {
     CG_SDF_COMPLEMENT,
     CG_SDF_OFFSET,
     CG_SDF_SHELL,
-    CG_SDF_TRANSFORM
+    CG_SDF_TRANSFORM,
+    CG_SDF_XOR
 } cg_sdf_kind;
 
 typedef enum cg_sdf_exactness {

@@ -1,0 +1,181 @@
+/* cg-csg - mesh booleans: exact by winding numbers (cg_csg.h), or through
+ * signed distance fields (cg_csg_sdf.h).  Parse, read, call, verify, report. */
+#include "cli.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "cg_csg.h"
+#include "cg_report.h"
+#include "cg_sdf.h"
+
+static const char usage[] =
+    "Usage: cg-csg union|intersection|difference|xor MESH MESH... [-o OUT]\n"
+    "       cg-csg 'EXPRESSION' [-o OUT]\n"
+    "The boolean of solids, exactly: intersections in exact arithmetic, inside\n"
+    "meaning a positive winding number, so overlapping shells, small holes and\n"
+    "self-intersections give the answer their winding numbers define.  The\n"
+    "result is a closed, oriented, self-intersection-free triangle mesh, else\n"
+    "exit 1.  EXPRESSION: mesh files with | (union), & (intersection, binds\n"
+    "tighter), - (difference), ^ (symmetric difference) and parentheses, e.g.\n"
+    "'a.ply - (b.ply | c.stl) & d.obj'; names with - or spaces in quotes.\n"
+    "difference A B C is A - (B | C).\n"
+    "  --method exact|sdf  exact (default) or signed distance fields (--voxel S)\n"
+    "  --voxel S           voxel size of --method sdf\n"
+    "  --no-groups         no group per input (faces keep their input as a group)\n"
+    "  --threads N         threads (default: all cores)\n"
+    "Prints the counts on stderr (--json: a JSON line).\n";
+
+typedef struct args {
+    int sdf, no_groups, threads;
+    double voxel;
+} args;
+
+static int options(cli *c, int argc, char **argv, int i, void *user) {
+    args *a = user;
+    if (!strcmp(argv[i], "--method") && i + 1 < argc) {
+        if (!strcmp(argv[i + 1], "sdf")) a->sdf = 1;
+        else if (!strcmp(argv[i + 1], "exact")) a->sdf = 0;
+        else cli_usage_error(c, "--method takes exact or sdf, not '%s'", argv[i + 1]);
+        return 2;
+    }
+    if (!strcmp(argv[i], "--voxel") && i + 1 < argc) {
+        if (!cli_parse_double(argv[i + 1], &a->voxel) || !(a->voxel > 0))
+            cli_usage_error(c, "--voxel takes a size > 0, not '%s'", argv[i + 1]);
+        return 2;
+    }
+    if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
+        unsigned long n;
+        if (!cli_parse_uint(argv[i + 1], &n) || n > 64) cli_usage_error(c, "--threads takes 1..64");
+        a->threads = (int)n;
+        return 2;
+    }
+    if (!strcmp(argv[i], "--no-groups")) return a->no_groups = 1, 1;
+    return 0;
+}
+
+/* The n-ary form as an expression: op folded left (difference: the
+ * first minus the union of the rest). */
+static int nary(cg_sdf *s, const char *op, const char *const *files, int n, cg_error *err) {
+    cg_sdf_kind k = !strcmp(op, "union") ? CG_SDF_UNION
+                    : !strcmp(op, "intersection") ? CG_SDF_INTERSECTION
+                    : !strcmp(op, "difference") ? CG_SDF_DIFFERENCE
+                    : CG_SDF_XOR;
+    int32_t acc = cg_sdf_external(s, files[0]), rest = -1;
+    for (int i = 1; i < n; i++) {
+        int32_t x = cg_sdf_external(s, files[i]);
+        if (k == CG_SDF_DIFFERENCE) rest = rest < 0 ? x : cg_sdf_op(s, CG_SDF_UNION, rest, x, 0);
+        else acc = cg_sdf_op(s, k, acc, x, 0);
+    }
+    if (k == CG_SDF_DIFFERENCE) acc = cg_sdf_op(s, k, acc, rest, 0);
+    return cg_sdf_finish(s, acc, err) == CG_OK;
+}
+
+static int is_op(const char *s) {
+    return !strcmp(s, "union") || !strcmp(s, "intersection") || !strcmp(s, "difference") || !strcmp(s, "xor");
+}
+
+/* The file name without its folder and extension: the group of an input. */
+static char *label_of(const char *path) {
+    const char *b = strrchr(path, '/');
+    b = b ? b + 1 : path;
+    const char *dot = strrchr(b, '.');
+    size_t n = dot && dot != b ? (size_t)(dot - b) : strlen(b);
+    char *s = malloc(n + 1);
+    if (s) memcpy(s, b, n), s[n] = 0;
+    return s;
+}
+
+int main(int argc, char **argv) {
+    cli c = {.usage = usage};
+    args a = {0};
+    cli_parse(&c, argc, argv, options, &a);
+    if (c.ninputs < 1) cli_usage_error(&c, "give an operation and meshes, or an expression");
+    double t0 = cli_now();
+    cg_error err = {0};
+    cg_sdf e;
+    cg_sdf_init(&e);
+    if (is_op(c.inputs[0])) {
+        if (c.ninputs < 3) cli_usage_error(&c, "%s needs at least two meshes", c.inputs[0]);
+        if (!nary(&e, c.inputs[0], c.inputs + 1, c.ninputs - 1, &err)) cli_usage_error(&c, "%s", err.msg);
+    } else {
+        if (c.ninputs > 1) cli_usage_error(&c, "one expression, or an operation and meshes ('%s' is not one)", c.inputs[0]);
+        if (cg_sdf_parse(c.inputs[0], &e, &err)) cli_usage_error(&c, "%s", err.msg);
+    }
+    if (!a.sdf && cg_csg_check_expression(&e, &err)) cli_usage_error(&c, "%s", err.msg + strlen("csg: "));
+    uint32_t n = cg_sdf_external_count(&e);
+    if (!n) cli_usage_error(&c, "the expression names no mesh");
+    cg_mesh *m = calloc(n, sizeof *m);
+    const cg_mesh **in = calloc(n, sizeof *in);
+    if (!m || !in) return cli_error(&c, "out of memory"), CG_EXIT_OUTPUT;
+    for (uint32_t i = 0; i < n; i++) {
+        cli_read(&c, cg_sdf_external_name(&e, i), &m[i]); /* exits on bad input, naming it */
+        in[i] = &m[i];
+    }
+    cg_mesh out;
+    cg_mesh_init(&out);
+    uint32_t *origin = NULL;
+    cg_csg_info info;
+    memset(&info, 0, sizeof info);
+    cg_csg_options o = {0};
+    o.threads = a.threads, o.hooks = cli_csg_hooks();
+    cg_result r = cg_csg_boolean(in, n, &e, &o, &out, &origin, &info, &err);
+    if (r) {
+        cli_error(&c, "%s", err.msg);
+        return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : r == CG_ERR_UNSUPPORTED ? CG_EXIT_USAGE : CG_EXIT_INPUT;
+    }
+    /* faces keep their input as a group */
+    if (!a.no_groups && out.nf) {
+        out.group = malloc((size_t)out.nf * sizeof *out.group);
+        for (uint32_t i = 0; out.group && i < n; i++) {
+            char *lab = label_of(cg_sdf_external_name(&e, i));
+            if (!lab || cg_names_intern(&out.group_names, &out.ngroup_names, lab, strlen(lab)) != i) {
+                free(lab);
+                free(out.group), out.group = NULL;
+                break;
+            }
+            free(lab);
+        }
+        for (uint32_t f = 0; out.group && f < out.nf; f++) out.group[f] = origin[2 * f];
+    }
+    if (info.open_inputs && !c.quiet)
+        fprintf(stderr, "%s: note: %u input%s not closed: the result is what its winding numbers define\n", c.prog,
+                info.open_inputs, info.open_inputs > 1 ? "s are" : " is");
+    /* the verdict: closed, oriented, manifold, no crossing left */
+    cg_report rep;
+    cg_report_options ro = {0};
+    if (cg_report_compute(&out, &ro, &rep, &err)) return cli_error(&c, "%s", err.msg), CG_EXIT_OUTPUT;
+    int valid = info.crossings_left == 0 && (out.nf == 0 || (rep.closed && rep.oriented && rep.manifold));
+    int rc = cli_write(&c, &out, NULL);
+    if (rc) return rc;
+    double secs = cli_now() - t0;
+    if (c.json) {
+        FILE *f = (!c.output || !strcmp(c.output, "-")) ? stderr : stdout;
+        fprintf(f,
+                "{\"method\": \"exact\", \"inputs\": %u, \"vertices\": %u, \"faces\": %u, \"volume\": %.17g, "
+                "\"closed\": %s, \"manifold\": %s, \"oriented\": %s, \"crossings\": %llu, \"open_inputs\": %u, "
+                "\"triangles_in\": %u, \"degenerate_dropped\": %u, \"candidates\": %llu, \"pairs\": %llu, "
+                "\"cut\": %u, \"patches\": %u, \"rounds\": %u, \"seconds_pairs\": %.4f, \"seconds_cut\": %.4f, "
+                "\"seconds_classify\": %.4f, \"seconds_boolean\": %.4f, \"seconds\": %.4f}\n",
+                n, out.nv, out.nf, rep.volume, rep.closed ? "true" : "false", rep.manifold ? "true" : "false",
+                rep.oriented ? "true" : "false", (unsigned long long)info.crossings_left, info.open_inputs,
+                info.triangles_in, info.degenerate, (unsigned long long)info.candidates,
+                (unsigned long long)info.pairs, info.cut, info.patches, info.rounds, info.seconds_pairs, info.seconds_cut, info.seconds_classify,
+                info.seconds_total, secs);
+    } else if (!c.quiet) {
+        fprintf(stderr, "%s: %u inputs, %u triangles in; %llu pairs meet, %u cut; %u faces, volume %.6g, %.3f s\n",
+                c.prog, n, info.triangles_in, (unsigned long long)info.pairs, info.cut, out.nf, rep.volume, secs);
+    }
+    if (!valid) {
+        cli_error(&c, "the result is not a valid solid: %s%s%s%llu crossing pairs left after rounding",
+                  rep.closed ? "" : "not closed, ", rep.manifold ? "" : "not manifold, ",
+                  rep.oriented ? "" : "not oriented, ", (unsigned long long)info.crossings_left);
+        return CG_EXIT_DEFECTS;
+    }
+    for (uint32_t i = 0; i < n; i++) cg_mesh_free(&m[i]);
+    free(m), free(in), free(origin);
+    cg_mesh_free(&out);
+    cg_report_free(&rep);
+    cg_sdf_free(&e);
+    return CG_EXIT_OK;
+}

@@ -1,0 +1,713 @@
+/* cg_csg.c - exact mesh booleans by winding numbers (cg_csg.h).
+ *
+ * The steps of cg_csg.h's HOW, top to bottom: the lattice soup, the pairs
+ * (csg_pairs.c), the cut (the hook), patches and their winding numbers
+ * (csg_winding.c), the faces that bound the result, the rounding check. */
+#include "csg_internal.h"
+
+#include <float.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cg_alloc_internal.h"
+#include "cg_parallel.h"
+#include "cg_uf.h"
+
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- the expression ------------------------------------------------------ */
+
+static int allowed(cg_sdf_kind k) {
+    return k == CG_SDF_EXTERNAL || k == CG_SDF_UNION || k == CG_SDF_INTERSECTION || k == CG_SDF_DIFFERENCE ||
+           k == CG_SDF_COMPLEMENT || k == CG_SDF_XOR;
+}
+
+static const char *kind_name(cg_sdf_kind k) {
+    switch (k) {
+    case CG_SDF_SMOOTH_UNION: case CG_SDF_SMOOTH_INTERSECTION: case CG_SDF_SMOOTH_DIFFERENCE: return "a smooth operation";
+    case CG_SDF_OFFSET: return "an offset";
+    case CG_SDF_SHELL: return "a shell";
+    case CG_SDF_TRANSFORM: return "a transform";
+    default: return "a primitive shape";
+    }
+}
+
+cg_result cg_csg_check_expression(const cg_sdf *e, cg_error *err) {
+    if (!e || !e->finished || e->root < 0 || (uint32_t)e->root >= e->nnodes)
+        return cg_error_set(err, CG_ERR_INVALID, "csg: the expression is not finished");
+    /* the nodes under the root (operands have smaller ids) */
+    uint8_t *used = calloc(e->nnodes, 1);
+    if (!used) return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+    used[e->root] = 1;
+    cg_result rc = CG_OK;
+    for (int32_t i = e->root; i >= 0 && !rc; i--) {
+        if (!used[i]) continue;
+        const cg_sdf_node *n = &e->nodes[i];
+        if (!allowed(n->kind)) {
+            rc = cg_error_set(err, CG_ERR_INVALID,
+                              "csg: exact booleans take meshes only, the expression holds %s (use --method sdf)",
+                              kind_name(n->kind));
+            break;
+        }
+        if (n->a >= 0) used[n->a] = 1;
+        if (n->b >= 0) used[n->b] = 1;
+    }
+    free(used);
+    return rc;
+}
+
+static int eval_node(const cg_sdf *e, int32_t i, const uint8_t *in) {
+    const cg_sdf_node *n = &e->nodes[i];
+    switch (n->kind) {
+    case CG_SDF_EXTERNAL: return in[n->ext];
+    case CG_SDF_UNION: return eval_node(e, n->a, in) | eval_node(e, n->b, in);
+    case CG_SDF_INTERSECTION: return eval_node(e, n->a, in) & eval_node(e, n->b, in);
+    case CG_SDF_DIFFERENCE: return eval_node(e, n->a, in) & !eval_node(e, n->b, in);
+    case CG_SDF_XOR: return eval_node(e, n->a, in) ^ eval_node(e, n->b, in);
+    case CG_SDF_COMPLEMENT: return !eval_node(e, n->a, in);
+    default: return 0;
+    }
+}
+
+int cg_csg_eval(const cg_sdf *e, const uint8_t *inside) { return eval_node(e, e->root, inside); }
+
+/* ---- the lattice soup ------------------------------------------------------ */
+
+typedef struct soup {
+    int64_t *P;       /* 3 per point */
+    float *fpos;      /* 3 per point: the first input position that went there */
+    uint32_t np, pcap;
+    uint32_t *slot;   /* hash of points: index + 1, 0 = empty */
+    uint32_t smask;
+    uint32_t *T;      /* 3 per triangle */
+    uint32_t *label;  /* input of each triangle */
+    uint32_t *src;    /* source face in its input */
+    uint32_t nt;
+    double scale;     /* lattice units per world unit (a power of two) */
+} soup;
+
+static void soup_free(soup *s) {
+    cg_free_big(s->P), cg_free_big(s->fpos), cg_free_big(s->slot), cg_free_big(s->T), cg_free_big(s->label),
+        cg_free_big(s->src);
+    memset(s, 0, sizeof *s);
+}
+
+static inline uint32_t hash3(const int64_t *q) {
+    uint64_t h = (uint64_t)q[0] * 0x9e3779b97f4a7c15ULL ^ (uint64_t)q[1] * 0xc2b2ae3d27d4eb4fULL ^
+                 (uint64_t)q[2] * 0x165667b19e3779f9ULL;
+    h ^= h >> 31;
+    return (uint32_t)(h ^ h >> 17);
+}
+
+/* The point id of lattice point q (added when new); UINT32_MAX when full. */
+static uint32_t point_id(soup *s, const int64_t *q, const float *f) {
+    uint32_t i = hash3(q) & s->smask;
+    for (;;) {
+        uint32_t k = s->slot[i];
+        if (!k) break;
+        const int64_t *p = s->P + 3 * (size_t)(k - 1);
+        if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) return k - 1;
+        i = (i + 1) & s->smask;
+    }
+    if (s->np >= s->pcap) return UINT32_MAX;
+    uint32_t id = s->np++;
+    memcpy(s->P + 3 * (size_t)id, q, 3 * sizeof *q);
+    memcpy(s->fpos + 3 * (size_t)id, f, 3 * sizeof *f);
+    s->slot[i] = id + 1;
+    return id;
+}
+
+/* The scale that puts the largest magnitude of every position below
+ * 2^38: a power of two, so in-range floats scale exactly. */
+static double lattice_scale(const cg_mesh *const *m, uint32_t n) {
+    double big = 0;
+    for (uint32_t i = 0; i < n; i++)
+        for (size_t k = 0; k < 3 * (size_t)m[i]->nv; k++) {
+            double a = fabs((double)m[i]->pos[k]);
+            if (a > big) big = a;
+        }
+    int e = 0;
+    if (big > 0) frexp(big, &e); /* big < 2^e */
+    return ldexp(1.0, 38 - e);
+}
+
+static cg_result build_soup(const cg_mesh *const *m, uint32_t n, double scale, soup *s, uint32_t *degenerate,
+                            cg_error *err) {
+    memset(s, 0, sizeof *s);
+    s->scale = scale;
+    uint64_t nv = 0, ntri = 0;
+    uint32_t **tris = calloc(n, sizeof *tris), **face_of = calloc(n, sizeof *face_of), *nts = calloc(n, sizeof *nts);
+    cg_result rc = CG_OK;
+    if (!tris || !face_of || !nts) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    for (uint32_t i = 0; i < n; i++) {
+        for (size_t k = 0; k < 3 * (size_t)m[i]->nv; k++)
+            if (!isfinite(m[i]->pos[k])) {
+                rc = cg_error_set(err, CG_ERR_INVALID, "csg: input %u: vertex %zu has a non-finite coordinate", i + 1,
+                                  k / 3);
+                goto done;
+            }
+        if ((rc = cg_mesh_triangle_list(m[i], &tris[i], &face_of[i], &nts[i], err))) goto done;
+        nv += m[i]->nv, ntri += nts[i];
+    }
+    if (nv >= UINT32_MAX / 2 || ntri >= UINT32_MAX / 4) {
+        rc = cg_error_set(err, CG_ERR_INVALID, "csg: too large: %llu vertices, %llu triangles", (unsigned long long)nv,
+                          (unsigned long long)ntri);
+        goto done;
+    }
+    uint32_t nslot = 1;
+    while (nslot < 2 * nv + 2) nslot <<= 1;
+    s->pcap = (uint32_t)nv;
+    s->smask = nslot - 1;
+    s->P = cg_alloc_big((nv + 1) * 3 * sizeof *s->P);
+    s->fpos = cg_alloc_big((nv + 1) * 3 * sizeof *s->fpos);
+    s->slot = cg_calloc_big(nslot, sizeof *s->slot);
+    s->T = cg_alloc_big((ntri + 1) * 3 * sizeof *s->T);
+    s->label = cg_alloc_big((ntri + 1) * sizeof *s->label);
+    s->src = cg_alloc_big((ntri + 1) * sizeof *s->src);
+    if (!s->P || !s->fpos || !s->slot || !s->T || !s->label || !s->src) {
+        rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory for %llu triangles", (unsigned long long)ntri);
+        goto done;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t *pid = malloc(((size_t)m[i]->nv + 1) * sizeof *pid);
+        if (!pid) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+        for (uint32_t v = 0; v < m[i]->nv; v++) {
+            const float *f = m[i]->pos + 3 * (size_t)v;
+            int64_t q[3];
+            for (int k = 0; k < 3; k++) q[k] = llrint((double)f[k] * scale);
+            pid[v] = point_id(s, q, f);
+        }
+        for (uint32_t t = 0; t < nts[i]; t++) {
+            uint32_t a = pid[tris[i][3 * (size_t)t]], b = pid[tris[i][3 * (size_t)t + 1]], c = pid[tris[i][3 * (size_t)t + 2]];
+            const int64_t *pa = s->P + 3 * (size_t)a, *pb = s->P + 3 * (size_t)b, *pc = s->P + 3 * (size_t)c;
+            int flat = a == b || b == c || a == c;
+            if (!flat) {
+                int ax = csg_dominant_axis(pa, pb, pc);
+                flat = csg_orient2d(pa, pb, pc, (ax + 1) % 3, (ax + 2) % 3) == 0;
+            }
+            if (flat) { (*degenerate)++; continue; }
+            uint32_t *T = s->T + 3 * (size_t)s->nt;
+            T[0] = a, T[1] = b, T[2] = c;
+            s->label[s->nt] = i, s->src[s->nt] = face_of[i][t];
+            s->nt++;
+        }
+        free(pid);
+    }
+done:
+    for (uint32_t i = 0; tris && i < n; i++) free(tris[i]), free(face_of[i]);
+    free(tris), free(face_of), free(nts);
+    if (rc) soup_free(s);
+    return rc;
+}
+
+/* ---- faces, patches, winding numbers --------------------------------------- */
+
+typedef struct face {
+    uint32_t v[3];  /* point ids: < np input points, else new points */
+    uint32_t tri;   /* soup triangle it lies on (its own for an uncut one) */
+} face;
+
+/* Edge table entry: both faces of an edge seen twice, else a marker. */
+typedef struct edge_slot {
+    uint64_t key;   /* min << 32 | max, 0 = empty (an edge never joins 0 to 0) */
+    uint32_t f0, f1; /* faces with direction bit in bit 0: f << 1 | (from > to) */
+    uint32_t count;
+} edge_slot;
+
+static inline uint64_t edge_key(uint32_t a, uint32_t b) {
+    return a < b ? ((uint64_t)a << 32 | b) : ((uint64_t)b << 32 | a);
+}
+
+static inline uint32_t edge_hash(uint64_t k, uint32_t mask) {
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdULL;
+    k ^= k >> 33;
+    return (uint32_t)k & mask;
+}
+
+typedef struct classify {
+    const csg_soup *cs;
+    const soup *s;
+    const face *F;
+    const uint32_t *cls_rep; /* representative face of each class */
+    const uint32_t *patch_rep; /* a face for the ray: an uncut one when the patch has one */
+    const uint32_t *npatch_list; /* patches to ray in C */
+    uint32_t nlabels;
+    int *wb, *wf;            /* nlabels per patch */
+    const uint32_t *ray_patches;
+    uint32_t nray;
+} classify;
+
+static void ray_task(void *vc, unsigned t, size_t begin, size_t end) {
+    (void)t;
+    classify *c = vc;
+    int *w = malloc(c->nlabels * sizeof *w);
+    if (!w) return;
+    for (size_t i = begin; i < end; i++) {
+        uint32_t p = c->ray_patches[i];
+        uint32_t f = c->patch_rep[p], tri = c->F[f].tri;
+        int facing;
+        csg_ray_winding(c->cs, c->s->label, c->nlabels, tri, w, &facing);
+        int *wb = c->wb + (size_t)p * c->nlabels, *wf = c->wf + (size_t)p * c->nlabels;
+        /* the ray left t on the side its normal points to when facing > 0 */
+        memcpy(facing > 0 ? wf : wb, w, c->nlabels * sizeof *w);
+        memcpy(facing > 0 ? wb : wf, w, c->nlabels * sizeof *w);
+        uint32_t l = c->s->label[tri];
+        if (facing > 0) wb[l] += 1; /* behind an outward face: one more */
+        else wf[l] -= 1;
+    }
+    free(w);
+}
+
+static int cmp_u32x4(const void *a, const void *b) {
+    const uint32_t *x = a, *y = b;
+    for (int k = 0; k < 4; k++)
+        if (x[k] != y[k]) return x[k] < y[k] ? -1 : 1;
+    return 0;
+}
+
+/* One boolean pass over lattice soup s: the faces of the result with
+ * point ids (new points appended to *xpts, lattice units), their source
+ * triangles, in *of / *ofsrc.  Closed-ness of each label in *open. */
+typedef struct pass_out {
+    uint32_t *tri;   /* 3 per face */
+    uint32_t *src;   /* soup triangle per face */
+    uint32_t nf;
+    double *xpts;    /* new points, lattice units */
+    uint32_t nx;
+} pass_out;
+
+static void pass_out_free(pass_out *o) {
+    free(o->tri), free(o->src), free(o->xpts);
+    memset(o, 0, sizeof *o);
+}
+
+static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *expr, const cg_csg_options *o,
+                              unsigned nthreads, pass_out *out, uint8_t *open, cg_csg_info *info, cg_error *err) {
+    memset(out, 0, sizeof *out);
+    csg_soup cs = {s->P, s->np, s->T, s->nt};
+    cg_result rc = CG_OK;
+    uint32_t *pairs = NULL;
+    uint64_t npairs = 0, cand = 0;
+    double t0 = now();
+    face *F = NULL;
+    uint32_t *cls = NULL, *cls_rep = NULL, *par = NULL, *patch_rep = NULL, *ray_patches = NULL;
+    int *jump = NULL, *wb = NULL, *wf = NULL;
+    uint32_t *jump_of = NULL;
+    edge_slot *E = NULL;
+    uint32_t *multi = NULL;
+    double *pts = NULL;
+    cg_csg_cut cut;
+    memset(&cut, 0, sizeof cut);
+    uint8_t *cutf = NULL;
+
+    if ((rc = csg_find_pairs(&cs, NULL, nthreads, &pairs, &npairs, &cand, err))) goto done;
+    info->candidates += cand, info->pairs += npairs;
+    double t1 = now();
+    info->seconds_pairs += t1 - t0;
+
+    cutf = calloc(s->nt + 1, 1);
+    if (!cutf) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    for (uint64_t i = 0; i < 2 * npairs; i++) cutf[pairs[i]] = 1;
+    uint32_t ncut = 0;
+    for (uint32_t t = 0; t < s->nt; t++) ncut += cutf[t];
+    info->cut += ncut;
+    if (npairs) {
+        if (!o->hooks || !o->hooks->cut) {
+            rc = cg_error_set(err, CG_ERR_UNSUPPORTED, "csg: the inputs intersect and no exact cut is available "
+                                                       "(cg was built without the CGAL bridge): use --method sdf");
+            goto done;
+        }
+        pts = malloc(((size_t)s->np + 1) * 3 * sizeof *pts);
+        if (!pts) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+        for (size_t k = 0; k < 3 * (size_t)s->np; k++) pts[k] = (double)s->P[k];
+        if ((rc = o->hooks->cut(pts, s->np, s->T, s->nt, pairs, npairs, &cut, err))) goto done;
+    }
+    double t2 = now();
+    info->seconds_cut += t2 - t1;
+
+    /* faces: the uncut triangles, then the pieces */
+    uint32_t nf = s->nt - ncut + cut.ntri;
+    F = cg_alloc_big(((size_t)nf + 1) * sizeof *F);
+    if (!F) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory for %u faces", nf); goto done; }
+    uint32_t k = 0;
+    for (uint32_t t = 0; t < s->nt; t++)
+        if (!cutf[t]) {
+            memcpy(F[k].v, s->T + 3 * (size_t)t, sizeof F[k].v);
+            F[k++].tri = t;
+        }
+    uint32_t first_piece = k;
+    for (uint32_t i = 0; i < cut.ntri; i++) {
+        memcpy(F[k].v, cut.tri + 3 * (size_t)i, sizeof F[k].v);
+        F[k++].tri = cut.src[i];
+    }
+    /* classes: pieces with the same corners are one face of the
+     * arrangement (coplanar overlaps); each class's jump of winding
+     * numbers across it, in its representative's orientation */
+    cls = cg_alloc_big(((size_t)nf + 1) * sizeof *cls);
+    cls_rep = cg_alloc_big(((size_t)nf + 1) * sizeof *cls_rep);
+    jump_of = cg_alloc_big(((size_t)nf + 1) * sizeof *jump_of); /* UINT32_MAX: its own label, +1 */
+    if (!cls || !cls_rep || !jump_of) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    uint32_t ncls = 0;
+    for (uint32_t f = 0; f < first_piece; f++) cls[f] = ncls, jump_of[ncls] = UINT32_MAX, cls_rep[ncls++] = f;
+    uint32_t npieces = nf - first_piece, njump = 0;
+    if (npieces) {
+        uint32_t *key = malloc((size_t)npieces * 4 * sizeof *key);
+        if (!key) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+        for (uint32_t i = 0; i < npieces; i++) {
+            uint32_t a = F[first_piece + i].v[0], b = F[first_piece + i].v[1], c = F[first_piece + i].v[2], x;
+            if (a > b) x = a, a = b, b = x;
+            if (b > c) x = b, b = c, c = x;
+            if (a > b) x = a, a = b, b = x;
+            key[4 * i] = a, key[4 * i + 1] = b, key[4 * i + 2] = c, key[4 * i + 3] = first_piece + i;
+        }
+        qsort(key, npieces, 4 * sizeof *key, cmp_u32x4);
+        /* count the multi-member classes first for the jump table */
+        uint32_t nmulti = 0;
+        for (uint32_t i = 0; i < npieces;) {
+            uint32_t j = i + 1;
+            while (j < npieces && !memcmp(key + 4 * j, key + 4 * i, 3 * sizeof *key)) j++;
+            if (j - i > 1) nmulti++;
+            i = j;
+        }
+        jump = calloc((size_t)nmulti * nlabels + 1, sizeof *jump);
+        if (!jump) { free(key); rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+        for (uint32_t i = 0; i < npieces;) {
+            uint32_t j = i + 1;
+            while (j < npieces && !memcmp(key + 4 * j, key + 4 * i, 3 * sizeof *key)) j++;
+            uint32_t rep = key[4 * i + 3];
+            for (uint32_t m = i; m < j; m++) cls[key[4 * m + 3]] = ncls;
+            cls_rep[ncls] = rep;
+            jump_of[ncls] = UINT32_MAX;
+            if (j - i > 1) {
+                int *J = jump + (size_t)njump * nlabels;
+                const uint32_t *r = F[rep].v;
+                for (uint32_t m = i; m < j; m++) {
+                    const uint32_t *v = F[key[4 * m + 3]].v;
+                    /* same orientation as the representative: a cyclic shift */
+                    int same = (v[0] == r[0] && v[1] == r[1]) || (v[0] == r[1] && v[1] == r[2]) ||
+                               (v[0] == r[2] && v[1] == r[0]);
+                    J[s->label[F[key[4 * m + 3]].tri]] += same ? 1 : -1;
+                }
+                jump_of[ncls] = njump++;
+            }
+            ncls++;
+            i = j;
+        }
+        free(key);
+    }
+    /* edges: join classes across edges with exactly two, oriented alike,
+     * with the same jump; count each label's edge uses for closedness */
+    uint32_t nslot = 1;
+    while (nslot < 2 * 3 * (uint64_t)ncls + 2) nslot <<= 1;
+    E = cg_calloc_big(nslot, sizeof *E);
+    par = cg_alloc_big(((size_t)ncls + 1) * sizeof *par);
+    if (!E || !par) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory for %u edges", 3 * ncls); goto done; }
+    cg_uf_init(par, ncls);
+    uint32_t nmultiedge = 0;
+    for (uint32_t c = 0; c < ncls; c++) {
+        const uint32_t *v = F[cls_rep[c]].v;
+        for (int e = 0; e < 3; e++) {
+            uint32_t a = v[e], b = v[(e + 1) % 3];
+            uint64_t key = edge_key(a, b) + 1; /* + 1: never 0 */
+            uint32_t h = edge_hash(key, nslot - 1);
+            while (E[h].key && E[h].key != key) h = (h + 1) & (nslot - 1);
+            edge_slot *es = &E[h];
+            uint32_t fd = c << 1 | (a > b);
+            if (!es->key) es->key = key, es->f0 = fd;
+            else if (es->count == 1) es->f1 = fd;
+            if (++es->count == 3) nmultiedge++;
+        }
+    }
+    /* edges of three or more classes: each label's balance from a list */
+    multi = malloc(((size_t)3 * nmultiedge * 4 + 16) * sizeof *multi);
+    uint32_t nm = 0;
+    if (!multi) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    for (uint32_t h = 0; h < nslot; h++) {
+        edge_slot *es = &E[h];
+        if (!es->key) continue;
+        if (es->count == 2) {
+            uint32_t c0 = es->f0 >> 1, c1 = es->f1 >> 1;
+            int opposite = (es->f0 & 1) != (es->f1 & 1);
+            uint32_t l0 = s->label[F[cls_rep[c0]].tri], l1 = s->label[F[cls_rep[c1]].tri];
+            int same_jump = jump_of[c0] == UINT32_MAX && jump_of[c1] == UINT32_MAX
+                                ? l0 == l1
+                                : (jump_of[c0] != UINT32_MAX && jump_of[c1] != UINT32_MAX &&
+                                   !memcmp(jump + (size_t)jump_of[c0] * nlabels, jump + (size_t)jump_of[c1] * nlabels,
+                                           nlabels * sizeof *jump));
+            if (opposite && same_jump) cg_uf_union(par, c0, c1);
+            else open[l0] |= 0, open[l1] |= 0;
+            if (!opposite && jump_of[c0] == UINT32_MAX && jump_of[c1] == UINT32_MAX && l0 == l1) open[l0] = 1;
+        } else if (es->count == 1) {
+            uint32_t c0 = es->f0 >> 1;
+            if (jump_of[c0] == UINT32_MAX) open[s->label[F[cls_rep[c0]].tri]] = 1;
+        }
+    }
+    (void)nm;
+    /* patches */
+    uint32_t npatch = 0;
+    uint32_t *pid = cls; /* reuse: class -> patch after the faces are mapped */
+    patch_rep = cg_alloc_big(((size_t)ncls + 1) * sizeof *patch_rep);
+    if (!patch_rep) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    uint32_t *root_patch = patch_rep; /* patch index per root class, filled below */
+    for (uint32_t c = 0; c < ncls; c++) root_patch[c] = UINT32_MAX;
+    uint32_t *class_patch = cg_alloc_big(((size_t)ncls + 1) * sizeof *class_patch);
+    if (!class_patch) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    for (uint32_t c = 0; c < ncls; c++) {
+        uint32_t r = cg_uf_find(par, c);
+        if (root_patch[r] == UINT32_MAX) root_patch[r] = npatch++;
+        class_patch[c] = root_patch[r];
+    }
+    /* a face to classify each patch from: an uncut triangle when there is
+     * one (classes < first_piece are uncut triangles) */
+    uint32_t *prep = par; /* par is no longer needed */
+    for (uint32_t p = 0; p < npatch; p++) prep[p] = UINT32_MAX;
+    for (uint32_t c = 0; c < ncls; c++) {
+        uint32_t p = class_patch[c];
+        if (prep[p] == UINT32_MAX || (c < first_piece && cls_rep[prep[p]] >= first_piece)) prep[p] = c;
+    }
+    info->patches += npatch;
+    wb = calloc((size_t)npatch * nlabels + 1, sizeof *wb);
+    wf = calloc((size_t)npatch * nlabels + 1, sizeof *wf);
+    ray_patches = malloc(((size_t)npatch + 1) * sizeof *ray_patches);
+    uint32_t *face_rep = malloc(((size_t)npatch + 1) * sizeof *face_rep);
+    if (!wb || !wf || !ray_patches || !face_rep) {
+        free(face_rep);
+        rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+        goto done;
+    }
+    uint32_t nray = 0;
+    for (uint32_t p = 0; p < npatch; p++) {
+        face_rep[p] = cls_rep[prep[p]];
+        if (face_rep[p] < first_piece) ray_patches[nray++] = p;
+    }
+    classify cc = {&cs, s, F, cls_rep, face_rep, NULL, nlabels, wb, wf, ray_patches, nray};
+    cg_parallel_for(nray > 1 ? nthreads : 1, nray, ray_task, &cc);
+    for (uint32_t p = 0; p < npatch; p++) {
+        uint32_t f = face_rep[p];
+        if (f < first_piece) continue;
+        int found = 0;
+        rc = o->hooks->winding(&cut, f - first_piece, pts, s->np, s->T, s->label, s->nt, nlabels,
+                               wb + (size_t)p * nlabels, wf + (size_t)p * nlabels, &found, err);
+        if (rc) { free(face_rep); goto done; }
+        if (!found) {
+            free(face_rep);
+            rc = cg_error_set(err, CG_ERR_INVALID, "csg: no clean ray found for a patch of %u faces", 1u);
+            goto done;
+        }
+        info->hook_rays++;
+    }
+    free(face_rep);
+    (void)pid;
+    /* the faces whose sides the expression tells apart */
+    uint8_t *in = malloc(nlabels + 1);
+    out->tri = malloc(((size_t)ncls + 1) * 3 * sizeof *out->tri);
+    out->src = malloc(((size_t)ncls + 1) * sizeof *out->src);
+    if (!in || !out->tri || !out->src) {
+        free(in);
+        rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+        goto done;
+    }
+    /* patch verdicts once */
+    uint8_t *verdict = malloc((size_t)npatch + 1); /* bit 0: inside behind, bit 1: inside in front */
+    if (!verdict) { free(in); rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    for (uint32_t p = 0; p < npatch; p++) {
+        for (uint32_t l = 0; l < nlabels; l++) in[l] = wb[(size_t)p * nlabels + l] > 0;
+        int b = cg_csg_eval(expr, in);
+        for (uint32_t l = 0; l < nlabels; l++) in[l] = wf[(size_t)p * nlabels + l] > 0;
+        int fr = cg_csg_eval(expr, in);
+        verdict[p] = (uint8_t)(b | fr << 1);
+    }
+    free(in);
+    for (uint32_t c = 0; c < ncls; c++) {
+        uint8_t v = verdict[class_patch[c]];
+        if (v == 0 || v == 3) continue;
+        const face *f = &F[cls_rep[c]];
+        uint32_t *t = out->tri + 3 * (size_t)out->nf;
+        t[0] = f->v[0];
+        if (v == 1) t[1] = f->v[1], t[2] = f->v[2];
+        else t[1] = f->v[2], t[2] = f->v[1]; /* inside in front: turn it */
+        out->src[out->nf++] = f->tri;
+    }
+    free(verdict);
+    cg_free_big(class_patch);
+    if (cut.npts) {
+        out->xpts = malloc((size_t)cut.npts * 3 * sizeof *out->xpts);
+        if (!out->xpts) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+        memcpy(out->xpts, cut.pts, (size_t)cut.npts * 3 * sizeof *out->xpts);
+        out->nx = cut.npts;
+    }
+    info->seconds_classify += now() - t2;
+done:
+    if (o->hooks && o->hooks->free && (cut.state || cut.tri)) o->hooks->free(&cut);
+    free(pairs), free(cutf), free(pts), free(jump), free(wb), free(wf), free(ray_patches), free(multi);
+    cg_free_big(F), cg_free_big(cls), cg_free_big(cls_rep), cg_free_big(jump_of), cg_free_big(E), cg_free_big(par),
+        cg_free_big(patch_rep);
+    if (rc) pass_out_free(out);
+    return rc;
+}
+
+/* ---- the result ------------------------------------------------------------ */
+
+/* The pass's faces as a float mesh: used points only, input points at the
+ * position they came from, new ones rounded from the lattice. */
+static cg_result result_mesh(const soup *s, const pass_out *po, cg_mesh *m, uint32_t **vsrc, cg_error *err) {
+    uint32_t ntot = s->np + po->nx;
+    uint32_t *map = malloc(((size_t)ntot + 1) * sizeof *map);
+    if (!map) return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+    for (uint32_t i = 0; i < ntot; i++) map[i] = UINT32_MAX;
+    uint32_t nv = 0;
+    for (size_t k = 0; k < 3 * (size_t)po->nf; k++)
+        if (map[po->tri[k]] == UINT32_MAX) map[po->tri[k]] = nv++;
+    cg_result rc = cg_mesh_alloc(m, nv, 0, po->nf, 3 * po->nf, 0, err);
+    if (rc) { free(map); return rc; }
+    if (vsrc) *vsrc = malloc(((size_t)nv + 1) * sizeof **vsrc);
+    for (uint32_t i = 0; i < ntot; i++) {
+        uint32_t v = map[i];
+        if (v == UINT32_MAX) continue;
+        float *p = m->pos + 3 * (size_t)v;
+        if (i < s->np) memcpy(p, s->fpos + 3 * (size_t)i, 3 * sizeof *p);
+        else
+            for (int k = 0; k < 3; k++) p[k] = (float)(po->xpts[3 * (size_t)(i - s->np) + k] / s->scale);
+        if (vsrc && *vsrc) (*vsrc)[v] = i;
+    }
+    for (size_t k = 0; k < 3 * (size_t)po->nf; k++) m->corners[k] = map[po->tri[k]];
+    free(map);
+    return CG_OK;
+}
+
+/* Faces of m (a rounded result) that cross or touch others beyond shared
+ * corners, or that rounding made degenerate, among the faces with a corner
+ * >= first_new (0: all faces).  *bad = their pair count plus degenerate
+ * faces. */
+static cg_result rounding_defects(const cg_mesh *m, double scale, uint32_t first_new, unsigned nthreads, uint64_t *bad,
+                                  cg_error *err) {
+    const cg_mesh *one[1] = {m};
+    soup s;
+    uint32_t degenerate = 0;
+    cg_result rc = build_soup(one, 1, scale, &s, &degenerate, err);
+    if (rc) return rc;
+    uint8_t *only = NULL;
+    if (first_new) {
+        only = calloc(s.nt + 1, 1);
+        if (!only) { soup_free(&s); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
+        /* soup triangle t is face src[t] of m */
+        for (uint32_t t = 0; t < s.nt; t++) {
+            const uint32_t *c = cg_mesh_face(m, s.src[t]);
+            only[t] = c[0] >= first_new || c[1] >= first_new || c[2] >= first_new;
+        }
+    }
+    csg_soup cs = {s.P, s.np, s.T, s.nt};
+    uint32_t *pairs = NULL;
+    uint64_t np = 0;
+    rc = csg_find_pairs(&cs, only, nthreads, &pairs, &np, NULL, err);
+    free(pairs), free(only);
+    *bad = np + degenerate;
+    soup_free(&s);
+    return rc;
+}
+
+cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf *expr, const cg_csg_options *o,
+                         cg_mesh *out, uint32_t **origin, cg_csg_info *info, cg_error *err) {
+    cg_csg_info dummy;
+    if (!info) info = &dummy;
+    memset(info, 0, sizeof *info);
+    if (origin) *origin = NULL;
+    double t0 = now();
+    if (!meshes || !n || !expr || !out || !o) return cg_error_set(err, CG_ERR_INVALID, "csg: no input");
+    cg_result rc = cg_csg_check_expression(expr, err);
+    if (rc) return rc;
+    if (cg_sdf_external_count(expr) != n)
+        return cg_error_set(err, CG_ERR_INVALID, "csg: the expression names %u meshes, %u given",
+                            cg_sdf_external_count(expr), n);
+    unsigned nthreads = o->threads > 0 ? (unsigned)o->threads : 2;
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    if (o->threads <= 0 && ncpu > 0) nthreads = (unsigned)ncpu;
+    int rounds = o->max_rounds > 0 ? o->max_rounds : 3;
+
+    soup s;
+    double scale = lattice_scale(meshes, n);
+    if ((rc = build_soup(meshes, n, scale, &s, &info->degenerate, err))) return rc;
+    info->triangles_in = s.nt + info->degenerate;
+    uint8_t *open = calloc(n + 1, 1);
+    if (!open) { soup_free(&s); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
+    pass_out po;
+    rc = boolean_pass(&s, n, expr, o, nthreads, &po, open, info, err);
+    for (uint32_t i = 0; i < n; i++) info->open_inputs += open[i];
+    if (rc) { free(open); soup_free(&s); return rc; }
+    /* provenance before the mesh replaces the soup */
+    uint32_t *org = NULL;
+    if (origin) {
+        org = malloc(((size_t)po.nf + 1) * 2 * sizeof *org);
+        if (!org) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto fail; }
+        for (uint32_t f = 0; f < po.nf; f++) org[2 * f] = s.label[po.src[f]], org[2 * f + 1] = s.src[po.src[f]];
+    }
+    cg_mesh res;
+    cg_mesh_init(&res);
+    if ((rc = result_mesh(&s, &po, &res, NULL, err))) goto fail;
+    uint32_t first_new = 0;
+    {
+        /* the result's vertices that are new: those mapped from ids >= np;
+         * result_mesh numbers vertices in order of first use, so find them */
+        uint32_t nin = 0;
+        for (size_t k = 0; k < 3 * (size_t)po.nf; k++) nin += po.tri[k] >= s.np;
+        first_new = nin ? 1 : 0;
+    }
+    /* rounding: test the result; re-cut it (its own union) while rounding
+     * leaves crossings, a few rounds */
+    uint64_t bad = 0;
+    if (po.nx && (rc = rounding_defects(&res, scale, 0, nthreads, &bad, err))) { cg_mesh_free(&res); goto fail; }
+    (void)first_new;
+    for (int r = 0; bad && r < rounds; r++) {
+        cg_sdf self;
+        cg_sdf_init(&self);
+        int32_t leaf = cg_sdf_external(&self, "result");
+        cg_error e2 = {0};
+        if (leaf < 0 || cg_sdf_finish(&self, leaf, &e2)) { cg_sdf_free(&self); break; }
+        const cg_mesh *one[1] = {&res};
+        soup s2;
+        uint32_t deg = 0;
+        if ((rc = build_soup(one, 1, scale, &s2, &deg, err))) { cg_sdf_free(&self); cg_mesh_free(&res); goto fail; }
+        pass_out p2;
+        uint8_t open2 = 0;
+        rc = boolean_pass(&s2, 1, &self, o, nthreads, &p2, &open2, info, err);
+        cg_sdf_free(&self);
+        if (rc) { soup_free(&s2); cg_mesh_free(&res); goto fail; }
+        cg_mesh r2;
+        cg_mesh_init(&r2);
+        rc = result_mesh(&s2, &p2, &r2, NULL, err);
+        if (!rc && org) {
+            uint32_t *o2 = malloc(((size_t)p2.nf + 1) * 2 * sizeof *o2);
+            if (!o2) rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+            else {
+                for (uint32_t f = 0; f < p2.nf; f++) {
+                    uint32_t prev = s2.src[p2.src[f]];
+                    o2[2 * f] = org[2 * prev], o2[2 * f + 1] = org[2 * prev + 1];
+                }
+                free(org), org = o2;
+            }
+        }
+        pass_out_free(&p2);
+        soup_free(&s2);
+        if (rc) { cg_mesh_free(&r2); cg_mesh_free(&res); goto fail; }
+        cg_mesh_move(&res, &r2);
+        info->rounds++;
+        if ((rc = rounding_defects(&res, scale, 0, nthreads, &bad, err))) { cg_mesh_free(&res); goto fail; }
+    }
+    info->crossings_left = bad;
+    cg_mesh_move(out, &res);
+    if (origin) *origin = org, org = NULL;
+    info->seconds_total = now() - t0;
+fail:
+    free(org);
+    pass_out_free(&po);
+    free(open);
+    soup_free(&s);
+    return rc;
+}

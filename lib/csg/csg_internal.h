@@ -1,0 +1,90 @@
+/* csg_internal.h - what the files of lib/csg share (not public).
+ *
+ * Exact predicates on lattice points.  Coordinates are integers with
+ * |x| < 2^40 held in int64 (inputs are below 2^38; a ray origin is three
+ * times a centroid): differences stay below 2^41, so a 2-D orientation is
+ * exact in 128 bits (products < 2^82) and so is a 3-D one (a cross product
+ * below 2^83 times a difference below 2^41, three terms: < 2^126).  Every
+ * coordinate and difference is also exact in a double, which gives the
+ * floating filter its answer first; the 128-bit sum runs only near zero.
+ */
+#ifndef CSG_INTERNAL_H
+#define CSG_INTERNAL_H
+
+#include <math.h>
+#include <stdint.h>
+
+#include "cg_csg.h"
+
+typedef __int128 csg_i128;
+
+/* Sign of (b - a) x (c - a) . (d - a): positive when d is on the side the
+ * normal of the counter-clockwise triangle (a, b, c) points to. */
+static inline int csg_orient3d(const int64_t *a, const int64_t *b, const int64_t *c, const int64_t *d) {
+    int64_t bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
+    int64_t cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
+    int64_t dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
+    double p1 = (double)by * (double)cz, q1 = (double)bz * (double)cy;
+    double p2 = (double)bz * (double)cx, q2 = (double)bx * (double)cz;
+    double p3 = (double)bx * (double)cy, q3 = (double)by * (double)cx;
+    double det = (p1 - q1) * (double)dx + (p2 - q2) * (double)dy + (p3 - q3) * (double)dz;
+    double perm = (fabs(p1) + fabs(q1)) * fabs((double)dx) + (fabs(p2) + fabs(q2)) * fabs((double)dy) +
+                  (fabs(p3) + fabs(q3)) * fabs((double)dz);
+    double bound = 1.0e-15 * perm; /* > (7 + 56 eps) eps, Shewchuk's o3derrboundA */
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+    csg_i128 nx = (csg_i128)by * cz - (csg_i128)bz * cy;
+    csg_i128 ny = (csg_i128)bz * cx - (csg_i128)bx * cz;
+    csg_i128 nz = (csg_i128)bx * cy - (csg_i128)by * cx;
+    csg_i128 e = nx * dx + ny * dy + nz * dz;
+    return (e > 0) - (e < 0);
+}
+
+/* Sign of the 2-D orientation of (a, b, c) on axes (u, v). */
+static inline int csg_orient2d(const int64_t *a, const int64_t *b, const int64_t *c, int u, int v) {
+    int64_t bu = b[u] - a[u], bv = b[v] - a[v], cu = c[u] - a[u], cv = c[v] - a[v];
+    double l = (double)bu * (double)cv, r = (double)bv * (double)cu, det = l - r;
+    double bound = 4.0e-16 * (fabs(l) + fabs(r));
+    if (det > bound) return 1;
+    if (-det > bound) return -1;
+    csg_i128 e = (csg_i128)bu * cv - (csg_i128)bv * cu;
+    return (e > 0) - (e < 0);
+}
+
+/* The axis the normal of (a, b, c) is largest along (exact: compares
+ * 128-bit components), for projecting coplanar triangles. */
+int csg_dominant_axis(const int64_t *a, const int64_t *b, const int64_t *c);
+
+/* A triangle soup on the lattice: P[3*i] the points (distinct), T[3*t]
+ * the corners (three distinct points, not collinear). */
+typedef struct csg_soup {
+    const int64_t *P;
+    uint32_t np;
+    const uint32_t *T;
+    uint32_t nt;
+} csg_soup;
+
+/* 1 when triangles s and t meet other than at the corners they share
+ * (a shared corner is the same point index): crossing, touching at a
+ * point that is not a shared corner, overlapping in a plane. */
+int csg_triangles_meet(const csg_soup *s, uint32_t a, uint32_t b);
+
+/* Every pair (a < b) of triangles of s that meet (csg_triangles_meet),
+ * found through a hashed grid of their boxes on nthreads threads, in
+ * *pairs (2 per pair, malloc'ed, sorted); *candidates = box overlaps
+ * tested.  only (may be NULL): pairs need one triangle with only[t] set. */
+cg_result csg_find_pairs(const csg_soup *s, const uint8_t *only, unsigned nthreads, uint32_t **pairs,
+                         uint64_t *npairs, uint64_t *candidates, cg_error *err);
+
+/* Winding numbers of every label at a ray origin: w[label[u]] gets the
+ * signed crossings of the ray from the centroid of triangle t along axis
+ * `axis` (+ direction), t itself excluded.  The caller guarantees that no
+ * other triangle touches t except along shared corners.  Exact, with a
+ * symbolic perturbation of the ray (Edelsbrunner and Muecke's simulation
+ * of simplicity, first order), so rays through edges and vertices count
+ * each sheet once.  Returns the axis used (the one t's normal is largest
+ * along, so t is crossed, not grazed) and whether the normal points along
+ * the ray (+1) or against it (-1) in *facing. */
+void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int *w, int *facing);
+
+#endif
