@@ -144,6 +144,7 @@ int main(int argc, char **argv) {
     /* the verdict: closed, oriented, manifold, no crossing left */
     cg_report rep;
     cg_report_options ro = {0};
+    ro.no_weld = 1; /* where parts touch, vertices are split: copies at one position */
     if (cg_report_compute(&out, &ro, &rep, &err)) return cli_error(&c, "%s", err.msg), CG_EXIT_OUTPUT;
     int valid = info.crossings_left == 0 && (out.nf == 0 || (rep.closed && rep.oriented && rep.manifold));
     int rc = cli_write(&c, &out, NULL);

@@ -701,6 +701,7 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
         if ((rc = rounding_defects(&res, scale, 0, nthreads, &bad, err))) { cg_mesh_free(&res); goto fail; }
     }
     info->crossings_left = bad;
+    if ((rc = csg_make_manifold(&res, scale, &info->split, err))) { cg_mesh_free(&res); goto fail; }
     cg_mesh_move(out, &res);
     if (origin) *origin = org, org = NULL;
     info->seconds_total = now() - t0;

@@ -87,4 +87,11 @@ cg_result csg_find_pairs(const csg_soup *s, const uint8_t *only, unsigned nthrea
  * the ray (+1) or against it (-1) in *facing. */
 void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int *w, int *facing);
 
+/* Split m (a boolean's result: triangles, closed, oriented) where it
+ * touches itself along an edge or at a vertex, so that it is a
+ * 2-manifold: faces around an edge of four or more are paired by angle
+ * (exact on the lattice of scale), corners grouped into fans, one vertex
+ * per fan.  *split = vertices added.  Positions only are copied. */
+cg_result csg_make_manifold(cg_mesh *m, double scale, uint32_t *split, cg_error *err);
+
 #endif

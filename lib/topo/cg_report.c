@@ -178,7 +178,12 @@ cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_r
     r->corners = m->ncorners;
 
     /* 1. Weld, positions summary. */
-    r->welded_vertices = cg_weld_exact(m->pos, nv, remap);
+    if (opt && opt->no_weld) {
+        for (uint32_t v = 0; v < nv; v++) remap[v] = v;
+        r->welded_vertices = nv;
+    } else {
+        r->welded_vertices = cg_weld_exact(m->pos, nv, remap);
+    }
     r->duplicate_vertices = nv - r->welded_vertices;
     for (uint32_t c = 0; c < m->ncorners; c++) vflag[m->corners[c]] |= V_USED_RAW;
     /* The box spans the referenced vertices (stray unreferenced points

@@ -70,6 +70,9 @@ typedef struct cg_index_list {
 typedef struct cg_report_options {
     int keep_lists;     /* fill the cg_index_list members (for --json) */
     double zero_area;   /* relative threshold, 0 = 1e-12 (times diag^2) */
+    int no_weld;        /* measure the indexed mesh as it is: vertices that
+                           share a position stay apart (a boolean's result
+                           split where solids touch) */
 } cg_report_options;
 
 typedef struct cg_report {
