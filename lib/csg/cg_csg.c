@@ -90,11 +90,12 @@ typedef struct soup {
     uint32_t *src;    /* source face in its input */
     uint32_t nt;
     double scale;     /* lattice units per world unit (a power of two) */
+    uint8_t *fresh;   /* per point, when asked: a new vertex of an earlier pass went there */
 } soup;
 
 static void soup_free(soup *s) {
     cg_free_big(s->P), cg_free_big(s->fpos), cg_free_big(s->slot), cg_free_big(s->T), cg_free_big(s->label),
-        cg_free_big(s->src);
+        cg_free_big(s->src), free(s->fresh);
     memset(s, 0, sizeof *s);
 }
 
@@ -137,8 +138,8 @@ static double lattice_scale(const cg_mesh *const *m, uint32_t n) {
     return ldexp(1.0, 38 - e);
 }
 
-static cg_result build_soup(const cg_mesh *const *m, uint32_t n, double scale, soup *s, uint32_t *degenerate,
-                            cg_error *err) {
+static cg_result build_soup(const cg_mesh *const *m, uint32_t n, double scale, const uint8_t *vfresh, soup *s,
+                            uint32_t *degenerate, cg_error *err) {
     memset(s, 0, sizeof *s);
     s->scale = scale;
     uint64_t nv = 0, ntri = 0;
@@ -170,7 +171,8 @@ static cg_result build_soup(const cg_mesh *const *m, uint32_t n, double scale, s
     s->T = cg_alloc_big((ntri + 1) * 3 * sizeof *s->T);
     s->label = cg_alloc_big((ntri + 1) * sizeof *s->label);
     s->src = cg_alloc_big((ntri + 1) * sizeof *s->src);
-    if (!s->P || !s->fpos || !s->slot || !s->T || !s->label || !s->src) {
+    if (vfresh) s->fresh = calloc(nv + 1, 1);
+    if (!s->P || !s->fpos || !s->slot || !s->T || !s->label || !s->src || (vfresh && !s->fresh)) {
         rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory for %llu triangles", (unsigned long long)ntri);
         goto done;
     }
@@ -182,6 +184,7 @@ static cg_result build_soup(const cg_mesh *const *m, uint32_t n, double scale, s
             int64_t q[3];
             for (int k = 0; k < 3; k++) q[k] = llrint((double)f[k] * scale);
             pid[v] = point_id(s, q, f);
+            if (vfresh && vfresh[v] && pid[v] != UINT32_MAX) s->fresh[pid[v]] = 1;
         }
         for (uint32_t t = 0; t < nts[i]; t++) {
             uint32_t a = pid[tris[i][3 * (size_t)t]], b = pid[tris[i][3 * (size_t)t + 1]], c = pid[tris[i][3 * (size_t)t + 2]];
@@ -212,24 +215,6 @@ typedef struct face {
     uint32_t v[3];  /* point ids: < np input points, else new points */
     uint32_t tri;   /* soup triangle it lies on (its own for an uncut one) */
 } face;
-
-/* Edge table entry: both faces of an edge seen twice, else a marker. */
-typedef struct edge_slot {
-    uint64_t key;   /* min << 32 | max, 0 = empty (an edge never joins 0 to 0) */
-    uint32_t f0, f1; /* faces with direction bit in bit 0: f << 1 | (from > to) */
-    uint32_t count;
-} edge_slot;
-
-static inline uint64_t edge_key(uint32_t a, uint32_t b) {
-    return a < b ? ((uint64_t)a << 32 | b) : ((uint64_t)b << 32 | a);
-}
-
-static inline uint32_t edge_hash(uint64_t k, uint32_t mask) {
-    k ^= k >> 33;
-    k *= 0xff51afd7ed558ccdULL;
-    k ^= k >> 33;
-    return (uint32_t)k & mask;
-}
 
 typedef struct classify {
     const csg_soup *cs;
@@ -289,7 +274,8 @@ static void pass_out_free(pass_out *o) {
 }
 
 static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *expr, const cg_csg_options *o,
-                              unsigned nthreads, pass_out *out, uint8_t *open, cg_csg_info *info, cg_error *err) {
+                              unsigned nthreads, uint32_t *given, uint64_t ngiven, pass_out *out, uint8_t *open,
+                              cg_csg_info *info, cg_error *err) {
     memset(out, 0, sizeof *out);
     csg_soup cs = {s->P, s->np, s->T, s->nt};
     cg_result rc = CG_OK;
@@ -300,14 +286,14 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     uint32_t *cls = NULL, *cls_rep = NULL, *par = NULL, *patch_rep = NULL, *ray_patches = NULL;
     int *jump = NULL, *wb = NULL, *wf = NULL;
     uint32_t *jump_of = NULL;
-    edge_slot *E = NULL;
-    uint32_t *multi = NULL;
+    csg_star star = {NULL, NULL};
     double *pts = NULL;
     cg_csg_cut cut;
     memset(&cut, 0, sizeof cut);
     uint8_t *cutf = NULL;
 
-    if ((rc = csg_find_pairs(&cs, NULL, nthreads, &pairs, &npairs, &cand, err))) goto done;
+    if (given) pairs = given, npairs = ngiven; /* the caller's: a re-cut after rounding (taken over) */
+    else if ((rc = csg_find_pairs(&cs, NULL, nthreads, &pairs, &npairs, &cand, err))) goto done;
     info->candidates += cand, info->pairs += npairs;
     double t1 = now();
     info->seconds_pairs += t1 - t0;
@@ -402,54 +388,66 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         }
         free(key);
     }
-    /* edges: join classes across edges with exactly two, oriented alike,
-     * with the same jump; count each label's edge uses for closedness */
-    uint32_t nslot = 1;
-    while (nslot < 2 * 3 * (uint64_t)ncls + 2) nslot <<= 1;
-    E = cg_calloc_big(nslot, sizeof *E);
+    /* edges: join classes across edges with exactly two, running
+     * opposite ways, with the same jump; an edge used unevenly by a label
+     * leaves that label open */
+    {
+        uint32_t ntot = s->np + cut.npts;
+        uint32_t *rt = cg_alloc_big(((size_t)ncls + 1) * 3 * sizeof *rt);
+        if (!rt) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+        for (uint32_t c = 0; c < ncls; c++) memcpy(rt + 3 * (size_t)c, F[cls_rep[c]].v, 3 * sizeof *rt);
+        rc = csg_star_build(rt, ncls, ntot, &star, err);
+        cg_free_big(rt);
+        if (rc) goto done;
+    }
     par = cg_alloc_big(((size_t)ncls + 1) * sizeof *par);
-    if (!E || !par) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory for %u edges", 3 * ncls); goto done; }
+    if (!par) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
     cg_uf_init(par, ncls);
-    uint32_t nmultiedge = 0;
+    int *bal = calloc(nlabels + 1, sizeof *bal);
+    if (!bal) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
     for (uint32_t c = 0; c < ncls; c++) {
         const uint32_t *v = F[cls_rep[c]].v;
         for (int e = 0; e < 3; e++) {
             uint32_t a = v[e], b = v[(e + 1) % 3];
-            uint64_t key = edge_key(a, b) + 1; /* + 1: never 0 */
-            uint32_t h = edge_hash(key, nslot - 1);
-            while (E[h].key && E[h].key != key) h = (h + 1) & (nslot - 1);
-            edge_slot *es = &E[h];
-            uint32_t fd = c << 1 | (a > b);
-            if (!es->key) es->key = key, es->f0 = fd;
-            else if (es->count == 1) es->f1 = fd;
-            if (++es->count == 3) nmultiedge++;
+            /* the classes on a-b, from a's star: each edge once, from its
+             * first class */
+            const csg_corner *c0 = star.c + star.start[a], *c1 = star.c + star.start[a + 1];
+            uint32_t first = UINT32_MAX, n = 0, g[2] = {0, 0};
+            int dir[2] = {0, 0};
+            for (const csg_corner *x = c0; x < c1; x++)
+                if (x->next == b || x->prev == b) {
+                    if (x->face < first) first = x->face;
+                    if (n < 2) g[n] = x->face, dir[n] = x->next == b;
+                    n++;
+                }
+            if (first != c) continue;
+            if (n == 2) {
+                uint32_t l0 = s->label[F[cls_rep[g[0]]].tri], l1 = s->label[F[cls_rep[g[1]]].tri];
+                uint32_t j0 = jump_of[g[0]], j1 = jump_of[g[1]];
+                int same_jump = j0 == UINT32_MAX && j1 == UINT32_MAX
+                                    ? l0 == l1
+                                    : (j0 != UINT32_MAX && j1 != UINT32_MAX &&
+                                       !memcmp(jump + (size_t)j0 * nlabels, jump + (size_t)j1 * nlabels,
+                                               nlabels * sizeof *jump));
+                if (dir[0] != dir[1] && same_jump) {
+                    cg_uf_union(par, g[0], g[1]);
+                    continue;
+                }
+            }
+            /* a boundary, an intersection curve or a fold: each label's uses */
+            for (const csg_corner *x = c0; x < c1; x++) {
+                if (x->next != b && x->prev != b) continue;
+                uint32_t j = jump_of[x->face], l = s->label[F[cls_rep[x->face]].tri];
+                int sgn = x->next == b ? 1 : -1;
+                if (j == UINT32_MAX) bal[l] += sgn;
+                else
+                    for (uint32_t q = 0; q < nlabels; q++) bal[q] += sgn * jump[(size_t)j * nlabels + q];
+            }
+            for (uint32_t q = 0; q < nlabels; q++)
+                if (bal[q]) open[q] = 1, bal[q] = 0;
         }
     }
-    /* edges of three or more classes: each label's balance from a list */
-    multi = malloc(((size_t)3 * nmultiedge * 4 + 16) * sizeof *multi);
-    uint32_t nm = 0;
-    if (!multi) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
-    for (uint32_t h = 0; h < nslot; h++) {
-        edge_slot *es = &E[h];
-        if (!es->key) continue;
-        if (es->count == 2) {
-            uint32_t c0 = es->f0 >> 1, c1 = es->f1 >> 1;
-            int opposite = (es->f0 & 1) != (es->f1 & 1);
-            uint32_t l0 = s->label[F[cls_rep[c0]].tri], l1 = s->label[F[cls_rep[c1]].tri];
-            int same_jump = jump_of[c0] == UINT32_MAX && jump_of[c1] == UINT32_MAX
-                                ? l0 == l1
-                                : (jump_of[c0] != UINT32_MAX && jump_of[c1] != UINT32_MAX &&
-                                   !memcmp(jump + (size_t)jump_of[c0] * nlabels, jump + (size_t)jump_of[c1] * nlabels,
-                                           nlabels * sizeof *jump));
-            if (opposite && same_jump) cg_uf_union(par, c0, c1);
-            else open[l0] |= 0, open[l1] |= 0;
-            if (!opposite && jump_of[c0] == UINT32_MAX && jump_of[c1] == UINT32_MAX && l0 == l1) open[l0] = 1;
-        } else if (es->count == 1) {
-            uint32_t c0 = es->f0 >> 1;
-            if (jump_of[c0] == UINT32_MAX) open[s->label[F[cls_rep[c0]].tri]] = 1;
-        }
-    }
-    (void)nm;
+    free(bal);
     /* patches */
     uint32_t npatch = 0;
     uint32_t *pid = cls; /* reuse: class -> patch after the faces are mapped */
@@ -546,8 +544,9 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     info->seconds_classify += now() - t2;
 done:
     if (o->hooks && o->hooks->free && (cut.state || cut.tri)) o->hooks->free(&cut);
-    free(pairs), free(cutf), free(pts), free(jump), free(wb), free(wf), free(ray_patches), free(multi);
-    cg_free_big(F), cg_free_big(cls), cg_free_big(cls_rep), cg_free_big(jump_of), cg_free_big(E), cg_free_big(par),
+    free(pairs), free(cutf), free(pts), free(jump), free(wb), free(wf), free(ray_patches);
+    csg_star_free(&star);
+    cg_free_big(F), cg_free_big(cls), cg_free_big(cls_rep), cg_free_big(jump_of), cg_free_big(par),
         cg_free_big(patch_rep);
     if (rc) pass_out_free(out);
     return rc;
@@ -557,7 +556,7 @@ done:
 
 /* The pass's faces as a float mesh: used points only, input points at the
  * position they came from, new ones rounded from the lattice. */
-static cg_result result_mesh(const soup *s, const pass_out *po, cg_mesh *m, uint32_t **vsrc, cg_error *err) {
+static cg_result result_mesh(const soup *s, const pass_out *po, cg_mesh *m, uint8_t **fresh, cg_error *err) {
     uint32_t ntot = s->np + po->nx;
     uint32_t *map = malloc(((size_t)ntot + 1) * sizeof *map);
     if (!map) return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
@@ -567,7 +566,8 @@ static cg_result result_mesh(const soup *s, const pass_out *po, cg_mesh *m, uint
         if (map[po->tri[k]] == UINT32_MAX) map[po->tri[k]] = nv++;
     cg_result rc = cg_mesh_alloc(m, nv, 0, po->nf, 3 * po->nf, 0, err);
     if (rc) { free(map); return rc; }
-    if (vsrc) *vsrc = malloc(((size_t)nv + 1) * sizeof **vsrc);
+    uint8_t *fr = calloc((size_t)nv + 1, 1);
+    if (!fr) { free(map); cg_mesh_free(m); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
     for (uint32_t i = 0; i < ntot; i++) {
         uint32_t v = map[i];
         if (v == UINT32_MAX) continue;
@@ -575,41 +575,33 @@ static cg_result result_mesh(const soup *s, const pass_out *po, cg_mesh *m, uint
         if (i < s->np) memcpy(p, s->fpos + 3 * (size_t)i, 3 * sizeof *p);
         else
             for (int k = 0; k < 3; k++) p[k] = (float)(po->xpts[3 * (size_t)(i - s->np) + k] / s->scale);
-        if (vsrc && *vsrc) (*vsrc)[v] = i;
+        fr[v] = i >= s->np || (s->fresh && s->fresh[i]);
     }
     for (size_t k = 0; k < 3 * (size_t)po->nf; k++) m->corners[k] = map[po->tri[k]];
     free(map);
+    *fresh = fr;
     return CG_OK;
 }
 
-/* Faces of m (a rounded result) that cross or touch others beyond shared
- * corners, or that rounding made degenerate, among the faces with a corner
- * >= first_new (0: all faces).  *bad = their pair count plus degenerate
- * faces. */
-static cg_result rounding_defects(const cg_mesh *m, double scale, uint32_t first_new, unsigned nthreads, uint64_t *bad,
-                                  cg_error *err) {
+/* The rounded result m as a one-label soup (fresh: its new vertices) and
+ * what rounding broke: pairs of faces with a new vertex that cross or
+ * touch others beyond shared corners (*pairs, 2 each), and faces that
+ * rounding made degenerate (*degenerate, dropped from the soup). */
+static cg_result rounding_defects(const cg_mesh *m, double scale, const uint8_t *fresh, unsigned nthreads, soup *s,
+                                  uint32_t **pairs, uint64_t *npairs, uint32_t *degenerate, cg_error *err) {
     const cg_mesh *one[1] = {m};
-    soup s;
-    uint32_t degenerate = 0;
-    cg_result rc = build_soup(one, 1, scale, &s, &degenerate, err);
+    *degenerate = 0, *pairs = NULL, *npairs = 0;
+    cg_result rc = build_soup(one, 1, scale, fresh, s, degenerate, err);
     if (rc) return rc;
-    uint8_t *only = NULL;
-    if (first_new) {
-        only = calloc(s.nt + 1, 1);
-        if (!only) { soup_free(&s); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
-        /* soup triangle t is face src[t] of m */
-        for (uint32_t t = 0; t < s.nt; t++) {
-            const uint32_t *c = cg_mesh_face(m, s.src[t]);
-            only[t] = c[0] >= first_new || c[1] >= first_new || c[2] >= first_new;
-        }
+    uint8_t *only = calloc(s->nt + 1, 1);
+    if (!only) return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+    for (uint32_t t = 0; t < s->nt; t++) {
+        const uint32_t *T = s->T + 3 * (size_t)t;
+        only[t] = s->fresh[T[0]] || s->fresh[T[1]] || s->fresh[T[2]];
     }
-    csg_soup cs = {s.P, s.np, s.T, s.nt};
-    uint32_t *pairs = NULL;
-    uint64_t np = 0;
-    rc = csg_find_pairs(&cs, only, nthreads, &pairs, &np, NULL, err);
-    free(pairs), free(only);
-    *bad = np + degenerate;
-    soup_free(&s);
+    csg_soup cs = {s->P, s->np, s->T, s->nt};
+    rc = csg_find_pairs_near(&cs, only, nthreads, pairs, npairs, err);
+    free(only);
     return rc;
 }
 
@@ -633,12 +625,12 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
 
     soup s;
     double scale = lattice_scale(meshes, n);
-    if ((rc = build_soup(meshes, n, scale, &s, &info->degenerate, err))) return rc;
+    if ((rc = build_soup(meshes, n, scale, NULL, &s, &info->degenerate, err))) return rc;
     info->triangles_in = s.nt + info->degenerate;
     uint8_t *open = calloc(n + 1, 1);
     if (!open) { soup_free(&s); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
     pass_out po;
-    rc = boolean_pass(&s, n, expr, o, nthreads, &po, open, info, err);
+    rc = boolean_pass(&s, n, expr, o, nthreads, NULL, 0, &po, open, info, err);
     for (uint32_t i = 0; i < n; i++) info->open_inputs += open[i];
     if (rc) { free(open); soup_free(&s); return rc; }
     /* provenance before the mesh replaces the soup */
@@ -650,38 +642,32 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
     }
     cg_mesh res;
     cg_mesh_init(&res);
-    if ((rc = result_mesh(&s, &po, &res, NULL, err))) goto fail;
-    uint32_t first_new = 0;
-    {
-        /* the result's vertices that are new: those mapped from ids >= np;
-         * result_mesh numbers vertices in order of first use, so find them */
-        uint32_t nin = 0;
-        for (size_t k = 0; k < 3 * (size_t)po.nf; k++) nin += po.tri[k] >= s.np;
-        first_new = nin ? 1 : 0;
-    }
-    /* rounding: test the result; re-cut it (its own union) while rounding
-     * leaves crossings, a few rounds */
+    uint8_t *fresh = NULL;
+    if ((rc = result_mesh(&s, &po, &res, &fresh, err))) goto fail;
+    /* rounding: test the faces with new vertices; while rounding left
+     * crossings, cut the result again (its own union) along those, a few
+     * rounds */
     uint64_t bad = 0;
-    if (po.nx && (rc = rounding_defects(&res, scale, 0, nthreads, &bad, err))) { cg_mesh_free(&res); goto fail; }
-    (void)first_new;
-    for (int r = 0; bad && r < rounds; r++) {
-        cg_sdf self;
-        cg_sdf_init(&self);
-        int32_t leaf = cg_sdf_external(&self, "result");
-        cg_error e2 = {0};
-        if (leaf < 0 || cg_sdf_finish(&self, leaf, &e2)) { cg_sdf_free(&self); break; }
-        const cg_mesh *one[1] = {&res};
+    cg_sdf self;
+    cg_sdf_init(&self);
+    int32_t leaf = cg_sdf_external(&self, "result");
+    if (leaf < 0 || (rc = cg_sdf_finish(&self, leaf, err))) { cg_sdf_free(&self); cg_mesh_free(&res); free(fresh); goto fail; }
+    for (int r = 0; po.nx; r++) {
         soup s2;
-        uint32_t deg = 0;
-        if ((rc = build_soup(one, 1, scale, &s2, &deg, err))) { cg_sdf_free(&self); cg_mesh_free(&res); goto fail; }
+        uint32_t *pairs2 = NULL, deg = 0;
+        uint64_t np2 = 0;
+        rc = rounding_defects(&res, scale, fresh, nthreads, &s2, &pairs2, &np2, &deg, err);
+        free(fresh), fresh = NULL;
+        if (rc) { soup_free(&s2); break; }
+        bad = np2 + deg;
+        if (!bad || r == rounds) { free(pairs2); soup_free(&s2); break; }
         pass_out p2;
         uint8_t open2 = 0;
-        rc = boolean_pass(&s2, 1, &self, o, nthreads, &p2, &open2, info, err);
-        cg_sdf_free(&self);
-        if (rc) { soup_free(&s2); cg_mesh_free(&res); goto fail; }
+        rc = boolean_pass(&s2, 1, &self, o, nthreads, pairs2, np2, &p2, &open2, info, err);
+        if (rc) { soup_free(&s2); break; }
         cg_mesh r2;
         cg_mesh_init(&r2);
-        rc = result_mesh(&s2, &p2, &r2, NULL, err);
+        rc = result_mesh(&s2, &p2, &r2, &fresh, err);
         if (!rc && org) {
             uint32_t *o2 = malloc(((size_t)p2.nf + 1) * 2 * sizeof *o2);
             if (!o2) rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
@@ -695,11 +681,13 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
         }
         pass_out_free(&p2);
         soup_free(&s2);
-        if (rc) { cg_mesh_free(&r2); cg_mesh_free(&res); goto fail; }
+        if (rc) { cg_mesh_free(&r2); break; }
         cg_mesh_move(&res, &r2);
         info->rounds++;
-        if ((rc = rounding_defects(&res, scale, 0, nthreads, &bad, err))) { cg_mesh_free(&res); goto fail; }
     }
+    free(fresh);
+    cg_sdf_free(&self);
+    if (rc) { cg_mesh_free(&res); goto fail; }
     info->crossings_left = bad;
     if ((rc = csg_make_manifold(&res, scale, &info->split, err))) { cg_mesh_free(&res); goto fail; }
     cg_mesh_move(out, &res);

@@ -76,6 +76,11 @@ int csg_triangles_meet(const csg_soup *s, uint32_t a, uint32_t b);
 cg_result csg_find_pairs(const csg_soup *s, const uint8_t *only, unsigned nthreads, uint32_t **pairs,
                          uint64_t *npairs, uint64_t *candidates, cg_error *err);
 
+/* The same for the pairs with a member flagged in only, looking at the
+ * triangles near the flagged ones only (a boolean's new faces). */
+cg_result csg_find_pairs_near(const csg_soup *s, const uint8_t *only, unsigned nthreads, uint32_t **pairs,
+                              uint64_t *npairs, cg_error *err);
+
 /* Winding numbers of every label at a ray origin: w[label[u]] gets the
  * signed crossings of the ray from the centroid of triangle t along axis
  * `axis` (+ direction), t itself excluded.  The caller guarantees that no
@@ -86,6 +91,19 @@ cg_result csg_find_pairs(const csg_soup *s, const uint8_t *only, unsigned nthrea
  * along, so t is crossed, not grazed) and whether the normal points along
  * the ray (+1) or against it (-1) in *facing. */
 void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int *w, int *facing);
+
+/* The corners at each vertex of a triangle list: st.c[st.start[v] ..
+ * st.start[v + 1]) are v's corners, each with its face, its slot k in the
+ * face and the face's next and previous vertex after v. */
+typedef struct csg_corner {
+    uint32_t face, k, next, prev;
+} csg_corner;
+typedef struct csg_star {
+    uint32_t *start; /* nv + 2 */
+    csg_corner *c;
+} csg_star;
+cg_result csg_star_build(const uint32_t *tri, uint32_t nf, uint32_t nv, csg_star *st, cg_error *err);
+void csg_star_free(csg_star *st);
 
 /* Split m (a boolean's result: triangles, closed, oriented) where it
  * touches itself along an edge or at a vertex, so that it is a
