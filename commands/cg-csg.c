@@ -6,7 +6,6 @@
 #include <string.h>
 
 #include "cg_csg.h"
-#include "cg_report.h"
 #include "cg_sdf.h"
 
 static const char usage[] =
@@ -141,12 +140,10 @@ int main(int argc, char **argv) {
     if (info.open_inputs && !c.quiet)
         fprintf(stderr, "%s: note: %u input%s not closed: the result is what its winding numbers define\n", c.prog,
                 info.open_inputs, info.open_inputs > 1 ? "s are" : " is");
-    /* the verdict: closed, oriented, manifold, no crossing left */
-    cg_report rep;
-    cg_report_options ro = {0};
-    ro.no_weld = 1; /* where parts touch, vertices are split: copies at one position */
-    if (cg_report_compute(&out, &ro, &rep, &err)) return cli_error(&c, "%s", err.msg), CG_EXIT_OUTPUT;
-    int valid = info.crossings_left == 0 && (out.nf == 0 || (rep.closed && rep.oriented && rep.manifold));
+    /* the verdict, measured by the library on the result's indices:
+     * closed (every edge once each way, so oriented), manifold (split where
+     * parts touch), no crossing left after rounding */
+    int valid = info.crossings_left == 0 && (out.nf == 0 || (info.closed && info.manifold));
     int rc = cli_write(&c, &out, NULL);
     if (rc) return rc;
     double secs = cli_now() - t0;
@@ -158,25 +155,25 @@ int main(int argc, char **argv) {
                 "\"triangles_in\": %u, \"degenerate_dropped\": %u, \"candidates\": %llu, \"pairs\": %llu, "
                 "\"cut\": %u, \"patches\": %u, \"rounds\": %u, \"seconds_pairs\": %.4f, \"seconds_cut\": %.4f, "
                 "\"seconds_classify\": %.4f, \"seconds_boolean\": %.4f, \"seconds\": %.4f}\n",
-                n, out.nv, out.nf, rep.volume, rep.closed ? "true" : "false", rep.manifold ? "true" : "false",
-                rep.oriented ? "true" : "false", (unsigned long long)info.crossings_left, info.open_inputs,
+                n, out.nv, out.nf, info.volume, info.closed ? "true" : "false", info.manifold ? "true" : "false",
+                info.closed ? "true" : "false", (unsigned long long)info.crossings_left, info.open_inputs,
                 info.triangles_in, info.degenerate, (unsigned long long)info.candidates,
                 (unsigned long long)info.pairs, info.cut, info.patches, info.rounds, info.seconds_pairs, info.seconds_cut, info.seconds_classify,
                 info.seconds_total, secs);
     } else if (!c.quiet) {
         fprintf(stderr, "%s: %u inputs, %u triangles in; %llu pairs meet, %u cut; %u faces, volume %.6g, %.3f s\n",
-                c.prog, n, info.triangles_in, (unsigned long long)info.pairs, info.cut, out.nf, rep.volume, secs);
+                c.prog, n, info.triangles_in, (unsigned long long)info.pairs, info.cut, out.nf, info.volume, secs);
     }
     if (!valid) {
-        cli_error(&c, "the result is not a valid solid: %s%s%s%llu crossing pairs left after rounding",
-                  rep.closed ? "" : "not closed, ", rep.manifold ? "" : "not manifold, ",
-                  rep.oriented ? "" : "not oriented, ", (unsigned long long)info.crossings_left);
+        cli_error(&c, "the result is not a valid solid: %llu boundary edges, %llu non-manifold edges, %llu non-manifold "
+                      "vertices, %llu crossing pairs left after rounding",
+                  (unsigned long long)info.boundary_edges, (unsigned long long)info.nonmanifold_edges,
+                  (unsigned long long)info.nonmanifold_vertices, (unsigned long long)info.crossings_left);
         return CG_EXIT_DEFECTS;
     }
     for (uint32_t i = 0; i < n; i++) cg_mesh_free(&m[i]);
     free(m), free(in), free(origin);
     cg_mesh_free(&out);
-    cg_report_free(&rep);
     cg_sdf_free(&e);
     return CG_EXIT_OK;
 }

@@ -690,6 +690,11 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
     if (rc) { cg_mesh_free(&res); goto fail; }
     info->crossings_left = bad;
     if ((rc = csg_make_manifold(&res, scale, &info->split, err))) { cg_mesh_free(&res); goto fail; }
+    csg_solid sv;
+    if ((rc = csg_check_solid(&res, &sv, err))) { cg_mesh_free(&res); goto fail; }
+    info->closed = sv.closed, info->manifold = sv.manifold, info->volume = sv.volume;
+    info->boundary_edges = sv.boundary, info->nonmanifold_edges = sv.nonmanifold_edges;
+    info->nonmanifold_vertices = sv.nonmanifold_vertices;
     cg_mesh_move(out, &res);
     if (origin) *origin = org, org = NULL;
     info->seconds_total = now() - t0;

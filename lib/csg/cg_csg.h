@@ -99,6 +99,11 @@ typedef struct cg_csg_info {
     uint32_t rounds;        /* re-cuts after rounding */
     uint64_t crossings_left; /* intersecting face pairs the rounding left (0 when clean) */
     uint32_t split;         /* vertices added where parts touch along an edge or at a point */
+    /* the result, measured on its indices (split vertices stay apart):
+     * every edge used once each way, one fan of faces per vertex */
+    int closed, manifold;
+    uint64_t boundary_edges, nonmanifold_edges, nonmanifold_vertices;
+    double volume;          /* signed, divergence theorem */
     uint32_t open_inputs;   /* inputs with edges not used once each way (welded on the lattice) */
     double seconds_pairs, seconds_cut, seconds_classify, seconds_total;
 } cg_csg_info;

@@ -112,4 +112,15 @@ void csg_star_free(csg_star *st);
  * per fan.  *split = vertices added.  Positions only are copied. */
 cg_result csg_make_manifold(cg_mesh *m, double scale, uint32_t *split, cg_error *err);
 
+/* What cg_csg promises of a result, measured on its indices (vertices
+ * that share a position stay apart): edges used once each way (closed,
+ * and oriented with it), one fan per vertex (manifold), the volume. */
+typedef struct csg_solid {
+    uint64_t boundary, nonmanifold_edges, nonmanifold_vertices;
+    int closed, manifold;
+    double volume;
+    uint32_t *scratch, scratch_n; /* internal */
+} csg_solid;
+cg_result csg_check_solid(const cg_mesh *m, csg_solid *v, cg_error *err);
+
 #endif

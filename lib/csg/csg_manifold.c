@@ -19,17 +19,6 @@
 #include "cg_alloc_internal.h"
 #include "cg_uf.h"
 
-typedef struct half {
-    uint64_t key;  /* min << 32 | max */
-    uint32_t fd;   /* face << 2 | edge slot (0..2) */
-} half;
-
-static int cmp_half(const void *a, const void *b) {
-    const half *x = a, *y = b;
-    if (x->key != y->key) return x->key < y->key ? -1 : 1;
-    return (x->fd > y->fd) - (x->fd < y->fd);
-}
-
 typedef struct around {
     const int64_t *u, *v, *w0; /* the edge and a reference direction */
 } around;
@@ -54,107 +43,156 @@ static int before(const around *a, const int64_t *w, const int64_t *x) {
     return csg_orient3d(a->u, a->v, w, x) > 0;
 }
 
+/* The corners at x (star entries c0 .. c1) grouped into fans: joined
+ * across edges with one face each way, across the angular pairs where an
+ * edge has more.  grp[i] receives the group of corner c0 + i (0-based, in
+ * order of first corner); returns the group count. */
+static uint32_t fans_at(const int64_t *P, uint32_t x, const csg_corner *c0, const csg_corner *c1, uint32_t *grp,
+                        uint32_t *id) {
+    uint32_t n = (uint32_t)(c1 - c0);
+    for (uint32_t i = 0; i < n; i++) grp[i] = i;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t nb = c0[i].next;
+        /* faces on edge x-nb: running x -> nb (next == nb) and back (prev == nb) */
+        uint32_t fw[64], bw[64], nf = 0, nbk = 0, first = UINT32_MAX;
+        for (uint32_t j = 0; j < n; j++) {
+            if (c0[j].next == nb) { if (nf < 64) fw[nf++] = j; if (j < first) first = j; }
+            if (c0[j].prev == nb && nbk < 64) bw[nbk++] = j;
+        }
+        if (first != i) continue; /* each edge once */
+        if (nf == 1 && nbk == 1) { cg_uf_union(grp, fw[0], bw[0]); continue; }
+        if (nf != nbk || nf < 2 || nf + nbk > 64) continue; /* a boundary or a fold: left apart */
+        /* sort all by angle about x -> nb; a face running x -> nb pairs
+         * with the one before it */
+        uint32_t all[64], m = 0;
+        for (uint32_t k = 0; k < nf; k++) all[m++] = fw[k];
+        for (uint32_t k = 0; k < nbk; k++) all[m++] = bw[k];
+        /* the third corner of corner j's face: for x -> nb it is prev, else next */
+        #define THIRD(j) (c0[j].next == nb ? c0[j].prev : c0[j].next)
+        around a = {P + 3 * (size_t)x, P + 3 * (size_t)nb, P + 3 * (size_t)THIRD(all[0])};
+        for (uint32_t k = 1; k < m; k++)
+            for (uint32_t l = k; l > 0 && before(&a, P + 3 * (size_t)THIRD(all[l]), P + 3 * (size_t)THIRD(all[l - 1])); l--) {
+                uint32_t t = all[l]; all[l] = all[l - 1], all[l - 1] = t;
+            }
+        #undef THIRD
+        for (uint32_t k = 0; k < m; k++)
+            if (c0[all[k]].next == nb) cg_uf_union(grp, all[k], all[(k + m - 1) % m]);
+    }
+    /* roots are the smallest members (cg_uf.h): number them in order */
+    uint32_t ng = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t r = cg_uf_find(grp, i);
+        id[i] = r == i ? ng++ : id[r];
+    }
+    memcpy(grp, id, n * sizeof *grp);
+    return ng;
+}
+
 cg_result csg_make_manifold(cg_mesh *m, double scale, uint32_t *split, cg_error *err) {
     *split = 0;
     const uint32_t nf = m->nf, nv = m->nv;
     if (!nf) return CG_OK;
     int64_t *P = cg_alloc_big(((size_t)nv + 1) * 3 * sizeof *P);
-    half *H = cg_alloc_big(((size_t)nf * 3 + 1) * sizeof *H);
-    uint32_t *par = cg_alloc_big(((size_t)nf * 3 + 1) * sizeof *par);
-    uint32_t *mate = cg_alloc_big(((size_t)nf * 3 + 1) * sizeof *mate); /* paired half per half */
+    csg_star st = {NULL, NULL};
     cg_result rc = CG_OK;
-    if (!P || !H || !par || !mate) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    uint32_t *newv = NULL, extra = 0, cap = 0, *grp = NULL;
+    uint32_t *fixc = NULL; /* (corner index, group) to renumber */
+    size_t nfix = 0, fixcap = 0;
+    if (!P) return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
     for (size_t k = 0; k < 3 * (size_t)nv; k++) P[k] = llrint((double)m->pos[k] * scale);
-    for (uint32_t f = 0; f < nf; f++)
-        for (int e = 0; e < 3; e++) {
-            uint32_t a = m->corners[3 * (size_t)f + e], b = m->corners[3 * (size_t)f + (e + 1) % 3];
-            H[3 * (size_t)f + e].key = a < b ? ((uint64_t)a << 32 | b) : ((uint64_t)b << 32 | a);
-            H[3 * (size_t)f + e].fd = f << 2 | (uint32_t)e;
-            mate[3 * (size_t)f + e] = UINT32_MAX;
+    if ((rc = csg_star_build(m->corners, nf, nv, &st, err))) goto done;
+    uint32_t maxdeg = 0;
+    for (uint32_t x = 0; x < nv; x++)
+        if (st.start[x + 1] - st.start[x] > maxdeg) maxdeg = st.start[x + 1] - st.start[x];
+    grp = malloc(((size_t)maxdeg + 1) * 2 * sizeof *grp);
+    if (!grp) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    for (uint32_t x = 0; x < nv; x++) {
+        const csg_corner *c0 = st.c + st.start[x], *c1 = st.c + st.start[x + 1];
+        if (c1 - c0 < 2) continue;
+        uint32_t ng = fans_at(P, x, c0, c1, grp, grp + maxdeg + 1);
+        if (ng < 2) continue;
+        /* group 0 keeps x; the others get copies */
+        if (extra + ng > cap) {
+            cap = 2 * (extra + ng) + 64;
+            uint32_t *t = realloc(newv, cap * sizeof *t);
+            if (!t) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+            newv = t;
         }
-    qsort(H, 3 * (size_t)nf, sizeof *H, cmp_half);
-    int nonmanifold = 0;
-    for (size_t i = 0; i < 3 * (size_t)nf;) {
-        size_t j = i + 1;
-        while (j < 3 * (size_t)nf && H[j].key == H[i].key) j++;
-        size_t cnt = j - i;
-        if (cnt == 2) {
-            uint32_t h0 = (H[i].fd >> 2) * 3 + (H[i].fd & 3), h1 = (H[i + 1].fd >> 2) * 3 + (H[i + 1].fd & 3);
-            mate[h0] = h1, mate[h1] = h0;
-        } else if (cnt > 2 && cnt % 2 == 0 && cnt <= 64) {
-            nonmanifold = 1;
-            uint32_t u = (uint32_t)(H[i].key >> 32), v = (uint32_t)H[i].key;
-            uint32_t hs[64], w[64];
-            for (size_t k = 0; k < cnt; k++) {
-                uint32_t f = H[i + k].fd >> 2, e = H[i + k].fd & 3;
-                hs[k] = 3 * f + e;
-                w[k] = m->corners[3 * (size_t)f + (e + 2) % 3];
+        uint32_t base = extra;
+        for (uint32_t g = 1; g < ng; g++) newv[extra++] = x;
+        for (const csg_corner *c = c0; c < c1; c++) {
+            uint32_t g = grp[c - c0];
+            if (!g) continue;
+            if (nfix + 2 > fixcap) {
+                fixcap = 2 * (nfix + 2) + 256;
+                uint32_t *t = realloc(fixc, fixcap * sizeof *t);
+                if (!t) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+                fixc = t;
             }
-            around a = {P + 3 * (size_t)u, P + 3 * (size_t)v, P + 3 * (size_t)w[0]};
-            /* insertion sort by angle */
-            for (size_t k = 1; k < cnt; k++)
-                for (size_t l = k; l > 0 && before(&a, P + 3 * (size_t)w[l], P + 3 * (size_t)w[l - 1]); l--) {
-                    uint32_t t = w[l]; w[l] = w[l - 1], w[l - 1] = t;
-                    t = hs[l], hs[l] = hs[l - 1], hs[l - 1] = t;
-                }
-            /* a face running u -> v pairs with the one before it */
-            for (size_t k = 0; k < cnt; k++) {
-                uint32_t f = hs[k] / 3, e = hs[k] % 3;
-                if (m->corners[3 * (size_t)f + e] != u) continue; /* runs v -> u */
-                uint32_t prev = hs[(k + cnt - 1) % cnt];
-                mate[hs[k]] = prev, mate[prev] = hs[k];
-            }
+            fixc[nfix++] = 3 * c->face + c->k;
+            fixc[nfix++] = nv + base + g - 1;
         }
-        i = j;
-    }
-    /* corners: corner 3f + e sits at m->corners[3f + e]; half 3f + e runs
-     * from corner e to corner e + 1 */
-    cg_uf_init(par, 3 * nf);
-    for (uint32_t h = 0; h < 3 * nf; h++) {
-        uint32_t g = mate[h];
-        if (g == UINT32_MAX || g < h) continue;
-        uint32_t fh = h / 3, eh = h % 3, fg = g / 3, eg = g % 3;
-        uint32_t h0 = 3 * fh + eh, h1 = 3 * fh + (eh + 1) % 3, g0 = 3 * fg + eg, g1 = 3 * fg + (eg + 1) % 3;
-        /* the same vertex at both ends: opposite directions pair start with end */
-        if (m->corners[h0] == m->corners[g1]) cg_uf_union(par, h0, g1), cg_uf_union(par, h1, g0);
-        else cg_uf_union(par, h0, g0), cg_uf_union(par, h1, g1);
-    }
-    /* one vertex per corner group; the first group at a vertex keeps it */
-    uint32_t *vert = cg_alloc_big(((size_t)nf * 3 + 1) * sizeof *vert);
-    uint32_t *taken = cg_calloc_big((size_t)nv + 1, sizeof *taken);
-    if (!vert || !taken) {
-        cg_free_big(vert), cg_free_big(taken);
-        rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
-        goto done;
-    }
-    uint32_t extra = 0;
-    for (uint32_t c = 0; c < 3 * nf; c++) vert[c] = UINT32_MAX;
-    for (uint32_t c = 0; c < 3 * nf; c++) {
-        uint32_t r = cg_uf_find(par, c);
-        if (vert[r] != UINT32_MAX) continue;
-        uint32_t v = m->corners[c];
-        if (!taken[v]) taken[v] = 1, vert[r] = v;
-        else vert[r] = nv + extra++;
     }
     if (extra) {
         float *pos = realloc(m->pos, ((size_t)nv + extra) * 3 * sizeof *pos);
-        if (!pos) {
-            cg_free_big(vert), cg_free_big(taken);
-            rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
-            goto done;
-        }
+        if (!pos) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
         m->pos = pos;
-        for (uint32_t c = 0; c < 3 * nf; c++) {
-            uint32_t r = cg_uf_find(par, c), v = vert[r];
-            if (v >= nv) memcpy(m->pos + 3 * (size_t)v, m->pos + 3 * (size_t)m->corners[c], 3 * sizeof *pos);
-        }
-        for (uint32_t c = 0; c < 3 * nf; c++) m->corners[c] = vert[cg_uf_find(par, c)];
+        for (uint32_t i = 0; i < extra; i++) memcpy(pos + 3 * (size_t)(nv + i), pos + 3 * (size_t)newv[i], 3 * sizeof *pos);
+        for (size_t i = 0; i < nfix; i += 2) m->corners[fixc[i]] = fixc[i + 1];
         m->nv = nv + extra;
     }
     *split = extra;
-    (void)nonmanifold;
-    cg_free_big(vert), cg_free_big(taken);
 done:
-    cg_free_big(P), cg_free_big(H), cg_free_big(par), cg_free_big(mate);
+    free(grp);
+    csg_star_free(&st);
+    cg_free_big(P);
+    free(newv), free(fixc);
     return rc;
+}
+
+cg_result csg_check_solid(const cg_mesh *m, csg_solid *v, cg_error *err) {
+    memset(v, 0, sizeof *v);
+    csg_star st = {NULL, NULL};
+    cg_result rc = csg_star_build(m->corners, m->nf, m->nv, &st, err);
+    if (rc) return rc;
+    for (uint32_t x = 0; x < m->nv; x++) {
+        const csg_corner *c0 = st.c + st.start[x], *c1 = st.c + st.start[x + 1];
+        /* edges x -> nb: one face each way, else a defect */
+        for (const csg_corner *c = c0; c < c1; c++) {
+            uint32_t nb = c->next, same = 0, back = 0;
+            for (const csg_corner *d = c0; d < c1; d++) same += d->next == nb, back += d->prev == nb;
+            if (back == 0) v->boundary++;
+            else if (same > 1 || back > 1) v->nonmanifold_edges++;
+        }
+        /* one fan: corners joined across their edges */
+        uint32_t n = (uint32_t)(c1 - c0);
+        if (n < 2) continue;
+        if (n > v->scratch_n) {
+            uint32_t *t = realloc(v->scratch, (size_t)n * sizeof *t);
+            if (!t) { csg_star_free(&st); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
+            v->scratch = t, v->scratch_n = n;
+        }
+        uint32_t *par = v->scratch;
+        for (uint32_t i = 0; i < n; i++) par[i] = i;
+        for (uint32_t i = 0; i < n; i++)
+            for (uint32_t j = 0; j < n; j++)
+                if (c0[i].next == c0[j].prev) cg_uf_union(par, i, j);
+        uint32_t roots = 0;
+        for (uint32_t i = 0; i < n; i++) roots += cg_uf_find(par, i) == i;
+        if (roots > 1) v->nonmanifold_vertices++;
+    }
+    csg_star_free(&st);
+    free(v->scratch), v->scratch = NULL, v->scratch_n = 0;
+    double vol = 0;
+    for (uint32_t f = 0; f < m->nf; f++) {
+        const float *a = m->pos + 3 * (size_t)m->corners[3 * (size_t)f], *b = m->pos + 3 * (size_t)m->corners[3 * (size_t)f + 1],
+                    *c = m->pos + 3 * (size_t)m->corners[3 * (size_t)f + 2];
+        vol += (double)a[0] * ((double)b[1] * c[2] - (double)b[2] * c[1]) +
+               (double)a[1] * ((double)b[2] * c[0] - (double)b[0] * c[2]) +
+               (double)a[2] * ((double)b[0] * c[1] - (double)b[1] * c[0]);
+    }
+    v->volume = vol / 6;
+    v->closed = v->boundary == 0 && v->nonmanifold_edges == 0;
+    v->manifold = v->nonmanifold_edges == 0 && v->nonmanifold_vertices == 0;
+    return CG_OK;
 }
