@@ -2,6 +2,7 @@
  * signed distance fields (cg_csg_sdf.h).  Parse, read, call, verify, report. */
 #include "cli.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -120,8 +121,16 @@ int main(int argc, char **argv) {
     o.threads = a.threads, o.hooks = cli_csg_hooks();
     cg_result r = cg_csg_boolean(in, n, &e, &o, &out, &origin, &info, &err);
     if (r) {
-        cli_error(&c, "%s", err.msg);
-        return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : r == CG_ERR_UNSUPPORTED ? CG_EXIT_USAGE : CG_EXIT_INPUT;
+        /* "csg: input N ...": name the file */
+        const char *msg = strncmp(err.msg, "csg: ", 5) ? err.msg : err.msg + 5;
+        unsigned k = 0;
+        int at = 0;
+        if (sscanf(msg, "input %u%n", &k, &at) == 1 && k >= 1 && k <= n)
+            cli_error(&c, "%s:%s", cg_sdf_external_name(&e, k - 1), msg + at);
+        else
+            cli_error(&c, "%s", msg);
+        /* inputs that make no boolean (no volume) are a verdict, not a read error */
+        return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : r == CG_ERR_UNSUPPORTED ? CG_EXIT_USAGE : CG_EXIT_DEFECTS;
     }
     /* faces keep their input as a group */
     if (!a.no_groups && out.nf) {

@@ -88,6 +88,7 @@ typedef struct soup {
     uint32_t *T;      /* 3 per triangle */
     uint32_t *label;  /* input of each triangle */
     uint32_t *src;    /* source face in its input */
+    uint32_t *corner; /* 3 per triangle: its corners' vertices in its input */
     uint32_t nt;
     double scale;     /* lattice units per world unit (a power of two) */
     uint8_t *fresh;   /* per point, when asked: a new vertex of an earlier pass went there */
@@ -95,7 +96,7 @@ typedef struct soup {
 
 static void soup_free(soup *s) {
     cg_free_big(s->P), cg_free_big(s->fpos), cg_free_big(s->slot), cg_free_big(s->T), cg_free_big(s->label),
-        cg_free_big(s->src), free(s->fresh);
+        cg_free_big(s->src), cg_free_big(s->corner), free(s->fresh);
     memset(s, 0, sizeof *s);
 }
 
@@ -171,8 +172,9 @@ static cg_result build_soup(const cg_mesh *const *m, uint32_t n, double scale, c
     s->T = cg_alloc_big((ntri + 1) * 3 * sizeof *s->T);
     s->label = cg_alloc_big((ntri + 1) * sizeof *s->label);
     s->src = cg_alloc_big((ntri + 1) * sizeof *s->src);
+    s->corner = cg_alloc_big((ntri + 1) * 3 * sizeof *s->corner);
     if (vfresh) s->fresh = calloc(nv + 1, 1);
-    if (!s->P || !s->fpos || !s->slot || !s->T || !s->label || !s->src || (vfresh && !s->fresh)) {
+    if (!s->P || !s->fpos || !s->slot || !s->T || !s->label || !s->src || !s->corner || (vfresh && !s->fresh)) {
         rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory for %llu triangles", (unsigned long long)ntri);
         goto done;
     }
@@ -198,6 +200,7 @@ static cg_result build_soup(const cg_mesh *const *m, uint32_t n, double scale, c
             uint32_t *T = s->T + 3 * (size_t)s->nt;
             T[0] = a, T[1] = b, T[2] = c;
             s->label[s->nt] = i, s->src[s->nt] = face_of[i][t];
+            memcpy(s->corner + 3 * (size_t)s->nt, tris[i] + 3 * (size_t)t, 3 * sizeof *s->corner);
             s->nt++;
         }
         free(pid);
@@ -224,28 +227,46 @@ typedef struct classify {
     const uint32_t *patch_rep; /* a face for the ray: an uncut one when the patch has one */
     const uint32_t *npatch_list; /* patches to ray in C */
     uint32_t nlabels;
+    int any_open;
     int *wb, *wf;            /* nlabels per patch */
     const uint32_t *ray_patches;
     uint32_t nray;
 } classify;
 
+/* The winding numbers in front of and behind face f's triangle: one ray
+ * along the normal's largest axis; when an input is open (its winding
+ * number then depends on the ray: a ray through a hole misses a sheet),
+ * the median of the rays along every axis the triangle is not parallel
+ * to, per input. */
 static void ray_task(void *vc, unsigned t, size_t begin, size_t end) {
     (void)t;
     classify *c = vc;
-    int *w = malloc(c->nlabels * sizeof *w);
+    const uint32_t L = c->nlabels;
+    int *w = malloc(4 * L * sizeof *w);
     if (!w) return;
     for (size_t i = begin; i < end; i++) {
         uint32_t p = c->ray_patches[i];
-        uint32_t f = c->patch_rep[p], tri = c->F[f].tri;
-        int facing;
-        csg_ray_winding(c->cs, c->s->label, c->nlabels, tri, w, &facing);
-        int *wb = c->wb + (size_t)p * c->nlabels, *wf = c->wf + (size_t)p * c->nlabels;
-        /* the ray left t on the side its normal points to when facing > 0 */
-        memcpy(facing > 0 ? wf : wb, w, c->nlabels * sizeof *w);
-        memcpy(facing > 0 ? wb : wf, w, c->nlabels * sizeof *w);
-        uint32_t l = c->s->label[tri];
-        if (facing > 0) wb[l] += 1; /* behind an outward face: one more */
-        else wf[l] -= 1;
+        uint32_t f = c->patch_rep[p], tri = c->F[f].tri, l = c->s->label[tri];
+        int *wb = c->wb + (size_t)p * L, *wf = c->wf + (size_t)p * L;
+        int nr = 0;
+        for (int ax = c->any_open ? 0 : -1; ax < (c->any_open ? 3 : 0); ax++) {
+            int facing, *r = w + (size_t)L * (1 + nr);
+            csg_ray_winding(c->cs, c->s->label, L, tri, ax, w, &facing);
+            if (!facing) continue;
+            /* in front: the ray left on the side the normal points to */
+            for (uint32_t q = 0; q < L; q++) r[q] = w[q] - (facing < 0 && q == l);
+            nr++;
+        }
+        for (uint32_t q = 0; q < L; q++) {
+            int x = w[L + q];
+            if (nr == 3) { /* the median of three */
+                int y = w[2 * L + q], z = w[3 * L + q];
+                x = x > y ? (y > z ? y : (x > z ? z : x)) : (x > z ? x : (y > z ? z : y));
+            } else if (nr == 2 && w[2 * L + q] < x) {
+                x = w[2 * L + q]; /* two disagree: the smaller, a hole rather than a phantom sheet */
+            }
+            wf[q] = x, wb[q] = x + (q == l); /* behind an outward face: one more */
+        }
     }
     free(w);
 }
@@ -263,13 +284,14 @@ static int cmp_u32x4(const void *a, const void *b) {
 typedef struct pass_out {
     uint32_t *tri;   /* 3 per face */
     uint32_t *src;   /* soup triangle per face */
+    uint8_t *flip;   /* 1: turned against its soup triangle */
     uint32_t nf;
     double *xpts;    /* new points, lattice units */
     uint32_t nx;
 } pass_out;
 
 static void pass_out_free(pass_out *o) {
-    free(o->tri), free(o->src), free(o->xpts);
+    free(o->tri), free(o->src), free(o->flip), free(o->xpts);
     memset(o, 0, sizeof *o);
 }
 
@@ -485,7 +507,9 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         face_rep[p] = cls_rep[prep[p]];
         if (face_rep[p] < first_piece) ray_patches[nray++] = p;
     }
-    classify cc = {&cs, s, F, cls_rep, face_rep, NULL, nlabels, wb, wf, ray_patches, nray};
+    int any_open = 0;
+    for (uint32_t q = 0; q < nlabels; q++) any_open |= open[q];
+    classify cc = {&cs, s, F, cls_rep, face_rep, NULL, nlabels, any_open, wb, wf, ray_patches, nray};
     cg_parallel_for(nray > 1 ? nthreads : 1, nray, ray_task, &cc);
     for (uint32_t p = 0; p < npatch; p++) {
         uint32_t f = face_rep[p];
@@ -507,7 +531,8 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     uint8_t *in = malloc(nlabels + 1);
     out->tri = malloc(((size_t)ncls + 1) * 3 * sizeof *out->tri);
     out->src = malloc(((size_t)ncls + 1) * sizeof *out->src);
-    if (!in || !out->tri || !out->src) {
+    out->flip = malloc((size_t)ncls + 1);
+    if (!in || !out->tri || !out->src || !out->flip) {
         free(in);
         rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
         goto done;
@@ -531,6 +556,8 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         t[0] = f->v[0];
         if (v == 1) t[1] = f->v[1], t[2] = f->v[2];
         else t[1] = f->v[2], t[2] = f->v[1]; /* inside in front: turn it */
+        /* a piece lies on its triangle in the triangle's orientation */
+        out->flip[out->nf] = v != 1;
         out->src[out->nf++] = f->tri;
     }
     free(verdict);
@@ -605,6 +632,90 @@ static cg_result rounding_defects(const cg_mesh *m, double scale, const uint8_t 
     return rc;
 }
 
+/* Normals, uvs and colours of the result, when every input has them:
+ * each corner takes its source triangle's attributes at the corner's
+ * barycentric coordinates (clamped to the triangle), normals turned with
+ * faces that were turned; then vertices are split where corners disagree
+ * (seams between inputs, and the inputs' own seams). */
+static cg_result carry_attributes(const cg_mesh *const *m, uint32_t n, const soup *s, const uint32_t *org,
+                                  cg_mesh *res, cg_error *err) {
+    unsigned attrs = CG_ATTR_NORMAL | CG_ATTR_UV | CG_ATTR_COLOR;
+    for (uint32_t i = 0; i < n; i++)
+        attrs &= (m[i]->nrm ? CG_ATTR_NORMAL : 0) | (m[i]->uv ? CG_ATTR_UV : 0) | (m[i]->col ? CG_ATTR_COLOR : 0);
+    if (!attrs || !res->nf) return CG_OK;
+    const uint32_t nc = 3 * res->nf;
+    enum { W = 1 + 3 + 2 + 4 }; /* vertex, normal, uv, colour */
+    uint32_t *rec = malloc((size_t)nc * W * sizeof *rec), *ids = malloc((size_t)nc * sizeof *ids);
+    if (!rec || !ids) { free(rec), free(ids); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
+    for (uint32_t f = 0; f < res->nf; f++) {
+        const uint32_t *o = org + 4 * (size_t)f;
+        const cg_mesh *src = m[o[0]];
+        const uint32_t *sc = s->corner + 3 * (size_t)o[2];
+        const float *A = src->pos + 3 * (size_t)sc[0], *B = src->pos + 3 * (size_t)sc[1], *C = src->pos + 3 * (size_t)sc[2];
+        double e0[3], e1[3];
+        for (int k = 0; k < 3; k++) e0[k] = (double)B[k] - A[k], e1[k] = (double)C[k] - A[k];
+        double d00 = 0, d01 = 0, d11 = 0;
+        for (int k = 0; k < 3; k++) d00 += e0[k] * e0[k], d01 += e0[k] * e1[k], d11 += e1[k] * e1[k];
+        double den = d00 * d11 - d01 * d01;
+        for (int j = 0; j < 3; j++) {
+            uint32_t c = 3 * f + (uint32_t)j, v = res->corners[c];
+            const float *p = res->pos + 3 * (size_t)v;
+            double d20 = 0, d21 = 0;
+            for (int k = 0; k < 3; k++) {
+                double q = (double)p[k] - A[k];
+                d20 += q * e0[k], d21 += q * e1[k];
+            }
+            double b1 = den > 0 ? (d11 * d20 - d01 * d21) / den : 0, b2 = den > 0 ? (d00 * d21 - d01 * d20) / den : 0;
+            b1 = b1 < 0 ? 0 : b1 > 1 ? 1 : b1, b2 = b2 < 0 ? 0 : b2 > 1 - b1 ? 1 - b1 : b2;
+            double w[3] = {1 - b1 - b2, b1, b2};
+            float a[9] = {0};
+            if (attrs & CG_ATTR_NORMAL) {
+                double nn[3] = {0, 0, 0}, l = 0;
+                for (int k = 0; k < 3; k++)
+                    for (int q = 0; q < 3; q++) nn[k] += w[q] * src->nrm[3 * (size_t)sc[q] + k];
+                for (int k = 0; k < 3; k++) l += nn[k] * nn[k];
+                l = l > 0 ? (o[3] ? -1 : 1) / sqrt(l) : 0;
+                for (int k = 0; k < 3; k++) a[k] = (float)(nn[k] * l);
+            }
+            if (attrs & CG_ATTR_UV)
+                for (int k = 0; k < 2; k++) {
+                    double x = 0;
+                    for (int q = 0; q < 3; q++) x += w[q] * src->uv[2 * (size_t)sc[q] + k];
+                    a[3 + k] = (float)x;
+                }
+            if (attrs & CG_ATTR_COLOR)
+                for (int k = 0; k < 4; k++) {
+                    double x = 0;
+                    for (int q = 0; q < 3; q++) x += w[q] * src->col[4 * (size_t)sc[q] + k];
+                    a[5 + k] = (float)x;
+                }
+            rec[(size_t)c * W] = v;
+            memcpy(rec + (size_t)c * W + 1, a, sizeof a);
+        }
+    }
+    uint32_t nv = cg_dedupe_records(rec, nc, W, ids);
+    cg_mesh out;
+    cg_mesh_init(&out);
+    cg_result rc = nv == UINT32_MAX ? cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory")
+                                    : cg_mesh_alloc(&out, nv, attrs, res->nf, nc, 0, err);
+    if (!rc) {
+        for (uint32_t c = 0; c < nc; c++) {
+            uint32_t v = ids[c];
+            const uint32_t *r = rec + (size_t)c * W;
+            float a[9];
+            memcpy(a, r + 1, sizeof a);
+            memcpy(out.pos + 3 * (size_t)v, res->pos + 3 * (size_t)r[0], 3 * sizeof(float));
+            if (out.nrm) memcpy(out.nrm + 3 * (size_t)v, a, 3 * sizeof(float));
+            if (out.uv) memcpy(out.uv + 2 * (size_t)v, a + 3, 2 * sizeof(float));
+            if (out.col) memcpy(out.col + 4 * (size_t)v, a + 5, 4 * sizeof(float));
+            out.corners[c] = v;
+        }
+        cg_mesh_move(res, &out);
+    }
+    free(rec), free(ids);
+    return rc;
+}
+
 cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf *expr, const cg_csg_options *o,
                          cg_mesh *out, uint32_t **origin, cg_csg_info *info, cg_error *err) {
     cg_csg_info dummy;
@@ -627,6 +738,35 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
     double scale = lattice_scale(meshes, n);
     if ((rc = build_soup(meshes, n, scale, NULL, &s, &info->degenerate, err))) return rc;
     info->triangles_in = s.nt + info->degenerate;
+    /* an input that bounds nothing (no triangle, a flat sheet: no signed
+     * volume) cannot take part in a boolean */
+    {
+        double *vol = calloc(n, sizeof *vol), lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+        if (!vol) { soup_free(&s); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
+        for (uint32_t t = 0; t < s.nt; t++) {
+            const int64_t *a = s.P + 3 * (size_t)s.T[3 * (size_t)t], *b = s.P + 3 * (size_t)s.T[3 * (size_t)t + 1],
+                          *c = s.P + 3 * (size_t)s.T[3 * (size_t)t + 2];
+            vol[s.label[t]] += (double)a[0] * ((double)b[1] * c[2] - (double)b[2] * c[1]) +
+                               (double)a[1] * ((double)b[2] * c[0] - (double)b[0] * c[2]) +
+                               (double)a[2] * ((double)b[0] * c[1] - (double)b[1] * c[0]);
+        }
+        for (uint32_t i = 0; i < s.np; i++)
+            for (int k = 0; k < 3; k++) {
+                double x = (double)s.P[3 * (size_t)i + k];
+                lo[k] = x < lo[k] ? x : lo[k], hi[k] = x > hi[k] ? x : hi[k];
+            }
+        double d = 0;
+        for (int k = 0; k < 3; k++) d += s.np ? (hi[k] - lo[k]) * (hi[k] - lo[k]) : 0;
+        d = sqrt(d);
+        for (uint32_t i = 0; i < n; i++)
+            if (!(fabs(vol[i]) / 6 > 1e-9 * d * d * d)) {
+                free(vol), soup_free(&s);
+                return cg_error_set(err, CG_ERR_INVALID,
+                                    "csg: input %u defines no volume (%s): a boolean needs solids, closed or nearly so",
+                                    i + 1, meshes[i]->nf ? "a sheet with no inside" : "no faces");
+            }
+        free(vol);
+    }
     uint8_t *open = calloc(n + 1, 1);
     if (!open) { soup_free(&s); return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); }
     pass_out po;
@@ -634,12 +774,12 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
     for (uint32_t i = 0; i < n; i++) info->open_inputs += open[i];
     if (rc) { free(open); soup_free(&s); return rc; }
     /* provenance before the mesh replaces the soup */
-    uint32_t *org = NULL;
-    if (origin) {
-        org = malloc(((size_t)po.nf + 1) * 2 * sizeof *org);
-        if (!org) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto fail; }
-        for (uint32_t f = 0; f < po.nf; f++) org[2 * f] = s.label[po.src[f]], org[2 * f + 1] = s.src[po.src[f]];
-    }
+    /* each face's origin: input, input face, soup triangle, turned */
+    uint32_t *org = malloc(((size_t)po.nf + 1) * 4 * sizeof *org);
+    if (!org) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto fail; }
+    for (uint32_t f = 0; f < po.nf; f++)
+        org[4 * f] = s.label[po.src[f]], org[4 * f + 1] = s.src[po.src[f]], org[4 * f + 2] = po.src[f],
+        org[4 * f + 3] = po.flip[f];
     cg_mesh res;
     cg_mesh_init(&res);
     uint8_t *fresh = NULL;
@@ -668,13 +808,14 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
         cg_mesh r2;
         cg_mesh_init(&r2);
         rc = result_mesh(&s2, &p2, &r2, &fresh, err);
-        if (!rc && org) {
-            uint32_t *o2 = malloc(((size_t)p2.nf + 1) * 2 * sizeof *o2);
+        if (!rc) {
+            uint32_t *o2 = malloc(((size_t)p2.nf + 1) * 4 * sizeof *o2);
             if (!o2) rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
             else {
                 for (uint32_t f = 0; f < p2.nf; f++) {
-                    uint32_t prev = s2.src[p2.src[f]];
-                    o2[2 * f] = org[2 * prev], o2[2 * f + 1] = org[2 * prev + 1];
+                    uint32_t prev = s2.src[p2.src[f]]; /* the rounded result's face */
+                    memcpy(o2 + 4 * f, org + 4 * prev, 4 * sizeof *o2);
+                    o2[4 * f + 3] ^= p2.flip[f];
                 }
                 free(org), org = o2;
             }
@@ -695,8 +836,12 @@ cg_result cg_csg_boolean(const cg_mesh *const *meshes, uint32_t n, const cg_sdf 
     info->closed = sv.closed, info->manifold = sv.manifold, info->volume = sv.volume;
     info->boundary_edges = sv.boundary, info->nonmanifold_edges = sv.nonmanifold_edges;
     info->nonmanifold_vertices = sv.nonmanifold_vertices;
+    if ((rc = carry_attributes(meshes, n, &s, org, &res, err))) { cg_mesh_free(&res); goto fail; }
     cg_mesh_move(out, &res);
-    if (origin) *origin = org, org = NULL;
+    if (origin) {
+        for (uint32_t f = 0; f < out->nf; f++) org[2 * f] = org[4 * f], org[2 * f + 1] = org[4 * f + 1];
+        *origin = org, org = NULL;
+    }
     info->seconds_total = now() - t0;
 fail:
     free(org);

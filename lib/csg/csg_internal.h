@@ -83,14 +83,16 @@ cg_result csg_find_pairs_near(const csg_soup *s, const uint8_t *only, unsigned n
 
 /* Winding numbers of every label at a ray origin: w[label[u]] gets the
  * signed crossings of the ray from the centroid of triangle t along axis
- * `axis` (+ direction), t itself excluded.  The caller guarantees that no
+ * `axis` (+ direction; -1: the axis t's normal is largest on), t itself
+ * excluded; *facing 0 when t is parallel to the axis (w is then unset).  The caller guarantees that no
  * other triangle touches t except along shared corners.  Exact, with a
  * symbolic perturbation of the ray (Edelsbrunner and Muecke's simulation
  * of simplicity, first order), so rays through edges and vertices count
  * each sheet once.  Returns the axis used (the one t's normal is largest
  * along, so t is crossed, not grazed) and whether the normal points along
  * the ray (+1) or against it (-1) in *facing. */
-void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int *w, int *facing);
+void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int axis, int *w,
+                     int *facing);
 
 /* The corners at each vertex of a triangle list: st.c[st.start[v] ..
  * st.start[v + 1]) are v's corners, each with its face, its slot k in the

@@ -24,18 +24,16 @@ static inline int side_perturbed(const int64_t *p, const int64_t *q, const int64
     return (q[u] > p[u]) - (q[u] < p[u]);
 }
 
-void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int *w, int *facing) {
+void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int axis, int *w,
+                     int *facing) {
     memset(w, 0, nlabels * sizeof *w);
     const uint32_t *T = s->T + 3 * (size_t)t;
     const int64_t *a = s->P + 3 * (size_t)T[0], *b = s->P + 3 * (size_t)T[1], *c = s->P + 3 * (size_t)T[2];
-    int ax = csg_dominant_axis(a, b, c), u = (ax + 1) % 3, v = (ax + 2) % 3;
+    int ax = axis >= 0 ? axis : csg_dominant_axis(a, b, c), u = (ax + 1) % 3, v = (ax + 2) % 3;
     int64_t o[3];
     for (int k = 0; k < 3; k++) o[k] = a[k] + b[k] + c[k];
-    {
-        int64_t a3[3], b3[3], c3[3];
-        for (int k = 0; k < 3; k++) a3[k] = 3 * a[k], b3[k] = 3 * b[k], c3[k] = 3 * c[k];
-        *facing = csg_orient2d(a3, b3, c3, u, v);
-    }
+    *facing = csg_orient2d(a, b, c, u, v);
+    if (!*facing) return; /* t parallel to this axis: no ray along it */
     for (uint32_t q = 0; q < s->nt; q++) {
         if (q == t) continue;
         const uint32_t *Q = s->T + 3 * (size_t)q;
