@@ -71,6 +71,8 @@ static int nary(cg_sdf *s, const char *op, const char *const *files, int n, cg_e
     return cg_sdf_finish(s, acc, err) == CG_OK;
 }
 
+static void progress(void *user, const char *what, double f) { cli_progress(user, what, f); }
+
 static int is_op(const char *s) {
     return !strcmp(s, "union") || !strcmp(s, "intersection") || !strcmp(s, "difference") || !strcmp(s, "xor");
 }
@@ -119,7 +121,9 @@ int main(int argc, char **argv) {
     memset(&info, 0, sizeof info);
     cg_csg_options o = {0};
     o.threads = a.threads, o.hooks = cli_csg_hooks();
+    if (c.progress) o.progress = progress, o.progress_user = &c;
     cg_result r = cg_csg_boolean(in, n, &e, &o, &out, &origin, &info, &err);
+    cli_progress_end(&c);
     if (r) {
         /* "csg: input N ...": name the file */
         const char *msg = strncmp(err.msg, "csg: ", 5) ? err.msg : err.msg + 5;
@@ -162,12 +166,12 @@ int main(int argc, char **argv) {
                 "{\"method\": \"exact\", \"inputs\": %u, \"vertices\": %u, \"faces\": %u, \"volume\": %.17g, "
                 "\"closed\": %s, \"manifold\": %s, \"oriented\": %s, \"crossings\": %llu, \"open_inputs\": %u, "
                 "\"triangles_in\": %u, \"degenerate_dropped\": %u, \"candidates\": %llu, \"pairs\": %llu, "
-                "\"cut\": %u, \"patches\": %u, \"rounds\": %u, \"seconds_pairs\": %.4f, \"seconds_cut\": %.4f, "
+                "\"cut\": %u, \"patches\": %u, \"exact_rays\": %u, \"rounds\": %u, \"seconds_pairs\": %.4f, \"seconds_cut\": %.4f, "
                 "\"seconds_classify\": %.4f, \"seconds_boolean\": %.4f, \"seconds\": %.4f}\n",
                 n, out.nv, out.nf, info.volume, info.closed ? "true" : "false", info.manifold ? "true" : "false",
                 info.closed ? "true" : "false", (unsigned long long)info.crossings_left, info.open_inputs,
                 info.triangles_in, info.degenerate, (unsigned long long)info.candidates,
-                (unsigned long long)info.pairs, info.cut, info.patches, info.rounds, info.seconds_pairs, info.seconds_cut, info.seconds_classify,
+                (unsigned long long)info.pairs, info.cut, info.patches, info.hook_rays, info.rounds, info.seconds_pairs, info.seconds_cut, info.seconds_classify,
                 info.seconds_total, secs);
     } else if (!c.quiet) {
         fprintf(stderr, "%s: %u inputs, %u triangles in; %llu pairs meet, %u cut; %u faces, volume %.6g, %.3f s\n",

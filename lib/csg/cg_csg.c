@@ -314,6 +314,7 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     memset(&cut, 0, sizeof cut);
     uint8_t *cutf = NULL;
 
+    if (o->progress) o->progress(o->progress_user, given ? "re-cut" : "pairs", -1);
     if (given) pairs = given, npairs = ngiven; /* the caller's: a re-cut after rounding (taken over) */
     else if ((rc = csg_find_pairs(&cs, NULL, nthreads, &pairs, &npairs, &cand, err))) goto done;
     info->candidates += cand, info->pairs += npairs;
@@ -335,11 +336,13 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         pts = malloc(((size_t)s->np + 1) * 3 * sizeof *pts);
         if (!pts) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
         for (size_t k = 0; k < 3 * (size_t)s->np; k++) pts[k] = (double)s->P[k];
+        if (o->progress) o->progress(o->progress_user, "cut", -1);
         if ((rc = o->hooks->cut(pts, s->np, s->T, s->nt, pairs, npairs, &cut, err))) goto done;
     }
     double t2 = now();
     info->seconds_cut += t2 - t1;
 
+    if (o->progress) o->progress(o->progress_user, "classify", -1);
     /* faces: the uncut triangles, then the pieces */
     uint32_t nf = s->nt - ncut + cut.ntri;
     F = cg_alloc_big(((size_t)nf + 1) * sizeof *F);

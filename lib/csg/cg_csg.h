@@ -86,6 +86,10 @@ typedef struct cg_csg_options {
     int threads;               /* 0 = all cores */
     const cg_csg_hooks *hooks; /* required: the exact cut (CG_ERR_UNSUPPORTED when NULL) */
     int max_rounds;            /* re-cuts after rounding; 0 = the default 3 */
+    /* optional: called at each step ("pairs", "cut", "classify", "rounding"),
+     * fraction < 0 (a step of unknown length), from the calling thread */
+    void (*progress)(void *user, const char *what, double fraction);
+    void *progress_user;
 } cg_csg_options;
 
 typedef struct cg_csg_info {

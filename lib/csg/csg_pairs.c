@@ -199,7 +199,7 @@ cg_result csg_find_pairs(const csg_soup *s, const uint8_t *only, unsigned nthrea
         ext[i] = ext[m], ext[m] = x;
     }
     int shift0 = 0;
-    while (ldexp(1.0, shift0) < ext[ns / 2]) shift0++;
+    while (ldexp(1.0, shift0) < 2 * ext[ns / 2]) shift0++; /* cells twice the median: fewer entries */
     while (span / ldexp(1.0, shift0) >= (double)(1 << 20)) shift0++;
     int nlevels = 1;
     uint8_t own[MAX_LEVELS] = {0};
