@@ -629,7 +629,7 @@ cg_result cg_cgal_resolve_self_intersections(cg_mesh *m, uint64_t *pairs_after, 
         if (pairs_after) *pairs_after = n0;
         if (n0 == 0) return CG_OK;   // nothing to do: leave the mesh untouched
         cg_report r0;
-        cg_report_options ro = {0, 0};
+        cg_report_options ro = {0, 0, 0};
         if (cg_report_compute(m, &ro, &r0, err) != CG_OK) return err ? err->code : CG_ERR_INVALID;
         const double area0 = r0.area;
         const int closed0 = r0.closed, manifold0 = r0.manifold;

@@ -650,6 +650,7 @@ cg_result cg_cgal_csg_winding(const cg_csg_cut *cut, uint32_t k, const double *p
                               const uint32_t *label, uint32_t nt, uint32_t nlabels, int *back, int *front, int *found,
                               cg_error *err) {
     *found = 0;
+    (void)np;
     const Csg_state *st = (const Csg_state *)cut->state;
     if (!st || k >= st->ar.F.size()) return cg_error_set(err, CG_ERR_INVALID, "cgal: csg winding: no piece %u", k);
     try {
