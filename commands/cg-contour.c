@@ -126,7 +126,7 @@ int main(int argc, char **argv) {
     double t2 = cli_now();
     /* the verdict is measured, not assumed: closed, manifold, oriented */
     cg_report rep;
-    cg_report_options ro = {0, 0};
+    cg_report_options ro = {0, 0, 0};
     if (cg_report_compute(&out, &ro, &rep, &err) != CG_OK) {
         cli_error(&c, "%s: %s", name, err.msg);
         return CG_EXIT_OUTPUT;

@@ -191,7 +191,7 @@ int main(int argc, char **argv) {
                 uint32_t t = m.corners[3 * f + 1];
                 m.corners[3 * f + 1] = m.corners[3 * f + 2], m.corners[3 * f + 2] = t;
             }
-        cg_report_options ro = {0, 0};
+        cg_report_options ro = {0, 0, 0};
         if (cg_report_compute(&m, &ro, &rep, &err)) {
             cli_error(&c, "%s: %s", name, err.msg);
             return CG_EXIT_OUTPUT;

@@ -408,7 +408,7 @@ void contour_progress(const contour_job *j, const char *step, size_t done, size_
 static cg_result simplify(const cg_volume *v, const cg_contour_options *o, cg_mesh *m, cg_contour_info *info,
                           cg_error *err) {
     cg_report before, after;
-    cg_report_options ro = {0, 0};
+    cg_report_options ro = {0, 0, 0};
     cg_result r = cg_report_compute(m, &ro, &before, err);
     if (r != CG_OK) return r;
     double diag = 0;

@@ -84,7 +84,7 @@ typedef struct verdict {
 /* The report of m, and whether it is a closed, oriented 2-manifold facing
  * out, without degenerate faces or two vertices at one position. */
 static int closed_manifold_if(const cg_mesh *m, cg_report *r, const char *what, int strict) {
-    cg_report_options ro = {0, 0};
+    cg_report_options ro = {0, 0, 0};
     cg_error err = {0};
     if (cg_report_compute(m, &ro, r, &err) != CG_OK) {
         fprintf(stderr, "   %s: report: %s\n", what, err.msg);

@@ -22,7 +22,7 @@ static cg_result cubes(const cg_volume *v, int no_merge, int polygons, cg_mesh *
 /* The report's verdict on m: 1 when closed, manifold, oriented, outward and
  * free of every defect cg-check reports. */
 static int sound(const cg_mesh *m, cg_report *rep) {
-    cg_report_options ro = {0, 0};
+    cg_report_options ro = {0, 0, 0};
     cg_error err = {0};
     if (cg_report_compute(m, &ro, rep, &err)) return 0;
     return rep->closed && rep->manifold && rep->oriented && !cg_report_has_defects(rep) && rep->volume > 0;

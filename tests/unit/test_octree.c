@@ -227,7 +227,7 @@ static void test_conversions(void) {
 
 /* closed, manifold, oriented outward: every edge used by exactly two faces */
 static int closed_manifold(const cg_mesh *m, cg_report *r) {
-    cg_report_options ro = {0, 0};
+    cg_report_options ro = {0, 0, 0};
     cg_error err = {0};
     if (cg_report_compute(m, &ro, r, &err) != CG_OK) return 0;
     int ok = r->closed && r->manifold && r->oriented && r->volume > 0 && r->boundary_edges == 0 &&
