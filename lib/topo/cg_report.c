@@ -115,7 +115,7 @@ void cg_report_free(cg_report *r) {
 
 cg_result cg_report_compute(const cg_mesh *m, const cg_report_options *opt, cg_report *r,
                             cg_error *err) {
-    cg_report_options defaults = {0, 0.0};
+    cg_report_options defaults = {0, 0.0, 0};
     if (!opt) opt = &defaults;
     memset(r, 0, sizeof *r);
     if (!m) return cg_error_set(err, CG_ERR_INVALID, "cg_report_compute: no mesh");

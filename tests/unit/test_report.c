@@ -21,7 +21,7 @@ static void make(cg_mesh *m, const float *pos, uint32_t nv, const uint32_t *idx,
 }
 
 static int report(const cg_mesh *m, cg_report *r, int keep) {
-    cg_report_options o = {keep, 0};
+    cg_report_options o = {keep, 0, 0};
     cg_error err = {0};
     cg_result res = cg_report_compute(m, &o, r, &err);
     if (res != CG_OK) fprintf(stderr, "report: %s\n", err.msg);
