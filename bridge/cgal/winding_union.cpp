@@ -522,9 +522,13 @@ namespace {
 struct Csg_state {
     Arrangement ar;
     std::vector<uint32_t> in_id;   // arrangement point -> soup point, UINT32_MAX for a new one
+    std::vector<double> box;       // 6 per soup triangle, made by the first winding call
 };
 
-static const int CSG_DIRS[][3] = {{7919, 104729, 1299709}, {-3571, 2741, 9973}, {15485863, -7727, 3001},
+// Axis directions first: their filter is four comparisons per triangle;
+// the odd ones when an axis ray grazes an edge.
+static const int CSG_DIRS[][3] = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0},
+                                  {7919, 104729, 1299709}, {-3571, 2741, 9973}, {15485863, -7727, 3001},
                                   {-611953, -86243, 1033}, {4099, 611, -239}, {-7, 101, -1009},
                                   {32452843, 49979687, -50331653}, {3, -5, 7}};
 
@@ -663,14 +667,21 @@ cg_result cg_cgal_csg_winding(const cg_csg_cut *cut, uint32_t k, const double *p
         for (int a = 0; a < 3; a++) big = std::max(big, std::fabs(pk[a]));
         const double eps = 1e-6 * big;   // lattice units: doubles are far finer
         auto ex = [&](uint32_t v) { const double *q = pts + 3 * (size_t)v; return EP(q[0], q[1], q[2]); };
-        auto box = [&](uint32_t t, double lo[3], double hi[3]) {
-            for (int a = 0; a < 3; a++) {
-                lo[a] = INFINITY, hi[a] = -INFINITY;
-                for (int c = 0; c < 3; c++) {
-                    double x = pts[3 * (size_t)tri[3 * (size_t)t + c] + a];
-                    lo[a] = std::min(lo[a], x), hi[a] = std::max(hi[a], x);
+        std::vector<double> &B = const_cast<Csg_state *>(st)->box;
+        if (B.size() != 6 * (size_t)nt) {
+            B.resize(6 * (size_t)nt);
+            for (uint32_t t = 0; t < nt; t++)
+                for (int a = 0; a < 3; a++) {
+                    double lo = INFINITY, hi = -INFINITY;
+                    for (int c = 0; c < 3; c++) {
+                        double x = pts[3 * (size_t)tri[3 * (size_t)t + c] + a];
+                        lo = std::min(lo, x), hi = std::max(hi, x);
+                    }
+                    B[6 * (size_t)t + a] = lo, B[6 * (size_t)t + 3 + a] = hi;
                 }
-            }
+        }
+        auto box = [&](uint32_t t, double lo[3], double hi[3]) {
+            for (int a = 0; a < 3; a++) lo[a] = B[6 * (size_t)t + a], hi[a] = B[6 * (size_t)t + 3 + a];
         };
         // the jump: triangles of p's plane that contain it
         std::vector<int> jump(nlabels, 0);
@@ -695,6 +706,7 @@ cg_result cg_cgal_csg_winding(const cg_csg_cut *cut, uint32_t k, const double *p
             if (s == CGAL::ZERO) continue;
             if (s == CGAL::NEGATIVE) d = -d;
             const double dd[3] = {CGAL::to_double(d.x()), CGAL::to_double(d.y()), CGAL::to_double(d.z())};
+            const int axis = dd[0] == 0 && dd[1] == 0 ? 2 : dd[1] == 0 && dd[2] == 0 ? 0 : dd[0] == 0 && dd[2] == 0 ? 1 : -1;
             const EP q = p + d;
             std::fill(w.begin(), w.end(), 0);
             bool ok = true;
@@ -703,7 +715,13 @@ cg_result cg_cgal_csg_winding(const cg_csg_cut *cut, uint32_t k, const double *p
                 if (ti < through.size() && through[ti] == t) { ti++; continue; }
                 double lo[3], hi[3];
                 box(t, lo, hi);
-                if (!ray_box(pk, dd, lo, hi, eps)) continue;
+                if (axis >= 0) {
+                    int u = (axis + 1) % 3, v = (axis + 2) % 3;
+                    if (pk[u] < lo[u] - eps || pk[u] > hi[u] + eps || pk[v] < lo[v] - eps || pk[v] > hi[v] + eps) continue;
+                    if (dd[axis] > 0 ? hi[axis] < pk[axis] - eps : lo[axis] > pk[axis] + eps) continue;
+                } else if (!ray_box(pk, dd, lo, hi, eps)) {
+                    continue;
+                }
                 const EP a = ex(tri[3 * (size_t)t]), b = ex(tri[3 * (size_t)t + 1]), c = ex(tri[3 * (size_t)t + 2]);
                 CGAL::Orientation side = CGAL::orientation(a, b, c, p);
                 CGAL::Orientation o1 = CGAL::orientation(p, q, a, b), o2 = CGAL::orientation(p, q, b, c),
