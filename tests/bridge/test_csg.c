@@ -291,6 +291,11 @@ static verdict run(const cg_mesh *const *in, uint32_t n, const char *expr, uint3
         REQUIRE(csg_find_pairs(&s, NULL, 2, &pairs, &np, NULL, &err) == CG_OK);
         if (np) fprintf(stderr, "  %s: %llu crossing pairs in the result\n", expr, (unsigned long long)np);
         v.valid &= np == 0;
+        /* and CGAL's exact self-intersection test agrees */
+        uint64_t ncgal = 0;
+        REQUIRE(cg_cgal_self_intersections(&out, 0, &ncgal, NULL, &err) == CG_OK);
+        if (ncgal) fprintf(stderr, "  %s: CGAL finds %llu intersecting pairs\n", expr, (unsigned long long)ncgal);
+        v.valid &= ncgal == 0;
         free(pairs), free(remap), free(P), free(T);
     }
     if (!v.valid)
