@@ -32,7 +32,8 @@ static const char usage[] =
     "  --redistance       exact distances again after an expression's blends\n"
     "                     (these edits apply in the order given)\n"
     "An EXPRESSION combines files and primitives: a | b (union), a & b\n"
-    "(intersection), a - b (difference), |~k &~k -~k (smooth, radius k),\n"
+    "(intersection), a - b (difference), a ^ b (symmetric difference),\n"
+    "|~k &~k -~k (smooth, radius k),\n"
     "sphere(r) box(x,y,z) roundbox(x,y,z,r) torus(R,r) capsule(x0,y0,z0,x1,y1,z1,r)\n"
     "cylinder(r,h) cone(r,h) plane(nx,ny,nz,d) ellipsoid(a,b,c), translate(x,y,z,e)\n"
     "scale(s,e) rotate(ax,ay,az,deg,e) offset(r,e) shell(t,e); see cg-sdf(1).\n"
@@ -181,7 +182,7 @@ static double edit_band(const args *a, double voxel) {
 static int is_file(const char *s) {
     struct stat sb;
     if (!strcmp(s, "-") || stat(s, &sb) == 0) return 1;
-    return !strpbrk(s, "()|&~ ");
+    return !strpbrk(s, "()|&^~ ");
 }
 
 int main(int argc, char **argv) {
@@ -248,10 +249,11 @@ int main(int argc, char **argv) {
             cg_mesh m;
             cli_read(&c, name, &m);
             cg_sdf_mesh_options o = {0};
-            /* wide enough that every block the sampler skips is beyond it */
-            o.voxel = a.voxel, o.band = edit_band(&a, a.voxel) + 8, o.threads = a.threads, o.max_memory = a.max_memory;
-            if (cg_sdf_from_mesh(&m, &o, &fields[i], NULL, &err)) return fail(&c, name, &err);
+            /* the band the expression is sampled with; the mesh's is wider (cg_sdf_bind_mesh) */
+            o.voxel = a.voxel, o.band = edit_band(&a, a.voxel), o.threads = a.threads, o.max_memory = a.max_memory;
+            if (cg_sdf_bind_mesh(&s, i, &m, &o, &fields[i], NULL, &err)) return fail(&c, name, &err);
             cg_mesh_free(&m);
+            continue;
         }
         cg_sdf_field f = cg_volume_field(&fields[i]);
         if (cg_sdf_bind(&s, i, &f, &err)) return fail(&c, name, &err);

@@ -204,15 +204,20 @@ static int32_t unary(cg_sdf *s, cg_sdf_kind kind, int32_t a, double v) {
     return (int32_t)(s->nnodes++);
 }
 
+/* The binary operations: UNION .. SMOOTH_DIFFERENCE, and XOR (appended
+ * after TRANSFORM, so not in that range). */
+static int is_binary(int op) { return (op >= CG_SDF_UNION && op <= CG_SDF_SMOOTH_DIFFERENCE) || op == CG_SDF_XOR; }
+static int is_smooth(int op) { return op >= CG_SDF_SMOOTH_UNION && op <= CG_SDF_SMOOTH_DIFFERENCE; }
+
 int32_t cg_sdf_op(cg_sdf *s, cg_sdf_kind op, int32_t a, int32_t b, double k) {
-    if (op < CG_SDF_UNION || op > CG_SDF_SMOOTH_DIFFERENCE) return fail(s, CG_ERR_INVALID, "not a binary SDF operation");
+    if (!is_binary(op)) return fail(s, CG_ERR_INVALID, "not a binary SDF operation");
     if (!valid_id(s, a) || !valid_id(s, b)) return fail(s, CG_ERR_INVALID, "SDF operand is not a node");
     int bad;
-    const char *why = cg_sdf_arg_problem(op, &k, op >= CG_SDF_SMOOTH_UNION, &bad);
+    const char *why = cg_sdf_arg_problem(op, &k, is_smooth(op), &bad);
     if (why) return fail(s, CG_ERR_INVALID, why);
     cg_sdf_node *n = push(s, op, a, b);
     if (!n) return -1;
-    n->prm[0] = op >= CG_SDF_SMOOTH_UNION ? k : 0;
+    n->prm[0] = is_smooth(op) ? k : 0;
     return (int32_t)(s->nnodes++);
 }
 
@@ -331,7 +336,7 @@ static void refresh(cg_sdf *s) {
             }
             break;
         }
-        case CG_SDF_UNION: case CG_SDF_SMOOTH_UNION:
+        case CG_SDF_UNION: case CG_SDF_SMOOTH_UNION: case CG_SDF_XOR: /* xor's interior lies in the union's */
             for (int k = 0; k < 3; k++) n->lo[k] = fmin(A->lo[k], B->lo[k]), n->hi[k] = fmax(A->hi[k], B->hi[k]);
             if (n->kind == CG_SDF_SMOOTH_UNION) box_grow(n, 0.25 * p[0]); /* smin >= min - k/4 */
             n->exactness = worse(CG_SDF_BOUND, worse(A->exactness, B->exactness));
@@ -474,7 +479,7 @@ cg_result cg_sdf_finish(cg_sdf *s, int32_t root, cg_error *err) {
         int op = prog[i].op;
         if (op == CG_SDF_TRANSFORM) { if (++pd > maxpd) maxpd = pd; }
         else if (op == OP_XF_END) pd--;
-        else if (op >= CG_SDF_UNION && op <= CG_SDF_SMOOTH_DIFFERENCE) sp--;
+        else if (is_binary(op)) sp--;
         else if (op < CG_SDF_UNION) { if (++sp > maxsp) maxsp = sp; }
     }
     if (maxsp > CG_SDF_MAX_STACK || maxpd >= CG_SDF_MAX_STACK) {
@@ -612,6 +617,7 @@ static void run(const cg_sdf *s, const double *pts, int n, double *out) {
         case CG_SDF_SMOOTH_UNION: BIN(smin(a, b, q[0])); break;
         case CG_SDF_SMOOTH_INTERSECTION: BIN(-smin(-a, -b, q[0])); break;
         case CG_SDF_SMOOTH_DIFFERENCE: BIN(-smin(-a, b, q[0])); break;
+        case CG_SDF_XOR: BIN(fmax(fmin(a, b), -fmax(a, b))); break;
         case CG_SDF_COMPLEMENT: UN(-a); break;
         case CG_SDF_OFFSET: UN(a - q[0]); break;
         case CG_SDF_SHELL: UN(fabs(a) - q[0]); break;

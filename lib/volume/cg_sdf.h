@@ -35,9 +35,10 @@
  * approximation, neither exact nor guaranteed 1-Lipschitz.
  *
  * OPERATIONS.  union min(a,b), intersection max(a,b), difference
- * max(a,-b), complement -a; smooth union / intersection / difference with
- * radius k > 0 by the quadratic polynomial smooth minimum (Quilez, "smooth
- * minimum", iquilezles.org/articles/smin):
+ * max(a,-b), symmetric difference (xor: inside exactly one operand)
+ * max(min(a,b), -max(a,b)), complement -a; smooth union / intersection /
+ * difference with radius k > 0 by the quadratic polynomial smooth minimum
+ * (Quilez, "smooth minimum", iquilezles.org/articles/smin):
  *   h = max(k - |a-b|, 0) / k,  smin(a,b) = min(a,b) - h*h*k/4,
  * so min(a,b) - k/4 <= smin <= min(a,b); smax(a,b) = -smin(-a,-b) and the
  * smooth difference is smax(a,-b).  offset(r, a) = a - r (r > 0 dilates,
@@ -58,10 +59,11 @@
  *
  * BOUNDS.  Every node carries an axis-aligned box containing its interior
  * {f < 0}: exact for the primitives, the union / intersection of the
- * operands' boxes, the first operand's box for differences, grown by k/4 for
- * a smooth union and by r / t for offsets and shells (growth that is exact
- * when the grown operand is a distance outside its interior: exact
- * primitives and their unions), the transformed corners for transforms.
+ * operands' boxes (the union for xor too), the first operand's box for
+ * differences, grown by k/4 for a smooth union and by r / t for offsets
+ * and shells (growth that is exact when the grown operand is a distance
+ * outside its interior: exact primitives and their unions), the
+ * transformed corners for transforms.
  * Planes, complements and unbound externals are unbounded (+-INFINITY in
  * the box), and so is anything a rotation makes of a box that is
  * unbounded on some axis.  An empty interior is lo = +INF, hi = -INF.
@@ -116,7 +118,7 @@ typedef enum cg_sdf_kind {
     CG_SDF_OFFSET,
     CG_SDF_SHELL,
     CG_SDF_TRANSFORM,
-    CG_SDF_XOR
+    CG_SDF_XOR /* appended last: the values above keep their numbers */
 } cg_sdf_kind;
 
 typedef enum cg_sdf_exactness {
@@ -198,7 +200,8 @@ int32_t cg_sdf_ellipsoid(cg_sdf *s, double a, double b, double c);
 /* A leaf for the external field called name (copied); equal names share
  * one external. */
 int32_t cg_sdf_external(cg_sdf *s, const char *name);
-/* op is one of UNION .. SMOOTH_DIFFERENCE; k is used by the smooth ones. */
+/* op is one of UNION .. SMOOTH_DIFFERENCE or XOR; k is used by the smooth
+ * ones (XOR has no smooth form). */
 int32_t cg_sdf_op(cg_sdf *s, cg_sdf_kind op, int32_t a, int32_t b, double k);
 int32_t cg_sdf_complement(cg_sdf *s, int32_t a);
 int32_t cg_sdf_offset(cg_sdf *s, double r, int32_t a);
@@ -223,7 +226,8 @@ cg_result cg_sdf_finish(cg_sdf *s, int32_t root, cg_error *err);
  * or CG_ERR_NOMEM.
  *
  * GRAMMAR (whitespace free between tokens; '#' comments to the end of line):
- *   expr    := term  { ('|' | '-') [ '~' number ] term }   left associative
+ *   expr    := term  { ('|' | '-') [ '~' number ] term | '^' term }
+ *                                                          left associative
  *   term    := factor { '&' [ '~' number ] factor }        left associative
  *   factor  := '(' expr ')' | name '(' [ arg { ',' arg } ] ')' | file
  *   arg     := number | expr
@@ -233,13 +237,14 @@ cg_result cg_sdf_finish(cg_sdf *s, int32_t root, cg_error *err);
  *   number  := C strtod syntax (sign, decimals, exponent; in the C locale's
  *              decimal point), finite; quoted names have no escapes and
  *              end at the line
- * So '&' binds tighter than '|' and '-', which are equal: a | b - c & d is
- * (a | b) - (c & d).  '|~k', '&~k', '-~k' are the smooth union,
- * intersection and difference with radius k.  Functions (names are case
- * sensitive; s = a shape argument, numbers otherwise):
+ * So '&' binds tighter than '|', '-' and '^' (xor), which are equal:
+ * a | b - c & d is (a | b) - (c & d), a | b ^ c & d is (a | b) ^ (c & d).
+ * '|~k', '&~k', '-~k' are the smooth union, intersection and difference
+ * with radius k; '^' has no smooth form ('^~' is refused).  Functions
+ * (names are case sensitive; s = a shape argument, numbers otherwise):
  *   sphere(r) box(sx,sy,sz) roundbox(sx,sy,sz,r) torus(R,r)
  *   capsule(x0,y0,z0,x1,y1,z1,r) cylinder(r,h) cone(r,h) plane(nx,ny,nz,d)
- *   ellipsoid(a,b,c) union(s,s) intersection(s,s) difference(s,s)
+ *   ellipsoid(a,b,c) union(s,s) intersection(s,s) difference(s,s) xor(s,s)
  *   smooth_union(s,s,k) smooth_intersection(s,s,k) smooth_difference(s,s,k)
  *   complement(s) offset(r,s) shell(t,s) translate(x,y,z,s) scale(f,s)
  *   rotate(ax,ay,az,degrees,s)

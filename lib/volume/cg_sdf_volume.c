@@ -162,3 +162,18 @@ cg_sdf_field cg_volume_field(const cg_volume *v) {
     }
     return f;
 }
+
+cg_result cg_sdf_bind_mesh(cg_sdf *s, uint32_t i, const cg_mesh *m, const cg_sdf_mesh_options *o, cg_volume *field,
+                           cg_sdf_mesh_info *info, cg_error *err) {
+    if (i >= cg_sdf_external_count(s))
+        return cg_error_set(err, CG_ERR_INVALID, "no SDF external %u (%u in all)", i, cg_sdf_external_count(s));
+    if (o->dense || o->unsigned_distance)
+        return cg_error_set(err, CG_ERR_INVALID, "a mesh in an expression needs a signed narrow band");
+    cg_sdf_mesh_options mo = *o;
+    /* wide enough that every block the sampler skips is beyond it */
+    mo.band = (o->band > 0 ? o->band : 3) + CG_SDF_MESH_MARGIN;
+    cg_result rc = cg_sdf_from_mesh(m, &mo, field, info, err);
+    if (rc) return rc;
+    cg_sdf_field f = cg_volume_field(field);
+    return cg_sdf_bind(s, i, &f, err);
+}

@@ -50,6 +50,7 @@ static const func FUNCS[] = {
     {"union", CG_SDF_UNION, "ss"},
     {"intersection", CG_SDF_INTERSECTION, "ss"},
     {"difference", CG_SDF_DIFFERENCE, "ss"},
+    {"xor", CG_SDF_XOR, "ss"},
     {"smooth_union", CG_SDF_SMOOTH_UNION, "ssn"},
     {"smooth_intersection", CG_SDF_SMOOTH_INTERSECTION, "ssn"},
     {"smooth_difference", CG_SDF_SMOOTH_DIFFERENCE, "ssn"},
@@ -211,7 +212,7 @@ static int32_t call(parser *ps, const func *fn, size_t at) {
     case CG_SDF_CONE: id = cg_sdf_cone(s, v[0], v[1]); break;
     case CG_SDF_PLANE: id = cg_sdf_plane(s, v, v[3]); break;
     case CG_SDF_ELLIPSOID: id = cg_sdf_ellipsoid(s, v[0], v[1], v[2]); break;
-    case CG_SDF_UNION: case CG_SDF_INTERSECTION: case CG_SDF_DIFFERENCE:
+    case CG_SDF_UNION: case CG_SDF_INTERSECTION: case CG_SDF_DIFFERENCE: case CG_SDF_XOR:
         id = cg_sdf_op(s, fn->kind, sh[0], sh[1], 0);
         break;
     case CG_SDF_SMOOTH_UNION: case CG_SDF_SMOOTH_INTERSECTION: case CG_SDF_SMOOTH_DIFFERENCE:
@@ -312,14 +313,20 @@ static int32_t parse_expr(parser *ps) {
         skipws(ps);
         size_t at = ps->i;
         char c = ps->t[at];
-        if (c != '|' && c != '-') break;
+        if (c != '|' && c != '-' && c != '^') break;
         ps->i++;
-        double k;
-        if (!smooth_k(ps, &k)) return -1;
+        double k = 0;
+        if (c == '^') {
+            skipws(ps);
+            if (ps->t[ps->i] == '~') return perr(ps, ps->i, "'^' (xor) has no smooth form");
+        } else if (!smooth_k(ps, &k)) {
+            return -1;
+        }
         int32_t b = term(ps);
         if (b < 0) return -1;
-        cg_sdf_kind op = c == '|' ? (k > 0 ? CG_SDF_SMOOTH_UNION : CG_SDF_UNION)
-                                  : (k > 0 ? CG_SDF_SMOOTH_DIFFERENCE : CG_SDF_DIFFERENCE);
+        cg_sdf_kind op = c == '^'   ? CG_SDF_XOR
+                         : c == '|' ? (k > 0 ? CG_SDF_SMOOTH_UNION : CG_SDF_UNION)
+                                    : (k > 0 ? CG_SDF_SMOOTH_DIFFERENCE : CG_SDF_DIFFERENCE);
         a = built(ps, cg_sdf_op(ps->s, op, a, b, k), at);
     }
     return a;

@@ -62,6 +62,12 @@ check "sphere contour area within 1%" test "$(json "$T/out" "abs(j['area'] / (4 
 expect_exit 0 "$BIN/cg-sdf" 'torus(0.5,0.2) | translate(1,0,0, sphere(0.3))' --resolution 100 -o "$T/t.cgv"
 expect_exit 0 "$BIN/cg-contour" "$T/t.cgv" -o "$T/t.ply" --json
 check "torus with a sphere: one closed genus-1 surface" test "$(json "$T/out" "j['closed'] and j['euler'] == 0 and j['components'] == 1")" = True
+expect_exit 0 "$BIN/cg-sdf" 'sphere(0.5) ^ translate(0.6,0,0, sphere(0.5))' --voxel 0.01 -o "$T/xor.cgv"
+expect_exit 0 "$BIN/cg-contour" "$T/xor.cgv" -o "$T/xor.ply" --json
+check "xor of two balls: closed, 2 V - 2 lens = 0.82938 within 1%" test "$(json "$T/out" "j['closed'] and j['manifold'] and abs(j['volume'] / 0.82938 - 1) < 0.01")" = True
+cp "$DATA/scans/cgal_bunny00_closed.off" "$T/p.off"
+(cd "$T" && "$BIN/cg-sdf" 'p.off^p.off' --voxel 0.01 -o x2.cgv --json > "$T/out" 2> "$T/err"); rc=$?
+check "'p.off^p.off' is an expression (a mesh xor itself: nothing inside)" test "$rc" = 0 -a "$(json "$T/out" "j['interior_voxels'] == 0 and j['active_voxels'] > 0")" = True
 expect_exit 0 "$BIN/cg-sdf" "\"$DATA/scans/cgal_bunny00_closed.off\" - sphere(0.2)" --voxel 0.01 -o "$T/cut.cgv"
 expect_exit 0 "$BIN/cg-contour" "$T/cut.cgv" -o "$T/cut.ply" --json
 check "bunny minus a sphere: closed, less volume" test "$(json "$T/out" "j['closed'] and j['volume'] < 0.1992")" = True

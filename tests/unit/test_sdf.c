@@ -232,6 +232,7 @@ static void test_bounds_contain_interior(void) {
         "shell(0.05, sphere(0.5))", "rotate(1,2,3,40, translate(0.3,0,0, box(0.8,0.2,0.4)))",
         "scale(2, torus(0.3,0.1))", "box(1,1,1) & plane(0,0,1,0.1)",
         "box(1,1,1) & rotate(1,0,0,90, plane(0,0,1,0))", "smooth_union(cone(0.3,0.5), cylinder(0.1,1.5), 0.15)",
+        "sphere(0.6) ^ translate(0.4,0,0, sphere(0.5))", "xor(box(1,1,1), translate(0,0,0.7, sphere(0.4)))",
     };
     for (size_t k = 0; k < sizeof shapes / sizeof shapes[0]; k++) {
         cg_sdf s;
@@ -387,7 +388,8 @@ static void test_exactness(void) {
         {"ellipsoid(1,2,3) | sphere(1)", CG_SDF_APPROX}, {"offset(0.1, sphere(1))", CG_SDF_BOUND},
         {"offset(0, sphere(1))", CG_SDF_EXACT}, {"shell(0.1, box(1,1,1))", CG_SDF_BOUND},
         {"complement(cone(1,1))", CG_SDF_EXACT}, {"torus(0.5, 0.7)", CG_SDF_BOUND},
-        {"a.ply", CG_SDF_APPROX},
+        {"a.ply", CG_SDF_APPROX}, {"sphere(1) ^ box(1,1,1)", CG_SDF_BOUND},
+        {"sphere(1) ^ ellipsoid(1,2,3)", CG_SDF_APPROX},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         cg_sdf s;
@@ -529,6 +531,8 @@ static void expect_error(const char *text, const char *msg) {
 
 static void test_parse_errors(void) {
     expect_error("sphre(1)", "expression:1:1: unknown primitive 'sphre'");
+    expect_error("sphere(1) ^~0.1 sphere(1)", "expression:1:12: '^' (xor) has no smooth form");
+    expect_error("sphere(1) ^", "expression:1:12: expected a shape, got the end of the expression");
     expect_error("sphere(1) | sphre(2)", "expression:1:13: unknown primitive 'sphre'");
     expect_error("(sphere(1)", "expression:1:11: expected ')'");
     expect_error("sphere(1", "expression:1:9: expected ',' or ')'");
@@ -590,6 +594,120 @@ static void test_parse_errors(void) {
 }
 
 /* ---- builders ------------------------------------------------------------------------ */
+
+/* ---- symmetric difference -------------------------------------------------------- */
+
+static void test_xor(void) {
+    /* appended after TRANSFORM: the older kinds keep their numbers */
+    CHECK_EQ(CG_SDF_TRANSFORM, 19);
+    CHECK_EQ(CG_SDF_XOR, 20);
+    /* two unit spheres 1 apart: max(min(a,b), -max(a,b)) */
+    cg_sdf s;
+    REQUIRE(parse_ok("sphere(1) ^ translate(1,0,0, sphere(1))", &s));
+    CHECK_EQ(s.nodes[s.root].kind, CG_SDF_XOR);
+    CHECK_NEAR(ev(&s, -0.5, 0, 0), -0.5, 1e-12); /* in a only (a -0.5, b 0.5) */
+    CHECK_NEAR(ev(&s, 1.5, 0, 0), -0.5, 1e-12);  /* in b only */
+    CHECK_NEAR(ev(&s, -0.9, 0, 0), -0.1, 1e-12); /* a -0.1, b 0.9: near a's far side */
+    CHECK_NEAR(ev(&s, 0.5, 0, 0), 0.5, 1e-12);   /* in both: outside, 0.5 from either sphere */
+    CHECK_NEAR(ev(&s, 0.5, 0.5, 0), 1 - sqrt(0.5), 1e-12);
+    CHECK_NEAR(ev(&s, 3, 0, 0), 1, 1e-12);       /* outside both: the union's distance */
+    CHECK_NEAR(ev(&s, 0, 0, 0), 0, 1e-12);       /* on b's surface, inside a */
+    CHECK_NEAR(ev(&s, 0.5, 0, 2), sqrt(4.25) - 1, 1e-12);
+    double lo[3], hi[3];
+    CHECK_EQ(cg_sdf_bounds(&s, lo, hi), 1); /* the union of the boxes */
+    CHECK_NEAR(lo[0], -1, 0);
+    CHECK_NEAR(hi[0], 2, 0);
+    CHECK_NEAR(lo[1], -1, 0);
+    CHECK_NEAR(hi[2], 1, 0);
+    CHECK_EQ(cg_sdf_node_exactness(&s, -1), CG_SDF_BOUND);
+    /* random points: the formula, the sign (inside exactly one), 1-Lipschitz */
+    cg_sdf a, b;
+    REQUIRE(parse_ok("sphere(1)", &a));
+    REQUIRE(parse_ok("translate(1,0,0, sphere(1))", &b));
+    int ok = 1, sign = 1, lip = 1;
+    for (int i = 0; i < 3000; i++) {
+        double p[3] = {srand1(3), srand1(2.5), srand1(2.5)}, q[3] = {p[0] + srand1(0.1), p[1] + srand1(0.1), p[2]};
+        double da = cg_sdf_eval(&a, p), db = cg_sdf_eval(&b, p), x = cg_sdf_eval(&s, p);
+        ok &= x == fmax(fmin(da, db), -fmax(da, db));
+        if ((da < 0) != (db < 0)) sign &= x < 0;
+        else sign &= x >= 0;
+        lip &= fabs(cg_sdf_eval(&s, q) - x) <= sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1])) + 1e-12;
+    }
+    CHECK(ok);
+    CHECK(sign);
+    CHECK(lip);
+    cg_sdf_free(&a), cg_sdf_free(&b), cg_sdf_free(&s);
+    /* the function form and the builder */
+    cg_sdf_init(&s);
+    cg_error e;
+    memset(&e, 0, sizeof e);
+    double t[3] = {1, 0, 0};
+    int32_t x = cg_sdf_op(&s, CG_SDF_XOR, cg_sdf_sphere(&s, 1), cg_sdf_translate(&s, t, cg_sdf_sphere(&s, 1)), 0.3);
+    REQUIRE(x >= 0);
+    CHECK_NEAR(s.nodes[x].prm[0], 0, 0); /* k is the smooth ops' only */
+    REQUIRE(cg_sdf_finish(&s, x, &e) == CG_OK);
+    same_as("sphere(1) ^ translate(1,0,0, sphere(1))", &s);
+    same_as("xor(sphere(1), translate(1,0,0, sphere(1)))", &s);
+    CHECK_EQ(cg_sdf_op(&s, CG_SDF_TRANSFORM, 0, 1, 0), -1); /* not a binary op */
+    cg_sdf_free(&s);
+    /* 'a.ply ^ b.ply': two externals, xor of their fields */
+    REQUIRE(parse_ok("a.ply ^ b.ply", &s));
+    CHECK_EQ(cg_sdf_external_count(&s), 2);
+    CHECK(!strcmp(cg_sdf_external_name(&s, 0), "a.ply"));
+    CHECK(!strcmp(cg_sdf_external_name(&s, 1), "b.ply"));
+    CHECK_EQ(s.nodes[s.root].kind, CG_SDF_XOR);
+    CHECK_EQ(s.nodes[s.nodes[s.root].a].kind, CG_SDF_EXTERNAL);
+    CHECK_EQ(s.nodes[s.nodes[s.root].a].ext, 0);
+    CHECK_EQ(s.nodes[s.nodes[s.root].b].ext, 1);
+    double ca[4] = {0, 0, 0, 1}, cb[4] = {1, 0, 0, 1};
+    cg_sdf_field fa = {field_sphere, ca, {-1, -1, -1}, {1, 1, 1}, CG_SDF_EXACT};
+    cg_sdf_field fb = {field_sphere, cb, {0, -1, -1}, {2, 1, 1}, CG_SDF_EXACT};
+    CHECK_EQ(cg_sdf_bind(&s, 0, &fa, &e), CG_OK);
+    CHECK_EQ(cg_sdf_bind(&s, 1, &fb, &e), CG_OK);
+    CHECK_NEAR(ev(&s, -0.5, 0, 0), -0.5, 1e-12);
+    CHECK_NEAR(ev(&s, 0.5, 0, 0), 0.5, 1e-12);
+    CHECK_EQ(cg_sdf_bounds(&s, lo, hi), 1);
+    CHECK_NEAR(lo[0], -1, 0);
+    CHECK_NEAR(hi[0], 2, 0);
+    CHECK_EQ(cg_sdf_node_exactness(&s, -1), CG_SDF_BOUND);
+    cg_sdf_free(&s);
+    /* a file name right before '^' (no space): '^' is no word character */
+    REQUIRE(parse_ok("a.ply^b.ply", &s));
+    CHECK_EQ(cg_sdf_external_count(&s), 2);
+    cg_sdf_free(&s);
+    /* precedence: a | b ^ c & d == (a | b) ^ (c & d); '^' left-associative with '|' and '-' */
+    cg_sdf_init(&s);
+    int32_t A = cg_sdf_sphere(&s, 0.7), B = cg_sdf_box(&s, 1, 0.4, 0.4), C = cg_sdf_sphere(&s, 0.3);
+    double up[3] = {0, 0, 0.5};
+    int32_t D = cg_sdf_translate(&s, up, cg_sdf_cylinder(&s, 0.2, 2));
+    int32_t ab = cg_sdf_op(&s, CG_SDF_UNION, A, B, 0), cd = cg_sdf_op(&s, CG_SDF_INTERSECTION, C, D, 0);
+    REQUIRE(cg_sdf_finish(&s, cg_sdf_op(&s, CG_SDF_XOR, ab, cd, 0), &e) == CG_OK);
+    same_as("sphere(0.7) | box(1,0.4,0.4) ^ sphere(0.3) & translate(0,0,0.5, cylinder(0.2,2))", &s);
+    same_as("(sphere(0.7) | box(1,0.4,0.4)) ^ (sphere(0.3) & translate(0,0,0.5, cylinder(0.2,2)))", &s);
+    cg_sdf_free(&s);
+    /* a ^ b - c == (a ^ b) - c and a - b ^ c == (a - b) ^ c */
+    cg_sdf_init(&s);
+    A = cg_sdf_sphere(&s, 1), B = cg_sdf_box(&s, 0.5, 3, 0.5), C = cg_sdf_box(&s, 3, 0.5, 0.5);
+    REQUIRE(cg_sdf_finish(&s, cg_sdf_op(&s, CG_SDF_DIFFERENCE, cg_sdf_op(&s, CG_SDF_XOR, A, B, 0), C, 0), &e) == CG_OK);
+    same_as("sphere(1) ^ box(0.5,3,0.5) - box(3,0.5,0.5)", &s);
+    cg_sdf_free(&s);
+    cg_sdf_init(&s);
+    A = cg_sdf_sphere(&s, 1), B = cg_sdf_box(&s, 0.5, 3, 0.5), C = cg_sdf_box(&s, 3, 0.5, 0.5);
+    REQUIRE(cg_sdf_finish(&s, cg_sdf_op(&s, CG_SDF_XOR, cg_sdf_op(&s, CG_SDF_DIFFERENCE, A, B, 0), C, 0), &e) == CG_OK);
+    same_as("sphere(1) - box(0.5,3,0.5) ^ box(3,0.5,0.5)", &s);
+    cg_sdf_free(&s);
+    /* a disjoint pair: xor is their union */
+    REQUIRE(parse_ok("sphere(0.5) ^ translate(3,0,0, sphere(0.5))", &s));
+    cg_sdf u;
+    REQUIRE(parse_ok("sphere(0.5) | translate(3,0,0, sphere(0.5))", &u));
+    ok = 1;
+    for (int i = 0; i < 500; i++) {
+        double p[3] = {srand1(4), srand1(1), srand1(1)};
+        ok &= cg_sdf_eval(&s, p) == cg_sdf_eval(&u, p);
+    }
+    CHECK(ok);
+    cg_sdf_free(&s), cg_sdf_free(&u);
+}
 
 static void test_builder(void) {
     cg_sdf s;
@@ -692,10 +810,10 @@ static void gen(char *b, size_t *len, size_t cap, int depth) {
     case 7: PUT("plane(%g,%g,%g,%g)", srand1(1) + 1.5, srand1(1), srand1(1), srand1(1)); break;
     case 8: PUT("\"f%d.ply\"", (int)(urand() * 3)); break;
     case 9: case 10: case 11: {
-        static const char *ops[] = {"|", "&", "-", "|~0.1", "&~0.05", "-~0.2"};
+        static const char *ops[] = {"|", "&", "-", "|~0.1", "&~0.05", "-~0.2", "^"};
         PUT("(");
         gen(b, len, cap, depth + 1);
-        PUT(" %s ", ops[(int)(urand() * 6)]);
+        PUT(" %s ", ops[(int)(urand() * 7)]);
         gen(b, len, cap, depth + 1);
         PUT(")");
         break;
@@ -746,7 +864,7 @@ static double field_zero(void *user, const double p[3]) { (void)user; return p[0
 static void test_fuzz(void) {
     static const char *tok[] = {"sphere(", "box(", "torus(", "cone(", "capsule(", "plane(", "scale(", "rotate(",
                                 "translate(", "offset(", "shell(", "smooth_union(", "complement(", "(", ")", ",",
-                                "|", "&", "-", "~", "1", "0.5", "-2", "1e3", "1e999", "nan", "inf", ".", "a.ply",
+                                "|", "&", "-", "^", "~", "1", "0.5", "-2", "1e3", "1e999", "nan", "inf", ".", "a.ply",
                                 "\"q.vdb\"", "\"", " ", "\n", "#", "sphre", "x/y", "0x1p3", "+", ")))"};
     const size_t nt = sizeof tok / sizeof tok[0];
     char buf[512];
@@ -799,6 +917,7 @@ int main(void) {
     RUN(test_transforms);
     RUN(test_exactness);
     RUN(test_externals);
+    RUN(test_xor);
     RUN(test_parse_round_trips);
     RUN(test_parse_errors);
     RUN(test_builder);
