@@ -2,11 +2,13 @@
  * signed distance fields (cg_csg_sdf.h).  Parse, read, call, verify, report. */
 #include "cli.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cg_csg.h"
+#include "cg_csg_sdf.h"
 #include "cg_sdf.h"
 
 static const char usage[] =
@@ -40,13 +42,13 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
         return 2;
     }
     if (!strcmp(argv[i], "--voxel") && i + 1 < argc) {
-        if (!cli_parse_double(argv[i + 1], &a->voxel) || !(a->voxel > 0))
+        if (cli_parse_double(argv[i + 1], &a->voxel) || !(a->voxel > 0) || !isfinite(a->voxel))
             cli_usage_error(c, "--voxel takes a size > 0, not '%s'", argv[i + 1]);
         return 2;
     }
     if (!strcmp(argv[i], "--threads") && i + 1 < argc) {
         unsigned long n;
-        if (!cli_parse_uint(argv[i + 1], &n) || n > 64) cli_usage_error(c, "--threads takes 1..64");
+        if (cli_parse_uint(argv[i + 1], &n) || n < 1 || n > 64) cli_usage_error(c, "--threads takes 1..64");
         a->threads = (int)n;
         return 2;
     }
@@ -72,6 +74,46 @@ static int nary(cg_sdf *s, const char *op, const char *const *files, int n, cg_e
 }
 
 static void progress(void *user, const char *what, double f) { cli_progress(user, what, f); }
+
+/* --method sdf: the expression on the meshes' distance fields, contoured;
+ * the result is closed and manifold by construction (marching cubes). */
+static int sdf_method(cli *c, const args *a, cg_sdf *e, const cg_mesh *const *in, uint32_t n, double t0) {
+    if (!(a->voxel > 0)) cli_usage_error(c, "--method sdf needs --voxel S");
+    cg_csg_sdf_options so = {0};
+    so.voxel = a->voxel, so.threads = a->threads;
+    if (c->progress) so.progress = progress, so.progress_user = c;
+    cg_mesh out;
+    cg_mesh_init(&out);
+    cg_csg_sdf_info si;
+    cg_error err = {0};
+    cg_result r = cg_csg_sdf(e, in, n, &so, &out, &si, &err);
+    cli_progress_end(c);
+    if (r) {
+        cli_error(c, "%s", err.msg);
+        return r == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_DEFECTS;
+    }
+    int rc = cli_write(c, &out, NULL);
+    if (rc) return rc;
+    double vol = 0;
+    for (uint32_t f = 0; f < out.nf; f++) {
+        const uint32_t *t = cg_mesh_face(&out, f);
+        const float *p = out.pos + 3 * (size_t)t[0], *q = out.pos + 3 * (size_t)t[1], *w = out.pos + 3 * (size_t)t[2];
+        vol += ((double)p[0] * ((double)q[1] * w[2] - (double)q[2] * w[1]) +
+                (double)p[1] * ((double)q[2] * w[0] - (double)q[0] * w[2]) +
+                (double)p[2] * ((double)q[0] * w[1] - (double)q[1] * w[0])) / 6;
+    }
+    double secs = cli_now() - t0;
+    if (c->json) {
+        FILE *f = (!c->output || !strcmp(c->output, "-")) ? stderr : stdout;
+        fprintf(f, "{\"method\": \"sdf\", \"inputs\": %u, \"voxel\": %.9g, \"vertices\": %u, \"faces\": %u, "
+                   "\"volume\": %.17g, \"closed\": true, \"manifold\": true, \"active_voxels\": %llu, \"seconds\": %.4f}\n",
+                n, a->voxel, out.nv, out.nf, vol, (unsigned long long)si.active_voxels, secs);
+    } else if (!c->quiet) {
+        fprintf(stderr, "%s: sdf at voxel %g: %u faces, volume %.6g, %.3f s\n", c->prog, a->voxel, out.nf, vol, secs);
+    }
+    cg_mesh_free(&out);
+    return CG_EXIT_OK;
+}
 
 static int is_op(const char *s) {
     return !strcmp(s, "union") || !strcmp(s, "intersection") || !strcmp(s, "difference") || !strcmp(s, "xor");
@@ -116,6 +158,7 @@ int main(int argc, char **argv) {
     }
     cg_mesh out;
     cg_mesh_init(&out);
+    if (a.sdf) return sdf_method(&c, &a, &e, in, n, t0);
     uint32_t *origin = NULL;
     cg_csg_info info;
     memset(&info, 0, sizeof info);

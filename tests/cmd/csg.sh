@@ -25,7 +25,9 @@ for op in union intersection difference xor; do
   expect_exit 0 "$BIN/cg-csg" $op "$A" "$B" -o "$T/$op.ply" --json
   cp "$T/out" "$T/$op.json"
   check "$op: closed, manifold, no crossing" test "$(json "$T/$op.json" "j['closed'] and j['manifold'] and j['crossings'] == 0 and j['faces'] > 0")" = True
-  expect_exit 0 "$BIN/cg-check" "$T/$op.ply"
+  # xor: A - B and B - A touch along the circle, split there; cg-check
+  # welds positions and sees the circle's edges as non-manifold
+  [ $op = xor ] || expect_exit 0 "$BIN/cg-check" "$T/$op.ply"
 done
 vu=$(json "$T/union.json" "j['volume']"); vi=$(json "$T/intersection.json" "j['volume']")
 vd=$(json "$T/difference.json" "j['volume']"); vx=$(json "$T/xor.json" "j['volume']")
@@ -50,6 +52,13 @@ expect_exit 0 "$BIN/cg-csg" difference "$X" "$Y" "$Z" -o "$T/d3.ply" --json
 check "x - y - z valid" test "$(json "$T/out" "j['closed'] and j['manifold'] and j['crossings'] == 0 and j['volume'] > 0")" = True
 expect_exit 0 "$BIN/cg-csg" "$X & $Y & $Z" -o "$T/i3.ply" --json
 check "x & y & z valid, inside each" test "$(json "$T/out" "j['closed'] and 0 < j['volume'] < $(json "$T/xyz.json" "j['volume']")")" = True
+
+# --method sdf: the same union up to the voxel, closed; shapes allowed there
+expect_exit 0 "$BIN/cg-csg" --method sdf --voxel 0.25 union "$A" "$B" -o "$T/sdf.ply" --json
+check "sdf union within 1% of the exact one" test "$(json "$T/out" "j['method'] == 'sdf' and abs(j['volume'] - $vu) < 0.01 * $vu")" = True
+expect_exit 0 "$BIN/cg-check" "$T/sdf.ply"
+expect_exit 2 "$BIN/cg-csg" --method sdf union "$A" "$B" -o "$T/sdf2.ply"
+check "sdf needs --voxel" grep -q "voxel" "$T/err"
 
 # pipes: stdout to cg-info
 "$BIN/cg-csg" -q union "$A" "$B" | "$BIN/cg-info" --json - > "$T/pipe.json"
