@@ -147,3 +147,38 @@ if(CG_OPENVDB_INCLUDE_DIR AND CG_OPENVDB_LIBRARY AND TARGET TBB::tbb)
 else()
   message(STATUS "cg bench: OpenVDB NOT found (apt-get install libopenvdb-dev): vdb_peer not built")
 endif()
+
+# Mesh-boolean benchmark peers (tests/bench/csg.sh): cgal_corefine, CGAL's
+# corefine_and_compute_union/_intersection/_difference on Surface_mesh
+# (Epick, or Epeck with --exact), and csg_check, CGAL's verdict on a result
+# (closed, does_self_intersect, is_outward_oriented, does_bound_a_volume).
+# Standalone programs on CGAL alone (libcgal-dev, header-only; GMP/MPFR come
+# with CGAL::CGAL), nothing from lib/; the manifold peer is a node script
+# (peers/manifold_csg.mjs, npm package manifold-3d), nothing to build.
+# Built by the bench build only; csg.sh is run on demand, not by ctest.
+find_package(CGAL CONFIG QUIET)
+if(CGAL_FOUND AND TARGET CGAL::CGAL)
+  message(STATUS "cg bench: CGAL found (cgal_corefine, csg_check)")
+  add_executable(cgal_corefine peers/cgal_corefine.cpp)
+  add_executable(csg_check peers/csg_check.cpp)
+  if(CG_CGAL_MODULES_DIR)
+    list(APPEND CMAKE_MODULE_PATH ${CG_CGAL_MODULES_DIR})
+  elseif(CGAL_MODULES_DIR)
+    list(APPEND CMAKE_MODULE_PATH ${CGAL_MODULES_DIR})
+  endif()
+  include(CGAL_TBB_support OPTIONAL)
+  foreach(t cgal_corefine csg_check)
+    set_target_properties(${t} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+    target_link_libraries(${t} PRIVATE CGAL::CGAL)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${t} PRIVATE -Wno-maybe-uninitialized)
+    endif()
+  endforeach()
+  # the checker's self-intersection test on both cores (corefinement is
+  # sequential in CGAL 5.5 whatever is linked, so the peer stays without TBB)
+  if(TARGET CGAL::TBB_support)
+    target_link_libraries(csg_check PRIVATE CGAL::TBB_support)
+  endif()
+else()
+  message(STATUS "cg bench: CGAL NOT found (apt-get install libcgal-dev): cgal_corefine, csg_check not built")
+endif()
