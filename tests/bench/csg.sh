@@ -94,8 +94,8 @@ logged() {
   [ -n "$l" ] || l='{}'
   printf '%s\n' "$l" >>"$work/runs.jsonl"
 }
-# field of the last run's JSON, or the minimum over the runs with "min"
-jfield() { [ -s "$work/runs.jsonl" ] && jq -r "$1 // \"-\"" <<<"$(tail -1 "$work/runs.jsonl")" || echo -; }
+# a field of the last run's JSON (jfield), its minimum over the runs (jmin); "-" when missing
+jfield() { [ -s "$work/runs.jsonl" ] && jq -r "($1) as \$v | if \$v == null then \"-\" else \$v end" <<<"$(tail -1 "$work/runs.jsonl")" || echo -; }
 jmin() { [ -s "$work/runs.jsonl" ] && jq -rs "map($1 | select(. != null)) | if length == 0 then \"-\" else min end" "$work/runs.jsonl" || echo -; }
 fmt() { awk -v a="$1" 'BEGIN{ if (a == "-" || a == "") print "-"; else printf "%.3f", a }'; }
 # |a - ref| / |ref| in e notation, "-" when either is missing
@@ -112,16 +112,19 @@ verdict() {
 
 echo "# mesh-boolean benchmark  $(date -u +%FT%TZ)  runs=$runs  load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# cg_proc = whole cg-csg process (read, boolean, write PLY); cgal_op = CGAL corefine_and_compute_* alone (Epick),"
-echo "# cgal_proc = its whole process; mfd_op = manifold-3d $( [ $have_mfd = 1 ] && jq -r .version "$mdir/node_modules/manifold-3d/package.json") boolean alone (WebAssembly, 1 thread),"
-echo "# epeck_op = the same with Epeck (exact constructions; one run, the reference volume),"
+echo "# cgal_cpu = its CPU time (sequential: the figure other jobs' load moves least), cgal_proc = its whole process;"
+echo "# epeck_op = the same call with Epeck (exact constructions; one run, for the reference volume);"
+echo "# mfd_op = manifold-3d $( [ $have_mfd = 1 ] && jq -r .version "$mdir/node_modules/manifold-3d/package.json") boolean alone (WebAssembly, 1 thread), mfd_cpu = its CPU time,"
 echo "# mfd_proc = its whole node process; best of $runs each.  r_cgal = cgal_op / cg_proc (bar >= 2), r_mfd = mfd_op / cg_proc (bar > 1)"
 for n in ${notes[@]+"${notes[@]}"}; do echo "# note: $n"; done
 echo
 echo "# generating inputs (not timed)"
-"$py" "$here/csg_inputs.py" "$work" --bunny "$bunny" --cases "$cases" | sed 's/^/#   /' || exit 2
+"$py" "$here/csg_inputs.py" "$work" --bunny "$bunny" --cases "$cases" >"$work/inputs.txt" || exit 2
+sed 's/^/#   /' "$work/inputs.txt"
 echo
 
-times_hdr=$(printf '%-11s %-12s %8s %8s %9s %8s %8s %9s %7s %7s' case op cg_proc cgal_op cgal_proc epeck_op mfd_op mfd_proc r_cgal r_mfd)
+times_hdr=$(printf '%-11s %-12s %8s %8s %8s %9s %8s %8s %8s %9s %7s %7s' case op cg_proc cgal_op cgal_cpu cgal_proc epeck_op \
+  mfd_op mfd_cpu mfd_proc r_cgal r_mfd)
 res_hdr=$(printf '%-11s %-12s %8s %8s %8s %19s %8s %8s %8s %8s %-10s %-10s %-10s' case op cg_faces cgal_f mfd_f \
   volume_ref ref d_cg d_cgal d_mfd check_cg check_cgal check_mfd)
 echo "$times_hdr"
@@ -134,21 +137,21 @@ for c in $cases; do
   fi
   for op in $cops; do
     # cg-csg, whole process
-    cg_t=- cg_f=- cg_v=- cg_chk=-
+    cg_t=- cg_s=- cg_f=- cg_v=- cg_closed=- cg_chk=-
     if [ $have_cg = 1 ]; then
       : >"$work/runs.jsonl"; rm -f "$work/cg.ply"
       cg_t=$(timed logged "$csg" "$op" "$a" "$b" -o "$work/cg.ply" --json)
       if [ "$cg_t" != - ]; then
-        cg_f=$(jfield .faces); cg_v=$(jfield .volume)
+        cg_s=$(jmin .seconds); cg_f=$(jfield .faces); cg_v=$(jfield .volume); cg_closed=$(jfield .closed)
         cg_chk=$(verdict "$work/cg.ply")
       fi
     fi
     # CGAL, Epick: the operation and the process
     : >"$work/runs.jsonl"; rm -f "$work/cgal.ply"
     cgal_p=$(timed logged "$cgal" "$op" "$a" "$b" -o "$work/cgal.ply")
-    cgal_t=- cgal_f=- cgal_v=- cgal_chk=-
+    cgal_t=- cgal_c=- cgal_f=- cgal_v=- cgal_chk=-
     if [ "$cgal_p" != - ]; then
-      cgal_t=$(jmin .seconds); cgal_f=$(jfield .faces); cgal_v=$(jfield .volume)
+      cgal_t=$(jmin .seconds); cgal_c=$(jmin .cpu_seconds); cgal_f=$(jfield .faces); cgal_v=$(jfield .volume)
       [ $check_peers = 1 ] && cgal_chk=$(verdict "$work/cgal.ply")
     fi
     # CGAL, Epeck: the reference volume (one run, not compared for speed)
@@ -161,24 +164,24 @@ for c in $cases; do
       [ "$cgal_v" != - ] && ref=$cgal_v && ref_k=epick
     fi
     # manifold
-    mfd_t=- mfd_p=- mfd_f=- mfd_v=- mfd_chk=-
+    mfd_t=- mfd_c=- mfd_p=- mfd_f=- mfd_v=- mfd_chk=-
     if [ $have_mfd = 1 ]; then
       : >"$work/runs.jsonl"; rm -f "$work/mfd.ply"
       mfd_p=$(timed logged "$node" "$here/peers/manifold_csg.mjs" "$op" "$a" "$b" --modules "$mdir" -o "$work/mfd.ply")
       if [ "$mfd_p" != - ]; then
-        mfd_t=$(jmin .seconds); mfd_f=$(jfield .faces); mfd_v=$(jfield .volume)
+        mfd_t=$(jmin .seconds); mfd_c=$(jmin .cpu_seconds); mfd_f=$(jfield .faces); mfd_v=$(jfield .volume)
         [ $check_peers = 1 ] && mfd_chk=$(verdict "$work/mfd.ply")
       fi
     fi
-    printf '%-11s %-12s %8s %8s %9s %8s %8s %9s %7s %7s\n' "$c" "$op" "$cg_t" "$(fmt "$cgal_t")" "$cgal_p" \
-      "$(fmt "$ex_t")" "$(fmt "$mfd_t")" "$mfd_p" "$(ratio "$cgal_t" "$cg_t")" "$(ratio "$mfd_t" "$cg_t")"
+    printf '%-11s %-12s %8s %8s %8s %9s %8s %8s %8s %9s %7s %7s\n' "$c" "$op" "$cg_t" "$(fmt "$cgal_t")" \
+      "$(fmt "$cgal_c")" "$cgal_p" "$(fmt "$ex_t")" "$(fmt "$mfd_t")" "$(fmt "$mfd_c")" "$mfd_p" "$(ratio "$cgal_t" "$cg_t")" "$(ratio "$mfd_t" "$cg_t")"
     results+=("$(printf '%-11s %-12s %8s %8s %8s %19s %8s %8s %8s %8s %-10s %-10s %-10s' "$c" "$op" "$cg_f" "$cgal_f" "$mfd_f" \
       "$ref" "$ref_k" "$(rel "$cg_v" "$ref")" "$(rel "$cgal_v" "$ref")" "$(rel "$mfd_v" "$ref")" "$cg_chk" "$cgal_chk" "$mfd_chk")")
     if [ -n "$json" ]; then
-      jq -cn --arg case "$c" --arg op "$op" --arg cg_proc "$cg_t" --arg cg_faces "$cg_f" --arg cg_volume "$cg_v" \
-        --arg cg_check "$cg_chk" --arg cgal_op "$cgal_t" --arg cgal_proc "$cgal_p" --arg cgal_faces "$cgal_f" \
+      jq -cn --arg case "$c" --arg op "$op" --arg cg_proc "$cg_t" --arg cg_seconds "$cg_s" --arg cg_faces "$cg_f" \
+        --arg cg_volume "$cg_v" --arg cg_closed "$cg_closed" --arg cg_check "$cg_chk" --arg cgal_op "$cgal_t" --arg cgal_cpu "$cgal_c" --arg cgal_proc "$cgal_p" --arg cgal_faces "$cgal_f" \
         --arg cgal_volume "$cgal_v" --arg cgal_check "$cgal_chk" --arg epeck_op "$ex_t" --arg epeck_faces "$ex_f" \
-        --arg volume_ref "$ref" --arg ref_kernel "$ref_k" --arg mfd_op "$mfd_t" --arg mfd_proc "$mfd_p" \
+        --arg volume_ref "$ref" --arg ref_kernel "$ref_k" --arg mfd_op "$mfd_t" --arg mfd_cpu "$mfd_c" --arg mfd_proc "$mfd_p" \
         --arg mfd_faces "$mfd_f" --arg mfd_volume "$mfd_v" --arg mfd_check "$mfd_chk" --argjson runs "$runs" \
         '$ARGS.named | with_entries(.value = (.value | if . == "-" then null elif type == "string" then (tonumber? // .) else . end))' >>"$json"
     fi

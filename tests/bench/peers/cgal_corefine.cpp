@@ -12,10 +12,12 @@
 // line on stdout:
 //
 //   {"op":..,"kernel":"epick","ok":true,"faces":F,"vertices":V,"volume":X,
-//    "closed":true,"seconds":OP,"read_seconds":R,"write_seconds":W,
-//    "process_seconds":P}
+//    "closed":true,"seconds":OP,"cpu_seconds":C,"read_seconds":R,
+//    "write_seconds":W,"process_seconds":P}
 //
-// seconds = the corefine_and_compute_* call alone; process_seconds = from
+// seconds = the corefine_and_compute_* call alone (wall clock), cpu_seconds
+// = the process's CPU time over it (std::clock; the call is sequential, so
+// this is the figure that load from other jobs moves least); process_seconds = from
 // main() to the end of writing (the whole process as the shell sees it adds
 // exec and library loading).  ok = the function's return value (false when
 // CGAL could not make a manifold result).  The result is written as binary
@@ -31,6 +33,7 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 
+#include <ctime>
 #include <cstring>
 #include <iostream>
 
@@ -74,11 +77,13 @@ static int run(const char *op, const char *pa, const char *pb, const char *outp,
     if (!CGAL::is_closed(*m)) { std::fprintf(stderr, "cgal_corefine: %s: not closed\n", path); return 3; }
   }
   double t1 = cgbench::now();
+  std::clock_t c1 = std::clock();
   bool ok;
   if (!std::strcmp(op, "union")) ok = PMP::corefine_and_compute_union(a, b, r);
   else if (!std::strcmp(op, "intersection")) ok = PMP::corefine_and_compute_intersection(a, b, r);
   else ok = PMP::corefine_and_compute_difference(a, b, r);
   double t2 = cgbench::now();
+  double cpu = double(std::clock() - c1) / CLOCKS_PER_SEC;
   // the volume: exact for Epeck (a lazy exact sum), rounded once
   double volume = CGAL::to_double(PMP::volume(r));
   bool closed = CGAL::is_closed(r);
@@ -96,9 +101,9 @@ static int run(const char *op, const char *pa, const char *pb, const char *outp,
   }
   double t4 = cgbench::now();
   std::printf("{\"op\":\"%s\",\"kernel\":\"%s\",\"ok\":%s,\"faces\":%zu,\"vertices\":%zu,\"volume\":%.17g,"
-              "\"closed\":%s,\"seconds\":%.6f,\"read_seconds\":%.6f,\"write_seconds\":%.6f,\"process_seconds\":%.6f}\n",
+              "\"closed\":%s,\"seconds\":%.6f,\"cpu_seconds\":%.6f,\"read_seconds\":%.6f,\"write_seconds\":%.6f,\"process_seconds\":%.6f}\n",
               op, kname, ok ? "true" : "false", (size_t)r.number_of_faces(), (size_t)r.number_of_vertices(), volume,
-              closed ? "true" : "false", t2 - t1, t1 - t0, t4 - t3, t4 - t_start);
+              closed ? "true" : "false", t2 - t1, cpu, t1 - t0, t4 - t3, t4 - t_start);
   return ok ? 0 : 1;
 }
 

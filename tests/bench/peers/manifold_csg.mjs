@@ -13,13 +13,15 @@
 //
 // Prints one JSON line on stdout:
 //   {"op":..,"faces":F,"vertices":V,"volume":X,"status":"NoError",
-//    "seconds":OP,"build_seconds":B,"read_seconds":R,"init_seconds":I,
+//    "seconds":OP,"cpu_seconds":C,"build_seconds":B,"read_seconds":R,"init_seconds":I,
 //    "process_seconds":P,"version":"3.5.4"}
 // seconds = the boolean alone: a.add(b) / a.intersect(b) / a.subtract(b)
 // and its evaluation (Manifold's booleans are lazy; numTri() forces them);
 // build_seconds = both `new Manifold(mesh)` (manifoldness check, halfedges,
-// its own sort) before it; init = loading the WebAssembly module; process =
-// from the script's start to the end of writing.  faces = numTri() of the
+// its own sort) before it; cpu_seconds = the process's user + system time
+// over the boolean (process.cpuUsage; the figure load moves least); init =
+// loading the WebAssembly module; process = from the script's start to the
+// end of writing.  faces = numTri() of the
 // result, volume = volume().  Exit 0 ok, 1 the boolean failed (status not
 // NoError), 2 usage, 3 unreadable or not manifold input.
 import { readFileSync, writeFileSync } from 'node:fs';
@@ -166,9 +168,11 @@ const mb = new Manifold(new Mesh({ numProp: 3, vertProperties: B.verts, triVerts
 for (const [m, p] of [[ma, pa], [mb, pb]])
   if (m.status() !== 'NoError') die(3, `${p}: not a manifold (${m.status()})`);
 const t4 = performance.now();
+const c4 = process.cpuUsage();
 const r = op === 'union' ? ma.add(mb) : op === 'intersection' ? ma.intersect(mb) : ma.subtract(mb);
 const faces = r.numTri();          // forces the lazy boolean
 const t5 = performance.now();
+const c5 = process.cpuUsage(c4);
 const status = r.status();
 const volume = r.volume();
 const vertices = r.numVert();
@@ -176,6 +180,6 @@ if (out) writePly(out, r.getMesh());
 const t6 = performance.now();
 const s = (a, b) => +((b - a) / 1000).toFixed(6);
 process.stdout.write(JSON.stringify({ op, faces, vertices, volume, status, seconds: s(t4, t5),
-  build_seconds: s(t3, t4), read_seconds: s(t2, t3), init_seconds: s(t1, t2),
+  cpu_seconds: +((c5.user + c5.system) / 1e6).toFixed(6), build_seconds: s(t3, t4), read_seconds: s(t2, t3), init_seconds: s(t1, t2),
   process_seconds: s(t0, t6), version }) + '\n');
 process.exit(status === 'NoError' ? 0 : 1);
