@@ -137,12 +137,12 @@ for c in $cases; do
   fi
   for op in $cops; do
     # cg-csg, whole process
-    cg_t=- cg_s=- cg_f=- cg_v=- cg_closed=- cg_chk=-
+    cg_t=- cg_s=- cg_b=- cg_f=- cg_v=- cg_closed=- cg_chk=-
     if [ $have_cg = 1 ]; then
       : >"$work/runs.jsonl"; rm -f "$work/cg.ply"
       cg_t=$(timed logged "$csg" "$op" "$a" "$b" -o "$work/cg.ply" --json)
       if [ "$cg_t" != - ]; then
-        cg_s=$(jmin .seconds); cg_f=$(jfield .faces); cg_v=$(jfield .volume); cg_closed=$(jfield .closed)
+        cg_s=$(jmin .seconds); cg_b=$(jmin .seconds_boolean); cg_f=$(jfield .faces); cg_v=$(jfield .volume); cg_closed=$(jfield .closed)
         cg_chk=$(verdict "$work/cg.ply")
       fi
     fi
@@ -178,7 +178,7 @@ for c in $cases; do
     results+=("$(printf '%-11s %-12s %8s %8s %8s %19s %8s %8s %8s %8s %-10s %-10s %-10s' "$c" "$op" "$cg_f" "$cgal_f" "$mfd_f" \
       "$ref" "$ref_k" "$(rel "$cg_v" "$ref")" "$(rel "$cgal_v" "$ref")" "$(rel "$mfd_v" "$ref")" "$cg_chk" "$cgal_chk" "$mfd_chk")")
     if [ -n "$json" ]; then
-      jq -cn --arg case "$c" --arg op "$op" --arg cg_proc "$cg_t" --arg cg_seconds "$cg_s" --arg cg_faces "$cg_f" \
+      jq -cn --arg case "$c" --arg op "$op" --arg cg_proc "$cg_t" --arg cg_seconds "$cg_s" --arg cg_boolean "$cg_b" --arg cg_faces "$cg_f" \
         --arg cg_volume "$cg_v" --arg cg_closed "$cg_closed" --arg cg_check "$cg_chk" --arg cgal_op "$cgal_t" --arg cgal_cpu "$cgal_c" --arg cgal_proc "$cgal_p" --arg cgal_faces "$cgal_f" \
         --arg cgal_volume "$cgal_v" --arg cgal_check "$cgal_chk" --arg epeck_op "$ex_t" --arg epeck_faces "$ex_f" \
         --arg volume_ref "$ref" --arg ref_kernel "$ref_k" --arg mfd_op "$mfd_t" --arg mfd_cpu "$mfd_c" --arg mfd_proc "$mfd_p" \
