@@ -73,7 +73,8 @@ endif()
 add_library(cg_cli STATIC commands/cli.c)
 target_link_libraries(cg_cli PUBLIC cg)
 if(TARGET cg_bridge)
-  # every bridge that was built (bridge/CMakeLists.txt: cg_cgal, cg_draco, cg_openvdb):
+  # every bridge that was built (bridge/CMakeLists.txt: cg_cgal, cg_draco, cg_openvdb
+  # -- the last only a loader; OpenVDB comes in with libcg_openvdb.so on first use):
   # cli_read_options hands the Draco decoder to the readers, cg-check and
   # cg-repair call CGAL; each bridge's CG_HAVE_ macro comes with it
   target_link_libraries(cg_cli PUBLIC cg_bridge)
@@ -86,12 +87,23 @@ foreach(src ${CG_COMMANDS})
   target_link_libraries(${name} PRIVATE cg_cli) # and the bridges, through cg_cli
   list(APPEND CG_COMMAND_TARGETS ${name})
 endforeach()
+# the bridges loaded on first use (bridge/CMakeLists.txt, cg_bridge_module:
+# libcg_openvdb.so) are built with the commands, beside them
+get_property(CG_BRIDGE_MODULES GLOBAL PROPERTY CG_BRIDGE_MODULES)
+if(CG_BRIDGE_MODULES)
+  foreach(name ${CG_COMMAND_TARGETS})
+    add_dependencies(${name} ${CG_BRIDGE_MODULES})
+  endforeach()
+endif()
 
 install(TARGETS cg EXPORT cgTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         PUBLIC_HEADER DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cg)
 install(TARGETS ${CG_COMMAND_TARGETS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(CG_BRIDGE_MODULES) # where the commands look for them: libdir/cg (bridge/openvdb/cg_openvdb_load.c)
+  install(TARGETS ${CG_BRIDGE_MODULES} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/cg)
+endif()
 file(GLOB CG_MAN1 ${PROJECT_SOURCE_DIR}/man/*.1)
 file(GLOB CG_MAN7 ${PROJECT_SOURCE_DIR}/man/*.7)
 install(FILES ${CG_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

@@ -5,7 +5,8 @@
 #
 #   cgal/   target cg_cgal   defines CG_HAVE_CGAL_BRIDGE (and CG_HAVE_CGAL)
 #   draco/  target cg_draco  defines CG_HAVE_DRACO
-#   openvdb/ target cg_openvdb defines CG_HAVE_OPENVDB
+#   openvdb/ target cg_openvdb defines CG_HAVE_OPENVDB (OpenVDB itself is in
+#            the module libcg_openvdb.so, loaded on first use)
 #   tetgen/ target cg_tetgen defines CG_HAVE_TETGEN
 #
 # Each folder finds its own library and, when it is missing, builds nothing
@@ -15,7 +16,8 @@
 # every bridge that was built.
 #
 # A new bridge is one more folder with its CMakeLists.txt (find its library, return() when
-# missing, add_library(cg_<lib> STATIC ...), cg_bridge_library(cg_<lib>),
+# missing, add_library(cg_<lib> STATIC ...), cg_bridge_library(cg_<lib>) -- or,
+# when the library is slow to load, a module as openvdb/ does, cg_bridge_module() --,
 # its CG_HAVE_<LIB> PUBLIC) and one name in CG_BRIDGE_LIBS below.  Code that
 # only tests and benchmarks need (oracles, peers) is not a bridge: it lives
 # in tests/oracle/ and tests/bench/peers/ (OpenMesh, used by no command, is
@@ -41,6 +43,33 @@ function(cg_bridge_library target)
   set_target_properties(${target} PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
                         CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
   target_link_libraries(${target} PUBLIC cg)
+endfunction()
+
+# cg_bridge_module(TARGET NAME MAP): a bridge loaded on demand (dlopen), for
+# a library whose mere linking costs every command start-up time (OpenVDB:
+# ~70 ms; Draco, TBB, TetGen, GMP/MPFR measured ~1 ms and stay linked).
+# TARGET is a MODULE named libNAME.so, built into the top of the build tree
+# (beside the commands), compiled with hidden visibility and linked with the
+# version script MAP (the extern "C" functions alone are exported; the copy
+# of libcg it links stays inside); the top-level CMakeLists.txt makes every
+# command depend on it and installs it into libdir/cg.  Its loader (the
+# static target callers link) compiles with CG_BRIDGE_MODULE_DIRS, the
+# places to look besides $CG_BRIDGE_DIR and the executable's directory:
+# CG_BRIDGE_REL_DIR (bindir to libdir/cg, relative, so an installed tree
+# moved elsewhere still finds its own), CG_BRIDGE_INSTALL_DIR and
+# CG_BRIDGE_BUILD_DIR.
+file(RELATIVE_PATH CG_BRIDGE_REL_DIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/cg)
+set(CG_BRIDGE_MODULE_DIRS "CG_BRIDGE_REL_DIR=\"${CG_BRIDGE_REL_DIR}\""
+                          "CG_BRIDGE_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/cg\""
+                          "CG_BRIDGE_BUILD_DIR=\"${PROJECT_BINARY_DIR}\"")
+function(cg_bridge_module target name map)
+  cg_bridge_library(${target})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME ${name} PREFIX lib
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+                        C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                        INSTALL_RPATH "$ORIGIN/.." LINK_DEPENDS ${map})
+  target_link_options(${target} PRIVATE -Wl,--version-script=${map} -Wl,--no-undefined)
+  set_property(GLOBAL APPEND PROPERTY CG_BRIDGE_MODULES ${target})
 endfunction()
 
 set(CG_BRIDGE_LIBS cgal draco openvdb tetgen)

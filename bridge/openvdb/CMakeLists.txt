@@ -4,6 +4,16 @@
 # cg_volume_write_options.vdb_write.  Linked by every command through cg_cli
 # (cg_bridge).
 #
+# Loaded lazily: linking libopenvdb.so costs every process ~70 ms at start-up
+# (binding OpenVDB's C++ dependencies), so the C++ (cg_openvdb.cpp) is the
+# module libcg_openvdb.so (target cg_openvdb_module, MODULE, hidden
+# visibility, exporting only the two functions of cg_openvdb.h), built into
+# the top of the build tree beside the commands and installed into
+# libdir/cg.  cg_openvdb itself is static C (cg_openvdb_load.c): the two
+# functions as trampolines that dlopen the module on first use; where it is
+# looked for is in that file ($CG_BRIDGE_DIR, the executable's directory and
+# its ../lib/cg, libdir/cg, this build tree).
+#
 # Debian ships only FindOpenVDB.cmake, which find_package()s Boost iostreams
 # as REQUIRED although libopenvdb-dev does not depend on it, so a missing
 # libboost-iostreams-dev would abort the whole configure.  Find the header
@@ -35,7 +45,17 @@ if(NOT CG_HAVE_OPENVDB)
   return()
 endif()
 
-add_library(cg_openvdb STATIC cg_openvdb.cpp)
-cg_bridge_library(cg_openvdb)
-target_link_libraries(cg_openvdb PRIVATE cg::openvdb)
-target_compile_definitions(cg_openvdb PUBLIC CG_HAVE_OPENVDB=1)
+# the module: OpenVDB and the C++, with its own (hidden) copy of what it
+# uses of libcg
+add_library(cg_openvdb_module MODULE cg_openvdb.cpp)
+cg_bridge_module(cg_openvdb_module cg_openvdb ${CMAKE_CURRENT_SOURCE_DIR}/cg_openvdb.map)
+target_link_libraries(cg_openvdb_module PRIVATE cg::openvdb)
+
+# what callers link: the trampolines (C), CG_HAVE_OPENVDB PUBLIC
+add_library(cg_openvdb STATIC cg_openvdb_load.c)
+target_include_directories(cg_openvdb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(cg_openvdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(cg_openvdb PUBLIC cg PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)
+target_compile_definitions(cg_openvdb PUBLIC CG_HAVE_OPENVDB=1
+  PRIVATE CG_OPENVDB_MODULE="$<TARGET_FILE_NAME:cg_openvdb_module>" ${CG_BRIDGE_MODULE_DIRS})
+add_dependencies(cg_openvdb cg_openvdb_module)

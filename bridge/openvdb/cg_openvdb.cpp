@@ -1,4 +1,7 @@
-/* cg_openvdb.cpp - see cg_openvdb.h. */
+/* cg_openvdb.cpp - see cg_openvdb.h.  Built as the module libcg_openvdb.so
+ * (compiled with hidden visibility, linked with cg_openvdb.map), which
+ * exports these two functions alone; callers reach them through the
+ * trampolines of cg_openvdb_load.c, which load the module on first use. */
 #include "cg_openvdb.h"
 
 #include <openvdb/openvdb.h>
@@ -10,6 +13,8 @@
 #include <new>
 #include <sstream>
 #include <string>
+
+#define CG_OPENVDB_EXPORT __attribute__((visibility("default")))
 
 namespace {
 
@@ -259,8 +264,8 @@ std::string grid_list(const openvdb::GridPtrVec &grids) {
 
 }  // namespace
 
-extern "C" cg_result cg_openvdb_read(const uint8_t *buf, size_t n, const char *src, const char *grid, cg_volume *v,
-                                     cg_error *err) {
+extern "C" CG_OPENVDB_EXPORT cg_result cg_openvdb_read(const uint8_t *buf, size_t n, const char *src,
+                                                       const char *grid, cg_volume *v, cg_error *err) {
     cg_volume_init(v, 1.0, 0.0f, CG_VOL_UNKNOWN);
     if (!src) src = "<memory>";
     cg_result r = CG_OK;
@@ -303,7 +308,7 @@ extern "C" cg_result cg_openvdb_read(const uint8_t *buf, size_t n, const char *s
     return r;
 }
 
-extern "C" cg_result cg_openvdb_write(FILE *f, const cg_volume *v, cg_error *err) {
+extern "C" CG_OPENVDB_EXPORT cg_result cg_openvdb_write(FILE *f, const cg_volume *v, cg_error *err) {
     try {
         init_once();
         openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(v->background);

@@ -15,6 +15,19 @@ check "cg.pc installed" test -f "$pc/cg.pc"
 check "cgConfig.cmake installed" test -f "$cfg/cgConfig.cmake"
 check "no internal header installed" test -z "$(find "$inc" -name '*_internal.h')"
 
+# the OpenVDB bridge is a module the installed commands load from libdir/cg
+# (bridge/openvdb/cg_openvdb_load.c: beside the executable, its ../lib/cg, ...)
+if [ -e "$BIN/libcg_openvdb.so" ]; then
+  mod=$(find "$P" -path '*/cg/libcg_openvdb.so' | head -1)
+  check "libcg_openvdb.so installed into libdir/cg (${mod:-none})" test -n "$mod"
+  check "it exports the two functions alone" test "$(nm -D --defined-only "$mod" | awk '$2 == "T" {print $3}' | sort | tr '\n' ' ')" = "cg_openvdb_read cg_openvdb_write "
+  printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n' > "$T/tet.ply"
+  LD_DEBUG=files "$P/bin/cg-sdf" "$T/tet.ply" --resolution 16 -o "$T/tet.vdb" >/dev/null 2>"$T/ld.txt"
+  check "the installed cg-sdf writes a .vdb" test -s "$T/tet.vdb"
+  check "through the installed module ($(grep -o 'file=[^ ]*libcg_openvdb.so' "$T/ld.txt" | head -1))" \
+    grep -q "file=$(cd "$(dirname "$mod")" && pwd -P)/libcg_openvdb.so " "$T/ld.txt"
+fi
+
 mesh=$LOCAL/spot.obj
 want=$("$BIN/cg-info" --json "$mesh" | python3 -c "import json,sys; print(json.load(sys.stdin)['faces'])")
 check "cg-info counts the faces of $mesh ($want)" test "${want:-0}" -gt 0

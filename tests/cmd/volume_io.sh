@@ -31,6 +31,35 @@ fi
 
 V=formats/vdb/spot_levelset.vdb
 if ! have_data $V || ! have_bridge OpenVDB "$BIN/cg-info" "$DATA/$V"; then finish; exit; fi
+
+# OpenVDB is a module loaded on first use (bridge/openvdb/cg_openvdb_load.c):
+# a command that meets no .vdb does not load it, one that does loads the
+# module beside it, and a module that cannot be loaded is one line naming
+# the path tried (exit 3 reading, 4 writing, no output left)
+if [ -e "$BIN/libcg_openvdb.so" ]; then
+  bin=$(cd "$BIN" && pwd -P)
+  check "cg-info does not link libopenvdb" sh -c "! ldd '$BIN/cg-info' | grep -q libopenvdb"
+  LD_DEBUG=files "$BIN/cg-info" --version >/dev/null 2>"$T/ld.txt"
+  check "cg-info --version loads no OpenVDB" sh -c "! grep -q openvdb '$T/ld.txt'"
+  LD_DEBUG=files "$BIN/cg-info" "$DATA/$V" >/dev/null 2>"$T/ld.txt"
+  check "a .vdb loads the module beside the command" grep -q "file=$bin/libcg_openvdb.so " "$T/ld.txt"
+  check "and OpenVDB with it" grep -q "file=libopenvdb" "$T/ld.txt"
+  expect_exit 3 env CG_BRIDGE_DIR="$T/none" "$BIN/cg-info" "$DATA/$V"
+  check "no module: one line naming the path ($(head -c 300 "$T/err"))" \
+    grep -q "spot_levelset.vdb: OpenVDB bridge: libcg_openvdb.so not found (tried $T/none/libcg_openvdb.so)" "$T/err"
+  check "no module: one line" test "$(wc -l < "$T/err")" = 1
+  mkdir -p "$T/junk" && printf 'not an ELF file' > "$T/junk/libcg_openvdb.so"
+  expect_exit 3 env CG_BRIDGE_DIR="$T/junk" "$BIN/cg-info" "$DATA/$V"
+  check "broken module: the path and dlerror ($(head -c 300 "$T/err"))" \
+    grep -q "OpenVDB bridge: cannot load $T/junk/libcg_openvdb.so: .*$T/junk/libcg_openvdb.so: " "$T/err"
+  "$BIN/cg-convert" "$DATA/$V" -o "$T/m.cgv" 2>/dev/null
+  expect_exit 4 env CG_BRIDGE_DIR="$T/none" "$BIN/cg-convert" "$T/m.cgv" -o "$T/m.vdb"
+  check "writing without the module: says so ($(head -c 300 "$T/err"))" grep -q "m.vdb: OpenVDB bridge: libcg_openvdb.so not found" "$T/err"
+  check "writing without the module: no output" test ! -e "$T/m.vdb"
+  check "writing without the module: no temporary file" test -z "$(ls -A "$T" | grep '^\.m\.vdb')"
+  expect_exit 0 env CG_BRIDGE_DIR="$bin" "$BIN/cg-convert" "$T/m.cgv" -o "$T/m.vdb"
+  check "CG_BRIDGE_DIR names the module's folder" test -s "$T/m.vdb"
+fi
 same_volume() { # same_volume A.json B.json: every field but the source equal
   python3 - "$1" "$2" <<'PY'
 import json, sys
