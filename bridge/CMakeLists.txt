@@ -16,9 +16,11 @@
 # every bridge that was built.
 #
 # A new bridge is one more folder with its CMakeLists.txt (find its library, return() when
-# missing, add_library(cg_<lib> STATIC ...), cg_bridge_library(cg_<lib>) -- or,
-# when the library is slow to load, a module as openvdb/ does, cg_bridge_module() --,
-# its CG_HAVE_<LIB> PUBLIC) and one name in CG_BRIDGE_LIBS below.  Code that
+# missing, add_library(cg_<lib> STATIC ...), cg_bridge_library(cg_<lib>),
+# its CG_HAVE_<LIB> PUBLIC) and one name in CG_BRIDGE_LIBS below; when merely
+# linking the library slows every command's start (time an empty main linked
+# with it), its C++ becomes a module loaded on first use, as openvdb/ does
+# (cg_bridge_module() below).  Code that
 # only tests and benchmarks need (oracles, peers) is not a bridge: it lives
 # in tests/oracle/ and tests/bench/peers/ (OpenMesh, used by no command, is
 # all there).
@@ -47,7 +49,8 @@ endfunction()
 
 # cg_bridge_module(TARGET NAME MAP): a bridge loaded on demand (dlopen), for
 # a library whose mere linking costs every command start-up time (OpenVDB:
-# ~70 ms; Draco, TBB, TetGen, GMP/MPFR measured ~1 ms and stay linked).
+# ~70 ms; Draco ~1.5 ms, GMP/MPFR under 1 ms, TetGen ~0.2 ms and in
+# cg-tetra alone: they stay linked).
 # TARGET is a MODULE named libNAME.so, built into the top of the build tree
 # (beside the commands), compiled with hidden visibility and linked with the
 # version script MAP (the extern "C" functions alone are exported; the copy
@@ -68,7 +71,10 @@ function(cg_bridge_module target name map)
                         LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
                         C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
                         INSTALL_RPATH "$ORIGIN/.." LINK_DEPENDS ${map})
-  target_link_options(${target} PRIVATE -Wl,--version-script=${map} -Wl,--no-undefined)
+  target_link_options(${target} PRIVATE -Wl,--version-script=${map})
+  if(NOT CG_SANITIZE) # a sanitizer's runtime may be the executable's (clang's static one)
+    target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  endif()
   set_property(GLOBAL APPEND PROPERTY CG_BRIDGE_MODULES ${target})
 endfunction()
 
