@@ -10,6 +10,7 @@ need_bin cg-csg cg-info cg-check
 need_data csg/ballA.off csg/ballB.off csg/igl_xcylinder.obj csg/igl_ycylinder.obj csg/igl_zcylinder.obj
 need_bridge cgal "$BIN/cg-csg" union "$DATA/csg/ballA.off" "$DATA/csg/ballB.off" -o "$T/probe.ply"
 A="$DATA/csg/ballA.off"; B="$DATA/csg/ballB.off"
+q() { printf '"%s"' "$1"; } # a file name in an expression: quoted (paths may hold '-')
 X="$DATA/csg/igl_xcylinder.obj"; Y="$DATA/csg/igl_ycylinder.obj"; Z="$DATA/csg/igl_zcylinder.obj"
 PY=${PYTHON:-/usr/bin/python3}
 
@@ -37,20 +38,20 @@ check "xor = union - intersection" test "$("$PY" -c "print(abs($vx - ($vu - $vi)
 check "the lens is a fifth of a ball or so" test "$("$PY" -c "print(0.1 * $va < $vi < 0.4 * $va)")" = True
 
 # the expression form is the same boolean; a group per input
-expect_exit 0 "$BIN/cg-csg" "$A - $B" -o "$T/e.obj" --json
+expect_exit 0 "$BIN/cg-csg" "$(q "$A") - $(q "$B")" -o "$T/e.obj" --json
 check "expression = operation" test "$(json "$T/out" "abs(j['volume'] - $vd) < 1e-9 * $vd")" = True
 check "a group per input" test "$(grep '^g ' "$T/e.obj" | sort -u | tr '\n' ' ')" = "g ballA g ballB "
-expect_exit 0 "$BIN/cg-csg" --no-groups "$A - $B" -o "$T/ng.obj"
+expect_exit 0 "$BIN/cg-csg" --no-groups "$(q "$A") - $(q "$B")" -o "$T/ng.obj"
 check "--no-groups" test "$(grep -c '^g ' "$T/ng.obj")" = 0
 
 # the libigl CSG tree's cylinders: three-way union, nesting, n-ary difference
 expect_exit 0 "$BIN/cg-csg" union "$X" "$Y" "$Z" -o "$T/xyz.ply" --json
 cp "$T/out" "$T/xyz.json"
-expect_exit 0 "$BIN/cg-csg" "($X | $Y) | $Z" -o "$T/xyz2.ply" --json
+expect_exit 0 "$BIN/cg-csg" "($(q "$X") | $(q "$Y")) | $(q "$Z")" -o "$T/xyz2.ply" --json
 check "n-ary union = nested" test "$(json "$T/out" "abs(j['volume'] - $(json "$T/xyz.json" "j['volume']")) < 1e-9")" = True
 expect_exit 0 "$BIN/cg-csg" difference "$X" "$Y" "$Z" -o "$T/d3.ply" --json
 check "x - y - z valid" test "$(json "$T/out" "j['closed'] and j['manifold'] and j['crossings'] == 0 and j['volume'] > 0")" = True
-expect_exit 0 "$BIN/cg-csg" "$X & $Y & $Z" -o "$T/i3.ply" --json
+expect_exit 0 "$BIN/cg-csg" "$(q "$X") & $(q "$Y") & $(q "$Z")" -o "$T/i3.ply" --json
 check "x & y & z valid, inside each" test "$(json "$T/out" "j['closed'] and 0 < j['volume'] < $(json "$T/xyz.json" "j['volume']")")" = True
 
 # --method sdf: the same union up to the voxel, closed; shapes allowed there
@@ -132,9 +133,9 @@ printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n' > "$T/sheet.obj"
 expect_exit 1 "$BIN/cg-csg" union "$T/sheet.obj" "$A" -o "$T/bad.ply"
 check "a sheet: no volume, named" grep -q "sheet.obj: defines no volume" "$T/err"
 check "nothing written for a sheet" test ! -e "$T/bad.ply"
-expect_exit 2 "$BIN/cg-csg" "$A - ($B | " -o "$T/bad.ply"
+expect_exit 2 "$BIN/cg-csg" "$(q "$A") - ($(q "$B") | " -o "$T/bad.ply"
 check "the column of a bad expression" grep -q "expression:1:" "$T/err"
-expect_exit 2 "$BIN/cg-csg" "$A | sphere(1)" -o "$T/bad.ply"
+expect_exit 2 "$BIN/cg-csg" "$(q "$A") | sphere(1)" -o "$T/bad.ply"
 check "shapes need --method sdf" grep -q "method sdf" "$T/err"
 expect_exit 3 "$BIN/cg-csg" union "$A" "$T/none.off" -o "$T/bad.ply"
 check "missing input named" grep -q "none.off" "$T/err"
