@@ -225,7 +225,6 @@ typedef struct classify {
     const face *F;
     const uint32_t *cls_rep; /* representative face of each class */
     const uint32_t *patch_rep; /* a face for the ray: an uncut one when the patch has one */
-    const uint32_t *npatch_list; /* patches to ray in C */
     uint32_t nlabels;
     int any_open;
     int *wb, *wf;            /* nlabels per patch */
@@ -309,6 +308,7 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     int *jump = NULL, *wb = NULL, *wf = NULL;
     uint32_t *jump_of = NULL;
     csg_star star = {NULL, NULL};
+    uint32_t *class_patch = NULL;
     double *pts = NULL;
     cg_csg_cut cut;
     memset(&cut, 0, sizeof cut);
@@ -475,12 +475,11 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     free(bal);
     /* patches */
     uint32_t npatch = 0;
-    uint32_t *pid = cls; /* reuse: class -> patch after the faces are mapped */
     patch_rep = cg_alloc_big(((size_t)ncls + 1) * sizeof *patch_rep);
     if (!patch_rep) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
     uint32_t *root_patch = patch_rep; /* patch index per root class, filled below */
     for (uint32_t c = 0; c < ncls; c++) root_patch[c] = UINT32_MAX;
-    uint32_t *class_patch = cg_alloc_big(((size_t)ncls + 1) * sizeof *class_patch);
+    class_patch = cg_alloc_big(((size_t)ncls + 1) * sizeof *class_patch);
     if (!class_patch) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
     for (uint32_t c = 0; c < ncls; c++) {
         uint32_t r = cg_uf_find(par, c);
@@ -512,7 +511,7 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     }
     int any_open = 0;
     for (uint32_t q = 0; q < nlabels; q++) any_open |= open[q];
-    classify cc = {&cs, s, F, cls_rep, face_rep, NULL, nlabels, any_open, wb, wf, ray_patches, nray};
+    classify cc = {&cs, s, F, cls_rep, face_rep, nlabels, any_open, wb, wf, ray_patches, nray};
     cg_parallel_for(nray > 1 ? nthreads : 1, nray, ray_task, &cc);
     for (uint32_t p = 0; p < npatch; p++) {
         uint32_t f = face_rep[p];
@@ -529,7 +528,6 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         info->hook_rays++;
     }
     free(face_rep);
-    (void)pid;
     /* the faces whose sides the expression tells apart */
     uint8_t *in = malloc(nlabels + 1);
     out->tri = malloc(((size_t)ncls + 1) * 3 * sizeof *out->tri);
@@ -564,7 +562,6 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         out->src[out->nf++] = f->tri;
     }
     free(verdict);
-    cg_free_big(class_patch);
     if (cut.npts) {
         out->xpts = malloc((size_t)cut.npts * 3 * sizeof *out->xpts);
         if (!out->xpts) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
@@ -576,7 +573,7 @@ done:
     if (o->hooks && o->hooks->free && (cut.state || cut.tri)) o->hooks->free(&cut);
     free(pairs), free(cutf), free(pts), free(jump), free(wb), free(wf), free(ray_patches);
     csg_star_free(&star);
-    cg_free_big(F), cg_free_big(cls), cg_free_big(cls_rep), cg_free_big(jump_of), cg_free_big(par),
+    cg_free_big(F), cg_free_big(cls), cg_free_big(cls_rep), cg_free_big(jump_of), cg_free_big(par), cg_free_big(class_patch),
         cg_free_big(patch_rep);
     if (rc) pass_out_free(out);
     return rc;
