@@ -119,17 +119,6 @@ static int is_op(const char *s) {
     return !strcmp(s, "union") || !strcmp(s, "intersection") || !strcmp(s, "difference") || !strcmp(s, "xor");
 }
 
-/* The file name without its folder and extension: the group of an input. */
-static char *label_of(const char *path) {
-    const char *b = strrchr(path, '/');
-    b = b ? b + 1 : path;
-    const char *dot = strrchr(b, '.');
-    size_t n = dot && dot != b ? (size_t)(dot - b) : strlen(b);
-    char *s = malloc(n + 1);
-    if (s) memcpy(s, b, n), s[n] = 0;
-    return s;
-}
-
 int main(int argc, char **argv) {
     cli c = {.usage = usage};
     args a = {0};
@@ -183,7 +172,7 @@ int main(int argc, char **argv) {
     if (!a.no_groups && out.nf) {
         out.group = malloc((size_t)out.nf * sizeof *out.group);
         for (uint32_t i = 0; out.group && i < n; i++) {
-            char *lab = label_of(cg_sdf_external_name(&e, i));
+            char *lab = cli_file_label(cg_sdf_external_name(&e, i));
             if (!lab || cg_names_intern(&out.group_names, &out.ngroup_names, lab, strlen(lab)) != i) {
                 free(lab);
                 free(out.group), out.group = NULL;

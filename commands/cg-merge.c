@@ -26,17 +26,6 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     return 0;
 }
 
-/* The file name without its folder and extension: the group of a part. */
-static char *label_of(const char *path) {
-    const char *b = strrchr(path, '/');
-    b = b ? b + 1 : path;
-    const char *dot = strrchr(b, '.');
-    size_t n = dot && dot != b ? (size_t)(dot - b) : strlen(b);
-    char *s = malloc(n + 1);
-    if (s) memcpy(s, b, n), s[n] = 0;
-    return s;
-}
-
 int main(int argc, char **argv) {
     cli c = {.usage = usage};
     args a = {0};
@@ -54,7 +43,7 @@ int main(int argc, char **argv) {
     for (uint32_t i = 0; i < n; i++) {
         cli_read(&c, c.inputs[i], &m[i]); /* exits on bad input, naming it */
         parts[i] = &m[i];
-        if (!(labels[i] = label_of(strcmp(c.inputs[i], "-") ? c.inputs[i] : "stdin"))) {
+        if (!(labels[i] = cli_file_label(c.inputs[i]))) {
             cli_error(&c, "out of memory");
             return CG_EXIT_OUTPUT;
         }

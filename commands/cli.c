@@ -601,6 +601,17 @@ const cg_selfint_hooks *cli_selfint_hooks(void) {
 #endif
 }
 
+char *cli_file_label(const char *path) {
+    if (!strcmp(path, "-")) path = "stdin";
+    const char *b = strrchr(path, '/');
+    b = b ? b + 1 : path;
+    const char *dot = strrchr(b, '.');
+    size_t n = dot && dot != b ? (size_t)(dot - b) : strlen(b);
+    char *s = malloc(n + 1);
+    if (s) memcpy(s, b, n), s[n] = 0;
+    return s;
+}
+
 #ifdef CG_HAVE_CGAL_BRIDGE
 static const cg_csg_hooks csg_hooks = {cg_cgal_csg_cut, cg_cgal_csg_winding, cg_cgal_csg_free};
 #endif

@@ -147,6 +147,9 @@ double cli_mesh_longest_side(const cg_mesh *m, double side[3]);
 /* The CGAL bridge's exact self-intersection hooks for cg_repair (count,
  * resolve, pairs, union), or NULL when cg is built without it. */
 const cg_selfint_hooks *cli_selfint_hooks(void);
+/* The file name without its folder and extension ("stdin" for -),
+ * malloc'ed (NULL when out of memory): the group an input's faces get. */
+char *cli_file_label(const char *path);
 /* The CGAL bridge's exact cut for cg_csg, or NULL without it. */
 const cg_csg_hooks *cli_csg_hooks(void);
 #endif
