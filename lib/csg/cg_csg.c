@@ -227,6 +227,7 @@ typedef struct classify {
     const uint32_t *patch_rep; /* a face for the ray: an uncut one when the patch has one */
     uint32_t nlabels;
     int any_open;
+    const csg_ray_grid *grids; /* NULL: every ray reads every triangle */
     int *wb, *wf;            /* nlabels per patch */
     const uint32_t *ray_patches;
     uint32_t nray;
@@ -250,7 +251,7 @@ static void ray_task(void *vc, unsigned t, size_t begin, size_t end) {
         int nr = 0;
         for (int ax = c->any_open ? 0 : -1; ax < (c->any_open ? 3 : 0); ax++) {
             int facing, *r = w + (size_t)L * (1 + nr);
-            csg_ray_winding(c->cs, c->s->label, L, tri, ax, w, &facing);
+            csg_ray_winding(c->cs, c->s->label, L, tri, ax, c->grids, w, &facing);
             if (!facing) continue;
             /* in front: the ray left on the side the normal points to */
             for (uint32_t q = 0; q < L; q++) r[q] = w[q] - (facing < 0 && q == l);
@@ -511,8 +512,15 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     }
     int any_open = 0;
     for (uint32_t q = 0; q < nlabels; q++) any_open |= open[q];
-    classify cc = {&cs, s, F, cls_rep, face_rep, nlabels, any_open, wb, wf, ray_patches, nray};
-    cg_parallel_for(nray > 1 ? nthreads : 1, nray, ray_task, &cc);
+    /* many rays: a grid per axis makes each read one cell */
+    csg_ray_grid grids[3];
+    memset(grids, 0, sizeof grids);
+    if (nray > 16)
+        for (int ax = 0; ax < 3 && !rc; ax++) rc = csg_ray_grid_build(&cs, ax, &grids[ax], err);
+    classify cc = {&cs, s, F, cls_rep, face_rep, nlabels, any_open, nray > 16 ? grids : NULL, wb, wf, ray_patches, nray};
+    if (!rc) cg_parallel_for(nray > 1 ? nthreads : 1, nray, ray_task, &cc);
+    for (int ax = 0; ax < 3; ax++) csg_ray_grid_free(&grids[ax]);
+    if (rc) { free(face_rep); goto done; }
     for (uint32_t p = 0; p < npatch; p++) {
         uint32_t f = face_rep[p];
         if (f < first_piece) continue;

@@ -91,8 +91,23 @@ cg_result csg_find_pairs_near(const csg_soup *s, const uint8_t *only, unsigned n
  * each sheet once.  Returns the axis used (the one t's normal is largest
  * along, so t is crossed, not grazed) and whether the normal points along
  * the ray (+1) or against it (-1) in *facing. */
-void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int axis, int *w,
-                     int *facing);
+typedef struct csg_ray_grid csg_ray_grid;
+void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels, uint32_t t, int axis,
+                     const csg_ray_grid *grids, int *w, int *facing);
+
+/* For many rays: the triangles bucketed by their box projected along an
+ * axis (a G x G grid over the soup, G ~ sqrt(n / 4); a triangle covering
+ * more than 64 cells is kept in a list every ray reads), so a ray reads
+ * one cell.  grids[3] (one per axis, ready = 1) go to csg_ray_winding. */
+struct csg_ray_grid {
+    int ready;
+    uint32_t G;
+    double lo[2], inv[2];
+    uint32_t *start; /* G * G + 2 */
+    uint32_t *tri, *big, nbig;
+};
+cg_result csg_ray_grid_build(const csg_soup *s, int axis, csg_ray_grid *g, cg_error *err);
+void csg_ray_grid_free(csg_ray_grid *g);
 
 /* The corners at each vertex of a triangle list: st.c[st.start[v] ..
  * st.start[v + 1]) are v's corners, each with its face, its slot k in the
