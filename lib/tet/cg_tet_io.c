@@ -200,7 +200,7 @@ static void tx_ws(tx *s) {
     while (s->p < s->n) {
         uint8_t c = s->b[s->p];
         if (c == '\n') s->line++, s->p++;
-        else if (c == ' ' || c == '\t' || c == '\r' || c == ',') s->p++;
+        else if (isspace(c) || c == ',') s->p++; /* every blank tx_tok stops at: \v, \f too */
         else if (c == '#' && s->comments) {
             while (s->p < s->n && s->b[s->p] != '\n') s->p++;
         } else break;
@@ -452,6 +452,7 @@ cg_result cg_tet_read_msh(const uint8_t *b, size_t n, const char *src, cg_tetmes
     uint64_t mintag = 0, ntags = 0, np = 0, nt = 0, nb = 0;
     int have_nodes = 0, have_elems = 0;
     if ((r = msh_expect(&s, "$MeshFormat", err)) != CG_OK) return r;
+    tk[0] = 0; /* printed below even when no token came */
     if (tx_tok(&s, tk) <= 0 || strncmp(tk, "4.1", 3))
         return cg_error_set(err, CG_ERR_UNSUPPORTED, "%.200s: line %u: Gmsh format version '%.20s' (cg reads 4.1)",
                             src, s.line, tk);
