@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cg_csg.h"
+#include "cg_geom.h"
 #include "cg_csg_sdf.h"
 #include "cg_sdf.h"
 
@@ -94,14 +95,7 @@ static int sdf_method(cli *c, const args *a, cg_sdf *e, const cg_mesh *const *in
     }
     int rc = cli_write(c, &out, NULL);
     if (rc) return rc;
-    double vol = 0;
-    for (uint32_t f = 0; f < out.nf; f++) {
-        const uint32_t *t = cg_mesh_face(&out, f);
-        const float *p = out.pos + 3 * (size_t)t[0], *q = out.pos + 3 * (size_t)t[1], *w = out.pos + 3 * (size_t)t[2];
-        vol += ((double)p[0] * ((double)q[1] * w[2] - (double)q[2] * w[1]) +
-                (double)p[1] * ((double)q[2] * w[0] - (double)q[0] * w[2]) +
-                (double)p[2] * ((double)q[0] * w[1] - (double)q[1] * w[0])) / 6;
-    }
+    double vol = cg_mesh_signed_volume(&out);
     double secs = cli_now() - t0;
     if (c->json) {
         FILE *f = (!c->output || !strcmp(c->output, "-")) ? stderr : stdout;

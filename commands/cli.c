@@ -1,5 +1,6 @@
 /* cli.c - the option parsing and I/O conventions every cg-* command shares. */
 #include "cli.h"
+#include "cg_geom.h"
 
 #include <errno.h>
 #include <math.h>
@@ -565,16 +566,14 @@ int cli_grid_option(cli *c, const char *s, const char *v, cli_grid_args *g) {
 }
 
 double cli_mesh_longest_side(const cg_mesh *m, double side[3]) {
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (uint32_t i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) {
-            double x = m->pos[3 * (size_t)i + k];
-            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
-        }
+    float lo[3], hi[3];
+    cg_mesh_bbox(m, lo, hi); /* finite vertices; 0 when none */
     double L = 0;
-    for (int k = 0; k < 3; k++)
-        if (hi[k] - lo[k] > L) L = hi[k] - lo[k];
-    for (int k = 0; side && k < 3; k++) side[k] = hi[k] > lo[k] ? hi[k] - lo[k] : 0;
+    for (int k = 0; k < 3; k++) {
+        double d = (double)hi[k] - lo[k];
+        if (d > L) L = d;
+        if (side) side[k] = d;
+    }
     return L;
 }
 

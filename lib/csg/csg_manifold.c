@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "cg_alloc_internal.h"
+#include "cg_geom.h"
 #include "cg_uf.h"
 
 typedef struct around {
@@ -183,15 +184,7 @@ cg_result csg_check_solid(const cg_mesh *m, csg_solid *v, cg_error *err) {
     }
     csg_star_free(&st);
     free(v->scratch), v->scratch = NULL, v->scratch_n = 0;
-    double vol = 0;
-    for (uint32_t f = 0; f < m->nf; f++) {
-        const float *a = m->pos + 3 * (size_t)m->corners[3 * (size_t)f], *b = m->pos + 3 * (size_t)m->corners[3 * (size_t)f + 1],
-                    *c = m->pos + 3 * (size_t)m->corners[3 * (size_t)f + 2];
-        vol += (double)a[0] * ((double)b[1] * c[2] - (double)b[2] * c[1]) +
-               (double)a[1] * ((double)b[2] * c[0] - (double)b[0] * c[2]) +
-               (double)a[2] * ((double)b[0] * c[1] - (double)b[1] * c[0]);
-    }
-    v->volume = vol / 6;
+    v->volume = cg_mesh_signed_volume(m);
     v->closed = v->boundary == 0 && v->nonmanifold_edges == 0;
     v->manifold = v->nonmanifold_edges == 0 && v->nonmanifold_vertices == 0;
     return CG_OK;

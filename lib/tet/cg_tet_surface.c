@@ -1,5 +1,6 @@
 /* cg_tet_surface.c - the surface a tet mesh is made from: checked, repaired (cg_tet_surface.h). */
 #include "cg_tet_surface.h"
+#include "cg_geom.h"
 
 #include "cg_contour.h"
 #include "cg_sdf_mesh.h"
@@ -106,14 +107,10 @@ static double seconds(void) {
 }
 
 cg_result cg_tet_remesh_surface(cg_mesh *m, uint32_t sdf_resolution, cg_error *err) {
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (uint32_t i = 0; i < m->nv; i++)
-        for (int k = 0; k < 3; k++) {
-            double x = m->pos[3 * (size_t)i + k];
-            if (isfinite(x)) lo[k] = fmin(lo[k], x), hi[k] = fmax(hi[k], x);
-        }
+    float lo[3], hi[3];
+    cg_mesh_bbox(m, lo, hi);
     double L = 0;
-    for (int k = 0; k < 3; k++) L = fmax(L, hi[k] - lo[k]);
+    for (int k = 0; k < 3; k++) L = fmax(L, (double)hi[k] - lo[k]);
     if (!(L > 0) || !isfinite(L)) return cg_error_set(err, CG_ERR_INVALID, "the mesh has no extent: no distance field");
     cg_sdf_mesh_options so;
     memset(&so, 0, sizeof so);
