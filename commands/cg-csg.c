@@ -27,10 +27,12 @@ static const char usage[] =
     "  --voxel S           voxel size of --method sdf\n"
     "  --no-groups         no group per input (faces keep their input as a group)\n"
     "  --threads N         threads (default: all cores)\n"
+    "  --cut auto|hook     auto (default): transversal crossings cut in C, the rest\n"
+    "                      in the exact kernel (CGAL); hook: everything in CGAL\n"
     "Prints the counts on stderr (--json: a JSON line).\n";
 
 typedef struct args {
-    int sdf, no_groups, threads;
+    int sdf, no_groups, threads, cut_in_hook;
     double voxel;
 } args;
 
@@ -51,6 +53,12 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
         unsigned long n;
         if (cli_parse_uint(argv[i + 1], &n) || n < 1 || n > 64) cli_usage_error(c, "--threads takes 1..64");
         a->threads = (int)n;
+        return 2;
+    }
+    if (!strcmp(argv[i], "--cut") && i + 1 < argc) {
+        if (!strcmp(argv[i + 1], "hook")) a->cut_in_hook = 1;
+        else if (!strcmp(argv[i + 1], "auto")) a->cut_in_hook = 0;
+        else cli_usage_error(c, "--cut takes auto or hook, not '%s'", argv[i + 1]);
         return 2;
     }
     if (!strcmp(argv[i], "--no-groups")) return a->no_groups = 1, 1;
@@ -146,7 +154,7 @@ int main(int argc, char **argv) {
     cg_csg_info info;
     memset(&info, 0, sizeof info);
     cg_csg_options o = {0};
-    o.threads = a.threads, o.hooks = cli_csg_hooks();
+    o.threads = a.threads, o.hooks = cli_csg_hooks(), o.cut_in_hook = a.cut_in_hook;
     if (c.progress) o.progress = progress, o.progress_user = &c;
     cg_result r = cg_csg_boolean(in, n, &e, &o, &out, &origin, &info, &err);
     cli_progress_end(&c);
@@ -192,12 +200,12 @@ int main(int argc, char **argv) {
                 "{\"method\": \"exact\", \"inputs\": %u, \"vertices\": %u, \"faces\": %u, \"volume\": %.17g, "
                 "\"closed\": %s, \"manifold\": %s, \"oriented\": %s, \"crossings\": %llu, \"open_inputs\": %u, "
                 "\"triangles_in\": %u, \"degenerate_dropped\": %u, \"candidates\": %llu, \"pairs\": %llu, "
-                "\"cut\": %u, \"patches\": %u, \"exact_rays\": %u, \"rounds\": %u, \"seconds_pairs\": %.4f, \"seconds_cut\": %.4f, "
+                "\"cut\": %u, \"cut_fast\": %u, \"hook_pairs\": %llu, \"retries\": %u, \"patches\": %u, \"exact_rays\": %u, \"rounds\": %u, \"seconds_pairs\": %.4f, \"seconds_cut\": %.4f, "
                 "\"seconds_classify\": %.4f, \"seconds_boolean\": %.4f, \"seconds\": %.4f}\n",
                 n, out.nv, out.nf, info.volume, info.closed ? "true" : "false", info.manifold ? "true" : "false",
                 info.closed ? "true" : "false", (unsigned long long)info.crossings_left, info.open_inputs,
                 info.triangles_in, info.degenerate, (unsigned long long)info.candidates,
-                (unsigned long long)info.pairs, info.cut, info.patches, info.hook_rays, info.rounds, info.seconds_pairs, info.seconds_cut, info.seconds_classify,
+                (unsigned long long)info.pairs, info.cut, info.cut_fast, (unsigned long long)info.hook_pairs, info.retries, info.patches, info.hook_rays, info.rounds, info.seconds_pairs, info.seconds_cut, info.seconds_classify,
                 info.seconds_total, secs);
     } else if (!c.quiet) {
         fprintf(stderr, "%s: %u inputs, %u triangles in; %llu pairs meet, %u cut; %u faces, volume %.6g, %.3f s\n",

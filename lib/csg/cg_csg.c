@@ -295,14 +295,18 @@ static void pass_out_free(pass_out *o) {
     memset(o, 0, sizeof *o);
 }
 
-static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *expr, const cg_csg_options *o,
-                              unsigned nthreads, uint32_t *given, uint64_t ngiven, pass_out *out, uint8_t *open,
-                              cg_csg_info *info, cg_error *err) {
+/* *pairsp: the pairs, found here when NULL (the caller frees them).  fast:
+ * cut in C where it can (csg_cut.c); *retry is set when a patch cut in C
+ * needs the hook's exact ray, so the caller runs the pass again with every
+ * cut in the hook. */
+static cg_result pass_once(const soup *s, uint32_t nlabels, const cg_sdf *expr, const cg_csg_options *o,
+                           unsigned nthreads, uint32_t **pairsp, uint64_t *npairsp, int fast, int *retry,
+                           pass_out *out, uint8_t *open, cg_csg_info *info, cg_error *err) {
     memset(out, 0, sizeof *out);
     csg_soup cs = {s->P, s->np, s->T, s->nt};
     cg_result rc = CG_OK;
-    uint32_t *pairs = NULL;
-    uint64_t npairs = 0, cand = 0;
+    uint32_t *pairs = *pairsp;
+    uint64_t npairs = *npairsp, cand = 0;
     double t0 = now();
     face *F = NULL;
     uint32_t *cls = NULL, *cls_rep = NULL, *par = NULL, *patch_rep = NULL, *ray_patches = NULL;
@@ -311,14 +315,18 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     csg_star star = {NULL, NULL};
     uint32_t *class_patch = NULL;
     double *pts = NULL;
-    cg_csg_cut cut;
-    memset(&cut, 0, sizeof cut);
+    csg_cut xc;
+    memset(&xc, 0, sizeof xc);
+    const cg_csg_cut *cut = &xc.all;
     uint8_t *cutf = NULL;
 
-    if (o->progress) o->progress(o->progress_user, given ? "re-cut" : "pairs", -1);
-    if (given) pairs = given, npairs = ngiven; /* the caller's: a re-cut after rounding (taken over) */
-    else if ((rc = csg_find_pairs(&cs, NULL, nthreads, &pairs, &npairs, &cand, err))) goto done;
-    info->candidates += cand, info->pairs += npairs;
+    if (o->progress) o->progress(o->progress_user, pairs ? "re-cut" : "pairs", -1);
+    if (!pairs) {
+        if ((rc = csg_find_pairs(&cs, NULL, nthreads, &pairs, &npairs, &cand, err))) goto done;
+        *pairsp = pairs, *npairsp = npairs;
+        info->candidates += cand;
+    }
+    info->pairs += npairs;
     double t1 = now();
     info->seconds_pairs += t1 - t0;
 
@@ -329,23 +337,19 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
     for (uint32_t t = 0; t < s->nt; t++) ncut += cutf[t];
     info->cut += ncut;
     if (npairs) {
-        if (!o->hooks || !o->hooks->cut) {
-            rc = cg_error_set(err, CG_ERR_UNSUPPORTED, "csg: the inputs intersect and no exact cut is available "
-                                                       "(cg was built without the CGAL bridge): use --method sdf");
-            goto done;
-        }
         pts = malloc(((size_t)s->np + 1) * 3 * sizeof *pts);
         if (!pts) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
         for (size_t k = 0; k < 3 * (size_t)s->np; k++) pts[k] = (double)s->P[k];
         if (o->progress) o->progress(o->progress_user, "cut", -1);
-        if ((rc = o->hooks->cut(pts, s->np, s->T, s->nt, pairs, npairs, &cut, err))) goto done;
+        if ((rc = csg_cut_run(&cs, pts, pairs, npairs, o->hooks, fast, nthreads, &xc, err))) goto done;
+        info->cut_fast += xc.fast_triangles, info->hook_pairs += xc.hook_pairs;
     }
     double t2 = now();
     info->seconds_cut += t2 - t1;
 
     if (o->progress) o->progress(o->progress_user, "classify", -1);
     /* faces: the uncut triangles, then the pieces */
-    uint32_t nf = s->nt - ncut + cut.ntri;
+    uint32_t nf = s->nt - ncut + cut->ntri;
     F = cg_alloc_big(((size_t)nf + 1) * sizeof *F);
     if (!F) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory for %u faces", nf); goto done; }
     uint32_t k = 0;
@@ -355,9 +359,9 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
             F[k++].tri = t;
         }
     uint32_t first_piece = k;
-    for (uint32_t i = 0; i < cut.ntri; i++) {
-        memcpy(F[k].v, cut.tri + 3 * (size_t)i, sizeof F[k].v);
-        F[k++].tri = cut.src[i];
+    for (uint32_t i = 0; i < cut->ntri; i++) {
+        memcpy(F[k].v, cut->tri + 3 * (size_t)i, sizeof F[k].v);
+        F[k++].tri = cut->src[i];
     }
     /* classes: pieces with the same corners are one face of the
      * arrangement (coplanar overlaps); each class's jump of winding
@@ -418,7 +422,7 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
      * opposite ways, with the same jump; an edge used unevenly by a label
      * leaves that label open */
     {
-        uint32_t ntot = s->np + cut.npts;
+        uint32_t ntot = s->np + cut->npts;
         uint32_t *rt = cg_alloc_big(((size_t)ncls + 1) * 3 * sizeof *rt);
         if (!rt) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
         for (uint32_t c = 0; c < ncls; c++) memcpy(rt + 3 * (size_t)c, F[cls_rep[c]].v, 3 * sizeof *rt);
@@ -525,7 +529,18 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         uint32_t f = face_rep[p];
         if (f < first_piece) continue;
         int found = 0;
-        rc = o->hooks->winding(&cut, f - first_piece, pts, s->np, s->T, s->label, s->nt, nlabels,
+        if (f - first_piece < xc.nfast) { /* cut here: no exact state for a ray */
+            if (!o->hooks || !o->hooks->winding) {
+                rc = cg_error_set(err, CG_ERR_UNSUPPORTED, "csg: a patch lies wholly on cut triangles and no exact "
+                                                           "ray is available (cg was built without the CGAL bridge)");
+            } else {
+                *retry = 1;
+                rc = CG_ERR_UNSUPPORTED;
+            }
+            free(face_rep);
+            goto done;
+        }
+        rc = o->hooks->winding(&xc.hook, f - first_piece - xc.nfast, pts, s->np, s->T, s->label, s->nt, nlabels,
                                wb + (size_t)p * nlabels, wf + (size_t)p * nlabels, &found, err);
         if (rc) { free(face_rep); goto done; }
         if (!found) {
@@ -570,20 +585,44 @@ static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *exp
         out->src[out->nf++] = f->tri;
     }
     free(verdict);
-    if (cut.npts) {
-        out->xpts = malloc((size_t)cut.npts * 3 * sizeof *out->xpts);
+    if (cut->npts) {
+        out->xpts = malloc((size_t)cut->npts * 3 * sizeof *out->xpts);
         if (!out->xpts) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
-        memcpy(out->xpts, cut.pts, (size_t)cut.npts * 3 * sizeof *out->xpts);
-        out->nx = cut.npts;
+        memcpy(out->xpts, cut->pts, (size_t)cut->npts * 3 * sizeof *out->xpts);
+        out->nx = cut->npts;
     }
     info->seconds_classify += now() - t2;
 done:
-    if (o->hooks && o->hooks->free && (cut.state || cut.tri)) o->hooks->free(&cut);
-    free(pairs), free(cutf), free(pts), free(jump), free(wb), free(wf), free(ray_patches);
+    csg_cut_free(&xc, o->hooks);
+    free(cutf), free(pts), free(jump), free(wb), free(wf), free(ray_patches);
     csg_star_free(&star);
     cg_free_big(F), cg_free_big(cls), cg_free_big(cls_rep), cg_free_big(jump_of), cg_free_big(par), cg_free_big(class_patch),
         cg_free_big(patch_rep);
     if (rc) pass_out_free(out);
+    return rc;
+}
+
+/* The pass, cut in C first (unless asked not to), again with every cut in
+ * the hook when a patch needs the hook's ray.  given (taken over): the
+ * pairs of a re-cut after rounding. */
+static cg_result boolean_pass(const soup *s, uint32_t nlabels, const cg_sdf *expr, const cg_csg_options *o,
+                              unsigned nthreads, uint32_t *given, uint64_t ngiven, pass_out *out, uint8_t *open,
+                              cg_csg_info *info, cg_error *err) {
+    uint32_t *pairs = given;
+    uint64_t npairs = given ? ngiven : 0;
+    cg_csg_info saved = *info;
+    int retry = 0;
+    cg_result rc = pass_once(s, nlabels, expr, o, nthreads, &pairs, &npairs, !o->cut_in_hook, &retry, out, open, info,
+                             err);
+    if (rc && retry) {
+        uint64_t cand = info->candidates;
+        double sp = info->seconds_pairs;
+        *info = saved;
+        info->candidates = cand, info->seconds_pairs = sp, info->retries++;
+        memset(open, 0, nlabels);
+        rc = pass_once(s, nlabels, expr, o, nthreads, &pairs, &npairs, 0, &retry, out, open, info, err);
+    }
+    free(pairs);
     return rc;
 }
 

@@ -86,6 +86,7 @@ typedef struct cg_csg_options {
     int threads;               /* 0 = all cores */
     const cg_csg_hooks *hooks; /* required: the exact cut (CG_ERR_UNSUPPORTED when NULL) */
     int max_rounds;            /* re-cuts after rounding; 0 = the default 3 */
+    int cut_in_hook;           /* 1: every cut through the hook (for comparison); 0: in C where certified */
     /* optional: called at each step ("pairs", "cut", "classify", "rounding"),
      * fraction < 0 (a step of unknown length), from the calling thread */
     void (*progress)(void *user, const char *what, double fraction);
@@ -98,6 +99,9 @@ typedef struct cg_csg_info {
     uint64_t candidates;    /* triangle pairs whose boxes overlap */
     uint64_t pairs;         /* pairs that meet beyond shared corners */
     uint32_t cut;           /* triangles cut */
+    uint32_t cut_fast;      /* of them, cut in C (transversal crossings, certified) */
+    uint64_t hook_pairs;    /* pairs cut by the hook (touching, coplanar, undecided) */
+    uint32_t retries;       /* passes run again in the hook for a patch on cut triangles only */
     uint32_t patches;
     uint32_t hook_rays;     /* patches the hook's ray classified */
     uint32_t rounds;        /* re-cuts after rounding */

@@ -140,4 +140,22 @@ typedef struct csg_solid {
 } csg_solid;
 cg_result csg_check_solid(const cg_mesh *m, csg_solid *v, cg_error *err);
 
+/* The cut of the triangles that meet (csg_cut.c): transversal crossings
+ * in C, named points and certified orientations; every connected set of
+ * meeting triangles with anything else (touching, coplanar, undecided)
+ * through hooks->cut (an error without it).  fast = 0 sends everything
+ * to the hook.  all: the pieces, those cut here first (nfast), then the
+ * hook's, whose pieces and points (after ours) hook holds as well, for
+ * the hook's winding. */
+typedef struct csg_cut {
+    cg_csg_cut all;
+    uint32_t nfast;          /* pieces [0, nfast) were cut here */
+    uint32_t fast_triangles; /* triangles cut here */
+    uint64_t hook_pairs;     /* pairs sent to the hook */
+    cg_csg_cut hook;
+} csg_cut;
+cg_result csg_cut_run(const csg_soup *s, const double *pts, const uint32_t *pairs, uint64_t npairs,
+                      const cg_csg_hooks *hooks, int fast, unsigned nthreads, csg_cut *out, cg_error *err);
+void csg_cut_free(csg_cut *c, const cg_csg_hooks *hooks);
+
 #endif
