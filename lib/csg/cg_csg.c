@@ -231,6 +231,9 @@ typedef struct classify {
     int *wb, *wf;            /* nlabels per patch */
     const uint32_t *ray_patches;
     uint32_t nray;
+    const csg_cut *cut;   /* faces from first_piece on are its pieces */
+    uint32_t first_piece;
+    uint8_t *fail;        /* per patch: its piece's ray met a triangle at its origin */
 } classify;
 
 /* The winding numbers in front of and behind face f's triangle: one ray
@@ -251,7 +254,13 @@ static void ray_task(void *vc, unsigned t, size_t begin, size_t end) {
         int nr = 0;
         for (int ax = c->any_open ? 0 : -1; ax < (c->any_open ? 3 : 0); ax++) {
             int facing, *r = w + (size_t)L * (1 + nr);
-            csg_ray_winding(c->cs, c->s->label, L, tri, ax, c->grids, w, &facing);
+            if (f < c->first_piece) {
+                csg_ray_winding(c->cs, c->s->label, L, tri, ax, c->grids, w, &facing);
+            } else if (!csg_cut_ray_winding(c->cut, f - c->first_piece, c->cs, c->s->label, L, ax, c->grids, w,
+                                            &facing)) {
+                c->fail[p] = 1;
+                break;
+            }
             if (!facing) continue;
             /* in front: the ray left on the side the normal points to */
             for (uint32_t q = 0; q < L; q++) r[q] = w[q] - (facing < 0 && q == l);
@@ -512,7 +521,7 @@ static cg_result pass_once(const soup *s, uint32_t nlabels, const cg_sdf *expr, 
     uint32_t nray = 0;
     for (uint32_t p = 0; p < npatch; p++) {
         face_rep[p] = cls_rep[prep[p]];
-        if (face_rep[p] < first_piece) ray_patches[nray++] = p;
+        if (face_rep[p] < first_piece || face_rep[p] - first_piece < xc.nfast) ray_patches[nray++] = p;
     }
     int any_open = 0;
     for (uint32_t q = 0; q < nlabels; q++) any_open |= open[q];
@@ -521,25 +530,25 @@ static cg_result pass_once(const soup *s, uint32_t nlabels, const cg_sdf *expr, 
     memset(grids, 0, sizeof grids);
     if (nray > 16)
         for (int ax = 0; ax < 3 && !rc; ax++) rc = csg_ray_grid_build(&cs, ax, &grids[ax], err);
-    classify cc = {&cs, s, F, cls_rep, face_rep, nlabels, any_open, nray > 16 ? grids : NULL, wb, wf, ray_patches, nray};
+    uint8_t *fail = rc ? NULL : calloc((size_t)npatch + 1, 1);
+    if (!rc && !fail) rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+    classify cc = {&cs, s, F, cls_rep, face_rep, nlabels, any_open, nray > 16 ? grids : NULL, wb, wf, ray_patches, nray,
+                   &xc, first_piece, fail};
     if (!rc) cg_parallel_for(nray > 1 ? nthreads : 1, nray, ray_task, &cc);
     for (int ax = 0; ax < 3; ax++) csg_ray_grid_free(&grids[ax]);
+    for (uint32_t p = 0; !rc && p < npatch; p++)
+        if (fail[p]) { /* cannot happen for a transversal cut; the hook decides if it does */
+            if (o->hooks && o->hooks->winding) *retry = 1, rc = CG_ERR_UNSUPPORTED;
+            else rc = cg_error_set(err, CG_ERR_UNSUPPORTED, "csg: a ray from a cut face met a triangle at its origin "
+                                                            "and no exact kernel is available (cg was built without "
+                                                            "the CGAL bridge)");
+        }
+    free(fail);
     if (rc) { free(face_rep); goto done; }
     for (uint32_t p = 0; p < npatch; p++) {
         uint32_t f = face_rep[p];
-        if (f < first_piece) continue;
+        if (f < first_piece || f - first_piece < xc.nfast) continue; /* cast above */
         int found = 0;
-        if (f - first_piece < xc.nfast) { /* cut here: no exact state for a ray */
-            if (!o->hooks || !o->hooks->winding) {
-                rc = cg_error_set(err, CG_ERR_UNSUPPORTED, "csg: a patch lies wholly on cut triangles and no exact "
-                                                           "ray is available (cg was built without the CGAL bridge)");
-            } else {
-                *retry = 1;
-                rc = CG_ERR_UNSUPPORTED;
-            }
-            free(face_rep);
-            goto done;
-        }
         rc = o->hooks->winding(&xc.hook, f - first_piece - xc.nfast, pts, s->np, s->T, s->label, s->nt, nlabels,
                                wb + (size_t)p * nlabels, wf + (size_t)p * nlabels, &found, err);
         if (rc) { free(face_rep); goto done; }

@@ -251,9 +251,11 @@ static ev orient(const work *w, uint32_t a, uint32_t b, uint32_t c) {
  * limbs).  Sizes: an LPI point's numerators are below 2^166 and its
  * denominator below 2^127; a TPI point's (Cramer's rule on three planes,
  * normals below 2^83, offsets below 2^123) below 2^292 and 2^252.  A 3x3
- * determinant of three TPI rows is below 2^(292 + 292 + 252 + 3): 14
- * limbs hold every product. */
-#define BN 14
+ * determinant of three TPI rows is below 2^(292 + 292 + 252 + 3), a
+ * piece's centroid below 2^(292 + 2 * 252 + 2) over 2^(3 * 252 + 2), a
+ * ray's tests from it below 2^(797 + 83 + 2): 16 limbs hold every
+ * product. */
+#define BN 16
 typedef struct big {
     uint64_t d[BN];
     int neg;
@@ -320,13 +322,12 @@ static void big_det3(big *r, const big m[9]) {
     big_addsub(r, &acc, &t, 0);
 }
 
-/* v's coordinates x, y (the projection's axes) and w, homogeneous */
-static void hom(const work *w, const cvert *v, big out[3]) {
-    const csg_soup *s = w->s;
-    const ckey *k = &v->key;
+/* The named point's coordinates and weight, homogeneous: out[0..2] / out[3]. */
+static void hom3(const csg_soup *s, const ckey *k, big out[4]) {
     if (k->type == K_INPUT) {
         const int64_t *p = s->P + 3 * (size_t)k->a;
-        big_i128(&out[0], p[w->x]), big_i128(&out[1], p[w->y]), big_i128(&out[2], 1);
+        for (int i = 0; i < 3; i++) big_i128(&out[i], p[i]);
+        big_i128(&out[3], 1);
     } else if (k->type == K_LPI) {
         const int64_t *p = s->P + 3 * (size_t)k->a, *q = s->P + 3 * (size_t)k->b;
         const uint32_t *t = s->T + 3 * (size_t)k->c;
@@ -334,14 +335,13 @@ static void hom(const work *w, const cvert *v, big out[3]) {
         lpi_frac(p, q, s->P + 3 * (size_t)t[0], s->P + 3 * (size_t)t[1], s->P + 3 * (size_t)t[2], &num, &den);
         big bn, bd, x, y;
         big_i128(&bn, num), big_i128(&bd, den);
-        int ax[2] = {w->x, w->y};
-        for (int i = 0; i < 2; i++) {
-            big_i128(&x, p[ax[i]]), big_mul(&x, &x, &bd);
-            big_i128(&y, q[ax[i]] - p[ax[i]]), big_mul(&y, &y, &bn);
+        for (int i = 0; i < 3; i++) {
+            big_i128(&x, p[i]), big_mul(&x, &x, &bd);
+            big_i128(&y, q[i] - p[i]), big_mul(&y, &y, &bn);
             big_addsub(&out[i], &x, &y, 0);
         }
-        out[2] = bd;
-    } else {
+        out[3] = bd;
+    } else { /* three planes n . x = d: Cramer's rule */
         big m[9], d[3];
         const uint32_t tr[3] = {k->a, k->b, k->c};
         for (int i = 0; i < 3; i++) {
@@ -355,15 +355,21 @@ static void hom(const work *w, const cvert *v, big out[3]) {
             for (int j = 0; j < 3; j++) big_i128(&y, a[j]), big_mul(&x, &m[3 * i + j], &y), big_addsub(&acc, &acc, &x, 0);
             d[i] = acc;
         }
-        int ax[2] = {w->x, w->y};
-        for (int c = 0; c < 2; c++) {
+        for (int c = 0; c < 3; c++) {
             big mk[9];
             memcpy(mk, m, sizeof mk);
-            for (int i = 0; i < 3; i++) mk[3 * i + ax[c]] = d[i];
+            for (int i = 0; i < 3; i++) mk[3 * i + c] = d[i];
             big_det3(&out[c], mk);
         }
-        big_det3(&out[2], m);
+        big_det3(&out[3], m);
     }
+}
+
+/* v's coordinates on the projection's axes and its weight */
+static void hom(const work *w, const cvert *v, big out[3]) {
+    big h[4];
+    hom3(w->s, &v->key, h);
+    out[0] = h[w->x], out[1] = h[w->y], out[2] = h[3];
 }
 
 static int orient_exact(const work *w, uint32_t a, uint32_t b, uint32_t c) {
@@ -833,7 +839,7 @@ static int cmp_tpi(const void *a, const void *b) {
 }
 
 void csg_cut_free(csg_cut *c, const cg_csg_hooks *hooks) {
-    free(c->all.pts), free(c->all.tri), free(c->all.src);
+    free(c->all.pts), free(c->all.tri), free(c->all.src), free(c->names);
     if (hooks && hooks->free && (c->hook.state || c->hook.tri)) hooks->free(&c->hook);
     memset(c, 0, sizeof *c);
 }
@@ -971,7 +977,9 @@ cg_result csg_cut_run(const csg_soup *s, const double *pts, const uint32_t *pair
         out->all.pts = malloc(((size_t)np + 1) * 3 * sizeof *out->all.pts);
         out->all.tri = malloc(((size_t)nt + 1) * 3 * sizeof *out->all.tri);
         out->all.src = malloc(((size_t)nt + 1) * sizeof *out->all.src);
-        if (!out->all.pts || !out->all.tri || !out->all.src) rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
+        ckey *names = malloc((3 * nf + 1) * sizeof *names);
+        out->names = names;
+        if (!out->all.pts || !out->all.tri || !out->all.src || !names) rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
         else {
             memcpy(out->all.pts, P, (size_t)nnew * 3 * sizeof *P);
             if (out->hook.npts) memcpy(out->all.pts + 3 * (size_t)nnew, out->hook.pts, (size_t)out->hook.npts * 3 * sizeof *P);
@@ -980,7 +988,10 @@ cg_result csg_cut_run(const csg_soup *s, const double *pts, const uint32_t *pair
                 const tout *o = c.outs + k;
                 for (uint32_t q = 0; q < o->nf; q++) {
                     if (badc[cg_uf_find(par, o->F[q].src)]) continue;
-                    for (int e = 0; e < 3; e++) out->all.tri[3 * (size_t)f + e] = vid[k][o->F[q].v[e]];
+                    for (int e = 0; e < 3; e++) {
+                        out->all.tri[3 * (size_t)f + e] = vid[k][o->F[q].v[e]];
+                        names[3 * (size_t)f + e] = o->V[o->F[q].v[e]].key;
+                    }
                     out->all.src[f++] = c.glob[o->F[q].src];
                 }
             }
@@ -1006,4 +1017,90 @@ done:
     free(c.outs), free(c.pi), free(c.loc), free(c.glob), free(c.pstart), free(c.plist), free(c.bad);
     free(par), free(badc), free(refs), free(R), free(hook_pairs), free(id);
     return rc;
+}
+
+/* ---- winding numbers from a piece ------------------------------------------ */
+
+static double big_double(const big *a) {
+    double x = 0;
+    for (int i = BN - 1; i >= 0; i--) x = x * 18446744073709551616.0 + (double)a->d[i];
+    return a->neg ? -x : x;
+}
+
+/* sign of (q - p)_u (o_v - p_v) - (q - p)_v (o_u - p_u) for o = O / W */
+static int side_big(const int64_t *p, const int64_t *q, const big O[4], int u, int v) {
+    big a, b, t, x, y;
+    big_i128(&t, p[v]), big_mul(&t, &t, &O[3]), big_addsub(&a, &O[v], &t, 1);
+    big_i128(&t, q[u] - p[u]), big_mul(&x, &t, &a);
+    big_i128(&t, p[u]), big_mul(&t, &t, &O[3]), big_addsub(&b, &O[u], &t, 1);
+    big_i128(&t, q[v] - p[v]), big_mul(&y, &t, &b);
+    big_addsub(&x, &x, &y, 1);
+    int s = big_sign(&x) * big_sign(&O[3]);
+    if (s) return s;
+    /* the origin shifted by (e, e^2): as csg_winding.c's side_perturbed */
+    if (p[v] != q[v]) return p[v] > q[v] ? 1 : -1;
+    return (q[u] > p[u]) - (q[u] < p[u]);
+}
+
+int csg_cut_ray_winding(const csg_cut *c, uint32_t k, const csg_soup *s, const uint32_t *label, uint32_t nlabels,
+                        int axis, const csg_ray_grid *grids, int *w, int *facing) {
+    memset(w, 0, nlabels * sizeof *w);
+    const ckey *nm = (const ckey *)c->names + 3 * (size_t)k;
+    uint32_t t = c->all.src[k];
+    const uint32_t *T = s->T + 3 * (size_t)t;
+    const int64_t *a = s->P + 3 * (size_t)T[0], *b = s->P + 3 * (size_t)T[1], *cc = s->P + 3 * (size_t)T[2];
+    int ax = axis >= 0 ? axis : csg_dominant_axis(a, b, cc), u = (ax + 1) % 3, v = (ax + 2) % 3;
+    *facing = csg_orient2d(a, b, cc, u, v);
+    if (!*facing) return 1;
+    /* the centroid: sum of X_i W_j W_k over 3 W_1 W_2 W_3 */
+    big h[3][4], O[4], t1, t2;
+    for (int i = 0; i < 3; i++) hom3(s, &nm[i], h[i]);
+    for (int i = 0; i < 3; i++) {
+        big_i128(&O[i], 0);
+        for (int j = 0; j < 3; j++) {
+            big_mul(&t1, &h[(j + 1) % 3][3], &h[(j + 2) % 3][3]);
+            big_mul(&t2, &h[j][i], &t1);
+            big_addsub(&O[i], &O[i], &t2, 0);
+        }
+    }
+    big_mul(&t1, &h[0][3], &h[1][3]), big_mul(&t1, &t1, &h[2][3]), big_i128(&t2, 3), big_mul(&O[3], &t1, &t2);
+    double od[3], W = big_double(&O[3]);
+    for (int i = 0; i < 3; i++) od[i] = big_double(&O[i]) / W;
+    const csg_ray_grid *g = grids && grids[ax].ready ? &grids[ax] : NULL;
+    const uint32_t *list = NULL, *list2 = NULL;
+    uint32_t n1 = s->nt, n2 = 0;
+    if (g) csg_ray_grid_cell(g, od[u], od[v], &list, &n1), list2 = g->big, n2 = g->nbig;
+    for (uint32_t i = 0; i < n1 + n2; i++) {
+        uint32_t q = !g ? i : i < n1 ? list[i] : list2[i - n1];
+        if (q == t) continue;
+        const uint32_t *Q = s->T + 3 * (size_t)q;
+        const int64_t *p0 = s->P + 3 * (size_t)Q[0], *p1 = s->P + 3 * (size_t)Q[1], *p2 = s->P + 3 * (size_t)Q[2];
+        /* boxes in doubles, with a margin far above the centroid's rounding */
+        double lo[3], hi[3];
+        for (int e = 0; e < 3; e++) {
+            double x0 = (double)p0[e], x1 = (double)p1[e], x2 = (double)p2[e];
+            lo[e] = fmin(x0, fmin(x1, x2)), hi[e] = fmax(x0, fmax(x1, x2));
+        }
+        double m = 1 + 1e-9 * (fabs(od[0]) + fabs(od[1]) + fabs(od[2]));
+        if (od[u] < lo[u] - m || od[u] > hi[u] + m || od[v] < lo[v] - m || od[v] > hi[v] + m || hi[ax] < od[ax] - m)
+            continue;
+        int sg = csg_orient2d(p0, p1, p2, u, v);
+        if (!sg) continue; /* parallel to the ray */
+        if (side_big(p0, p1, O, u, v) != sg || side_big(p1, p2, O, u, v) != sg || side_big(p2, p0, O, u, v) != sg)
+            continue;
+        /* ahead: n . (o - p0), times W's sign */
+        csg_i128 n[3];
+        normal128(p0, p1, p2, n);
+        big acc, x, y;
+        big_i128(&acc, 0);
+        for (int e = 0; e < 3; e++) {
+            big_i128(&x, p0[e]), big_mul(&x, &x, &O[3]), big_addsub(&y, &O[e], &x, 1);
+            big_i128(&x, n[e]), big_mul(&x, &x, &y), big_addsub(&acc, &acc, &x, 0);
+        }
+        int o3 = big_sign(&acc) * big_sign(&O[3]);
+        if (!o3) return 0;
+        if (o3 * sg >= 0) continue;
+        w[label[q]] += sg;
+    }
+    return 1;
 }

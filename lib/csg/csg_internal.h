@@ -107,6 +107,9 @@ struct csg_ray_grid {
     uint32_t *tri, *big, nbig;
 };
 cg_result csg_ray_grid_build(const csg_soup *s, int axis, csg_ray_grid *g, cg_error *err);
+/* The triangles listed in the cell of (x, y) (the grid's two axes); the
+ * big ones are g->big. */
+void csg_ray_grid_cell(const csg_ray_grid *g, double x, double y, const uint32_t **list, uint32_t *n);
 void csg_ray_grid_free(csg_ray_grid *g);
 
 /* The corners at each vertex of a triangle list: st.c[st.start[v] ..
@@ -153,9 +156,17 @@ typedef struct csg_cut {
     uint32_t fast_triangles; /* triangles cut here */
     uint64_t hook_pairs;     /* pairs sent to the hook */
     cg_csg_cut hook;
+    void *names;             /* the corners of the pieces cut here, by name (3 per piece) */
 } csg_cut;
 cg_result csg_cut_run(const csg_soup *s, const double *pts, const uint32_t *pairs, uint64_t npairs,
                       const cg_csg_hooks *hooks, int fast, unsigned nthreads, csg_cut *out, cg_error *err);
 void csg_cut_free(csg_cut *c, const cg_csg_hooks *hooks);
+
+/* csg_ray_winding for piece k < c->nfast: the ray leaves the piece's
+ * centroid (rational, exact), along axis (-1: the one its triangle's
+ * normal is largest on).  Returns 0 when the ray meets a triangle at its
+ * origin (w is then unset), which a piece of a transversal cut rules out. */
+int csg_cut_ray_winding(const csg_cut *c, uint32_t k, const csg_soup *s, const uint32_t *label, uint32_t nlabels,
+                        int axis, const csg_ray_grid *grids, int *w, int *facing);
 
 #endif

@@ -35,6 +35,13 @@ static void cell_of(const csg_ray_grid *g, double x, double y, uint32_t *i, uint
     *j = b < 0 ? 0 : b >= g->G ? g->G - 1 : (uint32_t)b;
 }
 
+void csg_ray_grid_cell(const csg_ray_grid *g, double x, double y, const uint32_t **list, uint32_t *n) {
+    uint32_t i, j;
+    cell_of(g, x, y, &i, &j);
+    size_t c = (size_t)j * g->G + i;
+    *list = g->tri + g->start[c], *n = g->start[c + 1] - g->start[c];
+}
+
 cg_result csg_ray_grid_build(const csg_soup *s, int ax, csg_ray_grid *g, cg_error *err) {
     memset(g, 0, sizeof *g);
     int u = (ax + 1) % 3, v = (ax + 2) % 3;
@@ -109,10 +116,7 @@ void csg_ray_winding(const csg_soup *s, const uint32_t *label, uint32_t nlabels,
     const uint32_t *list = NULL, *list2 = NULL;
     uint32_t n1 = s->nt, n2 = 0;
     if (g) {
-        uint32_t i, j;
-        cell_of(g, (double)o[u] / 3, (double)o[v] / 3, &i, &j);
-        size_t c = (size_t)j * g->G + i;
-        list = g->tri + g->start[c], n1 = g->start[c + 1] - g->start[c];
+        csg_ray_grid_cell(g, (double)o[u] / 3, (double)o[v] / 3, &list, &n1);
         list2 = g->big, n2 = g->nbig;
     }
     for (uint32_t k = 0; k < n1 + n2; k++) {
