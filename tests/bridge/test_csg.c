@@ -21,6 +21,7 @@
 #include "cg_io.h"
 #include "cg_report.h"
 #include "csg_internal.h"
+#include "test_csg_shapes.h"
 
 /* ---- the oracle ----------------------------------------------------------- */
 
@@ -228,22 +229,9 @@ static void test_meet_oracle(void) {
 
 static const cg_csg_hooks hooks = {cg_cgal_csg_cut, cg_cgal_csg_winding, cg_cgal_csg_free};
 
-static void cube(cg_mesh *m, double x0, double y0, double z0, double x1, double y1, double z1) {
-    static const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-    cg_mesh_init(m);
-    cg_error err = {0};
-    REQUIRE(cg_mesh_alloc(m, 8, 0, 12, 36, 0, &err) == CG_OK);
-    for (int i = 0; i < 8; i++) {
-        m->pos[3 * i] = (float)(i & 1 ? x1 : x0);
-        m->pos[3 * i + 1] = (float)(i & 2 ? y1 : y0);
-        m->pos[3 * i + 2] = (float)(i & 4 ? z1 : z0);
-    }
-    for (int q = 0; q < 6; q++) {
-        uint32_t *c = m->corners + 6 * q;
-        c[0] = quads[q][0], c[1] = quads[q][1], c[2] = quads[q][2];
-        c[3] = quads[q][0], c[4] = quads[q][2], c[5] = quads[q][3];
-    }
-}
+/* run()'s mode and what the library said of its last boolean */
+static int g_cut_in_hook;
+static cg_csg_info g_info;
 
 typedef struct verdict {
     double volume;
@@ -264,10 +252,13 @@ static verdict run(const cg_mesh *const *in, uint32_t n, const char *expr, uint3
     }
     cg_csg_options o = {0};
     o.hooks = &hooks;
+    o.cut_in_hook = g_cut_in_hook;
     cg_mesh out;
     cg_mesh_init(&out);
     cg_csg_info info;
+    memset(&info, 0, sizeof info);
     cg_result r = cg_csg_boolean(in, n, &e, &o, &out, origin, &info, &err);
+    g_info = info;
     if (r) fprintf(stderr, "  %s: %s\n", expr, err.msg);
     CHECK_EQ(r, CG_OK);
     cg_report rep;
@@ -335,7 +326,7 @@ static void test_balls(void) {
 
 static void test_cubes(void) {
     cg_mesh a, b;
-    cube(&a, 0, 0, 0, 1, 1, 1);
+    make_box(&a, 0, 0, 0, 1, 1, 1);
     const cg_mesh *in[2] = {&a, &b};
     struct { double b[6]; double uni, inter, diff; const char *what; } cases[] = {
         {{0.5, 0.5, 0.5, 1.5, 1.5, 1.5}, 1.875, 0.125, 0.875, "overlapping corner"},
@@ -351,7 +342,7 @@ static void test_cubes(void) {
     };
     for (size_t k = 0; k < sizeof cases / sizeof *cases; k++) {
         const double *c = cases[k].b;
-        cube(&b, c[0], c[1], c[2], c[3], c[4], c[5]);
+        make_box(&b, c[0], c[1], c[2], c[3], c[4], c[5]);
         fprintf(stderr, "  cubes: %s\n", cases[k].what);
         verdict u = run(in, 2, "a.obj | b.obj", NULL), i = run(in, 2, "a.obj & b.obj", NULL),
                 d = run(in, 2, "a.obj - b.obj", NULL);
@@ -367,8 +358,8 @@ static void test_cubes(void) {
 
 static void test_provenance(void) {
     cg_mesh a, b;
-    cube(&a, 0, 0, 0, 1, 1, 1);
-    cube(&b, 0.5, 0.5, 0.5, 1.5, 1.5, 1.5);
+    make_box(&a, 0, 0, 0, 1, 1, 1);
+    make_box(&b, 0.5, 0.5, 0.5, 1.5, 1.5, 1.5);
     const cg_mesh *in[2] = {&a, &b};
     uint32_t *origin = NULL;
     cg_sdf e;
@@ -406,10 +397,58 @@ static void test_provenance(void) {
     cg_sdf_free(&e);
 }
 
+/* The cut in C against the cut in CGAL, on transversal configurations
+ * (turned boxes: planar faces, so coplanar neighbours cut along one line;
+ * UV spheres, whose quads are planar too; a bar through a sphere: many
+ * crossings in one triangle, three-plane points): the same faces, the same
+ * volume, both valid, and the C cut takes every triangle. */
+static void test_fast_vs_hook(void) {
+    uint64_t seed = 12345;
+    int all_fast = 1, same = 1;
+    for (int trial = 0; trial < 24; trial++) {
+        cg_mesh a, b;
+        seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+        double r1 = (double)(seed >> 11) / 9007199254740992.0;
+        double axis[3] = {0.3 + r1, 1 - r1, 0.7}, axis2[3] = {r1 - 0.5, 0.2, 1}, t0[3] = {0, 0, 0};
+        double t[3] = {0.3 + 0.4 * r1, 0.25 * r1, 0.1 + 0.2 * r1};
+        int kind = trial % 3;
+        if (kind == 0) make_box(&a, -0.5, -0.5, -0.5, 0.5, 0.5, 0.5), make_box(&b, -0.5, -0.5, -0.5, 0.5, 0.5, 0.5);
+        else if (kind == 1) make_sphere(&a, 24 + trial, 12 + trial / 2, 1), make_sphere(&b, 30, 15, 0.8f);
+        else make_sphere(&a, 40, 20, 1), make_box(&b, -1.5, -0.1, -0.12, 1.5, 0.1, 0.12);
+        place(&a, axis, 10 + 50 * r1, t0);
+        place(&b, axis2, 20 + 40 * r1, t);
+        const cg_mesh *in[2] = {&a, &b};
+        const char *ops[3] = {"a.obj | b.obj", "a.obj & b.obj", "a.obj - b.obj"};
+        for (int k = 0; k < 3; k++) {
+            g_cut_in_hook = 0;
+            verdict f = run(in, 2, ops[k], NULL);
+            cg_csg_info fi = g_info;
+            g_cut_in_hook = 1;
+            verdict h = run(in, 2, ops[k], NULL);
+            g_cut_in_hook = 0;
+            CHECK(f.valid && h.valid);
+            if (f.faces != h.faces || fabs(f.volume - h.volume) > 1e-9 * fabs(h.volume)) {
+                fprintf(stderr, "  trial %d %s: C %u faces %.12g, CGAL %u faces %.12g\n", trial, ops[k], f.faces,
+                        f.volume, h.faces, h.volume);
+                same = 0;
+            }
+            if (fi.cut_fast != fi.cut || fi.retries) {
+                fprintf(stderr, "  trial %d %s: %u of %u cut in C, %u retries\n", trial, ops[k], fi.cut_fast, fi.cut,
+                        fi.retries);
+                all_fast = 0;
+            }
+        }
+        cg_mesh_free(&a), cg_mesh_free(&b);
+    }
+    CHECK(same);
+    CHECK(all_fast);
+}
+
 int main(void) {
     RUN(test_meet_oracle);
     RUN(test_balls);
     RUN(test_cubes);
     RUN(test_provenance);
+    RUN(test_fast_vs_hook);
     return TEST_RESULT();
 }
