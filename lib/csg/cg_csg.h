@@ -16,14 +16,19 @@
  * pairs that meet other than at a shared vertex or along a shared edge are
  * found exactly (integer orientation predicates behind a floating filter,
  * a hashed grid, both cores).  (3) Only the triangles of those pairs are
- * cut, exactly, along their intersections (the cut hook, CGAL's exact
- * kernel through the bridge): coplanar overlaps, shared faces, touching
- * edges and points are cut like any crossing, never perturbed away.
+ * cut, exactly, along their intersections: transversal crossings in C
+ * (csg_cut.c: named intersection points, orientations certified by an
+ * error bound or computed in big integers), every set of triangles that
+ * touch, overlap in a plane or share a corner through the cut hook (CGAL's
+ * exact kernel through the bridge): coplanar overlaps, shared faces,
+ * touching edges and points are cut like any crossing, never perturbed
+ * away.
  * (4) Faces are joined into patches across edges of exactly two faces;
  * a patch crosses no surface, so one winding vector (one number per input)
  * holds on each of its sides: an exact ray with symbolic perturbation from
  * a face of the patch that was not cut gives it (integer arithmetic), the
- * hook's exact ray where every face was cut.  (5) The faces whose two
+ * rational centroid of a piece (exact) where every face was cut in C, the
+ * hook's exact ray where it cut them.  (5) The faces whose two
  * sides the expression classifies differently bound the result, turned to
  * face out; coincident faces (shared by inputs) count once.  (6) The new
  * vertices are rounded to floats; the faces they touch are tested again
@@ -84,7 +89,7 @@ typedef struct cg_csg_hooks {
 
 typedef struct cg_csg_options {
     int threads;               /* 0 = all cores */
-    const cg_csg_hooks *hooks; /* required: the exact cut (CG_ERR_UNSUPPORTED when NULL) */
+    const cg_csg_hooks *hooks; /* the exact kernel for touching and coplanar sets (CG_ERR_UNSUPPORTED when NULL and one is met) */
     int max_rounds;            /* re-cuts after rounding; 0 = the default 3 */
     int cut_in_hook;           /* 1: every cut through the hook (for comparison); 0: in C where certified */
     /* optional: called at each step ("pairs", "cut", "classify", "rounding"),

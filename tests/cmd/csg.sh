@@ -30,6 +30,13 @@ for op in union intersection difference xor; do
   # welds positions and sees the circle's edges as non-manifold
   [ $op = xor ] || expect_exit 0 "$BIN/cg-check" "$T/$op.ply"
 done
+# the corpus balls cross transversally: every triangle cut in C, and the
+# same faces and volume as with every cut in CGAL (--cut hook)
+check "union: every cut in C" test "$(json "$T/union.json" "j['cut'] > 0 and j['cut_fast'] == j['cut'] and j['hook_pairs'] == 0")" = True
+expect_exit 0 "$BIN/cg-csg" union "$A" "$B" -o "$T/hook.ply" --json --cut hook
+check "--cut hook: same faces, same volume" test "$(json "$T/out" "j['cut_fast'] == 0 and j['faces'] == $(json "$T/union.json" "j['faces']") and abs(j['volume'] - $(json "$T/union.json" "j['volume']")) < 1e-12 * j['volume']")" = True
+expect_exit 2 "$BIN/cg-csg" union "$A" "$B" -o "$T/bad.ply" --cut fast
+check "--cut takes auto or hook" grep -q "auto or hook" "$T/err"
 vu=$(json "$T/union.json" "j['volume']"); vi=$(json "$T/intersection.json" "j['volume']")
 vd=$(json "$T/difference.json" "j['volume']"); vx=$(json "$T/xor.json" "j['volume']")
 check "union + intersection = A + B" test "$("$PY" -c "print(abs($vu + $vi - $va - $vb) < 1e-6 * ($va + $vb))")" = True
