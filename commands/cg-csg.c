@@ -190,7 +190,7 @@ int main(int argc, char **argv) {
     /* the verdict, measured by the library on the result's indices:
      * closed (every edge once each way, so oriented), manifold (split where
      * parts touch), no crossing left after rounding */
-    int valid = info.crossings_left == 0 && (out.nf == 0 || (info.closed && info.manifold));
+    int valid = info.crossings_left == 0 && (out.nf == 0 || (info.closed && info.manifold && info.volume > 0));
     int rc = cli_write(&c, &out, NULL);
     if (rc) return rc;
     double secs = cli_now() - t0;
@@ -213,9 +213,10 @@ int main(int argc, char **argv) {
     }
     if (!valid) {
         cli_error(&c, "the result is not a valid solid: %llu boundary edges, %llu non-manifold edges, %llu non-manifold "
-                      "vertices, %llu crossing pairs left after rounding",
+                      "vertices, %llu crossing pairs left after rounding%s",
                   (unsigned long long)info.boundary_edges, (unsigned long long)info.nonmanifold_edges,
-                  (unsigned long long)info.nonmanifold_vertices, (unsigned long long)info.crossings_left);
+                  (unsigned long long)info.nonmanifold_vertices, (unsigned long long)info.crossings_left,
+                  info.volume > 0 ? "" : ", inside out (volume <= 0: open inputs whose winding numbers define no solid)");
         return CG_EXIT_DEFECTS;
     }
     for (uint32_t i = 0; i < n; i++) cg_mesh_free(&m[i]);
