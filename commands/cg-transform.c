@@ -117,6 +117,7 @@ int main(int argc, char **argv) {
     const char *label = strcmp(in, "-") ? in : "<stdin>";
     if (cg_xform_compose(&a.x, cg_xform_needs_mesh(&a.x) ? &m : NULL, (unsigned)a.threads, &t, &err)) {
         cli_error(&c, "%s: %s", label, err.msg);
+        cg_mesh_free(&m), cg_xform_free(&a.x);
         return err.code == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT;
     }
     if (!a.allow_singular && cg_xform_singular(&t))
@@ -126,6 +127,7 @@ int main(int argc, char **argv) {
     if (write_mesh) {
         if (cg_xform_apply(&m, &t, (unsigned)a.threads, &st, &err)) {
             cli_error(&c, "%s: %s", label, err.msg);
+            cg_mesh_free(&m), cg_xform_free(&a.x);
             return err.code == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_USAGE;
         }
         cli_write(&c, &m, NULL);

@@ -112,6 +112,33 @@ else
   _part_missing bridge "numpy/meshio: '$PY -c \"import numpy, meshio\"' fails (apt install python3-numpy python3-meshio)"
 fi
 
+# a projective matrix against numpy: points divided by w, normals by the map's
+# Jacobian (here by central differences, independent of cg's closed form)
+PM="1,0.1,0,0.5, 0,1,0,0, 0.05,0,1,0, 0.02,-0.03,0.01,1.5"
+if "$PY" -c 'import numpy, meshio' >/dev/null 2>&1; then
+  expect_exit 0 "$X" "$T/fuze.ply" --matrix "$PM" -o "$T/pz.ply"
+  "$PY" - "$T/fuze.ply" "$T/pz.ply" "$PM" > "$T/npp.txt" 2>&1 <<'PY'
+import sys, numpy as np, meshio
+a, b = meshio.read(sys.argv[1]), meshio.read(sys.argv[2])
+M = np.array([float(v) for v in sys.argv[3].split(',')]).reshape(4, 4)
+f = lambda p: (lambda h: h[:, :3] / h[:, 3:])(np.c_[p, np.ones(len(p))] @ M.T)
+p = a.points.astype(float); want = f(p)
+perr = (np.abs(b.points - want).max(1) / np.maximum(np.abs(want).max(1), 1e-3 * np.abs(want).max())).max()
+h = 1e-5 * np.abs(p).max()
+J = np.stack([(f(p + h * e) - f(p - h * e)) / (2 * h) for e in np.eye(3)], 2)  # J[v, i, j] = d f_i / d p_j
+n = np.stack([a.point_data[k] for k in ('nx', 'ny', 'nz')], 1).astype(float)
+nw = np.einsum('vji,vj->vi', np.linalg.inv(J), n)  # J^-T n
+nw /= np.linalg.norm(nw, axis=1)[:, None]
+ng = np.stack([b.point_data[k] for k in ('nx', 'ny', 'nz')], 1)
+nerr = np.abs(ng - nw).max()
+print("projective: vertices %.3g normals %.3g" % (perr, nerr))
+sys.exit(0 if perr < 1e-6 and nerr < 1e-5 else 1)
+PY
+  rc=$?
+  echo "numpy: $(cat "$T/npp.txt")"
+  check "numpy agrees on a projective matrix ($(cat "$T/npp.txt"))" [ $rc = 0 ]
+fi
+
 # --print round trips: the printed matrix as --matrix gives the same file
 expect_exit 0 "$X" "$T/fuze.ply" --matrix "$(cat "$T/printed.txt")" -o "$T/fz2.ply"
 check "--matrix of --print: the same mesh" cmp -s "$T/fz.ply" "$T/fz2.ply"
