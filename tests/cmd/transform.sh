@@ -157,6 +157,15 @@ c = a.mean(0); s = np.abs(a).max()
 print(np.abs(a - b).max() < 1e-5 * s and np.abs(c).max() < 0.1 * s)' "$T/a1.ply" "$T/a2.ply")" = True
 check "--align: the largest spread on x" test "$(info "$T/a1.ply" "(lambda e: e[0] >= e[1] >= e[2])([b - a for a, b in zip(j['bbox']['min'], j['bbox']['max'])])")" = True
 
+# both cores on a large mesh: the same bytes as one
+if have_data large/stanford_dragon_vrip.ply; then
+  DR="$DATA/large/stanford_dragon_vrip.ply"
+  expect_exit 0 "$X" "$DR" --threads 1 --rotate 30,1,2,3 --align --unit --floor --mirror x -o "$T/d1.ply"
+  expect_exit 0 "$X" "$DR" --threads 2 --rotate 30,1,2,3 --align --unit --floor --mirror x -o "$T/d2.ply"
+  check "--threads 1 and 2: the same file" cmp -s "$T/d1.ply" "$T/d2.ply"
+  check "the dragon fitted" test "$(info "$T/d2.ply" "abs(j['bbox']['min'][2]) < 1e-6 and max(j['bbox']['max']) <= 1 + 1e-6")" = True
+fi
+
 # pipes: stdin to stdout, and the mesh on stdout with the JSON report on stderr
 "$X" -q --scale 2 < "$BUN" | "$X" -q --scale 0.5,1,1 - | "$BIN/cg-info" --json - > "$T/pipe.json"
 check "stdin to stdout through two stages" test "$(json "$T/pipe.json" "abs(j['volume'] - 4 * $V0) < 1e-5 * $V0")" = True
