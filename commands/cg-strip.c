@@ -11,13 +11,16 @@
 static const char usage[] =
     "Usage: cg-strip [options] [IN] [-o OUT]\n"
     "Turn a mesh's triangles into triangle strips (default) or fans.  OUT gets\n"
-    "the vertices and a PLY 'tristrips' element (-1 restarts), or a plain index\n"
-    "buffer with --index.  Statistics go to stderr (stdout with --json).\n"
+    "the vertices and a PLY 'tristrips' element (-1 restarts), glTF/GLB\n"
+    "TRIANGLE_STRIP or TRIANGLE_FAN primitives (-f gltf|glb or a .gltf/.glb\n"
+    "name; one primitive per strip, strips joined by degenerate triangles\n"
+    "unless --restart), or a plain index buffer with --index.  Statistics go\n"
+    "to stderr (stdout with --json).\n"
     "  --for-size       fewest indices (default)\n"
     "  --for-cache      vertex cache order first (Forsyth), strips that follow it\n"
     "  --restart        separate strips with the restart index -1 (default)\n"
     "  --degenerate     join strips with degenerate triangles instead\n"
-    "  --fans           triangle fans (restart-separated; index buffers only)\n"
+    "  --fans           triangle fans (restart-separated; index buffers and glTF)\n"
     "  --index bin|json write an index buffer: little-endian uint32 (restart\n"
     "                   0xffffffff) or JSON {primitive, restart, indices}\n"
     "  --cache-size N   FIFO size for --for-cache and ACMR/ATVR (default 16)\n"
@@ -28,7 +31,7 @@ static const char usage[] =
 
 typedef struct opts {
     cg_strip_options so;
-    int fans, to_tris, ascii;
+    int fans, to_tris, ascii, restart_given;
     const char *index_fmt;
     const char *from_strip, *from_fan;
 } opts;
@@ -38,7 +41,7 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     const char *a = argv[i];
     if (!strcmp(a, "--for-size")) o->so.goal = CG_STRIP_FOR_SIZE;
     else if (!strcmp(a, "--for-cache")) o->so.goal = CG_STRIP_FOR_CACHE;
-    else if (!strcmp(a, "--restart")) o->so.no_restart = 0;
+    else if (!strcmp(a, "--restart")) o->so.no_restart = 0, o->restart_given = 1;
     else if (!strcmp(a, "--degenerate") || !strcmp(a, "--no-restart")) o->so.no_restart = 1;
     else if (!strcmp(a, "--fans")) o->fans = 1;
     else if (!strcmp(a, "--to-triangles")) o->to_tris = 1;
@@ -104,7 +107,15 @@ int main(int argc, char **argv) {
     opts o = {0};
     cli_parse(&c, argc, argv, options, &o);
     if (c.ninputs > 1) cli_usage_error(&c, "one input at a time (got %d)", c.ninputs);
-    if (o.fans && !o.index_fmt) cli_usage_error(&c, "--fans needs --index bin|json (PLY has no fan element)");
+    /* glTF out: by -f or the output's name */
+    const cg_format *of = c.format ? cg_format_by_name(c.format) : c.output ? cg_format_by_path(c.output) : NULL;
+    const int gltf = !o.index_fmt && of && (!strcmp(of->name, "gltf") || !strcmp(of->name, "glb"));
+    if (o.fans && !o.index_fmt && !gltf)
+        cli_usage_error(&c, "--fans needs --index bin|json or glTF output (PLY has no fan element)");
+    /* glTF forbids restart values: strips are joined by degenerate
+     * triangles into one primitive, unless restarts (one primitive each)
+     * are asked for */
+    if (gltf && !o.fans && !o.restart_given) o.so.no_restart = 1;
     cg_mesh m;
     cli_read(&c, c.ninputs ? c.inputs[0] : "-", &m);
     cg_error err = {0};
@@ -161,7 +172,10 @@ int main(int argc, char **argv) {
                 acmr0, c.json ? atvr0 : acmr1, c.json ? acmr1 : atvr0, atvr1);
     int rc = CG_EXIT_OK;
     if (o.index_fmt) rc = write_index(&c, o.index_fmt, prim, out, n, m.nv);
-    else if (c.output || !c.json) {
+    else if (gltf && (c.output || !c.json)) {
+        wo.tristrips = out, wo.ntristrips = n, wo.trifans = o.fans;
+        rc = cli_write(&c, &m, &wo);
+    } else if (c.output || !c.json) {
         const char *path = c.output ? c.output : "-";
         if (!strcmp(path, "-") && isatty(1))
             cli_usage_error(&c, "refusing to write binary PLY to a terminal; use -o FILE or a pipe");

@@ -35,11 +35,15 @@ typedef struct cg_write_options {
     int no_uvs;
     int no_colors;
     const char *comment; /* header comment where the format has one */
-    /* PLY only: write this index list as one `tristrips` element (the PLY
-     * convention: UINT32_MAX, stored as -1, restarts a strip) instead of
-     * the faces.  cg_strip.h makes such lists. */
+    /* Write this index list (UINT32_MAX restarts a strip; cg_strip.h makes
+     * such lists) in place of the faces: PLY as one `tristrips` element
+     * (-1 restarts), glTF as TRIANGLE_STRIP primitives, or TRIANGLE_FAN
+     * with trifans (glTF only; PLY has no fans), one primitive per run
+     * between restarts (glTF forbids restart values), sharing the
+     * vertex attributes.  Indices are the mesh's own (nothing is welded). */
     const uint32_t *tristrips;
     size_t ntristrips;
+    int trifans;
     /* OFF only: write the header variants [ST][C][N]OFF that carry uvs,
      * colours and normals (format name "off-ext" sets it).  By default a
      * plain "OFF" (positions and faces) is written, the one header every

@@ -683,7 +683,37 @@ static cg_result decode_draco(gltf *G, const cg_json_value *ext, const cg_json_v
     return check_finite(G, p->pos, 3 * (size_t)p->nv, ep, G->opt->allow_nonfinite);
 }
 
-static cg_result decode_prim(gltf *G, uint32_t mi, uint32_t pi, const cg_json_value *po, gprim *p) {
+/* The accessors of a primitive's four attributes and its material, the
+ * key under which primitives share one vertex set (NONE where absent);
+ * 0 when it cannot share (Draco, not triangles, or anything to report:
+ * decode_prim says what). */
+typedef struct gshare_key {
+    uint32_t acc[4], material;
+} gshare_key;
+
+static int share_key(gltf *G, const cg_json_value *po, gshare_key *k) {
+    if (po->type != CG_JSON_OBJECT) return 0;
+    const cg_json_value *attrs = cg_json_get(&G->doc, po, "attributes"), *exts = cg_json_get(&G->doc, po, "extensions");
+    const cg_json_value *mode = cg_json_get(&G->doc, po, "mode"), *mat = cg_json_get(&G->doc, po, "material");
+    if (!attrs || attrs->type != CG_JSON_OBJECT || exts) return 0;
+    if (mode && !(mode->type == CG_JSON_NUMBER && mode->num >= 4 && mode->num <= 6)) return 0;
+    for (int s = 0; s < 4; s++) {
+        const cg_json_value *a = cg_json_get(&G->doc, attrs, sem_names[s]);
+        if (a && !is_index(a, arr_len(G->accessors))) return 0;
+        k->acc[s] = a ? (uint32_t)a->num : NONE;
+    }
+    if (k->acc[0] == NONE) return 0;
+    if (mat && !is_index(mat, arr_len(G->materials))) return 0;
+    k->material = mat ? (uint32_t)mat->num : NONE;
+    return 1;
+}
+
+/* share (may be NULL): an earlier primitive of the mesh with the same
+ * attribute accessors and material.  Then the attributes are checked but
+ * not decoded again, and the triangles go to share's list (p keeps none):
+ * a mesh of many strips or fans over one vertex buffer (cg-strip writes
+ * such) is one vertex set, not one copy per primitive. */
+static cg_result decode_prim(gltf *G, uint32_t mi, uint32_t pi, const cg_json_value *po, gprim *p, gprim *share) {
     char path[80], ap[120];
     const cg_json_value *attrs, *exts, *draco = NULL;
     uint64_t mode;
@@ -730,6 +760,7 @@ static cg_result decode_prim(gltf *G, uint32_t mi, uint32_t pi, const cg_json_va
         else if (a.count != p->nv)
             return gfail(G, CG_ERR_PARSE, "%s.%s: accessors[%u].count %u differs from POSITION's %u", ap, sem_names[s],
                          ai, a.count, p->nv);
+        if (share) continue; /* decoded with the primitive shared */
         float *v = cg_alloc_big((size_t)a.count * a.ncomp * sizeof(float));
         if (!v) return nomem(G);
         *dst[s] = v;
@@ -779,7 +810,13 @@ static cg_result decode_prim(gltf *G, uint32_t mi, uint32_t pi, const cg_json_va
     }
     r = make_triangles(G, idx_acc != NONE ? path : ap, mode, idx, n, p);
     free(idx);
-    return r;
+    if (r != CG_OK || !share || !p->ntri) return r;
+    uint32_t *t = realloc(share->tri, ((size_t)share->ntri + p->ntri) * 3 * sizeof *t);
+    if (!t) return nomem(G);
+    memcpy(t + 3 * (size_t)share->ntri, p->tri, (size_t)p->ntri * 3 * sizeof *t);
+    share->tri = t, share->ntri += p->ntri;
+    free(p->tri), p->tri = NULL, p->ntri = 0;
+    return CG_OK;
 }
 
 static cg_result decode_mesh(gltf *G, uint32_t mi) {
@@ -795,9 +832,22 @@ static cg_result decode_mesh(gltf *G, uint32_t mi) {
     if (r != CG_OK) return r;
     if (!(gm->prims = calloc(prims->len, sizeof *gm->prims))) return nomem(G);
     gm->nprims = prims->len;
-    for (uint32_t i = 0; i < prims->len; i++)
-        if ((r = decode_prim(G, mi, i, cg_json_at(&G->doc, prims, i), &gm->prims[i])) != CG_OK) return r;
-    return CG_OK;
+    /* the distinct attribute sets seen so far (few: usually one) */
+    gshare_key *keys = malloc((size_t)prims->len * sizeof *keys);
+    uint32_t *lead = malloc((size_t)prims->len * sizeof *lead), nkeys = 0;
+    if (!keys || !lead) { free(keys), free(lead); return nomem(G); }
+    for (uint32_t i = 0; i < prims->len && r == CG_OK; i++) {
+        const cg_json_value *po = cg_json_at(&G->doc, prims, i);
+        gshare_key k;
+        gprim *share = NULL;
+        int can = share_key(G, po, &k);
+        for (uint32_t j = 0; can && j < nkeys && !share; j++)
+            if (!memcmp(&keys[j], &k, sizeof k)) share = &gm->prims[lead[j]];
+        r = decode_prim(G, mi, i, po, &gm->prims[i], share);
+        if (r == CG_OK && can && !share && gm->prims[i].pos) keys[nkeys] = k, lead[nkeys++] = i;
+    }
+    free(keys), free(lead);
+    return r;
 }
 
 /* ---- scene graph ----------------------------------------------------------------- */
@@ -1178,10 +1228,14 @@ int cg_probe_gltf(const uint8_t *buf, size_t n, size_t total) {
  * (kept bit for bit when already unit to 1e-5), and a zero one replaced by the area-weighted normal of the
  * vertex's triangles (+z for a vertex no triangle with area uses).  Dropped
  * attributes are welded away first (cg__write_mesh).  An empty mesh is a
- * scene without nodes (no buffer); vertices without triangles are an error. */
+ * scene without nodes (no buffer); vertices without triangles are an error.
+ * Under opt->tristrips the index list's runs are the primitives instead
+ * (TRIANGLE_STRIP, or TRIANGLE_FAN with opt->trifans), one accessor each
+ * into one index bufferView. */
 static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err);
 
 static cg_result write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err) {
+    if (opt && opt->tristrips) return write_gltf_mesh(m, f, opt, binary, err); /* its indices are the mesh's */
     cg_mesh tmp;
     const cg_mesh *use;
     cg_result r = cg__write_mesh(m, opt, 0, &tmp, &use, err);
@@ -1235,6 +1289,7 @@ static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_optio
     char *json = NULL;
     size_t njson = 0;
     uint8_t *bin = NULL;
+    uint64_t *run = NULL;
     cg_result r = cg_mesh_triangle_list(m, &tris, NULL, &nt, err);
     if (r != CG_OK) return r;
     if (!nt && !m->nv) { /* an empty mesh: a scene without nodes, which the reader takes back as empty */
@@ -1275,8 +1330,30 @@ static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_optio
         if (x > hi[i % 3]) hi[i % 3] = x;
     }
     const int small = m->nv <= 65535; /* 65535 itself is the restart value, not an index */
+    /* the primitives: one TRIANGLES list, or the strips' runs */
+    const uint32_t *strip = opt->tristrips;
+    const size_t nstrip = strip ? opt->ntristrips : 0;
+    uint64_t nidx = strip ? 0 : (uint64_t)3 * nt;
+    size_t nrun = strip ? 0 : 1;
+    for (size_t i = 0; i < nstrip;) {
+        size_t j = i;
+        while (j < nstrip && strip[j] != UINT32_MAX) {
+            if (strip[j] >= m->nv) {
+                free(tris);
+                return cg_error_set(err, CG_ERR_INVALID, "glTF writer: strip index %zu is %u, out of range (%u vertices)",
+                                    j, strip[j], m->nv);
+            }
+            j++;
+        }
+        if (j - i >= 3) nrun++, nidx += j - i;
+        i = j + 1;
+    }
+    if (strip && !nrun) {
+        free(tris);
+        return cg_error_set(err, CG_ERR_INVALID, "glTF writer: the strip list holds no run of 3 indices");
+    }
     const uint64_t nv = m->nv, sizes[5] = {12 * nv, wn ? 12 * nv : 0, wt ? 8 * nv : 0, wc ? 16 * nv : 0,
-                                           (uint64_t)3 * nt * (small ? 2 : 4)};
+                                           nidx * (small ? 2 : 4)};
     uint64_t total = 0, offs[5];
     for (int k = 0; k < 5; k++) offs[k] = total, total += sizes[k];
     uint64_t padded = (total + 3) & ~(uint64_t)3;
@@ -1301,10 +1378,28 @@ static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_optio
             cg_store_f32le(bin + offs[2] + 8 * i + 4, 1.0f - m->uv[2 * i + 1]);
         }
     if (wc) for (size_t i = 0; i < 4 * (size_t)m->nv; i++) cg_store_f32le(bin + offs[3] + 4 * i, m->col[i]);
-    for (size_t i = 0; i < 3 * (size_t)nt; i++) {
-        uint8_t *d = bin + offs[4] + i * (small ? 2 : 4);
-        if (small) d[0] = (uint8_t)tris[i], d[1] = (uint8_t)(tris[i] >> 8);
-        else cg_store_u32le(d, tris[i]);
+    /* runs of indices: each run's first index and count, for its accessor */
+    run = malloc((2 * nrun + 2) * sizeof *run);
+    if (!run) goto oom;
+    if (!strip) run[0] = 0, run[1] = nidx;
+    {
+        uint64_t at = 0;
+        size_t r = 0;
+        for (size_t i = 0; i < (strip ? nstrip : 3 * (size_t)nt);) {
+            size_t j = i;
+            if (strip) while (j < nstrip && strip[j] != UINT32_MAX) j++;
+            else j = 3 * (size_t)nt;
+            if (j - i >= 3 || !strip) {
+                if (strip) run[2 * r] = at, run[2 * r + 1] = j - i, r++;
+                for (size_t k = i; k < j; k++, at++) {
+                    uint32_t x = strip ? strip[k] : tris[k];
+                    uint8_t *d = bin + offs[4] + at * (small ? 2 : 4);
+                    if (small) d[0] = (uint8_t)x, d[1] = (uint8_t)(x >> 8);
+                    else cg_store_u32le(d, x);
+                }
+            }
+            i = j + 1;
+        }
     }
     free(tris);
     tris = NULL;
@@ -1313,20 +1408,31 @@ static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_optio
     if (!js) goto oom;
     char a[32], b[32], c[32];
     fprintf(js, "{\"asset\":{\"version\":\"2.0\",\"generator\":\"cg %s\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],"
-                "\"nodes\":[{\"mesh\":0}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0",
+                "\"nodes\":[{\"mesh\":0}],\"meshes\":[{\"primitives\":[",
             CG_VERSION);
     static const char *const sem[4] = {NULL, "NORMAL", "TEXCOORD_0", "COLOR_0"};
     static const char *const type[5] = {"VEC3", "VEC3", "VEC2", "VEC4", "SCALAR"};
     uint32_t acc[5], na = 0;
     for (int k = 0; k < 5; k++) acc[k] = sizes[k] ? na++ : NONE;
-    for (int k = 1; k < 4; k++)
-        if (acc[k] != NONE) fprintf(js, ",\"%s\":%u", sem[k], acc[k]);
-    fprintf(js, "},\"indices\":%u,\"mode\":4}]}],\"accessors\":[", acc[4]);
+    const int mode = !strip ? 4 : opt->trifans ? 6 : 5;
+    for (size_t r = 0; r < nrun; r++) { /* run r's indices: accessor acc[4] + r */
+        fprintf(js, "%s{\"attributes\":{\"POSITION\":0", r ? "," : "");
+        for (int k = 1; k < 4; k++)
+            if (acc[k] != NONE) fprintf(js, ",\"%s\":%u", sem[k], acc[k]);
+        fprintf(js, "},\"indices\":%llu,\"mode\":%d}", (unsigned long long)(acc[4] + r), mode);
+    }
+    fputs("]}],\"accessors\":[", js);
     for (int k = 0; k < 5; k++) {
         if (acc[k] == NONE) continue;
+        if (k == 4) { /* the index accessors, one per run, in the one index bufferView */
+            for (size_t r = 0; r < nrun; r++)
+                fprintf(js, ",{\"bufferView\":%u,\"byteOffset\":%llu,\"componentType\":%d,\"count\":%llu,\"type\":\"SCALAR\"}",
+                        acc[k], (unsigned long long)(run[2 * r] * (small ? 2 : 4)), small ? GL_USHORT : GL_UINT,
+                        (unsigned long long)run[2 * r + 1]);
+            continue;
+        }
         fprintf(js, "%s{\"bufferView\":%u,\"componentType\":%d,\"count\":%llu,\"type\":\"%s\"", acc[k] ? "," : "",
-                acc[k], k < 4 ? GL_FLOAT : small ? GL_USHORT : GL_UINT,
-                (unsigned long long)(k < 4 ? nv : 3ull * nt), type[k]);
+                acc[k], GL_FLOAT, (unsigned long long)nv, type[k]);
         if (k == 0) {
             cg_format_f32(a, lo[0]), cg_format_f32(b, lo[1]), cg_format_f32(c, lo[2]);
             fprintf(js, ",\"min\":[%s,%s,%s]", a, b, c);
@@ -1388,11 +1494,13 @@ static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_optio
 done:
     free(json);
     free(bin);
+    free(run);
     return r;
 oom:
     free(tris);
     free(json);
     free(bin);
+    free(run);
     return cg_error_set(err, CG_ERR_NOMEM, "glTF writer: out of memory");
 }
 
