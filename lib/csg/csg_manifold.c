@@ -48,9 +48,33 @@ static int before(const around *a, const int64_t *w, const int64_t *x) {
  * across edges with one face each way, across the angular pairs where an
  * edge has more.  grp[i] receives the group of corner c0 + i (0-based, in
  * order of first corner); returns the group count. */
+/* The edges whose faces pair across the crack (see csg_make_manifold),
+ * sorted keys min << 32 | max. */
+typedef struct crackset {
+    uint64_t *k;
+    size_t n, cap;
+} crackset;
+
+static int is_crack(const crackset *cs, uint32_t a, uint32_t b) {
+    uint64_t key = (uint64_t)(a < b ? a : b) << 32 | (a < b ? b : a);
+    size_t lo = 0, hi = cs->n;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (cs->k[mid] < key) lo = mid + 1;
+        else hi = mid;
+    }
+    return lo < cs->n && cs->k[lo] == key;
+}
+
+static int cmp_u64(const void *a, const void *b) {
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
+
 static uint32_t fans_at(const int64_t *P, uint32_t x, const csg_corner *c0, const csg_corner *c1, uint32_t *grp,
-                        uint32_t *id) {
+                        uint32_t *id, const crackset *cs, uint32_t *multi, uint32_t *nmulti) {
     uint32_t n = (uint32_t)(c1 - c0);
+    *nmulti = 0;
     for (uint32_t i = 0; i < n; i++) grp[i] = i;
     for (uint32_t i = 0; i < n; i++) {
         uint32_t nb = c0[i].next;
@@ -76,8 +100,10 @@ static uint32_t fans_at(const int64_t *P, uint32_t x, const csg_corner *c0, cons
                 uint32_t t = all[l]; all[l] = all[l - 1], all[l - 1] = t;
             }
         #undef THIRD
+        if (*nmulti < 64) multi[(*nmulti)++] = nb;
+        int crack = is_crack(cs, x, nb);
         for (uint32_t k = 0; k < m; k++)
-            if (c0[all[k]].next == nb) cg_uf_union(grp, all[k], all[(k + m - 1) % m]);
+            if (c0[all[k]].next == nb) cg_uf_union(grp, all[k], all[(k + (crack ? 1 : m - 1)) % m]);
     }
     /* roots are the smallest members (cg_uf.h): number them in order */
     uint32_t ng = 0;
@@ -98,6 +124,7 @@ cg_result csg_make_manifold(cg_mesh *m, double scale, uint32_t *split, cg_error 
     cg_result rc = CG_OK;
     uint32_t *newv = NULL, extra = 0, cap = 0, *grp = NULL;
     uint32_t *fixc = NULL; /* (corner index, group) to renumber */
+    crackset cracks = {NULL, 0, 0};
     size_t nfix = 0, fixcap = 0;
     if (!P) return cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory");
     for (size_t k = 0; k < 3 * (size_t)nv; k++) P[k] = llrint((double)m->pos[k] * scale);
@@ -107,10 +134,40 @@ cg_result csg_make_manifold(cg_mesh *m, double scale, uint32_t *split, cg_error 
         if (st.start[x + 1] - st.start[x] > maxdeg) maxdeg = st.start[x + 1] - st.start[x];
     grp = malloc(((size_t)maxdeg + 1) * 2 * sizeof *grp);
     if (!grp) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+    /* Pairing each face with the one across the solid wedge keeps touching
+     * solids apart.  Where that leaves a vertex one group though an edge
+     * there has four faces (thin cracks, each a cone closed around the
+     * vertex, meeting along the edge), the edge's faces pair across the
+     * crack instead, which keeps the solid whole and splits the vertex:
+     * the same point set, a manifold either way.  The choice is the edge's,
+     * so both its ends use it; rounds until no vertex asks for more. */
+    uint32_t mlist[64], nm;
+    for (int round = 0; round < 4; round++) {
+        size_t before = cracks.n;
+        for (uint32_t x = 0; x < nv; x++) {
+            const csg_corner *c0 = st.c + st.start[x], *c1 = st.c + st.start[x + 1];
+            if (c1 - c0 < 4) continue;
+            uint32_t ng = fans_at(P, x, c0, c1, grp, grp + maxdeg + 1, &cracks, mlist, &nm);
+            if (ng >= 2 || !nm) continue;
+            for (uint32_t i = 0; i < nm; i++) {
+                if (is_crack(&cracks, x, mlist[i])) continue;
+                if (cracks.n == cracks.cap) {
+                    size_t c = cracks.cap ? 2 * cracks.cap : 64;
+                    uint64_t *t = realloc(cracks.k, c * sizeof *t);
+                    if (!t) { rc = cg_error_set(err, CG_ERR_NOMEM, "csg: out of memory"); goto done; }
+                    cracks.k = t, cracks.cap = c;
+                }
+                uint32_t a = x < mlist[i] ? x : mlist[i], b = x < mlist[i] ? mlist[i] : x;
+                cracks.k[cracks.n++] = (uint64_t)a << 32 | b;
+                qsort(cracks.k, cracks.n, sizeof *cracks.k, cmp_u64);
+            }
+        }
+        if (cracks.n == before) break;
+    }
     for (uint32_t x = 0; x < nv; x++) {
         const csg_corner *c0 = st.c + st.start[x], *c1 = st.c + st.start[x + 1];
         if (c1 - c0 < 2) continue;
-        uint32_t ng = fans_at(P, x, c0, c1, grp, grp + maxdeg + 1);
+        uint32_t ng = fans_at(P, x, c0, c1, grp, grp + maxdeg + 1, &cracks, mlist, &nm);
         if (ng < 2) continue;
         /* group 0 keeps x; the others get copies */
         if (extra + ng > cap) {
@@ -144,7 +201,7 @@ cg_result csg_make_manifold(cg_mesh *m, double scale, uint32_t *split, cg_error 
     }
     *split = extra;
 done:
-    free(grp);
+    free(grp), free(cracks.k);
     csg_star_free(&st);
     cg_free_big(P);
     free(newv), free(fixc);

@@ -102,7 +102,10 @@ with open(sys.argv[1], "w") as o:
     for v in V: o.write("v %.9g %.9g %.9g\n" % v)
     for q in Q: o.write("f %d %d %d %d\n" % tuple(i + 1 for i in q))' "$2"
 }
-for rel in scans/cgal_camel.off more/broken/igl_cow.off broken/trimesh_boolean.glb scans/spot_control_mesh.obj formats/obj/rabbit.obj scans/bunny_npm_lowres.obj; do
+# (the crude dragons: non-manifold edges, duplicate faces; where the result
+# touches itself in thin cracks meeting along an edge, the vertex is split
+# so the solid stays whole)
+for rel in scans/cgal_camel.off more/broken/igl_cow.off broken/trimesh_boolean.glb scans/spot_control_mesh.obj formats/obj/rabbit.obj scans/bunny_npm_lowres.obj scans/dragon_vrip_res4.ply broken/dragon_vrip_res3.ply; do
   have_data "$rel" || continue
   box "$DATA/$rel" "$T/box.obj"
   for op in union difference intersection; do
@@ -110,7 +113,7 @@ for rel in scans/cgal_camel.off more/broken/igl_cow.off broken/trimesh_boolean.g
     check "$rel $op: a valid solid" test "$(json "$T/out" "j['closed'] and j['manifold'] and j['crossings'] == 0 and j['volume'] > 0")" = True
     # cg-check welds positions: where the asset touches itself at a point
     # (the cow) it sees the split as a pinch; slivers count as zero area
-    case "$rel" in *cow*|*trimesh_boolean*) ;; *) expect_exit 0 "$BIN/cg-check" "$T/c.ply";; esac
+    case "$rel" in *cow*|*trimesh_boolean*|*dragon_vrip*) ;; *) expect_exit 0 "$BIN/cg-check" "$T/c.ply";; esac
   done
 done
 
