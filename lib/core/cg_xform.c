@@ -388,6 +388,20 @@ static void jacobi3(double a[9], double w[3], double v[9]) {
     w[0] = a[0], w[1] = a[4], w[2] = a[8];
 }
 
+
+/* Triangle tri's corners mapped by t into p, its area into *a; 0 when a
+ * corner does not map (w = 0 under a projective t). */
+static int mapped_triangle(const cg_mat4 *t, int proj, const cg_mesh *m, const uint32_t *tri, double p[3][3], double *a) {
+    int ok = 1;
+    for (int k = 0; k < 3; k++) ok &= map_point(t, proj, m->pos + 3 * (size_t)tri[k], p[k]);
+    if (!ok) return 0;
+    double e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+    double e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    *a = 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    return 1;
+}
+
 cg_result cg_xform_pca(const cg_mesh *m, const cg_mat4 *t, double centroid[3], double axes[9], double var[3],
                        cg_error *err) {
     uint32_t *tris = NULL, ntris = 0;
@@ -397,14 +411,8 @@ cg_result cg_xform_pca(const cg_mesh *m, const cg_mat4 *t, double centroid[3], d
     /* pass 1: area and centroid (each triangle's area at its centroid) */
     double area = 0, c[3] = {0, 0, 0};
     for (uint32_t i = 0; i < ntris; i++) {
-        double p[3][3];
-        int ok = 1;
-        for (int k = 0; k < 3; k++) ok &= map_point(t, proj, m->pos + 3 * (size_t)tris[3 * i + k], p[k]);
-        if (!ok) continue;
-        double e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
-        double e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
-        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        double a = 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        double p[3][3], a;
+        if (!mapped_triangle(t, proj, m, tris + 3 * (size_t)i, p, &a)) continue;
         area += a;
         for (int d = 0; d < 3; d++) c[d] += a * (p[0][d] + p[1][d] + p[2][d]) / 3;
     }
@@ -417,14 +425,8 @@ cg_result cg_xform_pca(const cg_mesh *m, const cg_mat4 *t, double centroid[3], d
      * int_T x x^T dA = A/12 (sum_i v_i v_i^T + s s^T), s = sum_i v_i */
     double C[9] = {0};
     for (uint32_t i = 0; i < ntris; i++) {
-        double p[3][3];
-        int ok = 1;
-        for (int k = 0; k < 3; k++) ok &= map_point(t, proj, m->pos + 3 * (size_t)tris[3 * i + k], p[k]);
-        if (!ok) continue;
-        double e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
-        double e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
-        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        double a = 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        double p[3][3], a;
+        if (!mapped_triangle(t, proj, m, tris + 3 * (size_t)i, p, &a)) continue;
         double s[3] = {0, 0, 0};
         for (int k = 0; k < 3; k++)
             for (int d = 0; d < 3; d++) p[k][d] -= c[d], s[d] += p[k][d];
@@ -455,14 +457,8 @@ cg_result cg_xform_pca(const cg_mesh *m, const cg_mat4 *t, double centroid[3], d
      * int_T u^3 dA = A/10 (sum u_i^3 + sum_{i!=j} u_i^2 u_j + u_0 u_1 u_2) */
     double m3[2] = {0, 0};
     for (uint32_t i = 0; i < ntris; i++) {
-        double p[3][3];
-        int ok = 1;
-        for (int k = 0; k < 3; k++) ok &= map_point(t, proj, m->pos + 3 * (size_t)tris[3 * i + k], p[k]);
-        if (!ok) continue;
-        double e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
-        double e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
-        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-        double a = 0.5 * sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        double p[3][3], a;
+        if (!mapped_triangle(t, proj, m, tris + 3 * (size_t)i, p, &a)) continue;
         for (int ax = 0; ax < 2; ax++) {
             double u[3];
             for (int k = 0; k < 3; k++)

@@ -497,6 +497,19 @@ static int push_edge(work *w, uint32_t u, uint32_t v) {
     return 1;
 }
 
+/* Edge k1 of t1 (u -> v, third corner c) and edge k2 of t2 (v -> u,
+ * third d) become d - c: triangles (d, v, c) and (c, u, d), the outer
+ * edges keeping their labels. */
+static void flip(work *w, uint32_t t1, int k1, uint32_t t2, int k2) {
+    ctri o1 = w->F[t1], o2 = w->F[t2];
+    uint32_t u = o1.v[k1], v = o1.v[(k1 + 1) % 3], c = o1.v[(k1 + 2) % 3], d = o2.v[(k2 + 2) % 3];
+    int32_t lvc = o1.lab[(k1 + 1) % 3], lcu = o1.lab[(k1 + 2) % 3];
+    int32_t lud = o2.lab[(k2 + 1) % 3], ldv = o2.lab[(k2 + 2) % 3];
+    ctri *A = w->F + t1, *B = w->F + t2;
+    A->v[0] = d, A->v[1] = v, A->v[2] = c, A->lab[0] = ldv, A->lab[1] = lvc, A->lab[2] = -1;
+    B->v[0] = c, B->v[1] = u, B->v[2] = d, B->lab[0] = lcu, B->lab[1] = lud, B->lab[2] = -1;
+}
+
 /* Constrain segment a-b along partner X: walk from a, split at crossed
  * constraints (three-plane points), flip the free edges it crosses away
  * (Sloan, "A fast algorithm for generating constrained Delaunay
@@ -557,12 +570,7 @@ static int insert_seg(work *w, uint32_t a, uint32_t b, int32_t X, int depth) {
             if (!push_edge(w, u, v)) return 0;
             continue;
         }
-        ctri o1 = w->F[t1], o2 = w->F[t2];
-        int32_t lvc = o1.lab[(k1 + 1) % 3], lcu = o1.lab[(k1 + 2) % 3];
-        int32_t lud = o2.lab[(k2 + 1) % 3], ldv = o2.lab[(k2 + 2) % 3];
-        ctri *A = w->F + t1, *B = w->F + t2;
-        A->v[0] = d, A->v[1] = v, A->v[2] = c, A->lab[0] = ldv, A->lab[1] = lvc, A->lab[2] = -1;
-        B->v[0] = c, B->v[1] = u, B->v[2] = d, B->lab[0] = lcu, B->lab[1] = lud, B->lab[2] = -1;
+        flip(w, (uint32_t)t1, k1, (uint32_t)t2, k2);
         if (c != a && c != b && d != a && d != b) {
             int sc = osign(w, a, b, c), sd = osign(w, a, b, d);
             if ((sc != 1 && sc != -1) || (sd != 1 && sd != -1)) return 0;
@@ -605,12 +613,7 @@ static void delaunay(work *w) {
                 uint32_t d = w->F[t2].v[(k2 + 2) % 3];
                 if (ev_sign(incircle(w, u, v, c, d)) <= 0) continue;
                 if (osign(w, d, v, c) != 1 || osign(w, c, u, d) != 1) continue;
-                ctri o1 = w->F[t1], o2 = w->F[t2];
-                int32_t lvc = o1.lab[(k1 + 1) % 3], lcu = o1.lab[(k1 + 2) % 3];
-                int32_t lud = o2.lab[(k2 + 1) % 3], ldv = o2.lab[(k2 + 2) % 3];
-                ctri *A = w->F + t1, *B = w->F + t2;
-                A->v[0] = d, A->v[1] = v, A->v[2] = c, A->lab[0] = ldv, A->lab[1] = lvc, A->lab[2] = -1;
-                B->v[0] = c, B->v[1] = u, B->v[2] = d, B->lab[0] = lcu, B->lab[1] = lud, B->lab[2] = -1;
+                flip(w, t1, k1, (uint32_t)t2, k2);
                 flipped = 1;
                 break;
             }

@@ -269,17 +269,7 @@ static verdict run(const cg_mesh *const *in, uint32_t n, const char *expr, uint3
     v.valid = info.crossings_left == 0 && (out.nf == 0 || (rep.closed && rep.oriented && rep.manifold));
     /* an independent count of crossings on the float result */
     if (out.nf) {
-        uint32_t *remap = malloc(out.nv * sizeof *remap);
-        int64_t *P = malloc(3 * (size_t)out.nv * sizeof *P);
-        uint32_t *T = malloc(3 * (size_t)out.nf * sizeof *T);
-        REQUIRE(remap && P && T);
-        cg_weld_exact(out.pos, out.nv, remap);
-        for (size_t k = 0; k < 3 * (size_t)out.nv; k++) P[k] = llrint(out.pos[k] * 1048576.0 * 64);
-        for (size_t k = 0; k < 3 * (size_t)out.nf; k++) T[k] = remap[out.corners[k]];
-        csg_soup s = {P, out.nv, T, out.nf};
-        uint32_t *pairs = NULL;
-        uint64_t np = 0;
-        REQUIRE(csg_find_pairs(&s, NULL, 2, &pairs, &np, NULL, &err) == CG_OK);
+        uint64_t np = t_crossings(&out);
         if (np) fprintf(stderr, "  %s: %llu crossing pairs in the result\n", expr, (unsigned long long)np);
         v.valid &= np == 0;
         /* and CGAL's exact self-intersection test agrees */
@@ -287,7 +277,6 @@ static verdict run(const cg_mesh *const *in, uint32_t n, const char *expr, uint3
         REQUIRE(cg_cgal_self_intersections(&out, 0, &ncgal, NULL, &err) == CG_OK);
         if (ncgal) fprintf(stderr, "  %s: CGAL finds %llu intersecting pairs\n", expr, (unsigned long long)ncgal);
         v.valid &= ncgal == 0;
-        free(pairs), free(remap), free(P), free(T);
     }
     if (!v.valid)
         fprintf(stderr, "  %s: closed %d oriented %d manifold %d crossings %llu\n", expr, rep.closed, rep.oriented,

@@ -56,24 +56,7 @@ static res run(const cg_mesh *const *in, uint32_t n, const char *expr) {
         v.valid = info.crossings_left == 0 && (out.nf == 0 || (rep.closed && rep.oriented && rep.manifold));
         cg_report_free(&rep);
     }
-    if (out.nf) {
-        uint32_t *T = malloc(3 * (size_t)out.nf * sizeof *T);
-        int64_t *P = malloc(3 * (size_t)out.nv * sizeof *P);
-        uint32_t *remap = malloc(out.nv * sizeof *remap);
-        if (T && P && remap) {
-            cg_weld_exact(out.pos, out.nv, remap);
-            for (size_t k = 0; k < 3 * (size_t)out.nv; k++) P[k] = llrint(out.pos[k] * 1048576.0 * 64);
-            for (size_t k = 0; k < 3 * (size_t)out.nf; k++) T[k] = remap[out.corners[k]];
-            csg_soup s = {P, out.nv, T, out.nf};
-            uint32_t *pairs = NULL;
-            uint64_t np = 0;
-            if (csg_find_pairs(&s, NULL, 2, &pairs, &np, NULL, &err) != CG_OK || np) v.valid = 0;
-            free(pairs);
-        } else {
-            v.valid = 0;
-        }
-        free(T), free(P), free(remap);
-    }
+    if (t_crossings(&out)) v.valid = 0;
     cg_mesh_free(&out);
     return v;
 }

@@ -7,7 +7,11 @@
 #include <math.h>
 #include <stdint.h>
 
+#include <stdlib.h>
+
+#include "cg_geom.h"
 #include "cg_mesh.h"
+#include "csg_internal.h"
 #include "test_sphere.h"
 
 /* The box [x0, x1] x [y0, y1] x [z0, z1], 12 outward triangles. */
@@ -39,5 +43,25 @@ static inline void place(cg_mesh *m, const double axis[3], double deg, const dou
         double x[3] = {k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]};
         for (int j = 0; j < 3; j++) m->pos[3 * i + j] = (float)(p[j] * c + x[j] * s + k[j] * d * (1 - c) + t[j]);
     }
+}
+
+/* Pairs of faces of m that cross, exactly (csg_find_pairs on m's positions
+ * welded where equal, on a lattice of 2^26 per unit: float positions of
+ * magnitude below 2^12 are kept exactly); UINT64_MAX when out of memory. */
+static inline uint64_t t_crossings(const cg_mesh *m) {
+    if (!m->nf) return 0;
+    uint32_t *remap = malloc(m->nv * sizeof *remap), *T = malloc(3 * (size_t)m->nf * sizeof *T), *pairs = NULL;
+    int64_t *P = malloc(3 * (size_t)m->nv * sizeof *P);
+    uint64_t np = UINT64_MAX;
+    if (remap && T && P) {
+        cg_weld_exact(m->pos, m->nv, remap);
+        for (size_t k = 0; k < 3 * (size_t)m->nv; k++) P[k] = llrint(m->pos[k] * 1048576.0 * 64);
+        for (size_t k = 0; k < 3 * (size_t)m->nf; k++) T[k] = remap[m->corners[k]];
+        csg_soup s = {P, m->nv, T, m->nf};
+        cg_error err = {0};
+        if (csg_find_pairs(&s, NULL, 2, &pairs, &np, NULL, &err) != CG_OK) np = UINT64_MAX;
+    }
+    free(pairs), free(remap), free(P), free(T);
+    return np;
 }
 #endif
