@@ -24,6 +24,15 @@ typedef struct cg_obj_lines {
 cg_result cg_obj_lines_read(const char *path, cg_obj_lines *out, cg_error *err);
 void cg_obj_lines_free(cg_obj_lines *l);
 
+/* Write the lines to f as an OBJ (v lines, then one "l" statement per run
+ * of chained segments: a polyline is one statement, a closed one ends on
+ * its first vertex) or as a PLY of a vertex and an edge element
+ * (vertex1 vertex2, the layout Open3D's line sets and meshio read),
+ * binary little-endian or ASCII.  Numbers: %.9g (floats read back
+ * exactly).  The stream's errors are the caller's (cg_out_commit). */
+enum { CG_LINES_OBJ, CG_LINES_PLY, CG_LINES_PLY_ASCII };
+void cg_obj_lines_write(const cg_obj_lines *l, int format, FILE *f);
+
 #ifdef __cplusplus
 }
 #endif

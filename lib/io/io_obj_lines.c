@@ -84,3 +84,46 @@ cg_result cg_obj_lines_read(const char *path, cg_obj_lines *out, cg_error *err) 
     if (r) cg_obj_lines_free(out);
     return r;
 }
+
+static void put_u32le(uint8_t *b, uint32_t x) { b[0] = (uint8_t)x, b[1] = (uint8_t)(x >> 8), b[2] = (uint8_t)(x >> 16), b[3] = (uint8_t)(x >> 24); }
+
+void cg_obj_lines_write(const cg_obj_lines *l, int format, FILE *f) {
+    if (format == CG_LINES_OBJ) {
+        fprintf(f, "# cg lines: %u vertices, %u segments\n", l->nv, l->n);
+        for (uint32_t i = 0; i < l->nv; i++)
+            fprintf(f, "v %.9g %.9g %.9g\n", l->pos[3 * i], l->pos[3 * i + 1], l->pos[3 * i + 2]);
+        for (uint32_t s = 0; s < l->n;) { /* chained segments (a b)(b c)... as one statement */
+            fprintf(f, "l %u %u", l->pairs[2 * s] + 1, l->pairs[2 * s + 1] + 1);
+            s++;
+            while (s < l->n && l->pairs[2 * s] == l->pairs[2 * s - 1]) fprintf(f, " %u", l->pairs[2 * s + 1] + 1), s++;
+            fputc('\n', f);
+        }
+        return;
+    }
+    int ascii = format == CG_LINES_PLY_ASCII;
+    fprintf(f, "ply\nformat %s 1.0\ncomment cg lines\nelement vertex %u\nproperty float x\nproperty float y\n"
+               "property float z\nelement edge %u\nproperty int vertex1\nproperty int vertex2\nend_header\n",
+            ascii ? "ascii" : "binary_little_endian", l->nv, l->n);
+    for (uint32_t i = 0; i < l->nv; i++) {
+        if (ascii) {
+            fprintf(f, "%.9g %.9g %.9g\n", l->pos[3 * i], l->pos[3 * i + 1], l->pos[3 * i + 2]);
+            continue;
+        }
+        uint8_t b[12];
+        for (int k = 0; k < 3; k++) {
+            uint32_t x;
+            memcpy(&x, l->pos + 3 * i + k, 4);
+            put_u32le(b + 4 * k, x);
+        }
+        fwrite(b, 1, 12, f);
+    }
+    for (uint32_t s = 0; s < l->n; s++) {
+        if (ascii) {
+            fprintf(f, "%u %u\n", l->pairs[2 * s], l->pairs[2 * s + 1]);
+            continue;
+        }
+        uint8_t b[8];
+        put_u32le(b, l->pairs[2 * s]), put_u32le(b + 4, l->pairs[2 * s + 1]);
+        fwrite(b, 1, 8, f);
+    }
+}
