@@ -173,7 +173,7 @@ static double *panels(const double *b, uint32_t nb, uint32_t *np) {
     double span = b[nb - 1] - b[0];
     uint32_t total = 0;
     for (uint32_t k = 0; k + 1 < nb; k++) {
-        uint32_t c = (uint32_t)ceil(256.0 * (b[k + 1] - b[k]) / span);
+        uint32_t c = (uint32_t)ceil(64.0 * (b[k + 1] - b[k]) / span);
         if (b[k + 1] > b[k]) total += c < 1 ? 1 : c;
     }
     double *p = malloc((total + 1) * sizeof *p);
@@ -182,7 +182,7 @@ static double *panels(const double *b, uint32_t nb, uint32_t *np) {
     p[m++] = b[0];
     for (uint32_t k = 0; k + 1 < nb; k++) {
         if (!(b[k + 1] > b[k])) continue;
-        uint32_t c = (uint32_t)ceil(256.0 * (b[k + 1] - b[k]) / span);
+        uint32_t c = (uint32_t)ceil(64.0 * (b[k + 1] - b[k]) / span);
         if (c < 1) c = 1;
         for (uint32_t s = 1; s <= c; s++) p[m++] = b[k] + (b[k + 1] - b[k]) * s / c;
     }
