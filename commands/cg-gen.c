@@ -157,7 +157,7 @@ static double *profile(const cli *c, const char *arg, uint32_t *n) {
 }
 
 static void json_num(FILE *f, double x) {
-    if (isfinite(x)) fprintf(f, "%.12g", x);
+    if (isfinite(x)) fprintf(f, "%.17g", x);
     else fputs("null", f);
 }
 
@@ -192,10 +192,14 @@ int main(int argc, char **argv) {
     if (a.set_pitch) p.pitch = a.pitch;
     if (a.set_size) p.size = a.size;
     if (a.set_radii) {
-        if (shape == CG_GEN_ELLIPSOID && a.nradii != 3) cli_usage_error(&c, "--radii: an ellipsoid takes A,B,C");
+        if (shape == CG_GEN_ELLIPSOID && a.nradii != 3) cli_usage_error(&c, "--radii %g,%g: an ellipsoid takes three radii A,B,C", a.radii[0], a.radii[1]);
         for (int k = 0; k < a.nradii; k++) p.radii[k] = a.radii[k];
     }
     if (shape == CG_GEN_REVOLVE && !a.profile_arg) cli_usage_error(&c, "revolve: give --profile FILE or 'r,z r,z ...'");
+    if (a.profile_arg && c.output && !c.force && cg_same_file(c.output, a.profile_arg)) {
+        cli_error(&c, "%s: refusing to overwrite the input %s (use --force)", c.output, a.profile_arg);
+        return CG_EXIT_OUTPUT;
+    }
     if (a.profile_arg) p.profile = profile(&c, a.profile_arg, &p.nprofile);
     cg_nurbs_surface patch;
     memset(&patch, 0, sizeof patch);
