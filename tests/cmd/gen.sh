@@ -152,6 +152,22 @@ expect_exit 3 "$BIN/cg-gen" bezier "$T/broken.txt" -o "$T/bad.ply"
 check "broken control file: the line named" grep -q "broken.txt:3" "$T/err"
 expect_exit 3 "$BIN/cg-gen" bezier "$T/none.txt" -o "$T/bad.ply"
 
+# the contract: a full disk leaves nothing, a broken pipe ends quietly, a link to the control file is refused
+ln -s "$T/sphere.nurbs" "$T/link.nurbs"
+expect_exit 4 "$BIN/cg-gen" nurbs "$T/sphere.nurbs" -o "$T/link.nurbs"
+check "-o through a link to the control file: refused" grep -q "refusing to overwrite" "$T/err"
+full=$T/full; mkdir -p "$full"
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=64k tmpfs "$full" 2>/dev/null; then
+  expect_exit 4 "$BIN/cg-gen" sphere --tolerance 1e-4 -o "$full/s.ply"
+  check "full disk: the error named" grep -q "No space left" "$T/err"
+  check "full disk: nothing left" test -z "$(ls -A "$full")"
+  expect_exit 4 "$BIN/cg-gen" helix --turns 2000 -o "$full/h.obj"
+  check "full disk (a curve): nothing left" test -z "$(ls -A "$full")"
+  umount "$full"
+fi
+( "$BIN/cg-gen" sphere --tolerance 1e-4 2>"$T/pipe.err"; echo $? > "$T/pipe.rc" ) | head -c 100 > /dev/null
+check "broken pipe: status 141, quiet" test "$(cat "$T/pipe.rc"):$(wc -c < "$T/pipe.err")" = "141:0"
+
 # independent readers
 PY=${PYTHON:-/usr/bin/python3}
 if "$PY" -c 'import open3d' >/dev/null 2>&1; then
