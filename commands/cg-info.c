@@ -11,7 +11,8 @@
 static const char usage[] =
     "Usage: cg-info [options] [FILE...]\n"
     "Print counts, bounding box, area, volume, components, genus and the\n"
-    "manifold / closed / oriented status of each mesh (stdin when no FILE).\n"
+    "manifold / closed / oriented status of each mesh (stdin when no FILE),\n"
+    "and its level: point cloud, wireframe (OBJ l lines, PLY edges), surface, solid.\n"
     "With --json, print the cg.report/1 schema (an array when several files).\n"
     "A volume (.vdb, .cgv or the volume stream) is described instead: voxel\n"
     "size, bounds, active voxels, leaves, nodes, tiles, memory, value range\n"
@@ -149,6 +150,7 @@ int main(int argc, char **argv) {
             status = CG_EXIT_INPUT;
             continue;
         }
+        if (!r.triangles) r.line_segments = cli_line_segments(&c, path); /* a wireframe, or points alone */
         if (c.json) {
             if (n > 1 && i > 0) fputs(",\n", stdout);
             cg_report_print_json(&r, name, stdout);

@@ -1,6 +1,7 @@
 /* cli.c - the option parsing and I/O conventions every cg-* command shares. */
 #include "cli.h"
 #include "cg_geom.h"
+#include "cg_obj_lines.h"
 
 #include <errno.h>
 #include <math.h>
@@ -112,7 +113,7 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
             fputs(c->usage, stdout);
             fputs("\nCommon options:\n"
                   "  -o FILE        write to FILE ('-' = stdout; default stdout)\n"
-                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off, off-ext, glb, gltf)\n"
+                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off, off-ext, glb, gltf, xyz)\n"
                   "  -i NAME        input format, when the bytes cannot tell\n"
                   "  --json         machine-readable output on stdout\n"
                   "  -q, --quiet    no progress or notes on stderr\n"
@@ -322,6 +323,17 @@ cg_result cli_load_any(const cli *c, const char *path, const cg_read_options *ro
     }
     release_bytes(data, size, mapped, owned);
     return r;
+}
+
+uint64_t cli_line_segments(const cli *c, const char *path) {
+    uint8_t *data;
+    size_t size;
+    int mapped, owned;
+    cg_error err = {0};
+    if (load_bytes(c, path, &data, &size, &mapped, &owned, &err) != CG_OK) return 0;
+    uint64_t n = cg_line_segments_count(data, size);
+    release_bytes(data, size, mapped, owned);
+    return n;
 }
 
 void cli_input_free(cli_input *in) {

@@ -89,6 +89,10 @@ typedef struct cli_input {
 } cli_input;
 cg_result cli_load_any(const cli *c, const char *path, const cg_read_options *ro, cli_input *in, cg_error *err);
 void cli_input_free(cli_input *in);
+/* The line segments (OBJ l, PLY edge elements) of path ("-": stdin's kept
+ * bytes), which a cg_mesh does not hold: cg-info's wireframe level.  0
+ * when there are none or the file cannot be read again. */
+uint64_t cli_line_segments(const cli *c, const char *path);
 /* Write the volume to -o (stdout when absent), the format from -f or the
  * extension (stdout: the native stream; .vdb needs the bridge), or exit 4;
  * refuses to overwrite an input as cli_write does. */

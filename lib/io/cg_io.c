@@ -33,6 +33,8 @@ static const cg_format formats[] = {
     {"gltf", "gltf", "glTF 2.0 JSON (external or data: buffers); as glb, written with a data: URI", cg_probe_gltf,
      cg_read_gltf, cg_write_gltf},
     {"drc", "drc", "Draco compressed mesh (read only, needs the Draco bridge)", cg_probe_drc, cg_read_drc, NULL},
+    {"xyz", "xyz", "XYZ point cloud: x y z [nx ny nz] a line; read as vertices without faces, written without faces",
+     cg_probe_xyz, cg_read_xyz, cg_write_xyz},
     {NULL, NULL, NULL, NULL, NULL, NULL},
 };
 
@@ -160,6 +162,7 @@ static cg_result read_with(const cg_format *f, const uint8_t *buf, size_t n, con
     if (f->read == cg_read_ply) return cg_read_ply_opts(buf, n, src, opt, out, err);
     if (f->read == cg_read_stl) return cg_read_stl_opts(buf, n, src, opt, out, err);
     if (f->read == cg_read_off) return cg_read_off_opts(buf, n, src, opt, out, err);
+    if (f->read == cg_read_xyz) return cg_read_xyz_opts(buf, n, src, opt, out, err);
     return f->read(buf, n, src, out, err);
 }
 

@@ -152,6 +152,13 @@ cg_result cg_read_stl(const uint8_t *buf, size_t n, const char *src, cg_mesh *ou
 cg_result cg_read_off(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
 cg_result cg_read_gltf(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
 cg_result cg_read_drc(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+/* XYZ point clouds (lib/io/io_xyz.c): a mesh without faces, normals when
+ * the points have six numbers. */
+cg_result cg_read_xyz(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err);
+cg_result cg_read_xyz_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                           cg_mesh *out, cg_error *err);
+cg_result cg_write_xyz(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+int cg_probe_xyz(const uint8_t *buf, size_t n, size_t total);
 cg_result cg_write_obj(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_stl(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);

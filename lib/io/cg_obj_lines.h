@@ -31,6 +31,11 @@ void cg_obj_lines_free(cg_obj_lines *l);
  * binary little-endian or ASCII.  Numbers: %.9g (floats read back
  * exactly).  The stream's errors are the caller's (cg_out_commit). */
 enum { CG_LINES_OBJ, CG_LINES_PLY, CG_LINES_PLY_ASCII };
+/* The line segments a file holds, from its bytes: a PLY's edge element
+ * count (its header), or the segments of an OBJ's "l" statements (k - 1
+ * for k indices); 0 for anything else.  For cg-info's level (a cg_mesh
+ * keeps no lines). */
+uint64_t cg_line_segments_count(const uint8_t *buf, size_t n);
 void cg_obj_lines_write(const cg_obj_lines *l, int format, FILE *f);
 
 #ifdef __cplusplus

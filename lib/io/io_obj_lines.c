@@ -127,3 +127,41 @@ void cg_obj_lines_write(const cg_obj_lines *l, int format, FILE *f) {
         fwrite(b, 1, 8, f);
     }
 }
+
+uint64_t cg_line_segments_count(const uint8_t *buf, size_t n) {
+    const uint8_t *p = buf, *e = buf + n;
+    if (n >= 4 && !memcmp(buf, "ply", 3) && (buf[3] == '\n' || buf[3] == '\r')) {
+        /* the header: "element edge N" */
+        while (p < e) {
+            const uint8_t *q = memchr(p, '\n', (size_t)(e - p));
+            if (!q) q = e;
+            size_t len = (size_t)(q - p);
+            if (len >= 10 && !memcmp(p, "end_header", 10)) break;
+            if (len > 13 && !memcmp(p, "element edge ", 13)) {
+                uint64_t v = 0;
+                for (const uint8_t *d = p + 13; d < q && *d >= '0' && *d <= '9'; d++) v = v * 10 + (uint64_t)(*d - '0');
+                return v;
+            }
+            p = q + 1;
+        }
+        return 0;
+    }
+    uint64_t segs = 0;
+    while (p < e) {
+        const uint8_t *q = memchr(p, '\n', (size_t)(e - p));
+        if (!q) q = e;
+        while (p < q && (*p == ' ' || *p == '\t')) p++;
+        if (q - p > 2 && p[0] == 'l' && (p[1] == ' ' || p[1] == '\t')) {
+            uint64_t k = 0;
+            for (const uint8_t *s = p + 1; s < q;) {
+                while (s < q && (*s == ' ' || *s == '\t' || *s == '\r')) s++;
+                if (s >= q || *s == '#') break;
+                k++;
+                while (s < q && *s != ' ' && *s != '\t' && *s != '\r') s++;
+            }
+            if (k > 1) segs += k - 1;
+        }
+        p = q + 1;
+    }
+    return segs;
+}

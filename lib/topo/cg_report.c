@@ -484,6 +484,11 @@ static int inside_out(const cg_report *r) {
     return r->faces && r->closed && r->oriented && r->volume < 0;
 }
 
+const char *cg_report_level(const cg_report *r) {
+    if (!r->triangles) return r->line_segments ? "wireframe" : "point cloud";
+    return r->closed && r->manifold && r->oriented && !inside_out(r) ? "solid" : "surface";
+}
+
 void cg_json_string(FILE *f, const char *s) {
     if (!s) { fputs("null", f); return; }
     fputc('"', f);
@@ -535,7 +540,10 @@ void cg_report_print_json(const cg_report *r, const char *source, FILE *f) {
     fprintf(f, "  \"closed\": %s,\n  \"oriented\": %s,\n  \"manifold\": %s,\n  \"inside_out\": %s,\n",
             r->closed ? "true" : "false", r->oriented ? "true" : "false", r->manifold ? "true" : "false",
             inside_out(r) ? "true" : "false");
-    fputs("  \"area\": ", f);
+    fputs("  \"level\": ", f);
+    cg_json_string(f, cg_report_level(r));
+    if (r->line_segments) fprintf(f, ",\n  \"line_segments\": %llu", (unsigned long long)r->line_segments);
+    fputs(",\n  \"area\": ", f);
     json_double(f, r->area, "%.17g");
     fputs(",\n  \"volume\": ", f);
     json_double(f, r->volume, "%.17g");
@@ -645,6 +653,9 @@ void cg_report_print_text(const cg_report *r, const char *source, int defects_on
     else fprintf(f, "%-22s -\n", "genus");
     fprintf(f, "%-22s closed %s, oriented %s, manifold %s%s\n", "topology", yes_no(r->closed), yes_no(r->oriented),
             yes_no(r->manifold), inside_out(r) ? ", inside-out" : "");
+    fprintf(f, "%-22s %s", "level", cg_report_level(r));
+    if (r->line_segments) fprintf(f, " (%llu line segments)", (unsigned long long)r->line_segments);
+    fputc('\n', f);
     fprintf(f, "%-22s %.9g\n", "area", r->area);
     fprintf(f, "%-22s %.9g\n", "volume", r->volume);
     fprintf(f, "%-22s [%.9g %.9g %.9g] - [%.9g %.9g %.9g]\n", "bbox", r->bbox_min[0], r->bbox_min[1],

@@ -100,6 +100,9 @@ typedef struct cg_report {
     double area;
     double volume;                  /* signed, by the divergence theorem */
     double bbox_min[3], bbox_max[3];
+    uint64_t line_segments;         /* line elements the file had (OBJ l, PLY edge), which a
+                                       cg_mesh does not keep: set by the caller
+                                       (cg_line_segments_count), 0 from cg_report_compute */
 
     /* Offending elements (only when keep_lists). */
     cg_index_list boundary_edge_list;        /* vertex pairs, in face direction */
@@ -121,6 +124,11 @@ void cg_report_free(cg_report *r);
  * volume < 0).
  * Duplicate vertices are not defects: they are how seams are stored. */
 int cg_report_has_defects(const cg_report *r);
+/* The seed's levels of topology: "point cloud" (vertices, no faces, no
+ * lines), "wireframe" (no faces, line segments), "surface" (faces that are
+ * not a solid), "solid" (faces: closed, manifold, oriented, not inside out).
+ * In the JSON ("level") and the text report. */
+const char *cg_report_level(const cg_report *r);
 
 /* Print as JSON (schema cg.report/1) or as human-readable text.
  * source is the file name shown; lists are included when r has them. */

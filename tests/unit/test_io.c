@@ -11,12 +11,13 @@
 static void test_table(void) {
     int n = 0;
     for (const cg_format *f = cg_formats(); f->name; f++) n++;
-    CHECK_EQ(n, 7); /* ply obj stl off glb gltf drc */
+    CHECK_EQ(n, 8); /* ply obj stl off glb gltf drc xyz */
     CHECK(cg_format_by_name("ply") && !strcmp(cg_format_by_name("ply-ascii")->name, "ply"));
     CHECK(cg_format_by_name("ply-be") != NULL);
     CHECK(cg_format_by_name("stl-ascii") != NULL);
     CHECK(cg_format_by_name("ply-bogus") == NULL);
-    CHECK(cg_format_by_name("xyz") == NULL);
+    CHECK(cg_format_by_name("xyz") != NULL && cg_format_by_name("xyz-bogus") == NULL);
+    CHECK(cg_format_by_name("pts") == NULL);
     CHECK(!strcmp(cg_format_by_name("COFF")->name, "off"));
     CHECK(!strcmp(cg_format_by_path("a/b/Model.STL")->name, "stl"));
     CHECK(!strcmp(cg_format_by_path("x.obj")->name, "obj"));
