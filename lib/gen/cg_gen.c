@@ -48,8 +48,11 @@ uint32_t cg_gen_circle_segments(double r, double tol, double angle) {
 
 /* ---- parameters ------------------------------------------------------------------- */
 
-#define POS(name, x) do { if (!((x) > 0) || !isfinite(x)) \
-    return cg_error_set(err, CG_ERR_INVALID, name " %g: must be > 0", (double)(x)); } while (0)
+/* positive, and small enough that the float positions stay finite */
+#define POS(name, x) do { \
+        if (!((x) > 0) || !isfinite(x)) return cg_error_set(err, CG_ERR_INVALID, name " %g: must be > 0", (double)(x)); \
+        if ((x) > 1e30) return cg_error_set(err, CG_ERR_INVALID, name " %g: must be at most 1e30", (double)(x)); \
+    } while (0)
 
 cg_result cg_gen_check(const cg_gen_params *p, cg_error *err) {
     if ((unsigned)p->shape >= CG_GEN_NSHAPES) return cg_error_set(err, CG_ERR_INVALID, "shape %d: unknown", (int)p->shape);
@@ -573,6 +576,8 @@ static cg_result build(const cg_gen_params *p, double t, cg_mesh *out, cg_gen_in
             freq = (uint32_t)ceil(1.1071487 / sqrt(3) / half);
         }
         if (freq < 1) freq = 1;
+        if (freq > 4096)
+            return cg_error_set(err, CG_ERR_INVALID, "tolerance %g: an icosphere of radius %g would need frequency %u, more than 4096", 2 * t, r, freq);
         for (;;) {
             cg_result e = gen_icosphere(r, freq, out, &info->chord_error, err);
             if (e || !(t > 0) || info->chord_error <= 2 * t || freq > 4096) break;
@@ -633,14 +638,16 @@ cg_result cg_gen_curve(const cg_gen_params *p, cg_obj_lines *out, cg_gen_info *i
         /* per quarter: the rational parameter runs faster in the middle; measured */
         uint32_t q = 1;
         if (T > 0)
-            for (;; q++) {
+            for (int iter = 0; iter < 60; iter++) { /* the sagitta goes with 1 / q^2 */
                 double worst = 0, a[3], b[3];
                 for (uint32_t i = 0; i < q; i++) {
                     cg_nurbs_curve_point(&C, 0.25 * i / q, a), cg_nurbs_curve_point(&C, 0.25 * (i + 1) / q, b);
                     double m = rad - hypot(hypot((a[0] + b[0]) / 2, (a[1] + b[1]) / 2), (a[2] + b[2]) / 2);
                     worst = m > worst ? m : worst;
                 }
-                if (worst <= T || q >= (1u << 20)) break;
+                if (worst <= T || q >= (1u << 22)) break;
+                double grow = ceil(q * sqrt(worst / T) * 1.01);
+                q = grow > q ? (grow > (1u << 22) ? 1u << 22 : (uint32_t)grow) : q + 1;
             }
         else
             q = (p->resolution + 3) / 4;
@@ -669,12 +676,9 @@ cg_result cg_gen_curve(const cg_gen_params *p, cg_obj_lines *out, cg_gen_info *i
         if (closed) {
             double s = (double)i / n;
             cg_nurbs_curve_point(&C, s, x);
-            if (i) {
-                double m[3];
-                cg_nurbs_curve_point(&C, ((double)i - 0.5) / n, m);
+            if (i) { /* the chord's middle sinks this far inside the circle */
                 double mid = rad - hypot(hypot((prev[0] + x[0]) / 2, (prev[1] + x[1]) / 2), (prev[2] + x[2]) / 2);
                 worst = mid > worst ? mid : worst;
-                (void)m;
             }
         } else {
             tm = tmax * i / n;

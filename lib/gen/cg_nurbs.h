@@ -75,12 +75,13 @@ void cg_nurbs_curve_free(cg_nurbs_curve *c);
  *     knots-v K0 K1 ...   (optional)
  *     X Y Z [W]           NU * NV lines, v fastest (row i = u index)
  *
- * Commas may separate numbers.  kind 'z' (Bezier) forces the degrees to
- * NU - 1, NV - 1 and refuses knots; 'b' (B-spline) refuses weights;
- * 'n' (NURBS) takes both.  A curve is a file with "size N 1" (or
- * "size N") and "degree P".  Syntax errors are CG_ERR_PARSE naming
- * "name:LINE: what"; values out of range (cg_nurbs_surface_check) are
- * CG_ERR_INVALID. */
+ * Commas may separate numbers.  Or the same as JSON (text starting with
+ * '{'): {"degree": [P, Q], "points": [[[x, y, z], [x, y, z, w], ...], ...],
+ * "knots": [[u knots], [v knots]]}, points[i][j] with i along u.
+ * kind 'z' (Bezier) forces the degrees to NU - 1, NV - 1 and refuses
+ * knots; 'b' (B-spline) refuses weights; 'n' (NURBS) takes both.  Syntax
+ * errors are CG_ERR_PARSE naming "name:LINE: what" (JSON: the member);
+ * values out of range (cg_nurbs_surface_check) are CG_ERR_INVALID. */
 cg_result cg_nurbs_surface_parse(const char *text, size_t len, const char *name, char kind, cg_nurbs_surface *out,
                                  cg_error *err);
 

@@ -1,6 +1,7 @@
 /* gen_nurbs.c - B-spline / NURBS evaluation (Piegl & Tiller, The NURBS Book,
  * A2.1, A2.2, A4.1, A4.3), the exact circle and sphere, the control file. */
 #include "cg_nurbs.h"
+#include "cg_json.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -263,9 +264,92 @@ static int keyword(const char *b, const char *e, const char *k, const char **res
     return 1;
 }
 
+/* The JSON form: {"degree": [P, Q], "points": [[[x,y,z(,w)], ...], ...], "knots": [[...], [...]]} */
+static cg_result parse_json(const char *text, size_t len, const char *name, char kind, cg_nurbs_surface *out,
+                            cg_error *err) {
+    cg_json_doc d;
+    cg_result r = cg_json_parse((const uint8_t *)text, len, name, 0, &d, err);
+    if (r) return r;
+    const cg_json_value *root = cg_json_root(&d), *pts = cg_json_get(&d, root, "points");
+    const cg_json_value *deg = cg_json_get(&d, root, "degree"), *kn = cg_json_get(&d, root, "knots");
+#define JFAIL(code, ...) do { r = cg_error_set(err, code, __VA_ARGS__); goto done; } while (0)
+    if (!root || root->type != CG_JSON_OBJECT) JFAIL(CG_ERR_PARSE, "%s: expected a JSON object", name);
+    for (uint32_t i = 0; i < root->len; i++) {
+        const char *k = cg_json_key(&d, cg_json_at(&d, root, i));
+        if (strcmp(k, "points") && strcmp(k, "degree") && strcmp(k, "knots"))
+            JFAIL(CG_ERR_PARSE, "%s: unknown member \"%s\" (points, degree, knots)", name, k);
+    }
+    if (!pts || pts->type != CG_JSON_ARRAY || !pts->len || pts->len > 4096)
+        JFAIL(CG_ERR_PARSE, "%s: points: expected an array of 1..4096 rows of points", name);
+    const cg_json_value *row0 = cg_json_at(&d, pts, 0);
+    if (row0->type != CG_JSON_ARRAY || !row0->len || row0->len > 4096)
+        JFAIL(CG_ERR_PARSE, "%s: points[0]: expected an array of points", name);
+    out->n[0] = pts->len, out->n[1] = row0->len;
+    if (!(out->ctrl = malloc(4 * (size_t)out->n[0] * out->n[1] * sizeof(double)))) JFAIL(CG_ERR_NOMEM, "%s: out of memory", name);
+    for (uint32_t i = 0; i < out->n[0]; i++) {
+        const cg_json_value *row = cg_json_at(&d, pts, i);
+        if (row->type != CG_JSON_ARRAY || row->len != out->n[1])
+            JFAIL(CG_ERR_PARSE, "%s: points[%u]: expected %u points, like points[0]", name, i, out->n[1]);
+        for (uint32_t j = 0; j < out->n[1]; j++) {
+            const cg_json_value *p = cg_json_at(&d, row, j);
+            if (p->type != CG_JSON_ARRAY || (p->len != 3 && p->len != 4))
+                JFAIL(CG_ERR_PARSE, "%s: points[%u][%u]: expected [x, y, z] or [x, y, z, w]", name, i, j);
+            double *q = out->ctrl + 4 * ((size_t)i * out->n[1] + j);
+            q[3] = 1;
+            for (uint32_t c = 0; c < p->len; c++) {
+                const cg_json_value *x = cg_json_at(&d, p, c);
+                if (x->type != CG_JSON_NUMBER) JFAIL(CG_ERR_PARSE, "%s: points[%u][%u][%u]: not a number", name, i, j, c);
+                q[c] = x->num;
+            }
+            if (p->len == 4 && kind != 'n' && q[3] != 1)
+                JFAIL(CG_ERR_PARSE, "%s: points[%u][%u]: weights belong to a NURBS (cg-gen nurbs)", name, i, j);
+        }
+    }
+    if (kind == 'z') {
+        if (deg || kn) JFAIL(CG_ERR_PARSE, "%s: a Bezier patch has no degree or knots (its degree is size - 1)", name);
+        if (out->n[0] < 2 || out->n[1] < 2)
+            JFAIL(CG_ERR_INVALID, "size %u %u: a Bezier patch needs at least 2 x 2 control points", out->n[0], out->n[1]);
+        out->degree[0] = out->n[0] - 1, out->degree[1] = out->n[1] - 1;
+    } else {
+        if (!deg || deg->type != CG_JSON_ARRAY || deg->len != 2)
+            JFAIL(CG_ERR_PARSE, "%s: degree: expected [P, Q]", name);
+        for (int k = 0; k < 2; k++) {
+            const cg_json_value *x = cg_json_at(&d, deg, (uint32_t)k);
+            if (x->type != CG_JSON_NUMBER || x->num != floor(x->num)) JFAIL(CG_ERR_PARSE, "%s: degree[%d]: expected an integer", name, k);
+            if (x->num < 1 || x->num > CG_NURBS_MAX_DEGREE) JFAIL(CG_ERR_INVALID, "degree %g: must be 1..%d", x->num, CG_NURBS_MAX_DEGREE);
+            out->degree[k] = (uint32_t)x->num;
+        }
+    }
+    if (kn) {
+        if (kn->type != CG_JSON_ARRAY || kn->len != 2) JFAIL(CG_ERR_PARSE, "%s: knots: expected [[u knots], [v knots]]", name);
+        for (int k = 0; k < 2; k++) {
+            const cg_json_value *a = cg_json_at(&d, kn, (uint32_t)k);
+            uint32_t need = out->n[k] + out->degree[k] + 1;
+            if (a->type != CG_JSON_ARRAY) JFAIL(CG_ERR_PARSE, "%s: knots[%d]: expected an array", name, k);
+            if (a->len != need)
+                JFAIL(CG_ERR_INVALID, "knots-%c: %u knots, size %u and degree %u need %u", k ? 'v' : 'u', a->len, out->n[k], out->degree[k], need);
+            if (!(out->knots[k] = malloc(need * sizeof(double)))) JFAIL(CG_ERR_NOMEM, "%s: out of memory", name);
+            for (uint32_t i = 0; i < need; i++) {
+                const cg_json_value *x = cg_json_at(&d, a, i);
+                if (x->type != CG_JSON_NUMBER) JFAIL(CG_ERR_PARSE, "%s: knots[%d][%u]: not a number", name, k, i);
+                out->knots[k][i] = x->num;
+            }
+        }
+    }
+    r = cg_nurbs_surface_check(out, err);
+done:
+#undef JFAIL
+    cg_json_free(&d);
+    if (r) cg_nurbs_surface_free(out);
+    return r;
+}
+
 cg_result cg_nurbs_surface_parse(const char *text, size_t len, const char *name, char kind, cg_nurbs_surface *out,
                                  cg_error *err) {
     memset(out, 0, sizeof *out);
+    size_t k = 0;
+    while (k < len && isspace((unsigned char)text[k])) k++;
+    if (k < len && text[k] == '{') return parse_json(text, len, name, kind, out, err);
     rd r = {text, text + len, name, 0};
     const char *b, *e, *rest;
     int have_size = 0, have_degree = 0;

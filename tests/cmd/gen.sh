@@ -107,6 +107,16 @@ P
 expect_exit 0 "$BIN/cg-gen" nurbs "$T/sphere.nurbs" --json -o "$T/nsphere.ply"
 check "nurbs sphere from a file: closed, exact values by quadrature" test "$(json "$T/out" "j['closed'] and j['mesh']['closed'] and j['mesh']['euler'] == 2 and abs(j['area']['exact'] - 16 * 3.141592653589793) < 1e-8 and abs(j['volume']['exact'] - 32 / 3 * 3.141592653589793) < 1e-8")" = True
 expect_exit 0 "$BIN/cg-check" "$T/nsphere.ply"
+# the same sphere as JSON
+python3 - "$T/sphere.nurbs" "$T/nsphere.json" <<'P'
+import json, sys
+rows = [l.split() for l in open(sys.argv[1]) if l[0] in "-0123456789"]
+pts = [[[float(x) for x in rows[9 * i + j]] for j in range(9)] for i in range(5)]
+json.dump({"degree": [2, 2], "knots": [[0, 0, 0, .5, .5, 1, 1, 1], [0, 0, 0, .25, .25, .5, .5, .75, .75, 1, 1, 1]], "points": pts}, open(sys.argv[2], "w"))
+P
+expect_exit 0 "$BIN/cg-gen" nurbs "$T/nsphere.json" --json -o "$T/jsphere.ply"
+check "nurbs sphere from JSON: closed, euler 2" test "$(json "$T/out" "j['mesh']['closed'] and j['mesh']['euler'] == 2 and abs(j['area']['exact'] - 16 * 3.141592653589793) < 1e-8")" = True
+check "text and JSON: the same mesh" cmp -s "$T/nsphere.ply" "$T/jsphere.ply"
 expect_exit 4 "$BIN/cg-gen" nurbs "$T/sphere.nurbs" -o "$T/sphere.nurbs"
 check "the control file is not overwritten" grep -q "9-point" "$T/sphere.nurbs"
 
@@ -145,7 +155,13 @@ sed 's/^0 0 -2 1$/0 0 -2 0/' "$T/sphere.nurbs" > "$T/w0.nurbs"
 refuse "weight 0 of control point (0, 0)" nurbs "$T/w0.nurbs"
 sed 's/^0 0 -2 1$/0 0 -2 -1/' "$T/sphere.nurbs" > "$T/wneg.nurbs"
 refuse "weight -1" nurbs "$T/wneg.nurbs"
+refuse "\-\-radius 1e+300: must be at most 1e30" sphere --radius 1e300
+refuse "\-\-tolerance" sphere --tolerance 1e-12
+refuse "\-\-tolerance" icosphere --tolerance 1e-12
 check "nothing written on bad parameters" test ! -e "$T/bad.ply"
+# a very fine curve finishes (the counts grow by the square root, not one by one)
+expect_exit 0 timeout 60 "$BIN/cg-gen" nurbs-circle --tolerance 1e-7 --json -o "$T/fine.obj"
+check "nurbs-circle at 1e-7: within it" test "$(json "$T/out" "j['chord_error'] <= 1e-7 and j['closed']")" = True
 # a broken control file is bad input (exit 3), its line named
 printf 'size 2 2\n0 0 0\n1 0 zero\n' > "$T/broken.txt"
 expect_exit 3 "$BIN/cg-gen" bezier "$T/broken.txt" -o "$T/bad.ply"

@@ -343,6 +343,22 @@ static void test_bad_params(void) {
     CHECK(cg_gen_surface(&p, &m, &info, &err) == CG_OK); /* a flat 2 x 1 patch */
     CHECK_NEAR(info.area, 2, 1e-9);
     cg_mesh_free(&m);
+    /* the JSON form: the same patch */
+    const char js[] = "{\"degree\": [1, 1], \"points\": [[[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0, 1]], [[2, 0, 0], [2, 1, 0]]]}";
+    cg_nurbs_surface jp;
+    REQUIRE(cg_nurbs_surface_parse(js, sizeof js - 1, "p.json", 'b', &jp, &err) == CG_OK);
+    CHECK(jp.n[0] == 3 && jp.n[1] == 2 && jp.degree[0] == 1);
+    p.patch = &jp;
+    REQUIRE(cg_gen_surface(&p, &m, &info, &err) == CG_OK);
+    CHECK_NEAR(info.area, 2, 1e-9);
+    cg_mesh_free(&m);
+    cg_nurbs_surface_free(&jp);
+    const char jw[] = "{\"degree\": [1, 1], \"points\": [[[0, 0, 0], [0, 1, 0]], [[1, 0, 0, 0], [1, 1, 0]]]}";
+    CHECK(cg_nurbs_surface_parse(jw, sizeof jw - 1, "w.json", 'n', &jp, &err) == CG_ERR_INVALID);
+    CHECK(strstr(err.msg, "weight 0 of control point (1, 0)") != NULL);
+    const char jb[] = "{\"degree\": [1, 1], \"points\": [[[0, 0, 0], [0, 1, 0]], [[1, 0, 0]]]}";
+    CHECK(cg_nurbs_surface_parse(jb, sizeof jb - 1, "b.json", 'n', &jp, &err) == CG_ERR_PARSE);
+    CHECK(strstr(err.msg, "points[1]") != NULL);
     const char bad[] = "size 2 2\n0 0 0 0.5\n1 0 0\n0 1 0\n1 1 0\n";
     cg_nurbs_surface f;
     CHECK(cg_nurbs_surface_parse(bad, sizeof bad - 1, "b.txt", 'z', &f, &err) == CG_ERR_PARSE);
