@@ -19,11 +19,12 @@ target_link_libraries(cg_fuzzlib PUBLIC m Threads::Threads)
 
 # One harness per reader (ply obj stl off glb, gltf: JSON text; cgv: the
 # volume stream, its length and CRC made right so the structure is reached;
-# scalar: NRRD and MetaImage; tet: the tet mesh readers of lib/tet),
+# scalar: NRRD and MetaImage; tet: the tet mesh readers of lib/tet; xyz:
+# point clouds; nurbs: cg-gen's patch control files, text and JSON),
 # the format probe (probe: no format forced), and one step downstream
 # (pipeline: any format, then cg_report, cg_repair, cg_simplify).
 set(CG_FUZZERS)
-foreach(fmt ply obj stl off glb gltf cgv scalar tet probe pipeline)
+foreach(fmt ply obj stl off glb gltf cgv scalar tet xyz nurbs probe pipeline)
   add_executable(fuzz_${fmt} fuzz_${fmt}.c)
   target_compile_options(fuzz_${fmt} PRIVATE ${CG_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(fuzz_${fmt} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -20,7 +20,7 @@
 # Environment: CG_FUZZ_RUNS (N runs from CG_FUZZ_SEED, default 1, instead of
 # SECONDS: repeatable; scripts/test.sh sets 40000), CG_FUZZ_BUILD (build dir, default <repo>/build-fuzz),
 # CG_FUZZ_CC (default clang-14, else clang), CG_FUZZ_TARGETS (default
-# "ply obj stl off glb gltf cgv scalar tet drc probe pipeline"), CG_DATA (corpus root).
+# "ply obj stl off glb gltf cgv scalar tet xyz nurbs drc probe pipeline"), CG_DATA (corpus root).
 # A harness this configuration cannot build (drc without libdraco-dev or
 # clang++) is skipped with a note, or fails under CG_REQUIRE_BRIDGES=1.
 set -u
@@ -28,7 +28,7 @@ secs=${1:-20}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${CG_FUZZ_BUILD:-$root/build-fuzz}
 data=${CG_DATA:-$root/../shared/data}
-targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb gltf cgv scalar tet drc probe pipeline"}
+targets=${CG_FUZZ_TARGETS:-"ply obj stl off glb gltf cgv scalar tet xyz nurbs drc probe pipeline"}
 cc=${CG_FUZZ_CC:-}
 if [ -z "$cc" ]; then
   if command -v clang-14 >/dev/null 2>&1; then cc=clang-14
@@ -98,7 +98,7 @@ for t in $run_targets; do
   [ -n "${CG_FUZZ_RUNS:-}" ] && rm -rf "$corpus"
   mkdir -p "$seeds" "$corpus" "$artifacts"
   # seeds by extension (case-insensitive: .STL exists in the corpus)
-  case $t in probe|pipeline) exts="ply obj stl off glb";; gltf|tet) exts="";; *) exts=$t;; esac
+  case $t in probe|pipeline) exts="ply obj stl off glb";; gltf|tet|nurbs) exts="";; *) exts=$t;; esac
   for dir in "$data" "$root/data"; do
     [ -d "$dir" ] || continue
     for x in $exts; do
@@ -113,6 +113,10 @@ for t in $run_targets; do
   case $t in cgv) python3 "$root/tests/fuzz/cgv_seeds.py" "$seeds";; esac
   case $t in scalar) python3 "$root/tests/fuzz/scalar_seeds.py" "$seeds";; esac
   case $t in tet) tet_seeds "$seeds";; esac
+  case $t in xyz) printf '# a cloud\n0 0 0\n1.5, 2, -3\n4\t5 6e-3\n' > "$seeds/cloud.xyz"
+                  printf '0 0 1 0 0 1\n1 0 0 1 0 0\n' > "$seeds/normals.xyz";; esac
+  case $t in nurbs) printf 'degree 2 1\nsize 3 2\nknots-u 0 0 0 1 1 1\n0 0 0 1\n0 1 0 1\n1 0 0 0.7\n1 1 0 0.7\n2 0 0 1\n2 1 0 1\n' > "$seeds/patch.txt"
+                    printf '{"degree": [1, 1], "knots": [[0, 0, 1, 1], [0, 0, 1, 1]], "points": [[[0, 0, 0], [0, 1, 0, 2]], [[1, 0, 0], [1, 1, 1]]]}' > "$seeds/patch.json";; esac
   nseeds=$(find "$seeds" -type f | wc -l)
   dict=""
   [ -f "$root/tests/fuzz/$t.dict" ] && dict="-dict=$root/tests/fuzz/$t.dict"
