@@ -191,7 +191,8 @@ int main(int argc, char **argv) {
         cg_result r = cli_out_begin(&c, path, &lv[i], &err);
         if (r == CG_OK) {
             nopen++;
-            if ((r = cg_write_out(lvl, &lv[i], c.format, NULL, &err)) == CG_OK) r = cg_out_close(&lv[i], &err);
+            cg_write_options wo = cli_write_options(&c);
+            if ((r = cg_write_out(lvl, &lv[i], c.format, &wo, &err)) == CG_OK) r = cg_out_close(&lv[i], &err);
         }
         if (r != CG_OK) {
             cli_error(&c, "%s", err.msg);

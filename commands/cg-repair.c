@@ -272,7 +272,7 @@ static int repair_job(const char *in, size_t i, FILE *f, void *ctx) {
         worker_answer(f, in, NULL, "failed", err.msg, NULL, now_s() - t0);
         return CG_EXIT_INPUT;
     }
-    cg_write_options wo = {0};
+    cg_write_options wo = cli_write_options(b->c);
     cg_out o;
     cg_result r = cli_out_begin(b->c, out, &o, &err);
     if (r == CG_OK && (r = cg_write_out(&m, &o, b->c->format, &wo, &err)) != CG_OK) cli_out_abort(&o);

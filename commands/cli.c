@@ -113,7 +113,8 @@ void cli_parse(cli *c, int argc, char **argv, cli_option_fn fn, void *user) {
             fputs(c->usage, stdout);
             fputs("\nCommon options:\n"
                   "  -o FILE        write to FILE ('-' = stdout; default stdout)\n"
-                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off, off-ext, glb, gltf, xyz)\n"
+                  "  -f NAME        output format (ply, ply-ascii, ply-be, obj, stl, stl-ascii, off, off-ext, glb, gltf, drc,\n"
+                  "                 xyz)\n"
                   "  -i NAME        input format, when the bytes cannot tell\n"
                   "  --json         machine-readable output on stdout\n"
                   "  -q, --quiet    no progress or notes on stderr\n"
@@ -502,11 +503,32 @@ void cli_unmake_dir(void) {
 
 void cli_keep_dir(void) { made_dir[0] = 0; }
 
+cg_write_options cli_write_options(const cli *c) {
+    (void)c;
+    cg_write_options o = {0};
+#ifdef CG_HAVE_DRACO
+    o.draco_encode = cg_draco_encode;
+#endif
+    return o;
+}
+
 int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt) {
     cg_error err = {0};
     if (c->format && !cg_format_by_name(c->format))
         cli_usage_error(c, "'%s' is a volume format; %s writes meshes", c->format, c->prog);
     const char *out = c->output ? c->output : "-";
+    cg_write_options wo = cli_write_options(c);
+    if (opt) {
+        cg_draco_encode_fn enc = wo.draco_encode;
+        wo = *opt;
+        if (!wo.draco_encode) wo.draco_encode = enc;
+    }
+    opt = &wo;
+    /* Draco output without the bridge is a usage error, said before anything is made */
+    const cg_format *f = c->format ? cg_format_by_name(c->format) : strcmp(out, "-") ? cg_format_by_path(out) : NULL;
+    if (!opt->draco_encode && ((f && f->write == cg_write_drc) || opt->draco))
+        cli_usage_error(c, "%s: Draco output needs the Draco bridge (cg built without it: apt-get install libdraco-dev "
+                        "and rebuild)", out);
     if (!strcmp(out, "-") && !c->format && isatty(1))
         cli_usage_error(c, "refusing to write binary PLY to a terminal; use -o FILE or a pipe");
     cg_out o;

@@ -119,7 +119,13 @@ cg_result cli_out_end(cg_out *o, cg_error *err);
 int cli_make_dir(const cli *c, const char *path);
 void cli_unmake_dir(void);
 void cli_keep_dir(void);
-/* Write the mesh to -o (stdout when absent) or exit 4. */
+/* Writer options for commands: the defaults plus, when cg is built with
+ * the Draco bridge, the Draco encoder (.drc and glTF Draco primitives). */
+cg_write_options cli_write_options(const cli *c);
+/* Write the mesh to -o (stdout when absent) or exit 4.  opt (NULL: the
+ * defaults) gets the Draco encoder when it has none (cli_write_options);
+ * Draco output (-f drc, a .drc name, opt->draco) from a build without the
+ * bridge exits 2, saying so, before anything is written. */
 int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt);
 /* One progress line on stderr, only when it is a terminal and not --quiet
  * (c->progress): "prog: what 42%", redrawn at most ten times a second;

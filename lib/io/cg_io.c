@@ -29,10 +29,11 @@ static const cg_format formats[] = {
      "normals, colours, uvs ([ST][C][N]OFF)", cg_probe_off, cg_read_off,
      cg_write_off},
     {"glb", "glb", "glTF 2.0 binary: read: default scene flattened, instances applied, KHR_draco_mesh_compression "
-     "with the Draco bridge; write: one mesh", cg_probe_gltf, cg_read_gltf, cg_write_glb},
+     "with the Draco bridge; write: one mesh, --draco: KHR_draco_mesh_compression", cg_probe_gltf, cg_read_gltf, cg_write_glb},
     {"gltf", "gltf", "glTF 2.0 JSON (external or data: buffers); as glb, written with a data: URI", cg_probe_gltf,
      cg_read_gltf, cg_write_gltf},
-    {"drc", "drc", "Draco compressed mesh (read only, needs the Draco bridge)", cg_probe_drc, cg_read_drc, NULL},
+    {"drc", "drc", "Draco compressed mesh (needs the Draco bridge; written with --draco-* quantisation, default "
+     "draco_encoder's)", cg_probe_drc, cg_read_drc, cg_write_drc},
     {"xyz", "xyz", "XYZ point cloud: x y z [nx ny nz] a line; read as vertices without faces, written without faces",
      cg_probe_xyz, cg_read_xyz, cg_write_xyz},
     {NULL, NULL, NULL, NULL, NULL, NULL},

@@ -27,6 +27,56 @@
 extern "C" {
 #endif
 
+/* Index of each semantic in cg_read_options.draco_decode's ids and
+ * cg_draco_output.ids. */
+enum { CG_DRACO_POSITION, CG_DRACO_NORMAL, CG_DRACO_TEXCOORD, CG_DRACO_COLOR, CG_DRACO_NSEM };
+
+/* Draco encoder settings (cg-convert --draco-*).  Zeroed = draco_encoder's
+ * defaults: positions 11 bits, normals 8, uvs 10, colours 8, compression
+ * level 7, Draco's choice of method (edgebreaker; sequential at level 0). */
+#define CG_DRACO_NONE (-1)
+enum { CG_DRACO_AUTO, CG_DRACO_SEQUENTIAL, CG_DRACO_EDGEBREAKER };
+typedef struct cg_draco_settings {
+    /* quantisation bits, 1..30, of positions, normals, uvs and colours
+     * (colours that are all 8-bit values, as PLY's uchar, are stored as
+     * exact 8-bit values instead, as draco_encoder does); 0 = the default;
+     * CG_DRACO_NONE = not quantised (exact floats, as draco_encoder's -qp 0) */
+    int qp, qn, qt, qc;
+    /* compression level 1..10 as draco_encoder's -cl (Draco's speed is
+     * 10 - level); 0 = the default, 7; CG_DRACO_NONE = level 0 */
+    int level;
+    int method; /* CG_DRACO_AUTO, CG_DRACO_SEQUENTIAL, CG_DRACO_EDGEBREAKER */
+} cg_draco_settings;
+
+/* What a writer hands the Draco encoder: a triangle mesh as plain arrays. */
+typedef struct cg_draco_input {
+    uint32_t nv, ntri;
+    const float *pos;     /* 3 per vertex, finite */
+    const float *nrm;     /* 3 per vertex (unit), or NULL */
+    const float *uv;      /* 2 per vertex, or NULL */
+    const float *col;     /* 4 per vertex, RGBA in [0,1], or NULL */
+    int col_u8;           /* every colour value is k/255: stored exactly as 8-bit, normalised */
+    int col_rgb;          /* every alpha is 1: stored as RGB */
+    const uint32_t *tri;  /* 3 per triangle, each < nv */
+} cg_draco_input;
+
+/* What it gives back.  Draco keeps one point per distinct combination of
+ * attribute values (vertices equal in all of them become one, unused ones
+ * go), and its edgebreaker drops degenerate triangles, so the counts are
+ * those of the bitstream, which the encoder decodes to check. */
+typedef struct cg_draco_output {
+    uint8_t *data;                 /* malloc'ed bitstream (free) */
+    size_t size;
+    int32_t ids[CG_DRACO_NSEM];    /* each attribute's unique id, -1 = absent */
+    uint32_t npoints, nfaces;      /* what the bitstream decodes to */
+    float lo[3], hi[3];            /* the bounds of its decoded positions */
+} cg_draco_output;
+
+/* The Draco encoder hook (cg_draco_encode in bridge/draco/cg_draco.h;
+ * commands get it through cli_write_options() / cli_write()). */
+typedef cg_result (*cg_draco_encode_fn)(const cg_draco_input *in, const cg_draco_settings *s, cg_draco_output *out,
+                                        cg_error *err);
+
 /* Zeroed options mean defaults. */
 typedef struct cg_write_options {
     int ascii;        /* PLY/STL: text variant instead of binary */
@@ -53,6 +103,12 @@ typedef struct cg_write_options {
      * OBJ writer's mtllib check).  cg_write_file sets it from its path when
      * NULL; NULL for a stream means the current directory. */
     const char *path;
+    /* Draco: the encoder for .drc output and, with draco set, glTF
+     * KHR_draco_mesh_compression primitives (glb, gltf); NULL (lib/ alone)
+     * makes both a clear error.  draco_settings: zeroed = the defaults. */
+    cg_draco_encode_fn draco_encode;
+    int draco;
+    cg_draco_settings draco_settings;
 } cg_write_options;
 
 /* Zeroed options mean defaults: the strict reader every cg_read_* is. */
@@ -82,9 +138,6 @@ typedef struct cg_read_options {
     void (*note)(void *note_ctx, const char *msg);
     void *note_ctx;
 } cg_read_options;
-
-/* Index of each semantic in cg_read_options.draco_decode's ids. */
-enum { CG_DRACO_POSITION, CG_DRACO_NORMAL, CG_DRACO_TEXCOORD, CG_DRACO_COLOR, CG_DRACO_NSEM };
 
 typedef struct cg_format {
     const char *name;        /* "ply", "obj", "stl", "off", ... */
@@ -164,9 +217,15 @@ cg_result cg_write_ply(const cg_mesh *m, FILE *f, const cg_write_options *opt, c
 cg_result cg_write_stl(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_off(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 /* glTF 2.0: one mesh, one node, one triangle primitive; .glb (binary) or
- * .gltf (JSON with the buffer as a base64 data: URI). */
+ * .gltf (JSON with the buffer as a base64 data: URI).  With opt->draco the
+ * primitive is KHR_draco_mesh_compression through opt->draco_encode
+ * (extensionsUsed and extensionsRequired; accessors without bufferViews). */
 cg_result cg_write_glb(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 cg_result cg_write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
+/* Draco .drc through opt->draco_encode (an error without it): triangles
+ * (polygons fan-triangulated), positions, normals, uvs, colours; groups and
+ * materials are not written. */
+cg_result cg_write_drc(const cg_mesh *m, FILE *f, const cg_write_options *opt, cg_error *err);
 /* Drivers with reader options (opt NULL = defaults = cg_read_obj etc.). */
 cg_result cg_read_obj_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
                            cg_mesh *out, cg_error *err);

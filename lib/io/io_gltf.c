@@ -1,4 +1,4 @@
-/* io_gltf.c - glTF 2.0 reader and writer (.gltf, .glb) and the Draco (.drc) driver.
+/* io_gltf.c - glTF 2.0 reader and writer (.gltf, .glb) and the Draco (.drc) reader.
  *
  * CONTAINER.  A .glb is a 12-byte header ("glTF", version 2, total length)
  * and chunks (length, type, data): the first is the JSON, an optional BIN
@@ -36,7 +36,7 @@
  * name (else "material<i>", "default" for none) when any primitive has one.
  *
  * WRITING (glb, gltf): one mesh, one node, one triangle primitive; see
- * write_gltf below.
+ * write_gltf below (and io_draco.c for its KHR_draco_mesh_compression path).
  *
  * DRACO.  KHR_draco_mesh_compression primitives and .drc files are decoded
  * through cg_read_options.draco_decode (the Draco bridge), which lib/ does
@@ -1235,11 +1235,14 @@ int cg_probe_gltf(const uint8_t *buf, size_t n, size_t total) {
 static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err);
 
 static cg_result write_gltf(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err) {
+    if (opt && opt->draco && opt->tristrips)
+        return cg_error_set(err, CG_ERR_UNSUPPORTED, "glTF writer: Draco compresses triangle lists, not strips or fans");
     if (opt && opt->tristrips) return write_gltf_mesh(m, f, opt, binary, err); /* its indices are the mesh's */
     cg_mesh tmp;
     const cg_mesh *use;
     cg_result r = cg__write_mesh(m, opt, 0, &tmp, &use, err);
-    if (r == CG_OK) r = write_gltf_mesh(use, f, opt, binary, err);
+    if (r == CG_OK && opt && opt->draco && (use->nv || use->nf)) r = cg__write_gltf_draco(use, f, opt, binary, err);
+    else if (r == CG_OK) r = write_gltf_mesh(use, f, opt, binary, err);
     cg_mesh_free(&tmp);
     return r;
 }
@@ -1279,6 +1282,10 @@ static void unit_normals(const cg_mesh *m, const uint32_t *tris, uint32_t nt, fl
         else out[3 * v] = 0.0f, out[3 * v + 1] = 0.0f, out[3 * v + 2] = 1.0f;
     }
     free(acc);
+}
+
+void cg__gltf_unit_normals(const cg_mesh *m, const uint32_t *tris, uint32_t nt, float *out) {
+    unit_normals(m, tris, nt, out);
 }
 
 static cg_result write_gltf_mesh(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err) {

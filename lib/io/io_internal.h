@@ -315,6 +315,13 @@ static inline cg_result cg__write_mesh(const cg_mesh *m, const cg_write_options 
     return r;
 }
 
+/* glTF pieces the Draco writers (io_draco.c) share with io_gltf.c: unit
+ * normals as the glTF writer writes them (3 floats per vertex into out,
+ * zero ones from the triangles tris[0..3nt)), and the glTF writer's Draco
+ * path (opt->draco: one KHR_draco_mesh_compression primitive). */
+void cg__gltf_unit_normals(const cg_mesh *m, const uint32_t *tris, uint32_t nt, float *out);
+cg_result cg__write_gltf_draco(const cg_mesh *m, FILE *f, const cg_write_options *opt, int binary, cg_error *err);
+
 /* A writer's I/O failure, naming the reason: "write error: No space left on
  * device" (cg_write_file puts the path in front).  e: errno as left by the
  * failing call (saved by the caller when other calls came between); 0 when
