@@ -6,6 +6,7 @@ pkgs=(build-essential cmake pkg-config python3 clang-14 libclang-rt-14-dev
       libopenmesh-dev libopenvdb-dev libtbb-dev libtet1.5-dev libdraco-dev
       libassimp-dev libtinyobjloader-dev libmeshoptimizer-dev libosmesa6-dev libosd-dev
       admesh parallel tetgen   # tetgen: the CLI, tests/bench/tetra.sh's peer and a reader of cg's .node/.ele
+      draco   # draco_encoder / draco_decoder: tests/cmd/draco_write.sh's peer and a reader of cg's .drc
       python3-numpy python3-open3d python3-meshio python3-openvdb)   # independent readers of cg's outputs (tests)
 missing=()
 for p in "${pkgs[@]}"; do
