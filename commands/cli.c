@@ -528,7 +528,7 @@ int cli_write(const cli *c, const cg_mesh *m, const cg_write_options *opt) {
     const cg_format *f = c->format ? cg_format_by_name(c->format) : strcmp(out, "-") ? cg_format_by_path(out) : NULL;
     if (!opt->draco_encode && ((f && f->write == cg_write_drc) || opt->draco))
         cli_usage_error(c, "%s: Draco output needs the Draco bridge (cg built without it: apt-get install libdraco-dev "
-                        "and rebuild)", out);
+                        "and rebuild)", strcmp(out, "-") ? out : "<stdout>");
     if (!strcmp(out, "-") && !c->format && isatty(1))
         cli_usage_error(c, "refusing to write binary PLY to a terminal; use -o FILE or a pipe");
     cg_out o;

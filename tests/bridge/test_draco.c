@@ -6,10 +6,85 @@
 #include "test.h"
 
 #include <float.h>
+#include <math.h>
+#include <stdlib.h>
 #include <stdint.h>
 
 #ifndef CG_HAVE_DRACO
 static void test_bridge(void) { NEED_BRIDGE("Draco", 0); }
+/* The encoder through the writers: cube_att.obj (uvs, normals, seams) to
+ * .drc and Draco glb in memory, read back: the same faces, positions
+ * within half a grid step (qp 11 over the 2-wide cube), normals and uvs
+ * kept; qp 0 is exact; bad settings and empty meshes are errors. */
+static void write_mem(const cg_mesh *m, const char *fmt, const cg_write_options *wo, char **buf, size_t *n,
+                      cg_result *r, cg_error *err) {
+    FILE *f = open_memstream(buf, n);
+    *r = cg_write_stream(m, f, fmt, wo, err);
+    fclose(f);
+}
+
+static double max_nearest(const cg_mesh *a, const cg_mesh *b) {
+    double worst = 0;
+    for (uint32_t v = 0; v < a->nv; v++) {
+        double best = 1e30;
+        for (uint32_t w = 0; w < b->nv; w++) {
+            double s = 0;
+            for (int c = 0; c < 3; c++) {
+                double d = fabs((double)a->pos[3 * v + c] - b->pos[3 * w + c]);
+                if (d > s) s = d;
+            }
+            if (s < best) best = s;
+        }
+        if (best > worst) worst = best;
+    }
+    return worst;
+}
+
+static void test_encode(void) {
+    NEED_DATA(po, "formats/draco/cube_att.obj");
+    cg_mesh o, d;
+    cg_error err = {0};
+    REQUIRE(cg_read_file(po, NULL, &o, &err) == CG_OK);
+    cg_write_options wo = {.draco_encode = cg_draco_encode};
+    const char *fmts[] = {"drc", "glb", "gltf"};
+    for (int qp = 0; qp <= 11; qp += 11)
+        for (int k = 0; k < 3; k++) {
+            char *buf = NULL;
+            size_t n = 0;
+            cg_result r;
+            wo.draco = k > 0;
+            wo.draco_settings.qp = qp ? qp : CG_DRACO_NONE;
+            write_mem(&o, fmts[k], &wo, &buf, &n, &r, &err);
+            if (r != CG_OK) fprintf(stderr, "   %s: %s\n", fmts[k], err.msg);
+            REQUIRE(r == CG_OK);
+            REQUIRE(cg_read_memory_opts((const uint8_t *)buf, n, "t", NULL, &ro, &d, &err) == CG_OK);
+            CHECK_EQ(d.nf, o.nf);
+            CHECK(d.nrm && d.uv);
+            double e = max_nearest(&o, &d), step = qp ? 2.0 / ((1 << qp) - 1) : 0;
+            CHECK(e <= step / 2 + 1e-6);
+            if (!qp) CHECK(e == 0);
+            cg_mesh_free(&d);
+            free(buf);
+        }
+    /* errors: out-of-range bits, and a mesh without triangles */
+    char *buf = NULL;
+    size_t n = 0;
+    cg_result r;
+    wo.draco = 0;
+    wo.draco_settings.qp = 31;
+    write_mem(&o, "drc", &wo, &buf, &n, &r, &err);
+    CHECK(r == CG_ERR_INVALID && strstr(err.msg, "position quantisation") != NULL);
+    free(buf);
+    cg_mesh e;
+    cg_mesh_init(&e);
+    wo.draco_settings.qp = 0;
+    buf = NULL;
+    write_mem(&e, "drc", &wo, &buf, &n, &r, &err);
+    CHECK(r == CG_ERR_INVALID && strstr(err.msg, "no triangles") != NULL);
+    free(buf);
+    cg_mesh_free(&o);
+}
+
 int main(void) {
     RUN(test_bridge);
     return TEST_RESULT();
@@ -137,11 +212,85 @@ static void test_errors(void) {
     CHECK(strstr(err.msg, "unique id 99") != NULL);
 }
 
+/* The encoder through the writers: cube_att.obj (uvs, normals, seams) to
+ * .drc and Draco glb in memory, read back: the same faces, positions
+ * within half a grid step (qp 11 over the 2-wide cube), normals and uvs
+ * kept; qp 0 is exact; bad settings and empty meshes are errors. */
+static void write_mem(const cg_mesh *m, const char *fmt, const cg_write_options *wo, char **buf, size_t *n,
+                      cg_result *r, cg_error *err) {
+    FILE *f = open_memstream(buf, n);
+    *r = cg_write_stream(m, f, fmt, wo, err);
+    fclose(f);
+}
+
+static double max_nearest(const cg_mesh *a, const cg_mesh *b) {
+    double worst = 0;
+    for (uint32_t v = 0; v < a->nv; v++) {
+        double best = 1e30;
+        for (uint32_t w = 0; w < b->nv; w++) {
+            double s = 0;
+            for (int c = 0; c < 3; c++) {
+                double d = fabs((double)a->pos[3 * v + c] - b->pos[3 * w + c]);
+                if (d > s) s = d;
+            }
+            if (s < best) best = s;
+        }
+        if (best > worst) worst = best;
+    }
+    return worst;
+}
+
+static void test_encode(void) {
+    NEED_DATA(po, "formats/draco/cube_att.obj");
+    cg_mesh o, d;
+    cg_error err = {0};
+    REQUIRE(cg_read_file(po, NULL, &o, &err) == CG_OK);
+    cg_write_options wo = {.draco_encode = cg_draco_encode};
+    const char *fmts[] = {"drc", "glb", "gltf"};
+    for (int qp = 0; qp <= 11; qp += 11)
+        for (int k = 0; k < 3; k++) {
+            char *buf = NULL;
+            size_t n = 0;
+            cg_result r;
+            wo.draco = k > 0;
+            wo.draco_settings.qp = qp ? qp : CG_DRACO_NONE;
+            write_mem(&o, fmts[k], &wo, &buf, &n, &r, &err);
+            if (r != CG_OK) fprintf(stderr, "   %s: %s\n", fmts[k], err.msg);
+            REQUIRE(r == CG_OK);
+            REQUIRE(cg_read_memory_opts((const uint8_t *)buf, n, "t", NULL, &ro, &d, &err) == CG_OK);
+            CHECK_EQ(d.nf, o.nf);
+            CHECK(d.nrm && d.uv);
+            double e = max_nearest(&o, &d), step = qp ? 2.0 / ((1 << qp) - 1) : 0;
+            CHECK(e <= step / 2 + 1e-6);
+            if (!qp) CHECK(e == 0);
+            cg_mesh_free(&d);
+            free(buf);
+        }
+    /* errors: out-of-range bits, and a mesh without triangles */
+    char *buf = NULL;
+    size_t n = 0;
+    cg_result r;
+    wo.draco = 0;
+    wo.draco_settings.qp = 31;
+    write_mem(&o, "drc", &wo, &buf, &n, &r, &err);
+    CHECK(r == CG_ERR_INVALID && strstr(err.msg, "position quantisation") != NULL);
+    free(buf);
+    cg_mesh e;
+    cg_mesh_init(&e);
+    wo.draco_settings.qp = 0;
+    buf = NULL;
+    write_mem(&e, "drc", &wo, &buf, &n, &r, &err);
+    CHECK(r == CG_ERR_INVALID && strstr(err.msg, "no triangles") != NULL);
+    free(buf);
+    cg_mesh_free(&o);
+}
+
 int main(void) {
     RUN(test_counts);
     RUN(test_box);
     RUN(test_cube_matches_obj);
     RUN(test_errors);
+    RUN(test_encode);
     return TEST_RESULT();
 }
 #endif

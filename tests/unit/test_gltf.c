@@ -153,6 +153,22 @@ static void test_no_draco(void) {
         CHECK(cg_read_file(q, NULL, &m, &err) == CG_ERR_UNSUPPORTED);
         CHECK(strstr(err.msg, "Draco bridge") != NULL);
     }
+    /* and writing without the encoder hook: said, nothing half-written */
+    const char *o = t_data("formats/draco/cube_att.obj");
+    if (!o) { NOTE_SKIP_DATA("formats/draco/cube_att.obj"); return; }
+    REQUIRE(cg_read_file(o, NULL, &m, &err) == CG_OK);
+    const cg_write_options wo = {.draco = 1};
+    char *buf = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&buf, &n);
+    CHECK(cg_write_stream(&m, f, "drc", NULL, &err) == CG_ERR_UNSUPPORTED);
+    CHECK(strstr(err.msg, "Draco (.drc) output needs the Draco bridge") != NULL);
+    CHECK(cg_write_stream(&m, f, "glb", &wo, &err) == CG_ERR_UNSUPPORTED);
+    CHECK(strstr(err.msg, "KHR_draco_mesh_compression output needs the Draco bridge") != NULL);
+    fclose(f);
+    CHECK(n == 0);
+    free(buf);
+    cg_mesh_free(&m);
 }
 
 /* ---- synthetic GLB ---------------------------------------------------------------------- */
