@@ -217,7 +217,7 @@ static void end(size_t i, cg_job_result *r, void *ctx) {
     L += (size_t)snprintf(buf + L, sizeof buf - L, ", \"status\": \"%s\", \"exit\": ", cg_job_status_name(r->status));
     if (r->status == CG_JOB_FAILED || r->status == CG_JOB_OK) L += (size_t)snprintf(buf + L, sizeof buf - L, "%d", r->exit_code);
     else L += (size_t)snprintf(buf + L, sizeof buf - L, "null");
-    if (r->status == CG_JOB_CRASHED) L += (size_t)snprintf(buf + L, sizeof buf - L, ", \"signal\": %d", r->term_signal);
+    if (r->status == CG_JOB_CRASHED || r->status == CG_JOB_TIMEOUT) L += (size_t)snprintf(buf + L, sizeof buf - L, ", \"signal\": %d", r->term_signal);
     else L += (size_t)snprintf(buf + L, sizeof buf - L, ", \"signal\": null");
     L += (size_t)snprintf(buf + L, sizeof buf - L, ", \"stage\": ");
     if (r->stage >= 0) snprintf(buf + L, sizeof buf - L, "%d", r->stage + 1);

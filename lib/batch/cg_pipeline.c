@@ -263,9 +263,23 @@ static int has_note(const char *s, size_t len) {
     return 0;
 }
 
-/* The first line of what the stages said that is not a note. */
-static void first_message(const job *j, char *msg, size_t n) {
+/* The message of a job: with a prefix ("cg-simplify: ", the failing
+ * stage's), the last line starting with it that is not a note (a command
+ * prints its error last, before it exits); else the first line of what the
+ * stages said that is not a note. */
+static void first_message(const job *j, const char *prefix, char *msg, size_t n) {
     msg[0] = 0;
+    if (prefix) {
+        size_t pl = strlen(prefix);
+        const char *s = j->err, *end = j->err + j->errlen;
+        while (s < end) {
+            const char *nl = memchr(s, '\n', (size_t)(end - s));
+            size_t len = nl ? (size_t)(nl - s) : (size_t)(end - s);
+            if (len > pl && !memcmp(s, prefix, pl) && !has_note(s, len)) snprintf(msg, n, "%.*s", (int)len, s);
+            s += len + 1;
+        }
+        if (msg[0]) return;
+    }
     const char *s = j->err, *end = j->err + j->errlen;
     const char *fallback = NULL;
     while (s < end) {
@@ -305,7 +319,9 @@ static void finish_job(const cg_pipeline *p, job *j, cg_job_result *r, int inter
         if (pick < 0) pick = i;
     }
     if (pick < 0) pick = pipe_only;
-    first_message(j, r->message, sizeof r->message);
+    char prefix[256];
+    if (pick >= 0) snprintf(prefix, sizeof prefix, "%s: ", p->stages[pick].argv[0]);
+    first_message(j, pick >= 0 ? prefix : NULL, r->message, sizeof r->message);
     if (pick >= 0) {
         int st = j->status[pick];
         r->stage = pick;
@@ -315,6 +331,8 @@ static void finish_job(const cg_pipeline *p, job *j, cg_job_result *r, int inter
     }
     if (j->timed_out) {
         r->status = CG_JOB_TIMEOUT;
+        r->term_signal = SIGKILL;
+        r->exit_code = 0;
         snprintf(r->message, sizeof r->message, "killed after the time limit (%.1f s)", r->seconds);
     } else if (interrupted) {
         r->status = CG_JOB_INTERRUPTED;

@@ -10,8 +10,9 @@
  * pipes, all in one new process group; the first reads the input file (its
  * path the last argument, after "--"), the last writes to the file
  * descriptor the caller gives (a temporary file, renamed by the caller on
- * success); every stage's standard error goes to one pipe whose first line
- * that is not a note is the job's message.  A time limit kills the group
+ * success); every stage's standard error goes to one pipe, and the job's
+ * message is the failing stage's last line there that is not a note (its
+ * error: a command prints it last), else the first line that is not a note.  A time limit kills the group
  * (SIGKILL); a memory limit is RLIMIT_AS in every stage.  When the caller's
  * process dies, the stages get SIGKILL (PR_SET_PDEATHSIG on Linux), so none
  * outlives it.
@@ -67,7 +68,7 @@ typedef struct cg_job_result {
     int stage;        /* the stage that failed (0-based), -1 when none */
     int exit_code;    /* its exit status when it exited */
     int term_signal;  /* the signal that killed it */
-    char message[512];/* the first line of standard error that is not a note */
+    char message[512];/* what the failing stage said last (see above) */
     double seconds;
 } cg_job_result;
 
