@@ -86,6 +86,19 @@ expect_exit 0 "$B" -q 'cg-repair' --list "$T/list" "$T/in/sub/deeper/ballA.off" 
 check "--list and files, -f obj" test -s "$T/of/trimesh_bunny.obj" -a -s "$T/of/ballB.obj" -a -s "$T/of/ballA.obj"
 check "-f obj writes OBJ" grep -q '^f ' "$T/of/ballA.obj"
 
+# a full disk: the input fails with the write error, nothing is left
+full=$T/full; mkdir -p "$full"
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=64k tmpfs "$full" 2>/dev/null; then
+  trap 'umount "$full" 2>/dev/null; rm -rf "$T"' EXIT
+  mkdir -p "$T/fin" && cp "$DATA/broken/trimesh_bunny.ply" "$T/fin/"
+  expect_exit 1 "$B" 'cg-repair' "$T/fin" -o "$full/o/" --log "$T/logf.jsonl"
+  check "full disk: failed with the write error" grep -q '"failed".*No space left' "$T/logf.jsonl"
+  check "full disk: no output, no temporary file" test -z "$(find "$full/o" -type f ! -name state.jsonl)"
+  umount "$full"
+else
+  _part_missing data "full-disk check needs root (a 64k tmpfs)"
+fi
+
 # the output folder may not be an input folder
 expect_exit 4 "$B" 'cg-repair' "$T/one" -o "$T/one"
 check "refused: input untouched" test "$(ls "$T/one")" = ballA.off
@@ -130,14 +143,13 @@ mkdir -p "$T/clean"
 for f in "$DATA"/broken/*.stl "$DATA"/broken/*.off "$DATA"/csg/*.off; do cp "$f" "$T/clean/"; done
 "$B" -q -j2 'cg-repair' "$T/clean" -o "$T/full/"
 check "the clean set all succeeds" test $? = 0
-set -m # a background job of a script ignores SIGINT without job control
-"$B" -q -j1 'cg-repair' "$T/clean" -o "$T/part/" --log "$T/logi.jsonl" 2>"$T/erri" &
+# (a background job of a script starts with SIGINT ignored: give it back)
+env --default-signal=INT "$B" -q -j1 'cg-repair' "$T/clean" -o "$T/part/" --log "$T/logi.jsonl" 2>"$T/erri" &
 pid=$!
 sleep 0.4
 kill -INT $pid
 wait $pid
 st=$?
-set +m
 check "interrupted: dies of SIGINT (130)" test "$st" = 130
 check "interrupted: some inputs logged interrupted" grep -q '"interrupted"' "$T/logi.jsonl"
 check "interrupted: no partial output" test -z "$(find "$T/part" -name '.*.??????')"
