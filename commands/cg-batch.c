@@ -5,6 +5,7 @@
 #include "cli.h"
 #include "cg_batch.h"
 #include "cg_pipeline.h"
+#include "cg_report.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -29,13 +30,15 @@ static const char usage[] =
     "  --resume        skip inputs whose output is there and was made from the\n"
     "                  same input bytes by the same pipeline (OUTDIR/.cg-batch/state.jsonl)\n"
     "  --log FILE      JSON lines, one per input\n"
+    "  --defects       the log gets each ok input's defect counts before and after\n"
+    "                  (the library's cg-check report, in worker processes)\n"
     "  -f FMT          output format (default ply)\n";
 
 typedef struct args {
     unsigned long jobs;
     double timeout;
     uint64_t mem_limit;
-    int resume;
+    int resume, defects;
     const char *log, *list;
 } args;
 
@@ -43,6 +46,7 @@ static int options(cli *c, int argc, char **argv, int i, void *user) {
     args *a = user;
     const char *s = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
     if (!strcmp(s, "--resume")) return a->resume = 1, 1;
+    if (!strcmp(s, "--defects")) return a->defects = 1, 1;
     int val = !strcmp(s, "-j") || !strcmp(s, "--jobs") || !strcmp(s, "--timeout") || !strcmp(s, "--mem-limit") ||
               !strcmp(s, "--log") || !strcmp(s, "--list");
     if (!val) return 0;
@@ -237,6 +241,92 @@ static void end(size_t i, cg_job_result *r, void *ctx) {
     cli_progress(R->c, what, (double)R->ndone / (double)(R->in.n ? R->in.n : 1));
 }
 
+/* ---- defect counts before and after (--defects) ------------------------- */
+
+enum { NDEF = 9 };
+static const char *const def_names[NDEF] = {"boundary_edges", "nonmanifold_edges", "nonmanifold_vertices",
+                                            "orientation_conflicts", "degenerate_faces", "duplicate_faces",
+                                            "duplicate_vertices", "unreferenced_vertices", "components"};
+
+static int count_defects(const cli *c, const char *path, uint64_t d[NDEF]) {
+    cli q = *c;
+    q.quiet = 1, q.in_format = NULL;
+    cg_read_options ro = cli_read_options(&q);
+    cg_mesh m;
+    cg_report r = {0};
+    cg_error err = {0};
+    if (cg_read_file_opts(path, NULL, &ro, &m, &err) != CG_OK) return -1;
+    cg_result rc = cg_report_compute(&m, NULL, &r, &err);
+    cg_mesh_free(&m);
+    if (rc != CG_OK) return -1;
+    uint64_t v[NDEF] = {r.boundary_edges, r.nonmanifold_edges, r.nonmanifold_vertices, r.orientation_conflicts,
+                        r.degenerate_faces, r.duplicate_faces, r.duplicate_vertices, r.unreferenced_vertices,
+                        r.components};
+    memcpy(d, v, sizeof v);
+    cg_report_free(&r);
+    return 0;
+}
+
+/* In a worker process (cg_batch): input "IN\nOUT", the two reports as
+ * 2 x NDEF numbers. */
+static int defects_job(const char *pair, size_t index, FILE *out, void *ctx) {
+    (void)index;
+    const char *nl = strchr(pair, '\n');
+    char in[CG_OUT_PATH_MAX];
+    snprintf(in, sizeof in, "%.*s", (int)(nl - pair), pair);
+    uint64_t d[2 * NDEF];
+    if (count_defects(ctx, in, d) || count_defects(ctx, nl + 1, d + NDEF)) return 3;
+    fwrite(d, sizeof d, 1, out);
+    return 0;
+}
+
+static void add_defects(run *R, const cg_job_result *res, int workers) {
+    size_t n = R->in.n, m = 0;
+    char **pairs = calloc(n ? n : 1, sizeof *pairs);
+    size_t *idx = calloc(n ? n : 1, sizeof *idx);
+    if (!pairs || !idx) { free(pairs), free(idx); return; }
+    for (size_t i = 0; i < n; i++) {
+        if (res[i].status != CG_JOB_OK) continue;
+        size_t L = strlen(R->in.paths[i]) + strlen(R->out[i]) + 2;
+        if (!(pairs[m] = malloc(L))) break;
+        snprintf(pairs[m], L, "%s\n%s", R->in.paths[i], R->out[i]);
+        idx[m++] = i;
+    }
+    cg_batch_result *br = calloc(m ? m : 1, sizeof *br);
+    cg_error err = {0};
+    cg_batch_options bo = {.workers = workers};
+    if (br && m && cg_batch_run((const char *const *)pairs, m, defects_job, (void *)R->c, &bo, br, &err) == CG_OK) {
+        for (size_t k = 0; k < m; k++) {
+            uint64_t d[2 * NDEF];
+            if (!br[k].exited || br[k].exit_code || br[k].output_len != sizeof d) continue;
+            memcpy(d, br[k].output, sizeof d);
+            char add[1024] = ", \"defects\": {";
+            size_t L = strlen(add);
+            for (int h = 0; h < 2; h++) {
+                L += (size_t)snprintf(add + L, sizeof add - L, "%s\"%s\": {", h ? ", " : "", h ? "after" : "before");
+                for (int q = 0; q < NDEF; q++)
+                    L += (size_t)snprintf(add + L, sizeof add - L, "%s\"%s\": %llu", q ? ", " : "", def_names[q],
+                                          (unsigned long long)d[h * NDEF + q]);
+                L += (size_t)snprintf(add + L, sizeof add - L, "}");
+            }
+            snprintf(add + L, sizeof add - L, "}}");
+            char *line = R->line[idx[k]];
+            size_t ll = strlen(line);
+            char *nl = malloc(ll + strlen(add) + 1);
+            if (!nl) continue;
+            memcpy(nl, line, ll - 1); /* without its closing brace */
+            strcpy(nl + ll - 1, add);
+            free(line);
+            R->line[idx[k]] = nl;
+        }
+    } else if (m && !R->c->quiet) {
+        cli_error(R->c, "--defects: %s", err.msg[0] ? err.msg : "out of memory");
+    }
+    if (br) cg_batch_results_free(br, m);
+    for (size_t k = 0; k < m; k++) free(pairs[k]);
+    free(br), free(pairs), free(idx);
+}
+
 /* ---- inputs and their outputs ------------------------------------------- */
 
 /* Add an argument: a folder's meshes keep their path under it, a file its name. */
@@ -406,6 +496,7 @@ int main(int argc, char **argv) {
     fclose(R.state);
     if (rr != CG_OK) cli_error(&c, "%s", err.msg);
 
+    if (a.defects && !stop_sig) add_defects(&R, res, nw);
     /* the log, in input order; inputs never started are logged too */
     size_t nint = 0;
     for (size_t i = 0; i < n; i++)

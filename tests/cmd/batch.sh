@@ -80,6 +80,18 @@ expect_exit 1 "$B" -j1 -q "$PIPE" "$T/in" -o "$T/o1/"
 check "-j1 and -j2 give the same bytes" diff -r -x .cg-batch "$T/o1" "$T/o2"
 check "--quiet is quiet" test ! -s "$T/err"
 
+# --defects: the log's counts before and after are cg-check's
+expect_exit 0 "$B" -q --defects 'cg-repair' "$T/in/sub/cgal_blobby_3cc.off" -o "$T/od/" --log "$T/logd.jsonl"
+"$BIN/cg-check" --json "$T/in/sub/cgal_blobby_3cc.off" > "$T/before.json"
+"$BIN/cg-check" --json "$T/od/cgal_blobby_3cc.ply" > "$T/after.json"
+check "--defects: cg-check's counts before and after" python3 -c '
+import json, sys
+r = json.loads(open(sys.argv[1]).readline())["defects"]
+b, a = json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
+for k in r["before"]:
+    assert r["before"][k] == b[k] and r["after"][k] == a[k], (k, r, b[k], a[k])
+assert r["before"]["boundary_edges"] > 0' "$T/logd.jsonl" "$T/before.json" "$T/after.json"
+
 # -f obj, --list, single files
 printf '%s\n' "$T/in/trimesh_bunny.ply" "# a comment" "" "$T/in/sub/deeper/ballB.off" > "$T/list"
 expect_exit 0 "$B" -q 'cg-repair' --list "$T/list" "$T/in/sub/deeper/ballA.off" -o "$T/of/" -f obj
@@ -103,11 +115,11 @@ fi
 expect_exit 4 "$B" 'cg-repair' "$T/one" -o "$T/one"
 check "refused: input untouched" test "$(ls "$T/one")" = ballA.off
 
-# timeout: the dragon cannot be repaired in 0.2 s; the others go on
+# timeout: the dragon cannot be repaired and simplified in 1.5 s (the ball can); the others go on
 mkdir -p "$T/big"
 cp "$DATA/large/stanford_dragon_vrip.ply" "$T/big/"
 cp "$DATA/csg/ballA.off" "$T/big/"
-expect_exit 1 "$B" -j2 --timeout 0.2 "$PIPE" "$T/big" -o "$T/ot/" --log "$T/logt.jsonl"
+expect_exit 1 "$B" -j2 --timeout 1.5 "$PIPE" "$T/big" -o "$T/ot/" --log "$T/logt.jsonl"
 check "timeout reported, the rest done" python3 -c '
 import json, sys
 rows = {r["input"].split("/")[-1]: r for r in map(json.loads, open(sys.argv[1]))}
