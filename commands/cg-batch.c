@@ -163,7 +163,7 @@ static int mkdirs_for(const char *file) {
 
 static int begin(size_t i, void *ctx, cg_error *err) {
     run *R = ctx;
-    if (cg_hash_file(R->in.paths[i], R->pipe_hash, &R->key[i], err) != CG_OK) return -2;
+    if (cg_hash_file(R->in.paths[i], R->pipe_hash, &R->key[i], err) != CG_OK) return -3; /* unreadable */
     if (R->a->resume) {
         struct stat st;
         const state_entry *e = find_state(R, R->rel[i]);

@@ -371,7 +371,7 @@ cg_result cg_pipeline_run(const cg_pipeline *p, const char *const *inputs, size_
             if (fd < 0) {
                 cg_job_result *r = &results[i];
                 *r = (cg_job_result){.status = fd == -1 ? CG_JOB_SKIPPED : CG_JOB_FAILED, .stage = -1};
-                if (fd != -1) r->exit_code = 4, snprintf(r->message, sizeof r->message, "%s", berr.msg);
+                if (fd != -1) r->exit_code = fd == -3 ? 3 : 4, snprintf(r->message, sizeof r->message, "%s", berr.msg);
                 if (opt->end) opt->end(i, r, opt->ctx);
                 ndone++;
                 k--; /* this slot is still free */

@@ -75,7 +75,8 @@ typedef struct cg_job_result {
 /* Called before job i starts: return the descriptor the last stage writes
  * (>= 0, the callee owns it and closes it in end), -1 to skip the job
  * (CG_JOB_SKIPPED, end is still called), -2 to fail it with err's message
- * (CG_JOB_FAILED, exit_code 4). */
+ * as an output error (CG_JOB_FAILED, exit_code 4), -3 as an input error
+ * (exit_code 3). */
 typedef int (*cg_pipeline_begin_fn)(size_t i, void *ctx, cg_error *err);
 /* Called after job i ended (every job, in completion order), r filled;
  * the callee commits or removes its output and may change r (a failed

@@ -111,6 +111,14 @@ else
   _part_missing data "full-disk check needs root (a 64k tmpfs)"
 fi
 
+# a missing input: failed with exit 3, named; the others done
+expect_exit 1 "$B" -q 'cg-repair' "$T/nosuch.off" "$T/one/ballA.off" -o "$T/omiss/" --log "$T/logmiss.jsonl"
+check "a missing input fails with exit 3, named" python3 -c '
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+assert rows[0]["status"] == "failed" and rows[0]["exit"] == 3 and "nosuch.off" in rows[0]["message"], rows
+assert rows[1]["status"] == "ok", rows' "$T/logmiss.jsonl"
+
 # the output folder may not be an input folder
 expect_exit 4 "$B" 'cg-repair' "$T/one" -o "$T/one"
 check "refused: input untouched" test "$(ls "$T/one")" = ballA.off
