@@ -161,6 +161,18 @@ static int mkdirs_for(const char *file) {
     return 0;
 }
 
+/* The folders under outdir that file's failure left empty go again (only
+ * empty ones: rmdir refuses the others). */
+static void unmake_dirs(const run *R, const char *file) {
+    char p[CG_OUT_PATH_MAX];
+    snprintf(p, sizeof p, "%s", file);
+    size_t base = strlen(R->outdir);
+    for (char *s = strrchr(p, '/'); s && (size_t)(s - p) > base; s = strrchr(p, '/')) {
+        *s = 0;
+        if (rmdir(p) != 0) break;
+    }
+}
+
 static int begin(size_t i, void *ctx, cg_error *err) {
     run *R = ctx;
     if (cg_hash_file(R->in.paths[i], R->pipe_hash, &R->key[i], err) != CG_OK) return -3; /* unreadable */
@@ -208,6 +220,7 @@ static void end(size_t i, cg_job_result *r, void *ctx) {
             }
         } else {
             cli_out_abort(o);
+            unmake_dirs(R, R->out[i]);
         }
         o->path[0] = 0; /* the slot is free */
     }

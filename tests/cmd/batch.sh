@@ -65,6 +65,9 @@ check "summary on stderr" grep -q "inputs: .* ok, .* failed" "$T/err2"
 check "the folder tree mirrored" test -s "$T/o2/sub/deeper/ballA.ply" -a -s "$T/o2/sub/cgal_cube-shuffled.ply"
 check "outputs named .ply" test -s "$T/o2/trimesh_bunny.ply"
 check "no output for bad input" test ! -e "$T/o2/sub/truncated.ply" -a ! -e "$T/o2/garbage.ply"
+mkdir -p "$T/lone/deep/er" && cp "$T/in/garbage.stl" "$T/lone/deep/er/"
+expect_exit 1 "$B" -q 'cg-repair' "$T/lone" -o "$T/olone/"
+check "a failed input leaves no empty folder" test -z "$(find "$T/olone" -mindepth 1 ! -path '*/.cg-batch*')"
 check "ok outputs exist, failed do not" python3 -c '
 import json, os, sys
 for l in open(sys.argv[1]):
