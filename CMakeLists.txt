@@ -35,7 +35,7 @@ find_package(PNG)
 # lib/ is one folder per subsystem (doc/architecture.md has the map); the
 # headers have unique cg_ names, are included by name alone and install flat
 # under include/cg/.
-set(CG_LIB_DIRS core io topo surface render batch volume tet csg gen)
+set(CG_LIB_DIRS core io topo surface render batch volume tet csg gen scene)
 set(CG_LIB_SOURCES)
 set(CG_LIB_HEADERS)
 set(CG_LIB_INCLUDES)

@@ -10,6 +10,8 @@ static const char usage[] =
     "Convert a mesh between formats.  The input format is found from its\n"
     "bytes, the output format from OUT's extension or -f; to stdout the\n"
     "default is binary little-endian PLY, the stream format of cg pipes.\n"
+    "glTF to glTF (.glb, .gltf) keeps the scene's nodes, names, transforms\n"
+    "and shared meshes; to any other format the scene is flattened.\n"
     "A volume (.vdb, .cgv) converts to a volume: the format from OUT's\n"
     "extension or -f cgv|vdb; to stdout the cg volume stream.\n"
     "  --formats      list the format drivers and exit\n"
@@ -47,6 +49,13 @@ int main(int argc, char **argv) {
         cli_read_volume(&c, in, &v);
         cli_write_volume(&c, &v);
         cg_volume_free(&v);
+        return CG_EXIT_OK;
+    }
+    if (cli_output_is_gltf(&c)) { /* glTF to glTF keeps the nodes (cg_sg_io.h) */
+        cg_sg s;
+        cli_read_scene(&c, in, &s, NULL);
+        cli_write_scene(&c, &s, &wo);
+        cg_sg_free(&s);
         return CG_EXIT_OK;
     }
     cg_mesh m;

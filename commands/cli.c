@@ -244,6 +244,83 @@ int cli_read(const cli *c, const char *path, cg_mesh *m) {
     return 0;
 }
 
+cg_result cli_load_scene(const cli *c, const char *path, cg_sg *s, int *is_gltf, cg_error *err) {
+    uint8_t *data;
+    size_t size;
+    int mapped, owned, g = 0;
+    cg_sg_init(s);
+    cg_result r = load_bytes(c, path, &data, &size, &mapped, &owned, err);
+    if (r != CG_OK) return r;
+    const char *name = source_name(path);
+    cg_read_options ro = cli_read_options(c);
+    if (c->in_format) g = !strcmp(c->in_format, "gltf") || !strcmp(c->in_format, "glb");
+    else {
+        const cg_format *pf = cg_format_probe(data, size);
+        g = pf && (!strcmp(pf->name, "glb") || !strcmp(pf->name, "gltf"));
+    }
+    if (g) {
+        r = cg_sg_read_gltf(data, size, name, &ro, s, err);
+    } else {
+        cg_mesh m;
+        r = cg_read_memory_opts(data, size, name, c->in_format, &ro, &m, err);
+        if (r == CG_OK) {
+            char *label = cli_file_label(path);
+            r = cg_sg_from_mesh(s, &m, label, err);
+            free(label);
+        }
+        cg_mesh_free(&m);
+    }
+    release_bytes(data, size, mapped, owned);
+    if (is_gltf) *is_gltf = g;
+    return r;
+}
+
+int cli_read_scene(const cli *c, const char *path, cg_sg *s, int *is_gltf) {
+    cg_error err = {0};
+    if (cli_load_scene(c, path, s, is_gltf, &err) != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        exit(CG_EXIT_INPUT);
+    }
+    return 0;
+}
+
+int cli_output_is_gltf(const cli *c) {
+    const cg_format *f = c->format ? cg_format_by_name(c->format)
+                                   : c->output && strcmp(c->output, "-") ? cg_format_by_path(c->output) : NULL;
+    return f && (!strcmp(f->name, "glb") || !strcmp(f->name, "gltf"));
+}
+
+int cli_write_scene(const cli *c, const cg_sg *s, const cg_write_options *opt) {
+    cg_error err = {0};
+    if (!cli_output_is_gltf(c)) {
+        cg_sg_instance *w;
+        uint32_t n;
+        cg_mesh m;
+        if (cg_sg_walk(s, CG_SG_NONE, NULL, &w, &n, &err) != CG_OK ||
+            cg_sg_flatten(s, w, n, 0, &m, &err) != CG_OK) {
+            cli_error(c, "%s", err.msg);
+            exit(err.code == CG_ERR_NOMEM ? CG_EXIT_OUTPUT : CG_EXIT_INPUT);
+        }
+        free(w);
+        cli_write(c, &m, opt);
+        cg_mesh_free(&m);
+        return 0;
+    }
+    const cg_format *f = c->format ? cg_format_by_name(c->format) : cg_format_by_path(c->output);
+    const char *out = c->output ? c->output : "-";
+    cg_out o;
+    cli_out_open(c, out, &o);
+    cg_result r = cg_sg_write_gltf(s, o.f, opt, !strcmp(f->name, "glb"), &err);
+    if (r != CG_OK) {
+        cli_out_abort(&o);
+        if (r == CG_ERR_IO) cli_error(c, "%s: %s", out, err.msg);
+        else cli_error(c, "%s", err.msg);
+        exit(CG_EXIT_OUTPUT);
+    }
+    if (cli_out_commit(c, &o) != CG_EXIT_OK) exit(CG_EXIT_OUTPUT);
+    return 0;
+}
+
 cg_volume_read_options cli_volume_read_options(const cli *c) {
     cg_volume_read_options o = {0};
     o.grid = c->grid;

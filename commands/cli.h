@@ -10,6 +10,7 @@
 #include "cg_volume_io.h"
 #include "cg_repair.h"
 #include "cg_csg.h"
+#include "cg_sg_io.h"
 
 enum {
     CG_EXIT_OK = 0,       /* success */
@@ -63,6 +64,19 @@ cg_read_options cli_read_options(const cli *c);
 cg_result cli_load(const cli *c, const char *path, const cg_read_options *ro, cg_mesh *m, cg_error *err);
 /* Read input i ("-" when absent) or exit 3 with the reader's message. */
 int cli_read(const cli *c, const char *path, cg_mesh *m);
+/* ---- scenes (cg_sg_io.h) ----
+ * cli_load_scene reads path as a scene graph: glTF (by its bytes, or -i
+ * gltf|glb) keeps its nodes (*is_gltf = 1); any other mesh becomes a scene
+ * of one node named after the file.  cli_read_scene exits 3 on bad input. */
+cg_result cli_load_scene(const cli *c, const char *path, cg_sg *s, int *is_gltf, cg_error *err);
+int cli_read_scene(const cli *c, const char *path, cg_sg *s, int *is_gltf);
+/* 1 when the output (-f, else -o's extension) is glb or gltf. */
+int cli_output_is_gltf(const cli *c);
+/* Write the scene to -o as glTF keeping its nodes (-f / the extension says
+ * glb or gltf), else flattened (cg_sg_flatten) to any mesh format, or exit 4
+ * (as cli_write; a scene with a cycle is exit 3). */
+int cli_write_scene(const cli *c, const cg_sg *s, const cg_write_options *opt);
+
 /* ---- volumes (cg_volume_io.h): .cgv, the stream between commands, and
  * .vdb through the OpenVDB bridge when it is built.  Stdin is read once and
  * kept (cli holds the bytes until exit), so a command may look at it

@@ -47,6 +47,7 @@
 #include "cg_json.h"
 #include "cg_mat4.h"
 #include "io_internal.h"
+#include "io_gltf_internal.h"
 
 #include <errno.h>
 #include <float.h>
@@ -1149,35 +1150,45 @@ static void gltf_free(gltf *G) {
     cg_json_free(&G->doc);
 }
 
-cg_result cg_read_gltf_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
-                            cg_mesh *out, cg_error *err) {
-    gltf G;
-    memset(&G, 0, sizeof G);
-    G.src = src, G.err = err, G.opt = opt, G.input_size = n;
-    cg_mesh_init(out);
+/* Container, JSON, asset and the top-level arrays: everything before the
+ * scene is walked (shared by the flattening reader and cg__gltf_open). */
+static cg_result gltf_begin(gltf *G, const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                            cg_error *err, const cg_json_value **scenes) {
+    memset(G, 0, sizeof *G);
+    G->src = src, G->err = err, G->opt = opt, G->input_size = n;
     const uint8_t *json = buf;
     size_t njson = n, base = 0;
     cg_result r = CG_OK;
+    *scenes = NULL;
     if (n >= 4 && !memcmp(buf, "glTF", 4)) {
-        if ((r = glb_chunks(&G, buf, n, &json, &njson)) != CG_OK) return r;
+        if ((r = glb_chunks(G, buf, n, &json, &njson)) != CG_OK) return r;
         base = (size_t)(json - buf);
     }
-    if ((r = cg_json_parse(json, njson, src, base, &G.doc, err)) != CG_OK) return r;
-    G.root = cg_json_root(&G.doc);
+    if ((r = cg_json_parse(json, njson, src, base, &G->doc, err)) != CG_OK) return r;
+    G->root = cg_json_root(&G->doc);
+    if (G->root->type != CG_JSON_OBJECT) r = gfail(G, CG_ERR_PARSE, "(root): must be an object");
+    if (r == CG_OK) r = check_asset(G);
+    if (r == CG_OK) r = top_array(G, "buffers", &G->buffers);
+    if (r == CG_OK) r = top_array(G, "bufferViews", &G->views);
+    if (r == CG_OK) r = top_array(G, "accessors", &G->accessors);
+    if (r == CG_OK) r = top_array(G, "meshes", &G->meshes);
+    if (r == CG_OK) r = top_array(G, "nodes", &G->nodes);
+    if (r == CG_OK) r = top_array(G, "materials", &G->materials);
+    if (r == CG_OK) r = top_array(G, "scenes", scenes);
+    if (r != CG_OK) return r;
+    G->bufs = calloc(arr_len(G->buffers) + 1, sizeof *G->bufs);
+    G->mesh = calloc(arr_len(G->meshes) + 1, sizeof *G->mesh);
+    if (!G->bufs || !G->mesh) return nomem(G);
+    return CG_OK;
+}
+
+cg_result cg_read_gltf_opts(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt,
+                            cg_mesh *out, cg_error *err) {
+    gltf G;
     const cg_json_value *scenes = NULL;
-    if (G.root->type != CG_JSON_OBJECT) r = gfail(&G, CG_ERR_PARSE, "(root): must be an object");
-    if (r == CG_OK) r = check_asset(&G);
-    if (r == CG_OK) r = top_array(&G, "buffers", &G.buffers);
-    if (r == CG_OK) r = top_array(&G, "bufferViews", &G.views);
-    if (r == CG_OK) r = top_array(&G, "accessors", &G.accessors);
-    if (r == CG_OK) r = top_array(&G, "meshes", &G.meshes);
-    if (r == CG_OK) r = top_array(&G, "nodes", &G.nodes);
-    if (r == CG_OK) r = top_array(&G, "materials", &G.materials);
-    if (r == CG_OK) r = top_array(&G, "scenes", &scenes);
+    cg_mesh_init(out);
+    cg_result r = gltf_begin(&G, buf, n, src, opt, err, &scenes);
     if (r != CG_OK) goto fail;
-    G.bufs = calloc(arr_len(G.buffers) + 1, sizeof *G.bufs);
-    G.mesh = calloc(arr_len(G.meshes) + 1, sizeof *G.mesh);
-    if (!G.bufs || !G.mesh) { r = nomem(&G); goto fail; }
     if (arr_len(scenes)) {
         uint32_t si;
         const cg_json_value *so;
@@ -1197,6 +1208,124 @@ fail:
     cg_mesh_free(out);
     gltf_free(&G);
     return r;
+}
+
+/* ---- the pieces, for the scene graph reader (io_gltf_internal.h) ---------------------- */
+
+struct cg__gltf {
+    gltf G;
+    const cg_json_value *scenes;
+};
+
+cg_result cg__gltf_open(const uint8_t *buf, size_t n, const char *src, const cg_read_options *opt, cg__gltf **out,
+                        cg_error *err) {
+    cg__gltf *g = calloc(1, sizeof *g);
+    *out = NULL;
+    if (!g) return cg_error_set(err, CG_ERR_NOMEM, "%s: out of memory", src);
+    cg_result r = gltf_begin(&g->G, buf, n, src, opt, err, &g->scenes);
+    if (r != CG_OK) {
+        cg__gltf_close(g);
+        return r;
+    }
+    *out = g;
+    return CG_OK;
+}
+
+void cg__gltf_close(cg__gltf *g) {
+    if (!g) return;
+    gltf_free(&g->G);
+    free(g);
+}
+
+uint32_t cg__gltf_nnodes(const cg__gltf *g) { return arr_len(g->G.nodes); }
+uint32_t cg__gltf_nmeshes(const cg__gltf *g) { return arr_len(g->G.meshes); }
+const char *cg__gltf_mesh_name(cg__gltf *g, uint32_t i) { return name_of(&g->G, g->G.meshes, i); }
+
+cg_result cg__gltf_get_node(cg__gltf *g, uint32_t i, cg__gltf_node *out) {
+    gltf *G = &g->G;
+    char np[48];
+    const cg_json_value *no, *ch, *nm;
+    cg_mat4 m;
+    int hm, ht, hr, hs;
+    memset(out, 0, sizeof *out);
+    snprintf(np, sizeof np, "nodes[%u]", i);
+    cg_result r = element(G, G->nodes, "nodes", i, &no);
+    if (r == CG_OK) r = node_matrix(G, no, np, &m); /* validates matrix / TRS and the quaternion */
+    if (r == CG_OK) r = get_index(G, no, "mesh", np, 0, arr_len(G->meshes), "mesh", &out->mesh);
+    if (r == CG_OK) r = get_typed(G, no, "children", CG_JSON_ARRAY, np, &ch);
+    if (r == CG_OK) r = get_typed(G, no, "name", CG_JSON_STRING, np, &nm);
+    if (r != CG_OK) return r;
+    out->t[0] = out->t[1] = out->t[2] = 0, out->r[0] = out->r[1] = out->r[2] = 0, out->r[3] = 1;
+    out->s[0] = out->s[1] = out->s[2] = 1;
+    get_numbers(G, no, "matrix", np, 16, out->matrix, &hm); /* checked by node_matrix */
+    get_numbers(G, no, "translation", np, 3, out->t, &ht);
+    get_numbers(G, no, "rotation", np, 4, out->r, &hr);
+    get_numbers(G, no, "scale", np, 3, out->s, &hs);
+    cg_quat_normalize(out->r);
+    out->has_matrix = hm;
+    out->name = cg_json_str(&G->doc, nm);
+    out->nchildren = ch ? ch->len : 0;
+    if (!(out->children = malloc(((size_t)out->nchildren + 1) * sizeof *out->children))) return nomem(G);
+    for (uint32_t k = 0; k < out->nchildren; k++) {
+        const cg_json_value *e = cg_json_at(&G->doc, ch, k);
+        if (!is_index(e, arr_len(G->nodes))) {
+            free(out->children), out->children = NULL;
+            return gfail(G, CG_ERR_PARSE, "%s.children[%u]: not a node index (%u nodes)", np, k, arr_len(G->nodes));
+        }
+        out->children[k] = (uint32_t)e->num;
+    }
+    return CG_OK;
+}
+
+cg_result cg__gltf_roots(cg__gltf *g, uint32_t **roots, uint32_t *nroots) {
+    gltf *G = &g->G;
+    *roots = NULL, *nroots = 0;
+    if (!arr_len(g->scenes)) return CG_OK;
+    uint32_t si, nn = arr_len(G->nodes);
+    const cg_json_value *so, *ra;
+    char path[48];
+    cg_result r = get_index(G, G->root, "scene", "(root)", 0, arr_len(g->scenes), "scene", &si);
+    if (r != CG_OK) return r;
+    if (si == NONE) si = 0;
+    snprintf(path, sizeof path, "scenes[%u]", si);
+    if ((r = element(G, g->scenes, "scenes", si, &so)) != CG_OK) return r;
+    if ((r = get_typed(G, so, "nodes", CG_JSON_ARRAY, path, &ra)) != CG_OK) return r;
+    uint32_t n = ra ? ra->len : 0;
+    if (!(*roots = malloc(((size_t)n + 1) * sizeof **roots))) return nomem(G);
+    for (uint32_t k = 0; k < n; k++) {
+        const cg_json_value *e = cg_json_at(&G->doc, ra, k);
+        if (!is_index(e, nn)) {
+            free(*roots), *roots = NULL;
+            return gfail(G, CG_ERR_PARSE, "%s.nodes[%u]: not a node index (%u nodes)", path, k, nn);
+        }
+        (*roots)[k] = (uint32_t)e->num;
+    }
+    *nroots = n;
+    return CG_OK;
+}
+
+int cg__gltf_has_scenes(const cg__gltf *g) { return arr_len(g->scenes) > 0; }
+
+cg_result cg__gltf_mesh(cg__gltf *g, uint32_t mi, cg_mesh *out) {
+    gltf *G = &g->G;
+    const cg_mat4 id = cg_mat4_identity();
+    cg_mesh_init(out);
+    if (mi >= arr_len(G->meshes)) return gfail(G, CG_ERR_INVALID, "meshes[%u]: out of range", mi);
+    G->ninst = 0, G->total_nv = 0, G->total_nt = 0;
+    cg_result r = add_instance(G, &id, mi, NONE);
+    if (r == CG_OK) r = flatten(G, out);
+    G->ninst = 0;
+    if (r != CG_OK) {
+        cg_mesh_free(out);
+        return r;
+    }
+    /* no group: the scene names instances by their nodes */
+    if (out->group) {
+        free(out->group), out->group = NULL;
+        for (uint32_t k = 0; k < out->ngroup_names; k++) free(out->group_names[k]);
+        free(out->group_names), out->group_names = NULL, out->ngroup_names = 0;
+    }
+    return CG_OK;
 }
 
 cg_result cg_read_gltf(const uint8_t *buf, size_t n, const char *src, cg_mesh *out, cg_error *err) {
