@@ -15,6 +15,7 @@
 #include "cg_render_sheet.h"
 #include "cg_tet.h"
 #include "cg_report.h"
+#include "cg_sg_render.h"
 #include "cg_volume.h"
 #include "cg_volume_io.h"
 
@@ -51,6 +52,7 @@ static const char usage[] =
     "  --up y|z            the mesh's up axis (default y)\n"
     "  --ortho             orthographic projection\n"
     "  --fov DEG           vertical field of view (default 30)\n"
+    "  --zoom F            magnify the framed view F times about its centre (default 1)\n"
     "  --shading NAME      blinn (default), flat, lambert, phong, cook-torrance, normals\n"
     "  --material SPEC     KEY=VALUE list, comma separated: color=#rrggbb or a name\n"
     "                      (clay, gold, copper, silver, steel, plastic), roughness=R,\n"
@@ -77,7 +79,10 @@ static const char usage[] =
     "                      .node, .ele) shows the boundary of its kept tets whole\n"
     "                      (a crinkle clip: the inner tets become visible)\n"
     "  --stats             print timings to stderr\n"
-    "A tet mesh without --clip is drawn as its boundary.\n";
+    "A tet mesh without --clip is drawn as its boundary.\n"
+    "A glTF scene with several nodes or instanced meshes is drawn as a scene:\n"
+    "instances outside the view are culled (a BVH over their world boxes), the\n"
+    "others drawn once each from the shared mesh (--json: the counts).\n";
 
 #define MAX_VIEWS 16
 #define MAX_VOLUMES 8
@@ -85,7 +90,7 @@ typedef struct opts {
     int w, h, size_set;
     const char *views[MAX_VIEWS];
     int nviews;
-    double az, el, fov;
+    double az, el, fov, zoom;
     int az_set, el_set;
     int zup, ortho, grid, columns, no_labels, defects, stats, level, transparent;
     const char *depth_path, *normal_path;
@@ -183,6 +188,12 @@ static int on_option(cli *c, int argc, char **argv, int i, void *user) {
         if (!found) return cli_usage_error(c, "unknown --view '%s'", v), -1;
         if (o->nviews == MAX_VIEWS) return cli_usage_error(c, "too many --view options"), -1;
         o->views[o->nviews++] = v;
+        return 2;
+    }
+    if (!strcmp(a, "--zoom")) {
+        NEED();
+        if (cli_parse_double(v, &d) || !(d > 0 && d <= 1e6)) return cli_usage_error(c, "--zoom: '%s': want a factor > 0", v), -1;
+        o->zoom = d;
         return 2;
     }
     if (!strcmp(a, "--azimuth") || !strcmp(a, "--elevation") || !strcmp(a, "--fov")) {
@@ -415,6 +426,13 @@ static void frame_sphere(const cg_mesh *m, const cg_scene_volume *sv, int nsv, d
     *radius = sqrt(r2) > 0 ? sqrt(r2) : 1;
 }
 
+/* --zoom: the image magnified about its centre (the eye, near and far stay). */
+static void zoom_camera(const opts *o, cg_camera *cam) {
+    if (!(o->zoom > 0) || o->zoom == 1) return;
+    cg_mat4 z = cg_mat4_scale(o->zoom, o->zoom, 1);
+    cam->proj = cg_mat4_mul(&z, &cam->proj);
+}
+
 /* Render one mesh (NULL: none) and the volumes sv for one view into img;
  * returns a CG_EXIT code. */
 static int render_one(const cli *c, opts *o, cg_mesh *m, const cg_scene_volume *sv, int nsv, const char *view,
@@ -462,6 +480,7 @@ static int render_one(const cli *c, opts *o, cg_mesh *m, const cg_scene_volume *
     view_dir(o, view, dir, up);
     double fov = (o->fov > 0 ? o->fov : 30) * M_PI / 180;
     cg_camera cam = cg_camera_fit_sphere(center, radius, dir, up, fov, (double)w / h, o->ortho);
+    zoom_camera(o, &cam);
     cg_render_options ro = o->ro;
     ro.width = w, ro.height = h;
     img->want_depth = o->depth_path != NULL;
@@ -607,6 +626,89 @@ static int read_input(const cli *c, const opts *o, const char *path, cg_mesh *m,
     return 0;
 }
 
+/* A glTF file (by extension or magic) that may hold a scene, with no option
+ * that only single meshes have (--defects, --clip, --lines, --normals). */
+static int scene_input(const cli *c, const opts *o, const char *path) {
+    if (o->defects || o->clip_set || o->cells.n || o->normal_path || !strcmp(path, "-")) return 0;
+    if (c->in_format) return !strcmp(c->in_format, "glb") || !strcmp(c->in_format, "gltf");
+    const cg_format *f = cg_format_by_path(path);
+    if (f && (!strcmp(f->name, "glb") || !strcmp(f->name, "gltf"))) return 1;
+    FILE *fp = fopen(path, "rb");
+    char m[4] = {0};
+    if (!fp) return 0;
+    size_t k = fread(m, 1, 4, fp);
+    fclose(fp);
+    return k == 4 && !memcmp(m, "glTF", 4);
+}
+
+/* Several nodes, or a mesh placed more than once. */
+static int scene_worth(const cg_sg *s) {
+    if (s->nnodes > 1) return 1;
+    for (uint32_t i = 0; i < s->nnodes; i++)
+        if (s->nodes[i].nchildren) return 1;
+    return 0;
+}
+
+static int render_scene(const cli *c, opts *o, cg_sg *s, const char *out, double t_start, double ms_read) {
+    cg_error err = {0};
+    double t0 = now_ms();
+    for (uint32_t i = 0; i < s->nmeshes; i++)
+        if (!s->meshes[i].nrm && s->meshes[i].nf && o->ro.shading != CG_SHADE_FLAT &&
+            cg_mesh_compute_normals(&s->meshes[i], 0, &err) != CG_OK) {
+            cli_error(c, "%s", err.msg);
+            return CG_EXIT_INPUT;
+        }
+    cg_sg_instance *w;
+    uint32_t n;
+    if (cg_sg_walk(s, CG_SG_NONE, NULL, &w, &n, &err) != CG_OK) {
+        cli_error(c, "%s: %s", c->inputs[0], err.msg);
+        return CG_EXIT_INPUT;
+    }
+    double center[3], radius, dir[3], up[3];
+    cg_sg_bounding_sphere(s, w, n, center, &radius);
+    view_dir(o, o->nviews ? o->views[0] : NULL, dir, up);
+    double fov = (o->fov > 0 ? o->fov : 30) * M_PI / 180;
+    cg_camera cam = cg_camera_fit_sphere(center, radius, dir, up, fov, (double)o->w / o->h, o->ortho);
+    zoom_camera(o, &cam);
+    cg_render_options ro = o->ro;
+    ro.width = o->w, ro.height = o->h;
+    cg_image img;
+    memset(&img, 0, sizeof img);
+    img.want_depth = o->depth_path != NULL;
+    cg_sg_render_stats rs;
+    double t1 = now_ms();
+    cg_result r = cg_sg_render(s, w, n, &cam, &ro, &img, &rs, &err);
+    double ms_render = now_ms() - t1;
+    free(w);
+    if (r != CG_OK) {
+        cli_error(c, "%s", err.msg);
+        return CG_EXIT_OUTPUT;
+    }
+    int st;
+    if (o->transparent) {
+        uint8_t *p = to_rgba(img.rgb, img.alpha, (size_t)img.width * img.height);
+        st = p ? write_png(c, out, img.width, img.height, 4, p, o->level) : CG_EXIT_OUTPUT;
+        free(p);
+    } else {
+        st = write_png(c, out, img.width, img.height, 3, img.rgb, o->level);
+    }
+    if (st == CG_EXIT_OK) st = write_aux(c, o, &img);
+    if (st == CG_EXIT_OK && c->json)
+        fprintf(strcmp(out, "-") ? stdout : stderr,
+                "{\"scene\": true, \"nodes\": %u, \"meshes\": %u, \"instances\": %u, \"culled\": %u, "
+                "\"offscreen\": %u, \"drawn\": %u, \"triangles\": %llu, \"bvh_nodes\": %u, \"bvh_visited\": %u, "
+                "\"read_ms\": %.1f, \"render_ms\": %.1f, \"total_ms\": %.1f}\n",
+                s->nnodes, s->nmeshes, rs.instances, rs.culled, rs.offscreen, rs.drawn,
+                (unsigned long long)rs.triangles, rs.bvh_nodes, rs.bvh_visited, ms_read, ms_render,
+                now_ms() - t_start);
+    if (o->stats)
+        fprintf(stderr, "%s: scene: %u instances (%u culled, %u off screen, %u drawn, %llu triangles), prep %.1f ms, "
+                        "render %.1f ms, total %.1f ms\n", c->prog, rs.instances, rs.culled, rs.offscreen, rs.drawn,
+                (unsigned long long)rs.triangles, t1 - t0, ms_render, now_ms() - t_start);
+    cg_image_free(&img);
+    return st;
+}
+
 int main(int argc, char **argv) {
 #ifdef __linux__
     (void)tune_heap();
@@ -634,6 +736,17 @@ int main(int argc, char **argv) {
     /* volumes alone: no input, nothing read from stdin */
     const int no_input = !c.ninputs && o.nvol_paths;
 
+    if (!o.grid && !no_input && !o.nvol_paths && c.ninputs && scene_input(&c, &o, c.inputs[0])) {
+        cg_sg sg;
+        cli_read_scene(&c, c.inputs[0], &sg, NULL);
+        if (scene_worth(&sg)) {
+            ms_read = now_ms() - t_start;
+            int st = render_scene(&c, &o, &sg, out, t_start, ms_read);
+            cg_sg_free(&sg);
+            return st;
+        }
+        cg_sg_free(&sg); /* one node, one mesh: the mesh path, as before */
+    }
     if (!o.grid) {
         cg_mesh m;
         cg_mesh_init(&m);

@@ -147,6 +147,37 @@ expect_exit 0 "$BIN/cg-scene" instance "$DATA/csg/ballA.off" --into "$DATA/$TRUC
 check "--into: the truck's nodes and the ball" test "$(gj "$T/into.gltf" "len(g['nodes']), len(g['meshes']), len(g['scenes'][0]['nodes'])")" = "6 3 2"
 validate "$T/into.gltf" "--into scene"
 
+# cg-render of scenes: instances drawn from the shared meshes look as the
+# flattened mesh does; a camera that sees part of the engine culls instances
+if [ -x "$BIN/cg-render" ]; then
+  imgdiff() { # imgdiff A.png B.png: mean |difference| per channel < 0.25 and under 0.5% of values off by more than 8
+    PYTHONPATH="$(dirname "$0")" python3 - "$1" "$2" <<'PY'
+import sys, cgpng
+a, b = cgpng.read(sys.argv[1]), cgpng.read(sys.argv[2])
+if (a.w, a.h, a.ch) != (b.w, b.h, b.ch): sys.exit(1)
+d = [abs(x - y) for x, y in zip(a.px, b.px)]
+mean, far = sum(d) / len(d), sum(1 for x in d if x > 8) / len(d)
+print(f"mean {mean:.4f} far {far:.5f}", file=sys.stderr)
+sys.exit(0 if mean < 0.25 and far < 0.005 else 1)
+PY
+  }
+  for rel in "$TRUCK" formats/gltf/2CylinderEngine.glb; do
+    n=$(basename "$rel")
+    expect_exit 0 "$BIN/cg-render" --json --size 512x512 "$DATA/$rel" -o "$T/$n.scene.png"
+    check "render $n: the scene path, every instance drawn" test "$(json "$T/out" "j['scene'] and j['drawn'] == j['instances'] and j['culled'] == 0")" = True
+    expect_exit 0 "$BIN/cg-render" --size 512x512 "$T/$n.sc.ply" -o "$T/$n.flat.png"
+    check "render $n: the scene's image is the flattened mesh's" imgdiff "$T/$n.scene.png" "$T/$n.flat.png"
+  done
+  expect_exit 0 "$BIN/cg-render" --json --size 512x512 --zoom 4 --azimuth 0 --elevation 0 \
+    "$DATA/formats/gltf/2CylinderEngine.glb" -o "$T/zoom.png"
+  check "render: a close view culls instances (BVH over node boxes)" test "$(json "$T/out" "j['culled'] > 0 and j['drawn'] + j['culled'] + j['offscreen'] == j['instances'] == 67 and j['bvh_visited'] < j['bvh_nodes']")" = True
+  expect_exit 0 "$BIN/cg-render" --size 512x512 --zoom 4 --azimuth 0 --elevation 0 "$T/2CylinderEngine.glb.sc.ply" -o "$T/zoomf.png"
+  check "render: the culled view is the flattened mesh's" imgdiff "$T/zoom.png" "$T/zoomf.png"
+  # instances of one mesh: drawn once each
+  expect_exit 0 "$BIN/cg-render" --json --size 256x256 "$T/inst.glb" -o "$T/inst.png"
+  check "render: 5 instances of one mesh drawn" test "$(json "$T/out" "(j['meshes'], j['drawn'])")" = "(1, 5)"
+fi
+
 # bad input: a cycle, named; exit 3, nothing written
 printf '%s' '{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"name":"a","children":[1]},{"name":"b","children":[0]}]}' > "$T/cycle.gltf"
 expect_exit 3 "$BIN/cg-scene" list "$T/cycle.gltf"
