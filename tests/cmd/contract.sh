@@ -4,11 +4,11 @@
 # agree with the results, a broken pipe ends quietly, a terminal stdin gets
 # usage, attached option values work, progress shows on a terminal only.
 . "$(dirname "$0")/common.bash"
-need_bin cg-convert cg-repair cg-simplify cg-subdivide cg-strip cg-render cg-lod cg-info cg-check cg-transform
+need_bin cg-convert cg-repair cg-simplify cg-subdivide cg-strip cg-render cg-lod cg-info cg-check cg-transform cg-scene
 cp "$LOCAL/bunny_lowres.obj" "$T/a.obj"
 "$BIN/cg-convert" "$T/a.obj" -o "$T/a.ply"
 writers=("cg-convert" "cg-repair -q" "cg-simplify -q --ratio 0.5" "cg-subdivide --levels 1" "cg-strip -q"
-         "cg-render" "cg-lod -q --levels 1,0.5" "cg-transform -q --scale 2")
+         "cg-render" "cg-lod -q --levels 1,0.5" "cg-transform -q --scale 2" "cg-scene flatten -q")
 same() { cmp -s "$1" "$2"; }
 
 # 1. no command overwrites its input: -o naming it, through a symlink, a
@@ -172,6 +172,9 @@ done
 out=$(tty_run 5 "$BIN/cg-transform" --scale 2)
 check "cg-transform with a terminal stdin: exit 2, not a wait ($(echo "$out" | head -1))" [ "$(echo "$out" | head -1)" = 2 ]
 check "cg-transform with a terminal stdin: says so" grep -q "stdin is a terminal" <<<"$out"
+out=$(tty_run 5 "$BIN/cg-scene" list)
+check "cg-scene list with a terminal stdin: exit 2, not a wait ($(echo "$out" | head -1))" [ "$(echo "$out" | head -1)" = 2 ]
+check "cg-scene list with a terminal stdin: says so" grep -q "stdin is a terminal" <<<"$out"
 out=$(tty_run 60 "$BIN/cg-lod" "$T/a.ply" --levels 1,0.5,0.2 -o "$T/lodp")
 check "cg-lod on a terminal shows progress" grep -q "level 2 of 3" <<<"$out"
 out=$(tty_run 60 "$BIN/cg-lod" -q "$T/a.ply" --levels 1,0.5,0.2 -o "$T/lodq")
@@ -188,4 +191,7 @@ check "--ratio=0.5 halves the faces ($n of 3674)" [ "$n" -ge 1800 ] && [ "$n" -l
 expect_exit 0 "$BIN/cg-transform" -q --scale=2 --translate=-1,0,0 "$T/a.ply" -o"$T/t.ply"
 expect_exit 0 "$BIN/cg-transform" -q --scale 2 --translate -1,0,0 "$T/a.ply" -o "$T/t2.ply"
 check "--scale=2 --translate=-1,0,0 as the detached form" cmp -s "$T/t.ply" "$T/t2.ply"
+expect_exit 0 "$BIN/cg-scene" instance -q "$T/a.ply" --at=1,0,0 --scale=2 --name=x -o"$T/i.glb"
+expect_exit 0 "$BIN/cg-scene" instance -q "$T/a.ply" --at 1,0,0 --scale 2 --name x -o "$T/i2.glb"
+check "cg-scene --at=1,0,0 --scale=2 as the detached form" cmp -s "$T/i.glb" "$T/i2.glb"
 finish
