@@ -53,8 +53,17 @@ int main(int argc, char **argv) {
     }
     if (cli_output_is_gltf(&c)) { /* glTF to glTF keeps the nodes (cg_sg_io.h) */
         cg_sg s;
-        cli_read_scene(&c, in, &s, NULL);
-        cli_write_scene(&c, &s, &wo);
+        int from_gltf;
+        cli_read_scene(&c, in, &s, &from_gltf);
+        if (from_gltf) {
+            cli_write_scene(&c, &s, &wo);
+        } else { /* any other input: the one-mesh writer, as before */
+            cg_mesh m;
+            cg_mesh_init(&m);
+            cg_mesh_move(&m, &s.meshes[0]);
+            cli_write(&c, &m, &wo);
+            cg_mesh_free(&m);
+        }
         cg_sg_free(&s);
         return CG_EXIT_OK;
     }
