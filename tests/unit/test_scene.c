@@ -231,11 +231,52 @@ static void test_corpus_flatten(void) {
     cg_sg_free(&s);
 }
 
+/* Every truncation and a byte flip at every offset of a small GLB: the scene
+ * reader fails with a message and an empty scene, or reads a valid scene
+ * (meshoptimizer's decoder test; run under ASan/valgrind for the memory side). */
+static void test_truncations(void) {
+    NEED_DATA(path, "formats/gltf/trimesh_nested.glb");
+    uint8_t *data;
+    size_t size;
+    int mapped;
+    cg_error err = {0};
+    REQUIRE(cg_file_load(path, &data, &size, &mapped, &err) == CG_OK);
+    uint8_t *buf = malloc(size);
+    REQUIRE(buf != NULL);
+    uint32_t ok = 0, bad = 0, msgs = 0, valid = 0;
+    for (size_t n = 0; n <= size; n++) {
+        for (int flip = 0; flip < 2; flip++) {
+            memcpy(buf, data, size);
+            size_t len = flip ? size : n;
+            if (flip) {
+                if (n >= size) continue;
+                buf[n] ^= (uint8_t)(0x5a + n);
+            }
+            cg_sg s;
+            memset(&err, 0, sizeof err);
+            if (cg_sg_read_gltf(buf, len, "t.glb", NULL, &s, &err) == CG_OK) {
+                ok++;
+                valid += cg_sg_check(&s, &err) == CG_OK;
+                cg_sg_free(&s);
+            } else {
+                bad++;
+                msgs += err.msg[0] != 0 && s.nnodes == 0 && s.nmeshes == 0;
+            }
+        }
+    }
+    CHECK(bad > 0 && ok > 0);
+    CHECK_EQ(msgs, bad);
+    CHECK_EQ(valid, ok);
+    free(buf);
+    cg_file_release(data, size, mapped);
+}
+
 int main(void) {
     RUN(test_trs_order);
     RUN(test_hierarchy_and_instancing);
     RUN(test_dag_and_cycle);
     RUN(test_gltf_round_trip);
     RUN(test_corpus_flatten);
+    RUN(test_truncations);
     return TEST_RESULT();
 }
